@@ -1,0 +1,1 @@
+//! Shared set-up for springsat's criterion benchmarks (the benches live in `benches/benches/`).

@@ -1,0 +1,73 @@
+use nalgebra::Vector3;
+
+use super::{Model, check_separation, coupling_coefficient};
+use crate::ode::OdeSystem;
+use crate::params::Params;
+use crate::state::{FlatState, State, put_vec3, vec3_at};
+
+/// Paper eq. (4) in the inertial frame `Oxyz`; state `[r1, r2, v1, v2]` (m, m/s).
+///
+/// Positions are absolute: at 7000 km a double resolves about 1e-9 m of each, which bounds
+/// how well the separation `r1 - r2` is known. [`super::Relative`] does not have that limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertial {
+    /// The physical parameters.
+    pub params: Params,
+}
+
+impl Inertial {
+    /// The inertial-frame model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self { params }
+    }
+}
+
+impl OdeSystem<12> for Inertial {
+    #[inline]
+    fn rhs(&self, _t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
+        let p = &self.params;
+        let r1 = vec3_at(y, 0);
+        let r2 = vec3_at(y, 3);
+        let v1 = vec3_at(y, 6);
+        let v2 = vec3_at(y, 9);
+        let d = r1 - r2;
+        let coupling = coupling_coefficient(p, &d, &(v1 - v2));
+        let a1 = -p.gm * r1 / cube(r1.norm()) - (coupling / p.m1) * d;
+        let a2 = -p.gm * r2 / cube(r2.norm()) + (coupling / p.m2) * d;
+        put_vec3(dydt, 0, &v1);
+        put_vec3(dydt, 3, &v2);
+        put_vec3(dydt, 6, &a1);
+        put_vec3(dydt, 9, &a2);
+    }
+
+    fn check_state(&self, _t: f64, y: &[f64; 12]) -> Result<(), String> {
+        check_separation(&(vec3_at(y, 0) - vec3_at(y, 3)))
+    }
+}
+
+impl Model for Inertial {
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn to_inertial(&self, _t: f64, y: &FlatState) -> State {
+        State::from_flat(y)
+    }
+
+    fn from_inertial(&self, _t: f64, s: &State) -> FlatState {
+        s.to_flat()
+    }
+
+    fn radii(&self, y: &FlatState) -> (f64, f64) {
+        (vec3_at(y, 0).norm(), vec3_at(y, 3).norm())
+    }
+
+    fn separation_vector(&self, y: &FlatState) -> Vector3<f64> {
+        vec3_at(y, 0) - vec3_at(y, 3)
+    }
+}
+
+#[inline(always)]
+pub(super) fn cube(x: f64) -> f64 {
+    x * x * x
+}

@@ -1,0 +1,186 @@
+use nalgebra::Vector3;
+
+use super::{Model, check_separation, coupling_coefficient};
+use crate::ode::OdeSystem;
+use crate::params::Params;
+use crate::state::{FlatState, State, put_vec3, vec3_at};
+
+/// The satellite described by its centre of mass and its separation, in the inertial frame.
+///
+/// Flat layout `[R, d, V, d']`: centre of mass `R` (m), separation `d = r1 - r2` (m), their
+/// velocities `V` and `d'` (m/s). `R` is as large as the orbit; `d` is as small as the
+/// satellite and keeps all its digits, which absolute positions cannot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RelativeState {
+    /// Centre of mass `(m1 r1 + m2 r2)/(m1 + m2)`, m.
+    pub com: Vector3<f64>,
+    /// Separation `d = r1 - r2`, m.
+    pub separation: Vector3<f64>,
+    /// Velocity of the centre of mass, m/s.
+    pub com_velocity: Vector3<f64>,
+    /// Rate of the separation `d' = v1 - v2`, m/s.
+    pub separation_velocity: Vector3<f64>,
+}
+
+impl RelativeState {
+    /// The state stored in the flat layout `[R, d, V, d']`.
+    pub fn from_flat(y: &FlatState) -> Self {
+        Self {
+            com: vec3_at(y, 0),
+            separation: vec3_at(y, 3),
+            com_velocity: vec3_at(y, 6),
+            separation_velocity: vec3_at(y, 9),
+        }
+    }
+
+    /// This state in the flat layout `[R, d, V, d']`.
+    pub fn to_flat(&self) -> FlatState {
+        let mut y = [0.0; 12];
+        put_vec3(&mut y, 0, &self.com);
+        put_vec3(&mut y, 3, &self.separation);
+        put_vec3(&mut y, 6, &self.com_velocity);
+        put_vec3(&mut y, 9, &self.separation_velocity);
+        y
+    }
+
+    /// The relative state of positions and velocities of both points. The separation is
+    /// `r1 - r2` as rounded from the absolute positions: build a [`RelativeState`] directly
+    /// where the separation is known better than that.
+    pub fn from_state(params: &Params, s: &State) -> Self {
+        let total = params.total_mass();
+        Self {
+            com: (params.m1 * s.r1 + params.m2 * s.r2) / total,
+            separation: s.r1 - s.r2,
+            com_velocity: (params.m1 * s.v1 + params.m2 * s.v2) / total,
+            separation_velocity: s.v1 - s.v2,
+        }
+    }
+
+    /// Positions and velocities of both points: `r1 = R + (m2/M) d`, `r2 = R - (m1/M) d`.
+    pub fn to_state(&self, params: &Params) -> State {
+        let (f1, f2) = mass_fractions(params);
+        State {
+            r1: self.com + f2 * self.separation,
+            r2: self.com - f1 * self.separation,
+            v1: self.com_velocity + f2 * self.separation_velocity,
+            v2: self.com_velocity - f1 * self.separation_velocity,
+        }
+    }
+
+    /// Energy (J) as in [`super::energy`], with the kinetic energy split into the centre of
+    /// mass's `M|V|^2/2` and the relative motion's `m_red |d'|^2/2`, so that the relative
+    /// motion's share is not lost against the orbit's.
+    pub fn energy(&self, params: &Params) -> f64 {
+        let p = params;
+        let s = self.to_state(p);
+        let kinetic = 0.5
+            * (p.total_mass() * self.com_velocity.norm_squared()
+                + p.reduced_mass() * self.separation_velocity.norm_squared());
+        let gravity = -p.gm * (p.m1 / s.r1.norm() + p.m2 / s.r2.norm());
+        let extension = self.separation.norm() - p.l;
+        kinetic + gravity + 0.5 * p.k * extension * extension
+    }
+
+    /// Angular momentum about the planet's centre, `M R x V + m_red d x d'`, kg m^2/s.
+    pub fn angular_momentum(&self, params: &Params) -> Vector3<f64> {
+        params.total_mass() * self.com.cross(&self.com_velocity)
+            + params.reduced_mass() * self.separation.cross(&self.separation_velocity)
+    }
+}
+
+/// `(m1/M, m2/M)`.
+#[inline(always)]
+fn mass_fractions(params: &Params) -> (f64, f64) {
+    let total = params.total_mass();
+    (params.m1 / total, params.m2 / total)
+}
+
+/// The difference `(a + d)/|a + d|^3 - a/|a|^3` (1/m^2) computed without cancellation when
+/// `|d| << |a|` (Encke's method): with `q = (2 a.d + |d|^2)/|a|^2`, so that
+/// `|a + d|^2 = |a|^2 (1 + q)`, it equals `(d - a q (3 + 3q + q^2)/(1 + (1 + q)^(3/2))) / |a + d|^3`.
+pub fn tidal_difference(a: &Vector3<f64>, d: &Vector3<f64>) -> Vector3<f64> {
+    tidal_difference_and_base(a, d).0
+}
+
+/// [`tidal_difference`] and `1/|a|^3`, which the centre of mass's gravity reuses.
+#[inline(always)]
+fn tidal_difference_and_base(a: &Vector3<f64>, d: &Vector3<f64>) -> (Vector3<f64>, f64) {
+    let a2 = a.norm_squared();
+    let a_norm = a2.sqrt();
+    let inv_a3 = 1.0 / (a2 * a_norm);
+    let q = (2.0 * a.dot(d) + d.norm_squared()) / a2;
+    let one_plus_q = 1.0 + q;
+    let root = one_plus_q.sqrt();
+    let growth = q * (3.0 + q * (3.0 + q)) / (1.0 + one_plus_q * root);
+    let inv_r1_cubed = inv_a3 / (one_plus_q * root);
+    ((d - growth * a) * inv_r1_cubed, inv_a3)
+}
+
+/// The equations of motion in centre-of-mass and separation variables (inertial frame); state
+/// `[R, d, V, d']` of [`RelativeState`].
+///
+/// `R'' = -GM r2/|r2|^3 - (m1/M) GM T` and `d'' = -GM T - F d / m_red`, where `T` is the
+/// [`tidal_difference`] of the two points' gravity (`a = r2`) and `F` the spring and friction
+/// coefficient of paper eq. (19). Every term of `d''` is computed from `d` itself, never from
+/// the difference of two large positions, so the separation and its extension keep full
+/// relative precision. The default formulation for simulations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Relative {
+    /// The physical parameters.
+    pub params: Params,
+}
+
+impl Relative {
+    /// The relative-motion model with these parameters.
+    pub fn new(params: Params) -> Self {
+        Self { params }
+    }
+}
+
+impl OdeSystem<12> for Relative {
+    #[inline]
+    fn rhs(&self, _t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
+        let p = &self.params;
+        let com = vec3_at(y, 0);
+        let d = vec3_at(y, 3);
+        let com_velocity = vec3_at(y, 6);
+        let d_dot = vec3_at(y, 9);
+        let (f1, _) = mass_fractions(p);
+        let r2 = com - f1 * d;
+        let (tidal, inv_r2_cubed) = tidal_difference_and_base(&r2, &d);
+        let coupling = coupling_coefficient(p, &d, &d_dot);
+        let com_accel = -p.gm * (inv_r2_cubed * r2 + f1 * tidal);
+        let d_accel = -p.gm * tidal - (coupling / p.reduced_mass()) * d;
+        put_vec3(dydt, 0, &com_velocity);
+        put_vec3(dydt, 3, &d_dot);
+        put_vec3(dydt, 6, &com_accel);
+        put_vec3(dydt, 9, &d_accel);
+    }
+
+    fn check_state(&self, _t: f64, y: &[f64; 12]) -> Result<(), String> {
+        check_separation(&vec3_at(y, 3))
+    }
+}
+
+impl Model for Relative {
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn to_inertial(&self, _t: f64, y: &FlatState) -> State {
+        RelativeState::from_flat(y).to_state(&self.params)
+    }
+
+    fn from_inertial(&self, _t: f64, s: &State) -> FlatState {
+        RelativeState::from_state(&self.params, s).to_flat()
+    }
+
+    fn radii(&self, y: &FlatState) -> (f64, f64) {
+        let s = self.to_inertial(0.0, y);
+        (s.r1.norm(), s.r2.norm())
+    }
+
+    fn separation_vector(&self, y: &FlatState) -> Vector3<f64> {
+        vec3_at(y, 3)
+    }
+}
