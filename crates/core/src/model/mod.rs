@@ -6,11 +6,13 @@
 //! - [`Relative`]: centre of mass and separation, with the difference of the two gravities
 //!   computed without cancellation, so that the separation keeps its digits.
 
+mod attitude;
 mod inertial;
 mod invariants;
 mod relative;
 mod rotating;
 
+pub use attitude::{Attitude, attitude};
 pub use inertial::Inertial;
 pub use invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};
 pub use relative::{Relative, RelativeState, tidal_difference};
@@ -64,5 +66,205 @@ pub(crate) fn check_separation(d: &Vector3<f64>) -> Result<(), String> {
              undefined (a singularity of the model)"
                 .to_string(),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames;
+
+    /// A state of moderate magnitudes, so that derivatives can be compared without the
+    /// cancellation that orbital magnitudes bring.
+    fn unit_scale_params() -> Params {
+        Params {
+            gm: 1.0,
+            m1: 1.5,
+            m2: 0.7,
+            k: 0.8,
+            l: 0.3,
+            mu: 0.25,
+            planet_radius: 0.1,
+        }
+    }
+
+    fn unit_scale_state() -> State {
+        State {
+            r1: Vector3::new(1.1, 0.2, -0.1),
+            r2: Vector3::new(0.9, -0.15, 0.05),
+            v1: Vector3::new(-0.1, 0.9, 0.2),
+            v2: Vector3::new(0.05, 1.1, -0.1),
+        }
+    }
+
+    fn rhs_state<M: Model>(model: &M, t: f64, s: &State) -> (FlatState, FlatState) {
+        let y = model.from_inertial(t, s);
+        let mut dydt = [0.0; 12];
+        model.rhs(t, &y, &mut dydt);
+        (y, dydt)
+    }
+
+    fn inertial_accelerations(p: &Params, s: &State) -> (Vector3<f64>, Vector3<f64>) {
+        let (_, f) = rhs_state(&Inertial::new(*p), 0.0, s);
+        (
+            Vector3::new(f[6], f[7], f[8]),
+            Vector3::new(f[9], f[10], f[11]),
+        )
+    }
+
+    #[test]
+    fn inertial_forces_follow_the_physics_page() {
+        // Independent of the implementation: spring and friction forces written out from
+        // PHYSICS.md section 2, gravity as -GM r/|r|^3.
+        let p = unit_scale_params();
+        let s = unit_scale_state();
+        let d = s.r1 - s.r2;
+        let rho = d.norm();
+        let e = d / rho;
+        let spring_on_1 = -p.k * (1.0 - p.l / rho) * d;
+        let friction_on_2 = p.mu * e * e.dot(&(s.v1 - s.v2));
+        let a1 = (-p.gm * p.m1 * s.r1 / s.r1.norm().powi(3) + spring_on_1 - friction_on_2) / p.m1;
+        let a2 = (-p.gm * p.m2 * s.r2 / s.r2.norm().powi(3) - spring_on_1 + friction_on_2) / p.m2;
+        let (b1, b2) = inertial_accelerations(&p, &s);
+        assert!((a1 - b1).norm() < 1e-15, "{a1} vs {b1}");
+        assert!((a2 - b2).norm() < 1e-15, "{a2} vs {b2}");
+    }
+
+    #[test]
+    fn a_stretched_spring_pulls_the_points_together() {
+        // Guards the sign misprint of the paper's eq. (4) (PHYSICS.md section 6).
+        let p = Params {
+            gm: 1e-30,
+            mu: 0.0,
+            ..unit_scale_params()
+        };
+        let mut s = unit_scale_state();
+        s.r2 = s.r1 - Vector3::new(2.0 * p.l, 0.0, 0.0);
+        let (a1, a2) = inertial_accelerations(&p, &s);
+        assert!(a1.x < 0.0 && a2.x > 0.0, "stretched: {a1} {a2}");
+        s.r2 = s.r1 - Vector3::new(0.5 * p.l, 0.0, 0.0);
+        let (a1, a2) = inertial_accelerations(&p, &s);
+        assert!(a1.x > 0.0 && a2.x < 0.0, "compressed: {a1} {a2}");
+    }
+
+    #[test]
+    fn rotating_model_is_the_inertial_one_seen_from_turning_axes() {
+        // At t = 0 the frames coincide in position; the inertial acceleration is the
+        // rotating one plus Coriolis and centripetal terms.
+        let p = unit_scale_params();
+        let omega = 0.37;
+        let s = unit_scale_state();
+        let rotating = Rotating::new(p, omega);
+        let (y, f) = rhs_state(&rotating, 0.0, &s);
+        let w = Vector3::new(0.0, 0.0, omega);
+        let (a1, a2) = inertial_accelerations(&p, &s);
+        for (i, a) in [(0, a1), (1, a2)] {
+            let r = Vector3::new(y[3 * i], y[3 * i + 1], y[3 * i + 2]);
+            let v = Vector3::new(y[6 + 3 * i], y[7 + 3 * i], y[8 + 3 * i]);
+            let a_rot = Vector3::new(f[6 + 3 * i], f[7 + 3 * i], f[8 + 3 * i]);
+            let back = a_rot + 2.0 * w.cross(&v) + w.cross(&w.cross(&r));
+            assert!((back - a).norm() < 1e-14, "point {i}: {back} vs {a}");
+        }
+        // At a later time the same holds after rotating the vectors back.
+        let t = 2.5;
+        let (y, f) = rhs_state(&rotating, t, &s);
+        let back_state = rotating.to_inertial(t, &y);
+        assert!((back_state.r1 - s.r1).norm() < 1e-14);
+        let a_rot1 = Vector3::new(f[6], f[7], f[8]);
+        let v_rot1 = Vector3::new(y[6], y[7], y[8]);
+        let r_rot1 = Vector3::new(y[0], y[1], y[2]);
+        let a_in_rot_axes = a_rot1 + 2.0 * w.cross(&v_rot1) + w.cross(&w.cross(&r_rot1));
+        let (rotated, _) = frames::point_to_inertial(&a_in_rot_axes, &Vector3::zeros(), omega, t);
+        assert!((rotated - a1).norm() < 1e-14, "{rotated} vs {a1}");
+    }
+
+    #[test]
+    fn relative_model_moves_the_centre_of_mass_and_separation_as_the_points_move() {
+        let p = unit_scale_params();
+        let s = unit_scale_state();
+        let (a1, a2) = inertial_accelerations(&p, &s);
+        let (y, f) = rhs_state(&Relative::new(p), 0.0, &s);
+        let total = p.total_mass();
+        let com_accel = (p.m1 * a1 + p.m2 * a2) / total;
+        let d_accel = a1 - a2;
+        assert_eq!(&f[0..3], &y[6..9]);
+        assert_eq!(&f[3..6], &y[9..12]);
+        assert!((Vector3::new(f[6], f[7], f[8]) - com_accel).norm() < 1e-14);
+        assert!((Vector3::new(f[9], f[10], f[11]) - d_accel).norm() < 1e-14);
+        let back = Relative::new(p).to_inertial(0.0, &y);
+        assert!((back.r1 - s.r1).norm() < 1e-15 && (back.v2 - s.v2).norm() < 1e-15);
+    }
+
+    #[test]
+    fn energy_falls_at_the_dissipation_rate_and_angular_momentum_is_constant() {
+        // dE/dt = grad E . f and dL/dt = sum m r x a, evaluated from the right-hand side.
+        let p = unit_scale_params();
+        let s = unit_scale_state();
+        let (a1, a2) = inertial_accelerations(&p, &s);
+        let d = s.separation_vector();
+        let rho = d.norm();
+        let d_dot = s.relative_velocity();
+        let de_dt = p.m1 * s.v1.dot(&a1)
+            + p.m2 * s.v2.dot(&a2)
+            + p.gm * p.m1 * s.r1.dot(&s.v1) / s.r1.norm().powi(3)
+            + p.gm * p.m2 * s.r2.dot(&s.v2) / s.r2.norm().powi(3)
+            + p.k * (rho - p.l) * d.dot(&d_dot) / rho;
+        let dissipation = dissipation_rate(&p, &s);
+        assert!(dissipation > 0.0);
+        assert!(
+            (de_dt + dissipation).abs() < 1e-14,
+            "{de_dt} vs {}",
+            -dissipation
+        );
+        let dl_dt = p.m1 * s.r1.cross(&a1) + p.m2 * s.r2.cross(&a2);
+        assert!(dl_dt.norm() < 1e-15, "{dl_dt}");
+    }
+
+    #[test]
+    fn jacobi_integral_is_constant_along_the_rotating_flow() {
+        // dC/dt = dE/dt - omega dLz/dt = 0 for mu = 0, for any omega.
+        let p = Params {
+            mu: 0.0,
+            ..unit_scale_params()
+        };
+        let s = unit_scale_state();
+        let (a1, a2) = inertial_accelerations(&p, &s);
+        let h = 1e-6;
+        let advance = |sign: f64| State {
+            r1: s.r1 + sign * h * s.v1 + 0.5 * h * h * a1,
+            r2: s.r2 + sign * h * s.v2 + 0.5 * h * h * a2,
+            v1: s.v1 + sign * h * a1,
+            v2: s.v2 + sign * h * a2,
+        };
+        let omega = 0.6;
+        let rate = (jacobi_integral(&p, &advance(1.0), omega)
+            - jacobi_integral(&p, &advance(-1.0), omega))
+            / (2.0 * h);
+        // Central differences of a second-order Taylor step: error O(h^2) * derivatives ~ 1e-9.
+        assert!(rate.abs() < 1e-8, "{rate}");
+        let relative = RelativeState::from_state(&p, &s);
+        assert!((relative.energy(&p) - energy(&p, &s)).abs() < 1e-14);
+        assert!((relative.angular_momentum(&p) - angular_momentum(&p, &s)).norm() < 1e-14);
+    }
+
+    #[test]
+    fn check_state_reports_the_singularity() {
+        let p = unit_scale_params();
+        let mut s = unit_scale_state();
+        s.r2 = s.r1;
+        let y = s.to_flat();
+        let message = Inertial::new(p).check_state(0.0, &y).unwrap_err();
+        assert!(message.contains("separation"), "{message}");
+        assert!(Rotating::new(p, 1.0).check_state(0.0, &y).is_err());
+        let rel = Relative::new(p).from_inertial(0.0, &s);
+        assert!(Relative::new(p).check_state(0.0, &rel).is_err());
+        assert!(
+            Relative::new(p)
+                .check_state(
+                    0.0,
+                    &Relative::new(p).from_inertial(0.0, &unit_scale_state())
+                )
+                .is_ok()
+        );
     }
 }

@@ -184,3 +184,139 @@ impl Model for Relative {
         vec3_at(y, 3)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Double-double numbers (an unevaluated sum `hi + lo`, about 106 bits): enough to
+    /// evaluate the tidal difference directly, cancellation and all, as an independent truth.
+    #[derive(Clone, Copy, Debug)]
+    struct Dd {
+        hi: f64,
+        lo: f64,
+    }
+
+    impl Dd {
+        fn from(x: f64) -> Self {
+            Dd { hi: x, lo: 0.0 }
+        }
+        fn two_sum(a: f64, b: f64) -> Self {
+            let s = a + b;
+            let bb = s - a;
+            Dd {
+                hi: s,
+                lo: (a - (s - bb)) + (b - bb),
+            }
+        }
+        fn normalize(hi: f64, lo: f64) -> Self {
+            let s = hi + lo;
+            Dd {
+                hi: s,
+                lo: lo - (s - hi),
+            }
+        }
+        fn add(self, o: Dd) -> Dd {
+            let s = Dd::two_sum(self.hi, o.hi);
+            Dd::normalize(s.hi, s.lo + self.lo + o.lo)
+        }
+        fn neg(self) -> Dd {
+            Dd {
+                hi: -self.hi,
+                lo: -self.lo,
+            }
+        }
+        fn mul(self, o: Dd) -> Dd {
+            let p = self.hi * o.hi;
+            let err = self.hi.mul_add(o.hi, -p);
+            Dd::normalize(p, err + self.hi * o.lo + self.lo * o.hi)
+        }
+        fn div(self, o: Dd) -> Dd {
+            // One Newton correction of the double quotient.
+            let q = self.hi / o.hi;
+            let r = self.add(o.mul(Dd::from(q)).neg());
+            Dd::from(q).add(Dd::from(r.hi / o.hi))
+        }
+        fn sqrt(self) -> Dd {
+            let s = self.hi.sqrt();
+            let r = self.add(Dd::from(s).mul(Dd::from(s)).neg());
+            Dd::from(s).add(Dd::from(r.hi / (2.0 * s)))
+        }
+    }
+
+    fn dd_gravity_difference(a: &Vector3<f64>, d: &Vector3<f64>) -> [f64; 3] {
+        // r1 = a + d exactly in double-double, then r1/|r1|^3 - a/|a|^3 at ~1e-32.
+        let r1: Vec<Dd> = (0..3).map(|i| Dd::two_sum(a[i], d[i])).collect();
+        let av: Vec<Dd> = (0..3).map(|i| Dd::from(a[i])).collect();
+        let cube_norm = |v: &[Dd]| {
+            let n2 = v[0].mul(v[0]).add(v[1].mul(v[1])).add(v[2].mul(v[2]));
+            n2.mul(n2.sqrt())
+        };
+        let (c1, ca) = (cube_norm(&r1), cube_norm(&av));
+        let mut out = [0.0; 3];
+        for i in 0..3 {
+            out[i] = r1[i].div(c1).add(av[i].div(ca).neg()).hi;
+        }
+        out
+    }
+
+    #[test]
+    fn tidal_difference_matches_a_double_double_evaluation_across_scales() {
+        let a = Vector3::new(6.1e6, -3.2e6, 1.7e5);
+        let directions = [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.8, 0.52),
+            a.normalize(),
+            Vector3::new(3.2, 6.1, 0.0).normalize(), // perpendicular to a in the plane
+        ];
+        let mut worst_encke = 0.0_f64;
+        let mut worst_naive_at_1e_12 = 0.0_f64;
+        for exponent in -12..=-1 {
+            let scale = 10f64.powi(exponent) * a.norm();
+            for u in &directions {
+                let d = u * scale;
+                let exact = Vector3::from(dd_gravity_difference(&a, &d));
+                let encke = tidal_difference(&a, &d);
+                let r1 = a + d;
+                let naive = r1 / r1.norm().powi(3) - a / a.norm().powi(3);
+                let error = (encke - exact).norm() / exact.norm();
+                worst_encke = worst_encke.max(error);
+                if exponent == -12 {
+                    worst_naive_at_1e_12 =
+                        worst_naive_at_1e_12.max((naive - exact).norm() / exact.norm());
+                }
+            }
+        }
+        // About twenty roundings, each of relative size 1.1e-16 (measured worst: 7e-16).
+        assert!(worst_encke < 5e-15, "Encke relative error {worst_encke:e}");
+        // The naive difference of two gravities loses ~12 digits at |d|/|a| = 1e-12.
+        assert!(
+            worst_naive_at_1e_12 > 1e-6,
+            "naive relative error {worst_naive_at_1e_12:e}"
+        );
+    }
+
+    #[test]
+    fn relative_state_round_trips_and_keeps_the_separation() {
+        let p = Params {
+            m1: 3.0,
+            m2: 7.0,
+            ..Params::default()
+        };
+        let rel = RelativeState {
+            com: Vector3::new(7.0e6, 10.0, -5.0),
+            separation: Vector3::new(2.000_000_000_123, 1e-9, 0.0),
+            com_velocity: Vector3::new(0.0, 7546.05, 0.0),
+            separation_velocity: Vector3::new(1e-7, 2e-3, 0.0),
+        };
+        let y = rel.to_flat();
+        assert_eq!(RelativeState::from_flat(&y), rel);
+        let s = rel.to_state(&p);
+        let com = (p.m1 * s.r1 + p.m2 * s.r2) / p.total_mass();
+        assert!((com - rel.com).norm() < 2e-9);
+        // Through absolute positions the separation keeps only ~1e-9 m.
+        assert!((s.separation_vector() - rel.separation).norm() < 2e-9);
+        // The model reads the separation straight from the state.
+        assert_eq!(Relative::new(p).separation_vector(&y), rel.separation);
+    }
+}
