@@ -20,7 +20,7 @@ fn start() -> State {
 }
 
 fn bench_model(c: &mut Criterion, name: &str, model: &impl Model) {
-    let y = model.from_inertial(0.0, &start());
+    let y = model.state_from_inertial(0.0, &start());
     let mut dydt = [0.0; 12];
     c.bench_function(name, |b| {
         b.iter(|| {

@@ -54,7 +54,7 @@ impl Model for Inertial {
         State::from_flat(y)
     }
 
-    fn from_inertial(&self, _t: f64, s: &State) -> FlatState {
+    fn state_from_inertial(&self, _t: f64, s: &State) -> FlatState {
         s.to_flat()
     }
 

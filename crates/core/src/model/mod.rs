@@ -34,7 +34,7 @@ pub trait Model: OdeSystem<12> {
     fn to_inertial(&self, t: f64, y: &FlatState) -> State;
 
     /// The model's state at time `t` (s) for the inertial state `s`.
-    fn from_inertial(&self, t: f64, s: &State) -> FlatState;
+    fn state_from_inertial(&self, t: f64, s: &State) -> FlatState;
 
     /// Distances of `A1` and `A2` from the planet's centre, m, for the model's state `y`.
     fn radii(&self, y: &FlatState) -> (f64, f64);
@@ -98,7 +98,7 @@ mod tests {
     }
 
     fn rhs_state<M: Model>(model: &M, t: f64, s: &State) -> (FlatState, FlatState) {
-        let y = model.from_inertial(t, s);
+        let y = model.state_from_inertial(t, s);
         let mut dydt = [0.0; 12];
         model.rhs(t, &y, &mut dydt);
         (y, dydt)
@@ -256,13 +256,13 @@ mod tests {
         let message = Inertial::new(p).check_state(0.0, &y).unwrap_err();
         assert!(message.contains("separation"), "{message}");
         assert!(Rotating::new(p, 1.0).check_state(0.0, &y).is_err());
-        let rel = Relative::new(p).from_inertial(0.0, &s);
+        let rel = Relative::new(p).state_from_inertial(0.0, &s);
         assert!(Relative::new(p).check_state(0.0, &rel).is_err());
         assert!(
             Relative::new(p)
                 .check_state(
                     0.0,
-                    &Relative::new(p).from_inertial(0.0, &unit_scale_state())
+                    &Relative::new(p).state_from_inertial(0.0, &unit_scale_state())
                 )
                 .is_ok()
         );

@@ -171,7 +171,7 @@ impl Model for Relative {
         RelativeState::from_flat(y).to_state(&self.params)
     }
 
-    fn from_inertial(&self, _t: f64, s: &State) -> FlatState {
+    fn state_from_inertial(&self, _t: f64, s: &State) -> FlatState {
         RelativeState::from_state(&self.params, s).to_flat()
     }
 

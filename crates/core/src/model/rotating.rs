@@ -72,7 +72,7 @@ impl Model for Rotating {
         frames::rotating_to_inertial(&State::from_flat(y), self.omega, t)
     }
 
-    fn from_inertial(&self, t: f64, s: &State) -> FlatState {
+    fn state_from_inertial(&self, t: f64, s: &State) -> FlatState {
         frames::inertial_to_rotating(s, self.omega, t).to_flat()
     }
 
