@@ -5,7 +5,6 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use springsat::Params;
 use springsat::model::{Inertial, Model, Relative, Rotating};
-use springsat::ode::OdeSystem;
 use springsat::state::State;
 
 fn start() -> State {
