@@ -41,6 +41,30 @@ pub trait Model: OdeSystem<12> {
 
     /// Separation vector `d = r1 - r2`, m, in the model's frame, for the state `y`.
     fn separation_vector(&self, y: &FlatState) -> Vector3<f64>;
+
+    /// Centre of mass and separation (inertial frame) at time `t` (s) for the state `y`. The
+    /// default goes through the absolute positions, which rounds the separation to their
+    /// precision; [`Relative`] returns its own state.
+    fn relative_state(&self, t: f64, y: &FlatState) -> RelativeState {
+        RelativeState::from_state(self.params(), &self.to_inertial(t, y))
+    }
+
+    /// A typical magnitude of each component of the state near `y` (m for positions, m/s for
+    /// velocities): `rtol` times these are the default absolute tolerances of a simulation.
+    /// Positions take the orbit's radius and velocities its speed, at least the circular
+    /// speed `sqrt(GM/r)` (velocities in a rotating frame can be near zero).
+    fn state_scales(&self, y: &FlatState) -> [f64; 12] {
+        let orbit = norm3(y, 0).max(norm3(y, 3));
+        let circular = (self.params().gm / orbit).sqrt();
+        let speed = norm3(y, 6).max(norm3(y, 9)).max(circular);
+        std::array::from_fn(|i| if i < 6 { orbit } else { speed })
+    }
+}
+
+/// Euclidean norm of the three components of `y` starting at `offset`.
+#[inline]
+pub(crate) fn norm3(y: &[f64], offset: usize) -> f64 {
+    (y[offset] * y[offset] + y[offset + 1] * y[offset + 1] + y[offset + 2] * y[offset + 2]).sqrt()
 }
 
 /// The coefficient `F` of paper eq. (19): the force on `A1` from the spring and the friction

@@ -1,6 +1,6 @@
 use nalgebra::Vector3;
 
-use super::{Model, check_separation, coupling_coefficient};
+use super::{Model, check_separation, coupling_coefficient, norm3};
 use crate::ode::OdeSystem;
 use crate::params::Params;
 use crate::state::{FlatState, State, put_vec3, vec3_at};
@@ -182,6 +182,23 @@ impl Model for Relative {
 
     fn separation_vector(&self, y: &FlatState) -> Vector3<f64> {
         vec3_at(y, 3)
+    }
+
+    fn relative_state(&self, _t: f64, y: &FlatState) -> RelativeState {
+        RelativeState::from_flat(y)
+    }
+
+    /// The centre of mass's block takes the orbit's radius and speed (at least the circular
+    /// speed `sqrt(GM/|R|)`); the separation's block takes the satellite's size `max(|d|, l)`
+    /// and that size times the orbital rate `sqrt(GM/|R|^3)` (or `|d'|`, if larger), so that
+    /// the separation is controlled to its own precision.
+    fn state_scales(&self, y: &FlatState) -> [f64; 12] {
+        let orbit = norm3(y, 0);
+        let rate = (self.params.gm / (orbit * orbit * orbit)).sqrt();
+        let speed = norm3(y, 6).max(rate * orbit);
+        let size = norm3(y, 3).max(self.params.l);
+        let size_rate = (size * rate).max(norm3(y, 9));
+        std::array::from_fn(|i| [orbit, size, speed, size_rate][i / 3])
     }
 }
 
