@@ -13,17 +13,29 @@
 //!   invariants (energy, angular momentum, Jacobi integral, dissipation rate).
 //! - [`frames`]: the map between the inertial and the rotating frame.
 //! - [`ode`]: integrators generic over any fixed-size ODE system.
+//! - [`equilibria`]: the three stationary motions (along-track, orbit-normal, radial), every
+//!   real root of the radial quartic with its classification, the radial family's threshold.
+//! - [`stability`]: the analytic Jacobian of the rotating-frame equations, its eigenvalues with
+//!   the orbit's own neutral modes removed, and a verdict.
 //! - [`error`]: the one error type of the crate.
 
+pub mod equilibria;
 pub mod error;
 pub mod frames;
 pub mod model;
 pub mod ode;
 pub mod params;
+pub mod stability;
 pub mod state;
 
+pub use equilibria::{
+    Equilibrium, EquilibriumKind, RadialRoot, RadialThreshold, RootClass, along_track,
+    along_track_with_omega, orbit_normal, orbit_normal_with_radius, radial, radial_roots,
+    radial_threshold,
+};
 pub use error::Error;
 pub use params::Params;
+pub use stability::{Mode, ModeClass, Stability, Verdict, stability};
 pub use state::State;
 
 /// The version of this crate.
