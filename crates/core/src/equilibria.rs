@@ -896,7 +896,35 @@ pub fn radial_roots(params: &Params, r1: f64) -> Result<Vec<RadialRoot>> {
         let r2 = r1 - s;
         4.0 * a[4] * r2.powi(3) + 3.0 * a[3] * r2 * r2 + 2.0 * a[2] * r2
     };
+    // Roots with 0 < r2 < r1 - l are where K(e) = k: K falls from +inf to the fold and then
+    // rises (to +inf as r2 -> 0), so each side of the fold is bracketed and solved to the
+    // last bit; this finds both roots of a near-double pair next to the fold, which the
+    // companion matrix cannot separate.
     let mut roots: Vec<RadialRoot> = Vec::new();
+    let bal = RadialBalance::new(p, r1);
+    if l > 0.0 {
+        if let Some(e_fold) = radial_fold(&bal) {
+            if bal.balance(k, e_fold) > 0.0 {
+                let balance = |e: f64| {
+                    if e == 0.0 {
+                        -bal.b(l)
+                    } else {
+                        bal.balance(k, e)
+                    }
+                };
+                roots.push(classify_root(
+                    p,
+                    r1,
+                    l + bracketed_root(0.0, e_fold, balance),
+                ));
+                let e_top = (r1 - l) - r1 * 1e-12;
+                if balance(e_top) < 0.0 {
+                    let e = bracketed_root(e_fold, e_top, balance);
+                    roots.push(classify_root(p, r1, l + e));
+                }
+            }
+        }
+    }
     for z in eigen.iter() {
         if z.im.abs() > 1e-4 * z.norm().max(1e-3) {
             continue;

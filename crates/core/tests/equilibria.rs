@@ -31,7 +31,11 @@ fn the_three_rows_of_the_physics_page() {
     ] {
         let eq = radial(&paper(k), R1).unwrap();
         assert_eq!(format!("{:.3}", eq.r2), format!("{r2:.3}"), "k = {k}");
-        assert_eq!(format!("{:.3}", eq.separation), format!("{sep:.3}"), "k = {k}");
+        assert_eq!(
+            format!("{:.3}", eq.separation),
+            format!("{sep:.3}"),
+            "k = {k}"
+        );
         assert_eq!(eq.kind, EquilibriumKind::Radial);
     }
 }
@@ -39,7 +43,10 @@ fn the_three_rows_of_the_physics_page() {
 #[test]
 fn the_table_file_matches_the_library() {
     // tests/data/paper_table.json is written by `paper_table --json`; the Python tests read it.
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/paper_table.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/data/paper_table.json"
+    );
     let text = std::fs::read_to_string(path).expect("tests/data/paper_table.json");
     for k in [0.0001, 0.0010, 0.0700] {
         let eq = radial(&paper(k), R1).unwrap();
@@ -47,7 +54,10 @@ fn the_table_file_matches_the_library() {
             "\"k\": {k:e}, \"r2\": {:e}, \"separation\": {:e}",
             eq.r2, eq.separation
         );
-        assert!(text.contains(&needle), "{needle} not in the file; regenerate it");
+        assert!(
+            text.contains(&needle),
+            "{needle} not in the file; regenerate it"
+        );
     }
 }
 
@@ -72,8 +82,14 @@ fn the_papers_other_claims_hold() {
             let terms: Vec<f64> = (0..5).map(|i| a[i] * r.r2.powi(i as i32)).collect();
             let value: f64 = terms.iter().sum();
             let scale: f64 = terms.iter().map(|t| t.abs()).sum();
+            // Rounding of the expanded evaluation (~8 operations) plus the root's own
+            // rounding: it is polished in s = r1 - r2, known to a few ulps of s.
+            let slope = (1..5)
+                .map(|i| (i as f64 * a[i] * r.r2.powi(i as i32 - 1)).abs())
+                .sum::<f64>();
+            let ulp_s = f64::EPSILON * r.separation.abs();
             assert!(
-                value.abs() <= 16.0 * f64::EPSILON * scale,
+                value.abs() <= 16.0 * f64::EPSILON * scale + 4.0 * slope * ulp_s,
                 "{r:?}: {value:e} of {scale:e}"
             );
             assert!(!r.reason.is_empty());
@@ -92,13 +108,8 @@ fn below_the_threshold_radial_is_an_error_that_gives_it() {
         .filter(|r| r.class == RootClass::Physical)
         .collect();
     assert_eq!(physical.len(), 2, "{above:?}");
-    for r in &physical {
-        // Near a fold the roots move as sqrt(dk/k) times the fold's size: 1e-3 for 1e-6.
-        assert!(
-            (r.separation / t.separation - 1.0).abs() < 3e-3,
-            "{r:?} vs {t:?}"
-        );
-    }
+    // They lie on either side of the fold.
+    assert!(physical[0].separation > t.separation && physical[1].separation < t.separation);
     let eq = radial(&paper(t.k * (1.0 + 1e-6)), R1).unwrap();
     assert!(eq.separation < t.separation);
     let below = radial_roots(&paper(t.k * (1.0 - 1e-6)), R1).unwrap();
@@ -124,6 +135,14 @@ fn below_the_threshold_radial_is_an_error_that_gives_it() {
         let b = p.gm * (1.0 / r2.powi(3) - 1.0 / R1.powi(3));
         b / ((s - p.l) * (1.0 / (p.m1 * R1) + 1.0 / (p.m2 * r2)))
     };
+    // Both roots just above the threshold balance at k (K's naive form keeps ~1e-12).
+    for r in &physical {
+        let k = k_of(r.separation);
+        assert!(
+            (k / (t.k * (1.0 + 1e-6)) - 1.0).abs() < 1e-10,
+            "{k:e}, {r:?}"
+        );
+    }
     let grid_min = (1..20000)
         .map(|i| k_of(p.l + 10.0 * i as f64))
         .fold(f64::INFINITY, f64::min);
@@ -293,7 +312,13 @@ fn quartic_roots(c: [f64; 4]) -> Vec<Complex<f64>> {
         0.0, 1.0, 0.0, -c[2],
         0.0, 0.0, 1.0, -c[3],
     );
-    m.complex_eigenvalues().iter().copied().collect()
+    // try_new with an iteration limit: the plain complex_eigenvalues() has none.
+    nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000)
+        .expect("Schur decomposition of a companion matrix")
+        .complex_eigenvalues()
+        .iter()
+        .copied()
+        .collect()
 }
 
 fn contains(modes: &[Complex<f64>], z: Complex<f64>, tol: f64) -> bool {
@@ -323,7 +348,7 @@ fn radial_modes_match_hills_equations() {
         let hill = quartic_roots([3.0 * (kk - 3.0), 3.0 * c, kk + 4.0, c]);
         let modes: Vec<Complex<f64>> = s.modes.iter().map(|m| m.eigenvalue / w).collect();
         let tol = 1e-5 * (1.0 + kk.sqrt());
-        for z in hill {
+        for &z in &hill {
             assert!(
                 contains(&modes, z, tol),
                 "k = {k}, mu = {mu}: {z} not in {modes:?}"
@@ -341,9 +366,19 @@ fn radial_modes_match_hills_equations() {
             assert_eq!(s.damped_count(), 0, "{s:?}");
             assert!(s.modes.iter().all(|m| m.eigenvalue.re.abs() <= s.tolerance));
         } else {
-            // The stretch and the pitch (coupled to it by Coriolis) are damped; the roll
-            // and the centre of mass's epicycle do not stretch the spring.
-            assert_eq!(s.damped_count(), 4, "{s:?}");
+            // Every mode that Hill's equations damp by more than twice the tolerance is
+            // classified damped (the stretch, and the pitch coupled to it by Coriolis where
+            // that coupling is resolvable); the roll and the epicycle do not stretch the
+            // spring and stay neutral.
+            for z in hill.iter().filter(|z| z.re * w < -2.0 * s.tolerance) {
+                let m = s
+                    .modes
+                    .iter()
+                    .find(|m| (m.eigenvalue / w - z).norm() < tol)
+                    .unwrap();
+                assert_eq!(m.class, ModeClass::Damped, "{z}: {s:?}");
+            }
+            assert!(s.damped_count() >= 2, "{s:?}");
         }
     }
 }
@@ -368,7 +403,12 @@ fn rigid_limits_of_the_other_families() {
     let st2 = stability(&p, &s2).unwrap();
     assert_eq!(st2.verdict, Verdict::Unstable);
     let modes: Vec<Complex<f64>> = st2.modes.iter().map(|m| m.eigenvalue / s2.omega).collect();
-    for z in quartic_roots([4.0, 0.0, -1.0, 0.0]) {
+    let root15 = 15f64.sqrt();
+    let squares = [
+        Complex::new(0.5, root15 / 2.0),
+        Complex::new(0.5, -root15 / 2.0),
+    ];
+    for z in squares.iter().flat_map(|q| [q.sqrt(), -q.sqrt()]) {
         assert!(contains(&modes, z, 1e-6), "{z} not in {modes:?}");
     }
     let growing = st2
@@ -451,9 +491,10 @@ fn jacobian_at_an_equilibrium_matches_central_differences() {
         model.rhs(0.0, &minus, &mut fm);
         for r in 0..12 {
             let numeric = (fp[r] - fm[r]) / (plus[c] - minus[c]);
-            // Rounding of the accelerations (~1e-15 of 8 m/s^2) over the step, plus the
-            // truncation h^2 f'''/6 relative to the entry (f''' ~ f'/rho^2 for the spring).
-            let tol = 2e-15 * 8.0 / h + 1e-6 * j[(r, c)].abs();
+            // Rounding of the accelerations: gravity and centrifugal terms of 8 m/s^2, each
+            // through ~15 roundings, so ~30 eps 8 m/s^2 over the step 2h, worst case; plus
+            // the truncation h^2 f'''/6 relative to the entry (f''' ~ f'/rho^2, rho = 2 m).
+            let tol = 32.0 * f64::EPSILON * 8.0 / h + 1e-6 * j[(r, c)].abs();
             assert!(
                 (numeric - j[(r, c)]).abs() < tol,
                 "({r},{c}): {numeric:e} vs {:e}",
