@@ -1,5 +1,50 @@
 //! Integrators for any system of ordinary differential equations `y' = f(t, y)` of a fixed
 //! dimension `N`, so that other tools can integrate their own models with them.
+//!
+//! - [`Rk4`]: the classical fixed-step method; the last step lands exactly on the end.
+//! - [`Dopri5`]: Dormand–Prince 5(4), adaptive, with per-component tolerances, a PI
+//!   step-size controller, an automatic first step and its own dense output.
+//! - [`Event`]: zeros of a function of `(t, y)`, located on the dense output; terminal or not.
+//! - [`Solution`]: the output states, the [`Status`] (finished, stopped by an event, or failed
+//!   with a reason: a failure keeps everything computed before it), the [`Stats`], and on
+//!   request a [`DenseSolution`] that can be evaluated anywhere in the span.
+//!
+//! Integration runs forward or backward in time (`t_span.1 < t_span.0`). The step loop
+//! allocates nothing on the heap beyond appending to the output.
+//!
+//! ```
+//! use springsat::ode::{Dopri5, Integrator, OdeSystem, Output};
+//!
+//! /// The harmonic oscillator x'' = -x.
+//! struct Oscillator;
+//! impl OdeSystem<2> for Oscillator {
+//!     fn rhs(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+//!         *dydt = [y[1], -y[0]];
+//!     }
+//! }
+//!
+//! let solver = Dopri5::with_tolerances(1e-10, 1e-12);
+//! let solution = solver
+//!     .solve(&Oscillator, (0.0, std::f64::consts::PI), [1.0, 0.0], &Output::Steps, &[])
+//!     .unwrap();
+//! let end = solution.y.last().unwrap();
+//! assert!((end[0] + 1.0).abs() < 1e-8);
+//! ```
+
+mod adaptive;
+mod dopri5;
+mod events;
+mod rk4;
+mod settings;
+mod solution;
+
+pub use dopri5::Dopri5;
+pub use events::{Direction, Event, EventFunction};
+pub use rk4::Rk4;
+pub use settings::{AdaptiveOptions, Output, PiController, Tolerance};
+pub use solution::{DenseSolution, EventHit, Failure, Solution, Stats, Status};
+
+use crate::error::Result;
 
 /// A system of `N` first-order ordinary differential equations `y' = f(t, y)`.
 ///
@@ -12,7 +57,39 @@ pub trait OdeSystem<const N: usize> {
     /// Says why `y` is outside the system's domain (for example a singular configuration),
     /// or `Ok(())` if it is inside. The integrators call it on every accepted step and stop
     /// with a failure status carrying the message; the default accepts every state.
-    fn check_state(&self, _t: f64, _y: &[f64; N]) -> Result<(), String> {
+    fn check_state(&self, _t: f64, _y: &[f64; N]) -> std::result::Result<(), String> {
         Ok(())
+    }
+}
+
+/// An integration method for systems of dimension `N`.
+pub trait Integrator<const N: usize> {
+    /// Integrates `system` from `y0` at `t_span.0` to `t_span.1`, recording `output` and
+    /// watching `events`, and asks `interrupt` about every 64 steps whether to stop (it should
+    /// be cheap; returning `true` ends the integration with [`Failure::Interrupted`]).
+    ///
+    /// Returns an error only for invalid settings or inputs (naming which and why); an
+    /// integration that cannot go on is a [`Solution`] whose status says why, holding every
+    /// state computed before.
+    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
+        &self,
+        system: &S,
+        t_span: (f64, f64),
+        y0: [f64; N],
+        output: &Output,
+        events: &[Event<N>],
+        interrupt: &mut dyn FnMut() -> bool,
+    ) -> Result<Solution<N>>;
+
+    /// [`Integrator::solve_with_interrupt`] without interruption.
+    fn solve<S: OdeSystem<N> + ?Sized>(
+        &self,
+        system: &S,
+        t_span: (f64, f64),
+        y0: [f64; N],
+        output: &Output,
+        events: &[Event<N>],
+    ) -> Result<Solution<N>> {
+        self.solve_with_interrupt(system, t_span, y0, output, events, &mut || false)
     }
 }

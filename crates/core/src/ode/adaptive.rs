@@ -1,0 +1,268 @@
+//! The step loop shared by the embedded Runge–Kutta pairs: error control, step-size
+//! control, the first step, output, events and failures.
+
+use super::OdeSystem;
+use super::events::{Event, Recorder};
+use super::settings::{AdaptiveOptions, Output, PiController, validate_problem};
+use super::solution::{Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant};
+use crate::error::{Error, Result};
+
+/// How often (in step attempts) the step loop asks whether to stop.
+pub(crate) const INTERRUPT_INTERVAL: usize = 64;
+
+/// One embedded Runge–Kutta pair: a step with its error estimate, and its interpolant.
+/// `K` is the number of coefficient vectors of one step's interpolant.
+pub(crate) trait EmbeddedPair<const N: usize, const K: usize> {
+    /// The power of `h` in the error estimate (order of the lower-order solution + 1).
+    const ERROR_ORDER: u32;
+    /// Right-hand side evaluations per attempt, the first stage being reused.
+    const EVALUATIONS_PER_ATTEMPT: usize;
+    /// Extra evaluations to build one step's interpolant.
+    const EVALUATIONS_PER_INTERPOLANT: usize;
+    /// The interpolation formula.
+    const KIND: InterpolantKind;
+
+    /// Attempts the step from `(t, y)` of signed length `h`, where `f = f(t, y)`. Writes the
+    /// new state and `f(t + h, y_new)` and returns the RMS norm of the error estimate
+    /// weighted by `atol + rtol max(|y|, |y_new|)` (1 is the tolerance; NaN if not finite).
+    #[allow(clippy::too_many_arguments)]
+    fn attempt<S: OdeSystem<N> + ?Sized>(
+        &mut self,
+        system: &S,
+        t: f64,
+        y: &[f64; N],
+        f: &[f64; N],
+        h: f64,
+        y_new: &mut [f64; N],
+        f_new: &mut [f64; N],
+        tolerances: &Weights<N>,
+    ) -> f64;
+
+    /// The interpolant of the step last attempted, once accepted.
+    fn interpolant(
+        &mut self,
+        t: f64,
+        h: f64,
+        y: &[f64; N],
+        y_new: &[f64; N],
+        f: &[f64; N],
+        f_new: &[f64; N],
+    ) -> StepInterpolant<N, K>;
+}
+
+/// The tolerances per component, from which each step's error weights are made.
+pub(crate) struct Weights<const N: usize> {
+    pub(crate) rtol: [f64; N],
+    pub(crate) atol: [f64; N],
+}
+
+impl<const N: usize> Weights<N> {
+    /// The RMS norm of `error` weighted by `atol + rtol max(|y|, |y_new|)`.
+    pub(crate) fn norm(&self, error: &[f64; N], y: &[f64; N], y_new: &[f64; N]) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..N {
+            let scale = self.atol[i] + self.rtol[i] * y[i].abs().max(y_new[i].abs());
+            let e = error[i] / scale;
+            sum += e * e;
+        }
+        (sum / N as f64).sqrt()
+    }
+}
+
+/// A first step for a method whose error behaves as `h^order`, after Hairer, Nørsett and
+/// Wanner (Solving ODEs I, II.4): a step that makes the Euler step's error about 1 percent of
+/// the tolerance, estimated from `f` at the start and after a trial step. Returns the step
+/// (positive, time units) and the evaluations it cost.
+#[allow(clippy::too_many_arguments)] // each is a distinct fact of the problem
+fn initial_step<const N: usize, S: OdeSystem<N> + ?Sized>(
+    system: &S,
+    t0: f64,
+    y0: &[f64; N],
+    f0: &[f64; N],
+    direction: f64,
+    order: u32,
+    max_step: f64,
+    weights: &Weights<N>,
+) -> (f64, usize) {
+    let weighted_rms = |v: &[f64; N]| {
+        let mut sum = 0.0;
+        for i in 0..N {
+            let scale = weights.atol[i] + weights.rtol[i] * y0[i].abs();
+            let e = v[i] / scale;
+            sum += e * e;
+        }
+        (sum / N as f64).sqrt()
+    };
+    let size = weighted_rms(y0);
+    let slope = weighted_rms(f0);
+    let mut h0 = if size < 1e-5 || slope < 1e-5 || !(size / slope).is_finite() {
+        1e-6
+    } else {
+        0.01 * size / slope
+    };
+    h0 = h0.min(max_step);
+    let mut y1 = [0.0; N];
+    for i in 0..N {
+        y1[i] = y0[i] + direction * h0 * f0[i];
+    }
+    let mut f1 = [0.0; N];
+    system.rhs(t0 + direction * h0, &y1, &mut f1);
+    let mut change = [0.0; N];
+    for i in 0..N {
+        change[i] = f1[i] - f0[i];
+    }
+    let curvature = weighted_rms(&change) / h0;
+    let largest = slope.max(curvature);
+    let h1 = if !largest.is_finite() {
+        h0
+    } else if largest <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / largest).powf(1.0 / f64::from(order))
+    };
+    ((100.0 * h0).min(h1).min(max_step), 1)
+}
+
+/// Integrates `system` over `t_span` from `y0` with the pair `pair`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate<const N: usize, const K: usize, P, S>(
+    pair: &mut P,
+    options: &AdaptiveOptions<N>,
+    system: &S,
+    t_span: (f64, f64),
+    y0: [f64; N],
+    output: &Output,
+    events: &[Event<N>],
+    interrupt: &mut dyn FnMut() -> bool,
+) -> Result<Solution<N>>
+where
+    P: EmbeddedPair<N, K>,
+    S: OdeSystem<N> + ?Sized,
+{
+    validate_problem(t_span, &y0, output)?;
+    let (t0, t_end) = t_span;
+    let (rtol, atol) = options.validated(t_end - t0)?;
+    system
+        .check_state(t0, &y0)
+        .map_err(|reason| Error::InvalidState {
+            name: "y0".into(),
+            rule: reason,
+        })?;
+    let weights = Weights { rtol, atol };
+    let controller = options
+        .controller
+        .unwrap_or_else(|| PiController::for_order(P::ERROR_ORDER));
+    let direction = (t_end - t0).signum();
+    let span = (t_end - t0).abs();
+    let max_step = options.max_step.unwrap_or(f64::INFINITY).min(span);
+
+    let mut recorder = Recorder::new(
+        output,
+        events,
+        t_span,
+        &y0,
+        options.dense.then_some(P::KIND),
+    );
+    let interpolate = recorder.needs_interpolant();
+    let mut stats = Stats::default();
+    let mut t = t0;
+    let mut y = y0;
+    let mut f = [0.0; N];
+    system.rhs(t, &y, &mut f);
+    stats.rhs_evaluations += 1;
+    if f.iter().any(|v| !v.is_finite()) {
+        return Ok(recorder.finish(Status::Failed(Failure::NonFinite { t }), stats));
+    }
+    let mut h = match options.first_step {
+        Some(h) => h.abs().min(max_step),
+        None => {
+            let (h, evaluations) = initial_step(
+                system,
+                t0,
+                &y0,
+                &f,
+                direction,
+                P::ERROR_ORDER,
+                max_step,
+                &weights,
+            );
+            stats.rhs_evaluations += evaluations;
+            h
+        }
+    };
+
+    let mut y_new = [0.0; N];
+    let mut f_new = [0.0; N];
+    let mut previous_error = 1e-4;
+    let mut after_rejection = false;
+    let mut last_error_finite = true;
+    let status = loop {
+        let attempts = stats.accepted_steps + stats.rejected_steps;
+        if attempts.is_multiple_of(INTERRUPT_INTERVAL) && interrupt() {
+            break Status::Failed(Failure::Interrupted { t });
+        }
+        if stats.accepted_steps >= options.max_steps {
+            break Status::Failed(Failure::MaxSteps {
+                t,
+                steps: stats.accepted_steps,
+            });
+        }
+        // Below this, t + h rounds to a time too close to t for the step to mean anything.
+        let least_step = 16.0 * f64::EPSILON * t.abs().max(span);
+        if h < least_step {
+            break Status::Failed(if last_error_finite {
+                Failure::StepSizeTooSmall {
+                    t,
+                    h: direction * h,
+                }
+            } else {
+                Failure::NonFinite { t }
+            });
+        }
+        let remaining = (t_end - t).abs();
+        // Stretch the step to the end rather than leave a sliver for the last one.
+        let last = 1.01 * h >= remaining;
+        if last {
+            h = remaining;
+        }
+        let signed_h = direction * h;
+        let error = pair.attempt(
+            system, t, &y, &f, signed_h, &mut y_new, &mut f_new, &weights,
+        );
+        stats.rhs_evaluations += P::EVALUATIONS_PER_ATTEMPT;
+        // `error <= 1` is false for NaN: a non-finite step is rejected and retried shorter.
+        if error <= 1.0 {
+            let t_new = if last { t_end } else { t + signed_h };
+            if let Err(reason) = system.check_state(t_new, &y_new) {
+                break Status::Failed(Failure::InvalidState { t, reason });
+            }
+            stats.accepted_steps += 1;
+            if interpolate {
+                let step = pair.interpolant(t, signed_h, &y, &y_new, &f, &f_new);
+                stats.rhs_evaluations += P::EVALUATIONS_PER_INTERPOLANT;
+                if let Some((index, t_event)) = recorder.step(&step, t_new, &y_new) {
+                    break Status::Event { index, t: t_event };
+                }
+            } else {
+                recorder.push_step(t_new, &y_new);
+            }
+            let factor = controller.accepted_factor(error, previous_error, after_rejection);
+            previous_error = error.max(1e-4);
+            after_rejection = false;
+            last_error_finite = true;
+            t = t_new;
+            y = y_new;
+            f = f_new;
+            if last {
+                break Status::Finished;
+            }
+            h = (h * factor).min(max_step);
+        } else {
+            stats.rejected_steps += 1;
+            after_rejection = true;
+            last_error_finite = error.is_finite();
+            h *= controller.rejected_factor(error);
+        }
+    };
+    Ok(recorder.finish(status, stats))
+}

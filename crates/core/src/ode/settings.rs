@@ -1,0 +1,283 @@
+//! Settings shared by the integrators, and their validation.
+
+use crate::error::{Error, Result};
+
+/// An error tolerance: one value for every component, or one per component.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tolerance<const N: usize> {
+    /// The same tolerance for every component.
+    Scalar(f64),
+    /// A tolerance for each component, in the system's units.
+    PerComponent([f64; N]),
+}
+
+impl<const N: usize> Tolerance<N> {
+    /// The tolerance of every component.
+    pub fn components(&self) -> [f64; N] {
+        match *self {
+            Tolerance::Scalar(v) => [v; N],
+            Tolerance::PerComponent(v) => v,
+        }
+    }
+}
+
+impl<const N: usize> From<f64> for Tolerance<N> {
+    fn from(value: f64) -> Self {
+        Tolerance::Scalar(value)
+    }
+}
+
+impl<const N: usize> From<[f64; N]> for Tolerance<N> {
+    fn from(value: [f64; N]) -> Self {
+        Tolerance::PerComponent(value)
+    }
+}
+
+/// Which states a solution records.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Output {
+    /// The start and every accepted step (the end of the span, or the terminal event, last).
+    #[default]
+    Steps,
+    /// Only these times, reached by the dense output of each step, so that the grid never
+    /// changes the steps taken. They must lie in the span and be strictly monotonic in the
+    /// direction of integration.
+    Times(Vec<f64>),
+}
+
+/// The proportional-integral step-size controller of the adaptive methods.
+///
+/// After a step with error norm `err` (1 is the tolerance) following one with `err_old`, the
+/// next step is `h * safety * err^(-alpha) * err_old^beta`, the factor clamped to
+/// `[min_factor, max_factor]`; after a rejection it never grows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PiController {
+    /// Exponent of the current error.
+    pub alpha: f64,
+    /// Exponent of the previous error (0 gives the classic controller).
+    pub beta: f64,
+    /// Safety factor below 1.
+    pub safety: f64,
+    /// Least factor by which one step may shrink the next.
+    pub min_factor: f64,
+    /// Greatest factor by which one step may grow the next.
+    pub max_factor: f64,
+}
+
+impl PiController {
+    /// Gains for a method whose error estimate is of order `order` (5 for Dopri5's pair: the
+    /// estimate behaves as `h^5`): `beta = 0.04`, `alpha = 1/order - 0.75 beta`, as Hairer,
+    /// Nørsett and Wanner recommend for the Dormand–Prince pair.
+    pub fn for_order(order: u32) -> Self {
+        let beta = 0.04;
+        Self {
+            alpha: 1.0 / f64::from(order) - 0.75 * beta,
+            beta,
+            safety: 0.9,
+            min_factor: 0.2,
+            max_factor: 10.0,
+        }
+    }
+
+    /// The factor for the next step after an accepted one.
+    pub(crate) fn accepted_factor(&self, err: f64, err_old: f64, after_rejection: bool) -> f64 {
+        let factor = if err == 0.0 {
+            self.max_factor
+        } else {
+            self.safety * err.powf(-self.alpha) * err_old.powf(self.beta)
+        };
+        let upper = if after_rejection {
+            1.0
+        } else {
+            self.max_factor
+        };
+        factor.clamp(self.min_factor, upper)
+    }
+
+    /// The factor for the retry after a rejected step (`err > 1` or not finite).
+    pub(crate) fn rejected_factor(&self, err: f64) -> f64 {
+        if !err.is_finite() {
+            return self.min_factor;
+        }
+        (self.safety * err.powf(-self.alpha)).clamp(self.min_factor, 1.0)
+    }
+
+    fn validate(&self) -> Result<()> {
+        let ok = self.alpha.is_finite()
+            && self.alpha > 0.0
+            && self.beta.is_finite()
+            && self.beta >= 0.0
+            && self.safety > 0.0
+            && self.safety <= 1.0
+            && self.min_factor > 0.0
+            && self.min_factor < 1.0
+            && self.max_factor.is_finite()
+            && self.max_factor > 1.0;
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::InvalidSetting {
+                name: "controller",
+                rule: format!(
+                    "needs alpha > 0, beta >= 0, 0 < safety <= 1, 0 < min_factor < 1 < max_factor, all finite; got {self:?}"
+                ),
+            })
+        }
+    }
+}
+
+/// Settings of the adaptive methods ([`super::Dopri5`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdaptiveOptions<const N: usize> {
+    /// Relative tolerance (dimensionless), at least machine epsilon.
+    pub rtol: Tolerance<N>,
+    /// Absolute tolerance, in each component's units; zero is allowed where `rtol` suffices.
+    pub atol: Tolerance<N>,
+    /// The first step's length (time units); `None` chooses it from the problem.
+    pub first_step: Option<f64>,
+    /// The longest step allowed (time units); `None` is no limit.
+    pub max_step: Option<f64>,
+    /// The most steps (accepted ones) before the integration stops with a failure.
+    pub max_steps: usize,
+    /// Whether the solution carries a [`super::DenseSolution`] over the whole span.
+    pub dense: bool,
+    /// The step-size controller; `None` takes the method's own gains.
+    pub controller: Option<PiController>,
+}
+
+impl<const N: usize> Default for AdaptiveOptions<N> {
+    /// `rtol = 1e-6`, `atol = 1e-9`, automatic first step, no step limit, a million steps.
+    fn default() -> Self {
+        Self {
+            rtol: Tolerance::Scalar(1e-6),
+            atol: Tolerance::Scalar(1e-9),
+            first_step: None,
+            max_step: None,
+            max_steps: 1_000_000,
+            dense: false,
+            controller: None,
+        }
+    }
+}
+
+impl<const N: usize> AdaptiveOptions<N> {
+    /// These options with the tolerances `rtol` and `atol`.
+    pub fn with_tolerances(rtol: impl Into<Tolerance<N>>, atol: impl Into<Tolerance<N>>) -> Self {
+        Self {
+            rtol: rtol.into(),
+            atol: atol.into(),
+            ..Self::default()
+        }
+    }
+
+    /// Checks every setting and returns the tolerances per component.
+    pub(crate) fn validated(&self, span: f64) -> Result<([f64; N], [f64; N])> {
+        let rtol = self.rtol.components();
+        let atol = self.atol.components();
+        for (i, &r) in rtol.iter().enumerate() {
+            if !(r.is_finite() && r >= f64::EPSILON) {
+                return Err(Error::InvalidSetting {
+                    name: "rtol",
+                    rule: format!(
+                        "must be finite and at least machine epsilon 2.2e-16; component {i} is {r:e}"
+                    ),
+                });
+            }
+        }
+        for (i, &a) in atol.iter().enumerate() {
+            if !(a.is_finite() && a >= 0.0) {
+                return Err(Error::InvalidSetting {
+                    name: "atol",
+                    rule: format!("must be finite and not negative; component {i} is {a:e}"),
+                });
+            }
+        }
+        if let Some(h) = self.first_step
+            && !(h.is_finite() && h != 0.0 && h.abs() <= span.abs())
+        {
+            return Err(Error::InvalidSetting {
+                name: "first_step",
+                rule: format!(
+                    "must be finite, not zero and no longer than the span {:e}; got {h:e}",
+                    span.abs()
+                ),
+            });
+        }
+        if let Some(h) = self.max_step
+            && (h.is_nan() || h <= 0.0)
+        {
+            return Err(Error::InvalidSetting {
+                name: "max_step",
+                rule: format!("must be positive; got {h:e}"),
+            });
+        }
+        check_max_steps(self.max_steps)?;
+        if let Some(c) = &self.controller {
+            c.validate()?;
+        }
+        Ok((rtol, atol))
+    }
+}
+
+pub(crate) fn check_max_steps(max_steps: usize) -> Result<()> {
+    if max_steps == 0 {
+        return Err(Error::InvalidSetting {
+            name: "max_steps",
+            rule: "must be at least 1".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Checks the span, the initial state and the output grid that every integrator takes.
+pub(crate) fn validate_problem<const N: usize>(
+    t_span: (f64, f64),
+    y0: &[f64; N],
+    output: &Output,
+) -> Result<()> {
+    let (t0, t1) = t_span;
+    if !(t0.is_finite() && t1.is_finite()) {
+        return Err(Error::InvalidSetting {
+            name: "t_span",
+            rule: format!("both ends must be finite; got ({t0:e}, {t1:e})"),
+        });
+    }
+    if t0 == t1 {
+        return Err(Error::InvalidSetting {
+            name: "t_span",
+            rule: format!("must not be empty; both ends are {t0:e}"),
+        });
+    }
+    if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
+        return Err(Error::InvalidState {
+            name: "y0".into(),
+            rule: format!("every component must be finite; component {i} is {}", y0[i]),
+        });
+    }
+    if let Output::Times(times) = output {
+        let forward = t1 > t0;
+        let (lo, hi) = if forward { (t0, t1) } else { (t1, t0) };
+        for (i, &t) in times.iter().enumerate() {
+            if !(t >= lo && t <= hi) {
+                return Err(Error::InvalidSetting {
+                    name: "t_eval",
+                    rule: format!("times must lie in the span [{lo:e}, {hi:e}]; time {i} is {t:e}"),
+                });
+            }
+            if i > 0 {
+                let previous = times[i - 1];
+                let monotonic = if forward { t > previous } else { t < previous };
+                if !monotonic {
+                    return Err(Error::InvalidSetting {
+                        name: "t_eval",
+                        rule: format!(
+                            "times must be strictly {} in the direction of integration; time {i} ({t:e}) follows {previous:e}",
+                            if forward { "increasing" } else { "decreasing" }
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,301 @@
+//! What an integration returns: the states, why it stopped, what it cost, and optionally a
+//! continuous solution.
+
+use std::fmt;
+
+/// The cost of an integration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Stats {
+    /// Evaluations of the right-hand side.
+    pub rhs_evaluations: usize,
+    /// Steps accepted.
+    pub accepted_steps: usize,
+    /// Steps rejected by the error control and retried with a shorter step.
+    pub rejected_steps: usize,
+}
+
+/// Why an integration stopped before the end of its span.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Failure {
+    /// The step the error control asked for fell below what time at `t` can resolve.
+    StepSizeTooSmall {
+        /// Time reached (time units).
+        t: f64,
+        /// The step that was too short (time units).
+        h: f64,
+    },
+    /// The step limit was reached.
+    MaxSteps {
+        /// Time reached.
+        t: f64,
+        /// Steps taken.
+        steps: usize,
+    },
+    /// The right-hand side or the state stopped being finite, however short the step.
+    NonFinite {
+        /// Time reached.
+        t: f64,
+    },
+    /// The system left its domain (for example the separation collapsed to zero).
+    InvalidState {
+        /// Time of the last state inside the domain.
+        t: f64,
+        /// The system's own account of what went wrong.
+        reason: String,
+    },
+    /// The caller asked the integration to stop.
+    Interrupted {
+        /// Time reached.
+        t: f64,
+    },
+}
+
+impl Failure {
+    /// The time of the last state computed.
+    pub fn t(&self) -> f64 {
+        match *self {
+            Failure::StepSizeTooSmall { t, .. }
+            | Failure::MaxSteps { t, .. }
+            | Failure::NonFinite { t }
+            | Failure::InvalidState { t, .. }
+            | Failure::Interrupted { t } => t,
+        }
+    }
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Failure::StepSizeTooSmall { t, h } => {
+                write!(f, "step size {h:e} too small at t = {t:e}")
+            }
+            Failure::MaxSteps { t, steps } => {
+                write!(f, "step limit of {steps} reached at t = {t:e}")
+            }
+            Failure::NonFinite { t } => {
+                write!(
+                    f,
+                    "the state or its derivative is not finite after t = {t:e}"
+                )
+            }
+            Failure::InvalidState { t, reason } => {
+                write!(
+                    f,
+                    "the state left the model's domain after t = {t:e}: {reason}"
+                )
+            }
+            Failure::Interrupted { t } => write!(f, "interrupted at t = {t:e}"),
+        }
+    }
+}
+
+/// How an integration ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Status {
+    /// The end of the span was reached.
+    Finished,
+    /// A terminal event stopped the integration.
+    Event {
+        /// Index of the event in the list given to the integrator.
+        index: usize,
+        /// The event's time.
+        t: f64,
+    },
+    /// The integration failed; the solution holds what was computed before.
+    Failed(Failure),
+}
+
+impl Status {
+    /// True unless the integration failed (a terminal event is a success).
+    pub fn is_success(&self) -> bool {
+        !matches!(self, Status::Failed(_))
+    }
+
+    /// The code scipy's `solve_ivp` would give: 0 finished, 1 terminal event, -1 failed.
+    pub fn code(&self) -> i32 {
+        match self {
+            Status::Finished => 0,
+            Status::Event { .. } => 1,
+            Status::Failed(_) => -1,
+        }
+    }
+}
+
+impl fmt::Display for Status {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Status::Finished => write!(f, "reached the end of the integration span"),
+            Status::Event { index, t } => {
+                write!(f, "terminal event {index} occurred at t = {t:e}")
+            }
+            Status::Failed(failure) => write!(f, "failed: {failure}"),
+        }
+    }
+}
+
+/// An event that occurred.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EventHit<const N: usize> {
+    /// Index of the event in the list given to the integrator.
+    pub index: usize,
+    /// The event's name.
+    pub name: String,
+    /// Time of the zero crossing (time units).
+    pub t: f64,
+    /// State at that time, from the dense output.
+    pub y: [f64; N],
+}
+
+/// The result of an integration. Whatever the status, it holds every state computed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution<const N: usize> {
+    /// Output times, in the order of integration.
+    pub t: Vec<f64>,
+    /// States at those times.
+    pub y: Vec<[f64; N]>,
+    /// How the integration ended.
+    pub status: Status,
+    /// What it cost.
+    pub stats: Stats,
+    /// Events that occurred, in time order.
+    pub events: Vec<EventHit<N>>,
+    /// The continuous solution over the span integrated, when asked for.
+    pub dense: Option<DenseSolution<N>>,
+}
+
+/// The interpolation formula of a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum InterpolantKind {
+    /// Cubic Hermite from the states and derivatives at both ends (third order).
+    Hermite,
+    /// Dormand–Prince's continuous extension of Dopri5 (fourth order).
+    Dopri5,
+}
+
+impl InterpolantKind {
+    /// How many vectors of coefficients one step keeps.
+    pub(crate) fn width(self) -> usize {
+        match self {
+            InterpolantKind::Hermite => 4,
+            InterpolantKind::Dopri5 => 5,
+        }
+    }
+}
+
+/// The interpolant of one step, from `t` to `t + h`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct StepInterpolant<const N: usize, const K: usize> {
+    pub(crate) kind: InterpolantKind,
+    pub(crate) t: f64,
+    pub(crate) h: f64,
+    pub(crate) coefficients: [[f64; N]; K],
+}
+
+impl<const N: usize, const K: usize> StepInterpolant<N, K> {
+    /// The state at time `t` inside the step.
+    pub(crate) fn evaluate(&self, t: f64) -> [f64; N] {
+        evaluate(self.kind, (t - self.t) / self.h, &self.coefficients)
+    }
+}
+
+fn evaluate<const N: usize>(kind: InterpolantKind, theta: f64, c: &[[f64; N]]) -> [f64; N] {
+    let mut y = [0.0; N];
+    let one_minus = 1.0 - theta;
+    match kind {
+        InterpolantKind::Hermite => {
+            // c = [y0, y1 - y0, h f0, h f1]: the cubic through both ends with both slopes.
+            // Written with y1 - y0 so that theta = 0 and 1 give the end states exactly.
+            let h01 = theta * theta * (3.0 - 2.0 * theta);
+            let h10 = theta * one_minus * one_minus;
+            let h11 = -theta * theta * one_minus;
+            for i in 0..N {
+                y[i] = c[0][i] + h01 * c[1][i] + h10 * c[2][i] + h11 * c[3][i];
+            }
+        }
+        InterpolantKind::Dopri5 => {
+            for i in 0..N {
+                y[i] = c[0][i]
+                    + theta
+                        * (c[1][i]
+                            + one_minus * (c[2][i] + theta * (c[3][i] + one_minus * c[4][i])));
+            }
+        }
+    }
+    y
+}
+
+/// The solution as a function of time over the span integrated, built from every step's
+/// interpolant (like scipy's `dense_output=True`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DenseSolution<const N: usize> {
+    kind: InterpolantKind,
+    /// Start time of each step, in the order of integration.
+    starts: Vec<f64>,
+    /// Signed length of each step.
+    lengths: Vec<f64>,
+    /// `kind.width()` coefficient vectors per step.
+    coefficients: Vec<[f64; N]>,
+    /// Where a terminal event cut the last step.
+    cut: Option<f64>,
+}
+
+impl<const N: usize> DenseSolution<N> {
+    pub(crate) fn new(kind: InterpolantKind) -> Self {
+        Self {
+            kind,
+            starts: Vec::new(),
+            lengths: Vec::new(),
+            coefficients: Vec::new(),
+            cut: None,
+        }
+    }
+
+    pub(crate) fn push<const K: usize>(&mut self, step: &StepInterpolant<N, K>) {
+        debug_assert_eq!(step.kind, self.kind);
+        self.starts.push(step.t);
+        self.lengths.push(step.h);
+        self.coefficients.extend_from_slice(&step.coefficients);
+    }
+
+    /// Cuts the last step at time `t` (a terminal event), keeping its interpolant.
+    pub(crate) fn end_at(&mut self, t: f64) {
+        self.cut = Some(t);
+    }
+
+    /// The span covered, `(start, end)` in the order of integration; `None` before any step.
+    pub fn span(&self) -> Option<(f64, f64)> {
+        let first = *self.starts.first()?;
+        let last = self
+            .cut
+            .unwrap_or(self.starts.last()? + self.lengths.last()?);
+        Some((first, last))
+    }
+
+    /// The state at time `t` (time units), or `None` outside the span covered.
+    pub fn evaluate(&self, t: f64) -> Option<[f64; N]> {
+        let (first, last) = self.span()?;
+        let forward = self.lengths[0] > 0.0;
+        let inside = if forward {
+            t >= first && t <= last
+        } else {
+            t <= first && t >= last
+        };
+        if !inside {
+            return None;
+        }
+        // The last step that starts at or before t (in the order of integration).
+        let index = if forward {
+            self.starts.partition_point(|&s| s <= t)
+        } else {
+            self.starts.partition_point(|&s| s >= t)
+        }
+        .saturating_sub(1);
+        let width = self.kind.width();
+        let c = &self.coefficients[index * width..(index + 1) * width];
+        Some(evaluate(
+            self.kind,
+            (t - self.starts[index]) / self.lengths[index],
+            c,
+        ))
+    }
+}

@@ -1,0 +1,82 @@
+//! The step loop allocates nothing: the number of heap allocations of an integration does
+//! not depend on how many steps it takes. One test in this binary, so that no other test's
+//! allocations are counted.
+//!
+//! The counting allocator is the one unsafe code of the workspace: wrapping the system
+//! allocator takes an `unsafe impl`, and this test is where it pays for itself.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use nalgebra::Vector3;
+use springsat::model::Relative;
+use springsat::ode::{AdaptiveOptions, Dopri5, Event, Integrator, Output, Rk4};
+use springsat::{Params, State};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations(run: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    run();
+    ALLOCATIONS.load(Ordering::Relaxed) - before
+}
+
+#[test]
+fn integrations_allocate_the_same_however_many_steps_they_take() {
+    let params = Params::default();
+    let model = Relative::new(params);
+    let r = 7.0e6;
+    let speed = (params.gm / r).sqrt();
+    let state = State {
+        r1: Vector3::new(r + 1.0, 0.0, 0.0),
+        r2: Vector3::new(r - 1.0, 0.0, 0.0),
+        v1: Vector3::new(0.0, speed, 0.001),
+        v2: Vector3::new(0.0, speed, 0.0),
+    };
+    let y0 = springsat::model::RelativeState::from_state(&params, &state).to_flat();
+    let run = |t_end: f64, rtol: f64| {
+        let output = Output::Times(vec![t_end]);
+        // An event that never fires: its function is evaluated on every step.
+        let events = [Event::new("never", |_, y: &[f64; 12]| y[0] + 1e9)];
+        let dopri = Dopri5::new(AdaptiveOptions::with_tolerances(rtol, 1e-3));
+        let adaptive = allocations(|| {
+            let s = dopri
+                .solve(&model, (0.0, t_end), y0, &output, &events)
+                .unwrap();
+            assert!(s.status.is_success());
+        });
+        let fixed = allocations(|| {
+            let s = Rk4::new(1.0)
+                .solve(&model, (0.0, t_end), y0, &output, &events)
+                .unwrap();
+            assert!(s.status.is_success());
+        });
+        (adaptive, fixed)
+    };
+    let short = run(100.0, 1e-8);
+    let long = run(20_000.0, 1e-10);
+    assert_eq!(
+        short, long,
+        "allocations (Dopri5, Rk4): short run {short:?}, long run {long:?}"
+    );
+}

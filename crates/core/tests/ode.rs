@@ -1,0 +1,721 @@
+//! The integrators against exact solutions, and their failure and validation paths.
+
+use std::f64::consts::PI;
+
+use springsat::Error;
+use springsat::ode::{
+    AdaptiveOptions, Direction, Dopri5, Event, Failure, Integrator, OdeSystem, Output, Rk4, Status,
+    Tolerance,
+};
+
+/// x'' = -x: y = (cos t, -sin t) from (1, 0).
+struct Oscillator;
+
+impl OdeSystem<2> for Oscillator {
+    fn rhs(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+        *dydt = [y[1], -y[0]];
+    }
+}
+
+fn oscillator_exact(t: f64) -> [f64; 2] {
+    [t.cos(), -t.sin()]
+}
+
+fn max_error(t: &[f64], y: &[[f64; 2]]) -> f64 {
+    t.iter()
+        .zip(y)
+        .map(|(&t, y)| {
+            let exact = oscillator_exact(t);
+            (y[0] - exact[0]).abs().max((y[1] - exact[1]).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The restricted three-body problem (Earth-Moon, in rotating coordinates), whose Arenstorf
+/// orbit is periodic: a hard test of step-size control (Hairer, Nørsett, Wanner, I.0 and II.4).
+struct Arenstorf;
+
+const MOON: f64 = 0.012277471;
+const ARENSTORF_PERIOD: f64 = 17.065_216_560_157_96;
+const ARENSTORF_START: [f64; 4] = [0.994, 0.0, 0.0, -2.001_585_106_379_082_5];
+
+impl OdeSystem<4> for Arenstorf {
+    fn rhs(&self, _t: f64, y: &[f64; 4], dydt: &mut [f64; 4]) {
+        let earth = 1.0 - MOON;
+        let d1 = ((y[0] + MOON).powi(2) + y[1] * y[1]).powf(1.5);
+        let d2 = ((y[0] - earth).powi(2) + y[1] * y[1]).powf(1.5);
+        dydt[0] = y[2];
+        dydt[1] = y[3];
+        dydt[2] = y[0] + 2.0 * y[3] - earth * (y[0] + MOON) / d1 - MOON * (y[0] - earth) / d2;
+        dydt[3] = y[1] - 2.0 * y[2] - earth * y[1] / d1 - MOON * y[1] / d2;
+    }
+}
+
+#[test]
+fn rk4_global_error_falls_sixteen_fold_when_the_step_halves() {
+    let mut previous = None;
+    for n in [20, 40, 80, 160, 320] {
+        let dt = 10.0 / f64::from(n);
+        let solution = Rk4::new(dt)
+            .solve(&Oscillator, (0.0, 10.0), [1.0, 0.0], &Output::Steps, &[])
+            .unwrap();
+        assert_eq!(solution.t.len(), n as usize + 1);
+        assert_eq!(*solution.t.last().unwrap(), 10.0);
+        assert_eq!(solution.stats.rhs_evaluations, 4 * n as usize);
+        let error = max_error(&solution.t, &solution.y);
+        if let Some(previous) = previous {
+            let ratio: f64 = previous / error;
+            // Fourth order: 2^4 = 16, up to the next term of the error's expansion in dt.
+            assert!((ratio - 16.0).abs() < 1.0, "dt = {dt}: ratio {ratio}");
+        }
+        previous = Some(error);
+    }
+}
+
+#[test]
+fn rk4_lands_exactly_on_the_end_with_a_shorter_last_step() {
+    let solution = Rk4::new(0.3)
+        .solve(&Oscillator, (0.0, 1.0), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    assert_eq!(solution.t, vec![0.0, 0.3, 0.6, 0.8999999999999999, 1.0]);
+    // Backward, and a span that is a whole number of steps up to rounding gets no sliver.
+    let solution = Rk4::new(0.1)
+        .solve(&Oscillator, (0.7, 0.0), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    assert_eq!(solution.t.len(), 8);
+    assert_eq!(*solution.t.last().unwrap(), 0.0);
+}
+
+#[test]
+fn dopri5_error_tracks_its_tolerance() {
+    // Tolerance proportionality: the global error over 16 radians is a fixed multiple of the
+    // tolerance (measured: 4.8 to 5.7), so one decade of tolerance is one decade of error, and
+    // a fifth-order method needs 10^(1/5) = 1.58 times the steps for it.
+    let mut previous: Option<(f64, usize)> = None;
+    for exponent in 4..=12 {
+        let tol = 10f64.powi(-exponent);
+        let solution = Dopri5::with_tolerances(tol, tol)
+            .solve(&Oscillator, (0.0, 16.0), [1.0, 0.0], &Output::Steps, &[])
+            .unwrap();
+        assert_eq!(solution.status, Status::Finished);
+        let error = max_error(&solution.t, &solution.y);
+        let steps = solution.stats.accepted_steps;
+        println!("tol {tol:e}: error {error:e}, steps {steps}");
+        assert!(
+            error > tol && error < 10.0 * tol,
+            "tol {tol:e}: error {error:e}"
+        );
+        if let Some((previous_error, previous_steps)) = previous {
+            let error_ratio = previous_error / error;
+            let step_ratio = steps as f64 / previous_steps as f64;
+            assert!(
+                (7.0..14.0).contains(&error_ratio),
+                "tol {tol:e}: {error_ratio}"
+            );
+            assert!(
+                (1.4..1.8).contains(&step_ratio),
+                "tol {tol:e}: {step_ratio}"
+            );
+        }
+        previous = Some((error, steps));
+    }
+}
+
+#[test]
+fn dopri5_runs_backward_in_time() {
+    let t_end = -7.5;
+    let solution = Dopri5::with_tolerances(1e-11, 1e-11)
+        .solve(&Oscillator, (0.0, t_end), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    assert!(solution.t.windows(2).all(|w| w[1] < w[0]));
+    assert_eq!(*solution.t.last().unwrap(), t_end);
+    assert!(max_error(&solution.t, &solution.y) < 1e-9);
+}
+
+#[test]
+fn dopri5_closes_the_arenstorf_orbit() {
+    let solution = Dopri5::with_tolerances(1e-12, 1e-12)
+        .solve(
+            &Arenstorf,
+            (0.0, ARENSTORF_PERIOD),
+            ARENSTORF_START,
+            &Output::Steps,
+            &[],
+        )
+        .unwrap();
+    assert_eq!(solution.status, Status::Finished);
+    let end = solution.y.last().unwrap();
+    let miss = (0..4)
+        .map(|i| (end[i] - ARENSTORF_START[i]).abs())
+        .fold(0.0, f64::max);
+    println!("Arenstorf: miss {miss:e}, {:?}", solution.stats);
+    // Errors grow along this unstable orbit: a 1e-12 tolerance closes it to 3e-8 (measured).
+    assert!(miss < 1e-6, "{miss:e}");
+    // The step size must vary widely: near the Earth steps are tiny.
+    let steps: Vec<f64> = solution.t.windows(2).map(|w| w[1] - w[0]).collect();
+    let (least, most) = steps
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &h| (a.min(h), b.max(h)));
+    assert!(most / least > 100.0, "{least:e} .. {most:e}");
+}
+
+#[test]
+fn requested_times_do_not_change_the_steps() {
+    let solver = Dopri5::with_tolerances(1e-8, 1e-8);
+    let steps = solver
+        .solve(&Arenstorf, (0.0, 5.0), ARENSTORF_START, &Output::Steps, &[])
+        .unwrap();
+    let times: Vec<f64> = (0..=50).map(|i| 0.1 * f64::from(i)).collect();
+    let grid = solver
+        .solve(
+            &Arenstorf,
+            (0.0, 5.0),
+            ARENSTORF_START,
+            &Output::Times(times.clone()),
+            &[],
+        )
+        .unwrap();
+    assert_eq!(steps.stats, grid.stats);
+    assert_eq!(grid.t, times);
+    assert_eq!(grid.y.last(), steps.y.last());
+}
+
+#[test]
+fn dense_output_between_steps_is_as_accurate_as_the_steps() {
+    let solver = Dopri5::new(AdaptiveOptions {
+        dense: true,
+        ..AdaptiveOptions::with_tolerances(1e-9, 1e-9)
+    });
+    let solution = solver
+        .solve(&Oscillator, (0.0, 12.0), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    let at_steps = max_error(&solution.t, &solution.y);
+    let dense = solution.dense.as_ref().unwrap();
+    assert_eq!(dense.span(), Some((0.0, 12.0)));
+    let mut between = 0.0f64;
+    for w in solution.t.windows(2) {
+        for theta in [0.1, 0.25, 0.5, 0.75, 0.9] {
+            let t = w[0] + theta * (w[1] - w[0]);
+            let y = dense.evaluate(t).unwrap();
+            between = between.max(max_error(&[t], &[y]));
+        }
+    }
+    println!("error at steps {at_steps:e}, between {between:e}");
+    // The fourth-order interpolant's own error is of the order of the local error of a
+    // step, far below the global error accumulated over the span.
+    assert!(between < 2.0 * at_steps, "{between:e} vs {at_steps:e}");
+    assert!(dense.evaluate(12.5).is_none() && dense.evaluate(-0.1).is_none());
+}
+
+/// y' = p(t) for a polynomial p: the interpolant of a fourth-order continuous extension is
+/// exact for p of degree 3 (y of degree 4).
+struct Quadrature;
+
+impl OdeSystem<1> for Quadrature {
+    fn rhs(&self, t: f64, _y: &[f64; 1], dydt: &mut [f64; 1]) {
+        dydt[0] = 4.0 * t * t * t - 3.0 * t * t + 2.0 * t - 1.0;
+    }
+}
+
+#[test]
+fn the_continuous_extension_is_exact_for_quartics() {
+    let options = AdaptiveOptions {
+        dense: true,
+        first_step: Some(0.7),
+        max_step: Some(0.7),
+        ..AdaptiveOptions::with_tolerances(1e-3, 1e-3)
+    };
+    let solution = Dopri5::new(options)
+        .solve(&Quadrature, (0.0, 2.0), [0.0], &Output::Steps, &[])
+        .unwrap();
+    let dense = solution.dense.unwrap();
+    for i in 0..=40 {
+        let t = 0.05 * f64::from(i);
+        let exact = t.powi(4) - t.powi(3) + t * t - t;
+        let y = dense.evaluate(t).unwrap()[0];
+        assert!(
+            (y - exact).abs() < 1e-14 * (1.0 + exact.abs()),
+            "t = {t}: {y} vs {exact}"
+        );
+    }
+}
+
+#[test]
+fn events_are_located_to_rounding_in_time() {
+    // x = cos t is zero at pi/2 + n pi; falling at pi/2 + 2n pi.
+    let events = [
+        Event::new("x = 0", |_, y: &[f64; 2]| y[0]),
+        Event::new("x falls through 0", |_, y: &[f64; 2]| y[0]).direction(Direction::Falling),
+    ];
+    let solution = Dopri5::with_tolerances(1e-12, 1e-12)
+        .solve(
+            &Oscillator,
+            (0.0, 20.0),
+            [1.0, 0.0],
+            &Output::Steps,
+            &events,
+        )
+        .unwrap();
+    let all: Vec<f64> = solution
+        .events
+        .iter()
+        .filter(|e| e.index == 0)
+        .map(|e| e.t)
+        .collect();
+    let falling: Vec<f64> = solution
+        .events
+        .iter()
+        .filter(|e| e.index == 1)
+        .map(|e| e.t)
+        .collect();
+    assert_eq!(all.len(), 6);
+    assert_eq!(falling.len(), 3);
+    for (n, t) in all.iter().enumerate() {
+        let exact = PI / 2.0 + n as f64 * PI;
+        // The dense output's error (about the tolerance) bounds the zero's position.
+        assert!((t - exact).abs() < 1e-10, "{t} vs {exact}");
+    }
+    for (n, t) in falling.iter().enumerate() {
+        assert!((t - (PI / 2.0 + 2.0 * n as f64 * PI)).abs() < 1e-10);
+    }
+    assert!(solution.events.windows(2).all(|w| w[0].t <= w[1].t));
+    assert_eq!(solution.status, Status::Finished);
+}
+
+#[test]
+fn a_terminal_event_stops_the_integration_and_keeps_the_solution() {
+    let events = [Event::new("x = 0", |_, y: &[f64; 2]| y[0]).terminal()];
+    for output in [Output::Steps, Output::Times(vec![0.5, 1.0, 1.5, 2.0])] {
+        let solution = Dopri5::with_tolerances(1e-12, 1e-12)
+            .solve(&Oscillator, (0.0, 10.0), [1.0, 0.0], &output, &events)
+            .unwrap();
+        let Status::Event { index: 0, t } = solution.status else {
+            panic!("{:?}", solution.status)
+        };
+        assert!((t - PI / 2.0).abs() < 1e-11);
+        assert_eq!(solution.events.len(), 1);
+        assert!(solution.events[0].y[0].abs() < 1e-11);
+        assert!(solution.status.is_success());
+        match output {
+            Output::Steps => assert_eq!(*solution.t.last().unwrap(), t),
+            Output::Times(_) => assert_eq!(solution.t, vec![0.5, 1.0, 1.5]),
+        }
+    }
+}
+
+#[test]
+fn rk4_events_use_the_hermite_interpolant() {
+    let events = [Event::new("x = 0", |_, y: &[f64; 2]| y[0]).terminal()];
+    let solution = Rk4::new(0.01)
+        .solve(
+            &Oscillator,
+            (0.0, 10.0),
+            [1.0, 0.0],
+            &Output::Steps,
+            &events,
+        )
+        .unwrap();
+    let Status::Event { t, .. } = solution.status else {
+        panic!()
+    };
+    // Third-order interpolation of a fourth-order solution: error about dt^4.
+    assert!((t - PI / 2.0).abs() < 1e-8, "{t}");
+}
+
+/// y' = y^2 from y(0) = 1: y = 1 / (1 - t), which blows up at t = 1.
+struct Blowup;
+
+impl OdeSystem<1> for Blowup {
+    fn rhs(&self, _t: f64, y: &[f64; 1], dydt: &mut [f64; 1]) {
+        dydt[0] = y[0] * y[0];
+    }
+}
+
+#[test]
+fn a_singularity_fails_with_the_solution_up_to_it() {
+    let solution = Dopri5::with_tolerances(1e-10, 1e-10)
+        .solve(&Blowup, (0.0, 2.0), [1.0], &Output::Steps, &[])
+        .unwrap();
+    let Status::Failed(failure) = &solution.status else {
+        panic!("{:?}", solution.status)
+    };
+    assert!(matches!(
+        failure,
+        Failure::StepSizeTooSmall { .. } | Failure::NonFinite { .. }
+    ));
+    let t_last = *solution.t.last().unwrap();
+    assert_eq!(failure.t(), t_last);
+    assert!(t_last < 1.0 && t_last > 1.0 - 1e-6, "{t_last}");
+    for (t, y) in solution.t.iter().zip(&solution.y) {
+        let exact = 1.0 / (1.0 - t);
+        assert!((y[0] - exact).abs() <= 1e-6 * exact * exact, "t = {t}");
+    }
+    assert!(!solution.status.is_success());
+}
+
+#[test]
+fn the_step_limit_keeps_the_steps_taken() {
+    let options = AdaptiveOptions {
+        max_steps: 7,
+        ..AdaptiveOptions::with_tolerances(1e-10, 1e-10)
+    };
+    let solution = Dopri5::new(options)
+        .solve(&Oscillator, (0.0, 100.0), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    assert_eq!(
+        solution.status,
+        Status::Failed(Failure::MaxSteps {
+            t: *solution.t.last().unwrap(),
+            steps: 7
+        })
+    );
+    assert_eq!(solution.t.len(), 8);
+    assert!(max_error(&solution.t, &solution.y) < 1e-9);
+    let mut rk4 = Rk4::new(0.1);
+    rk4.max_steps = 5;
+    let solution = rk4
+        .solve(&Oscillator, (0.0, 100.0), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    assert!(matches!(
+        solution.status,
+        Status::Failed(Failure::MaxSteps { steps: 5, .. })
+    ));
+    assert_eq!(solution.t.len(), 6);
+}
+
+/// The oscillator on the domain x > -0.5.
+struct Fenced;
+
+impl OdeSystem<2> for Fenced {
+    fn rhs(&self, t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+        Oscillator.rhs(t, y, dydt);
+    }
+    fn check_state(&self, _t: f64, y: &[f64; 2]) -> Result<(), String> {
+        if y[0] > -0.5 {
+            Ok(())
+        } else {
+            Err(format!("x = {} left the fence", y[0]))
+        }
+    }
+}
+
+#[test]
+fn leaving_the_domain_fails_and_keeps_the_states_inside() {
+    for solution in [
+        Dopri5::with_tolerances(1e-9, 1e-9).solve(
+            &Fenced,
+            (0.0, 10.0),
+            [1.0, 0.0],
+            &Output::Steps,
+            &[],
+        ),
+        Rk4::new(0.01).solve(&Fenced, (0.0, 10.0), [1.0, 0.0], &Output::Steps, &[]),
+    ] {
+        let solution = solution.unwrap();
+        let Status::Failed(Failure::InvalidState { t, reason }) = &solution.status else {
+            panic!("{:?}", solution.status)
+        };
+        assert!(reason.contains("fence"));
+        assert_eq!(t, solution.t.last().unwrap());
+        assert!(solution.y.iter().all(|y| y[0] > -0.5));
+        // x = cos t reaches -0.5 at 2 pi / 3.
+        assert!(*t < 2.0 * PI / 3.0 && *t > 2.0);
+    }
+    let error = Rk4::new(0.1)
+        .solve(&Fenced, (0.0, 1.0), [-1.0, 0.0], &Output::Steps, &[])
+        .unwrap_err();
+    assert!(
+        matches!(error, Error::InvalidState { ref name, .. } if name == "y0"),
+        "{error}"
+    );
+}
+
+/// A derivative that turns NaN past t = 1.
+struct Poisoned;
+
+impl OdeSystem<1> for Poisoned {
+    fn rhs(&self, t: f64, _y: &[f64; 1], dydt: &mut [f64; 1]) {
+        dydt[0] = if t > 1.0 { f64::NAN } else { 1.0 };
+    }
+}
+
+#[test]
+fn a_non_finite_derivative_fails_without_polluting_the_output() {
+    for solution in [
+        Dopri5::with_tolerances(1e-9, 1e-9).solve(
+            &Poisoned,
+            (0.0, 3.0),
+            [0.0],
+            &Output::Steps,
+            &[],
+        ),
+        Rk4::new(0.25).solve(&Poisoned, (0.0, 3.0), [0.0], &Output::Steps, &[]),
+    ] {
+        let solution = solution.unwrap();
+        assert!(
+            matches!(solution.status, Status::Failed(Failure::NonFinite { .. })),
+            "{:?}",
+            solution.status
+        );
+        assert!(solution.y.iter().all(|y| y[0].is_finite()));
+        assert!(*solution.t.last().unwrap() <= 1.0);
+    }
+}
+
+#[test]
+fn an_interrupt_stops_the_integration_with_what_it_has() {
+    let mut calls = 0;
+    let mut interrupt = || {
+        calls += 1;
+        calls > 2
+    };
+    let solution = Rk4::new(1e-3)
+        .solve_with_interrupt(
+            &Oscillator,
+            (0.0, 100.0),
+            [1.0, 0.0],
+            &Output::Steps,
+            &[],
+            &mut interrupt,
+        )
+        .unwrap();
+    assert!(matches!(
+        solution.status,
+        Status::Failed(Failure::Interrupted { .. })
+    ));
+    // Asked before steps 0, 64 and 128: it stops before step 128.
+    assert_eq!(solution.t.len(), 129);
+}
+
+fn setting_error<T: std::fmt::Debug>(result: Result<T, Error>) -> (String, String) {
+    match result.unwrap_err() {
+        Error::InvalidSetting { name, rule } => (name.to_string(), rule),
+        Error::InvalidState { name, rule } => (name, rule),
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn every_invalid_setting_is_named() {
+    let solve = |options: AdaptiveOptions<2>, span: (f64, f64), y0: [f64; 2], output: Output| {
+        Dopri5::new(options).solve(&Oscillator, span, y0, &output, &[])
+    };
+    let ok = AdaptiveOptions::<2>::default();
+    let cases: Vec<(&str, Result<_, Error>)> = vec![
+        (
+            "t_span",
+            solve(ok.clone(), (1.0, 1.0), [1.0, 0.0], Output::Steps),
+        ),
+        (
+            "t_span",
+            solve(ok.clone(), (0.0, f64::INFINITY), [1.0, 0.0], Output::Steps),
+        ),
+        (
+            "t_span",
+            solve(ok.clone(), (f64::NAN, 1.0), [1.0, 0.0], Output::Steps),
+        ),
+        (
+            "y0",
+            solve(ok.clone(), (0.0, 1.0), [f64::NAN, 0.0], Output::Steps),
+        ),
+        (
+            "rtol",
+            solve(
+                AdaptiveOptions {
+                    rtol: Tolerance::Scalar(0.0),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "rtol",
+            solve(
+                AdaptiveOptions {
+                    rtol: Tolerance::Scalar(-1e-6),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "rtol",
+            solve(
+                AdaptiveOptions {
+                    rtol: Tolerance::PerComponent([1e-6, 1e-17]),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "rtol",
+            solve(
+                AdaptiveOptions {
+                    rtol: Tolerance::Scalar(f64::NAN),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "atol",
+            solve(
+                AdaptiveOptions {
+                    atol: Tolerance::Scalar(-1.0),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "atol",
+            solve(
+                AdaptiveOptions {
+                    atol: Tolerance::PerComponent([1.0, f64::INFINITY]),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "first_step",
+            solve(
+                AdaptiveOptions {
+                    first_step: Some(0.0),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "first_step",
+            solve(
+                AdaptiveOptions {
+                    first_step: Some(2.0),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "max_step",
+            solve(
+                AdaptiveOptions {
+                    max_step: Some(0.0),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "max_step",
+            solve(
+                AdaptiveOptions {
+                    max_step: Some(f64::NAN),
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "max_steps",
+            solve(
+                AdaptiveOptions {
+                    max_steps: 0,
+                    ..ok.clone()
+                },
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Steps,
+            ),
+        ),
+        (
+            "t_eval",
+            solve(
+                ok.clone(),
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Times(vec![0.5, 1.5]),
+            ),
+        ),
+        (
+            "t_eval",
+            solve(
+                ok.clone(),
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Times(vec![0.5, 0.5]),
+            ),
+        ),
+        (
+            "t_eval",
+            solve(
+                ok.clone(),
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Times(vec![0.6, 0.5]),
+            ),
+        ),
+        (
+            "t_eval",
+            solve(
+                ok.clone(),
+                (1.0, 0.0),
+                [1.0, 0.0],
+                Output::Times(vec![0.5, 0.6]),
+            ),
+        ),
+        (
+            "t_eval",
+            solve(
+                ok.clone(),
+                (0.0, 1.0),
+                [1.0, 0.0],
+                Output::Times(vec![f64::NAN]),
+            ),
+        ),
+    ];
+    for (name, result) in cases {
+        let (got, rule) = setting_error(result);
+        assert_eq!(got, name, "{rule}");
+        assert!(!rule.is_empty());
+    }
+    for dt in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        let (name, rule) = setting_error(Rk4::new(dt).solve(
+            &Oscillator,
+            (0.0, 1.0),
+            [1.0, 0.0],
+            &Output::Steps,
+            &[],
+        ));
+        assert_eq!(name, "dt");
+        assert!(rule.contains("positive"), "{rule}");
+    }
+    let mut rk4 = Rk4::new(0.1);
+    rk4.max_steps = 0;
+    assert_eq!(
+        setting_error(rk4.solve(&Oscillator, (0.0, 1.0), [1.0, 0.0], &Output::Steps, &[])).0,
+        "max_steps"
+    );
+}
