@@ -13,6 +13,8 @@
 //!   invariants (energy, angular momentum, Jacobi integral, dissipation rate).
 //! - [`frames`]: the map between the inertial and the rotating frame.
 //! - [`ode`]: integrators generic over any fixed-size ODE system.
+//! - [`simulate`]: one call from an initial state to a trajectory, in the relative
+//!   formulation by default.
 //! - [`error`]: the one error type of the crate.
 
 pub mod error;
@@ -20,10 +22,15 @@ pub mod frames;
 pub mod model;
 pub mod ode;
 pub mod params;
+pub mod simulate;
 pub mod state;
 
 pub use error::Error;
 pub use params::Params;
+pub use simulate::{
+    BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
+    TrajectoryEvent, simulate, simulate_with_interrupt,
+};
 pub use state::State;
 
 /// The version of this crate.

@@ -35,7 +35,7 @@ mod adaptive;
 mod dopri5;
 mod events;
 mod rk4;
-mod settings;
+pub(crate) mod settings;
 mod solution;
 
 pub use dopri5::Dopri5;

@@ -1,0 +1,488 @@
+//! Simulations of the satellite: one call from an initial state to a trajectory, in the
+//! formulation, frame and method asked for, with the satellite's derived quantities.
+//!
+//! The default formulation is [`Formulation::Relative`] (centre of mass and separation),
+//! which keeps the separation's digits: at 7000 km from the planet a 2 m satellite's
+//! separation is 3e-7 of its position, and absolute coordinates round it to about 1e-9 m
+//! per step, more than a stiff spring's extension. Use [`Formulation::Inertial`] (eq. 4) or
+//! [`Formulation::Rotating`] (eq. 20) to compare with the paper's equations as written.
+
+use crate::error::{Error, Result};
+use crate::frames::{inertial_to_rotating, rotating_to_inertial};
+use crate::model::{Attitude, Inertial, Model, Relative, RelativeState, Rotating, attitude};
+use crate::ode::settings::validate_problem;
+use crate::ode::{
+    AdaptiveOptions, Direction, Dopri5, Event, Integrator, Output, Rk4, Solution, Stats, Status,
+    Tolerance,
+};
+use crate::params::Params;
+use crate::state::{FlatState, State};
+
+/// Which equations of motion are integrated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Formulation {
+    /// Centre of mass and separation in the inertial frame, with the difference of the two
+    /// gravities computed without cancellation (the [`Relative`] model): the separation and
+    /// the spring's extension keep full relative precision.
+    #[default]
+    Relative,
+    /// Both points in the inertial frame, paper eq. (4) (the [`Inertial`] model).
+    Inertial,
+    /// Both points in axes turning about `Oz`, paper eq. (20) (the [`Rotating`] model); the
+    /// rate is [`SimulationOptions::rotating_omega`].
+    Rotating,
+}
+
+/// A frame in which states are given or returned.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Frame {
+    /// The inertial frame `Oxyz` of the planet's centre.
+    #[default]
+    Inertial,
+    /// Axes turning about `Oz` at `omega` (rad/s), which coincide with the inertial ones at
+    /// `t = 0` (paper eqs. 15-16).
+    Rotating {
+        /// Rotation rate, rad/s.
+        omega: f64,
+    },
+}
+
+/// The initial state of a simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Initial {
+    /// Positions and velocities of both points in `frame`.
+    State {
+        /// The frame of `state`.
+        frame: Frame,
+        /// Positions (m) and velocities (m/s).
+        state: State,
+    },
+    /// Centre of mass and separation in the inertial frame, for example an equilibrium
+    /// plus a perturbation of the separation: the separation's digits are kept, where
+    /// [`Initial::State`] would round it to the precision of the absolute positions.
+    Relative(RelativeState),
+}
+
+/// The integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Method {
+    /// Dormand–Prince 5(4), adaptive ([`Dopri5`]).
+    #[default]
+    Dopri5,
+    /// The classical Runge–Kutta method with the fixed step `dt` (s) ([`Rk4`]).
+    Rk4 {
+        /// The step, s.
+        dt: f64,
+    },
+}
+
+/// Events the model offers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BuiltinEvent {
+    /// Either point reaches the planet's surface (terminal): `min(|r1|, |r2|) - R` falls
+    /// through zero.
+    Impact,
+}
+
+impl BuiltinEvent {
+    /// The event's name, as in messages and in Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            BuiltinEvent::Impact => "impact",
+        }
+    }
+
+    fn event<M: Model + Copy + Send + Sync + 'static>(self, model: M) -> Event<12> {
+        match self {
+            BuiltinEvent::Impact => {
+                let surface = model.params().planet_radius;
+                Event::new(self.name(), move |_, y: &FlatState| {
+                    let (r1, r2) = model.radii(y);
+                    r1.min(r2) - surface
+                })
+                .direction(Direction::Falling)
+                .terminal()
+            }
+        }
+    }
+}
+
+/// How a simulation runs and what it returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationOptions {
+    /// The equations integrated.
+    pub formulation: Formulation,
+    /// The integration method.
+    pub method: Method,
+    /// Relative tolerance of the adaptive method (dimensionless); ignored by `Rk4`.
+    pub rtol: f64,
+    /// Absolute tolerance of the adaptive method in the units of the formulation's state
+    /// (`[R, d, V, d']` for [`Formulation::Relative`], `[r1, r2, v1, v2]` otherwise); `None`
+    /// takes `rtol` times the model's state scales at the start (for the relative model:
+    /// the orbit for `R, V`, the satellite's size for `d, d'`). Ignored by `Rk4`.
+    pub atol: Option<Tolerance<12>>,
+    /// First step of the adaptive method, s; `None` chooses it.
+    pub first_step: Option<f64>,
+    /// Longest step of the adaptive method, s; `None` is no limit.
+    pub max_step: Option<f64>,
+    /// The most steps before the simulation stops with a failure.
+    pub max_steps: usize,
+    /// Output times (s), strictly monotonic in the direction of integration; `None` returns
+    /// every step.
+    pub t_eval: Option<Vec<f64>>,
+    /// The frame of the returned states.
+    pub output_frame: Frame,
+    /// Rate of the frame of [`Formulation::Rotating`] (rad/s); `None` takes the rate of the
+    /// output frame if it rotates, else that of the initial state's frame.
+    pub rotating_omega: Option<f64>,
+    /// Events to watch.
+    pub events: Vec<BuiltinEvent>,
+}
+
+impl Default for SimulationOptions {
+    /// The relative formulation with Dopri5 at `rtol = 1e-9`, default `atol`, a million
+    /// steps, output at every step in the inertial frame, and the impact event.
+    fn default() -> Self {
+        Self {
+            formulation: Formulation::Relative,
+            method: Method::Dopri5,
+            rtol: 1e-9,
+            atol: None,
+            first_step: None,
+            max_step: None,
+            max_steps: 1_000_000,
+            t_eval: None,
+            output_frame: Frame::Inertial,
+            rotating_omega: None,
+            events: vec![BuiltinEvent::Impact],
+        }
+    }
+}
+
+/// An event that occurred during a simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryEvent {
+    /// The event's name.
+    pub name: String,
+    /// Its time, s.
+    pub t: f64,
+    /// The state then, `[r1, r2, v1, v2]` in the output frame.
+    pub y: FlatState,
+    /// Centre of mass and separation then, inertial frame.
+    pub relative: RelativeState,
+}
+
+/// The result of a simulation: every state computed, whatever the status.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Output times, s.
+    pub t: Vec<f64>,
+    /// States `[r1, r2, v1, v2]` (m, m/s) in the output frame.
+    pub y: Vec<FlatState>,
+    /// Centre of mass and separation (inertial frame) at the same times, at the precision of
+    /// the formulation integrated: full precision of the separation for the relative one.
+    pub relative: Vec<RelativeState>,
+    /// How the simulation ended.
+    pub status: Status,
+    /// What it cost.
+    pub stats: Stats,
+    /// Events that occurred, in time order.
+    pub events: Vec<TrajectoryEvent>,
+}
+
+impl Trajectory {
+    /// Separation, extension, pitch and roll (and rates) at every output time.
+    pub fn attitudes(&self, params: &Params) -> Vec<Attitude> {
+        self.relative.iter().map(|s| attitude(params, s)).collect()
+    }
+
+    /// Whether the simulation reached the end of its span or a terminal event.
+    pub fn success(&self) -> bool {
+        self.status.is_success()
+    }
+}
+
+/// Simulates the satellite with `params` from `initial` at `t_span.0` to `t_span.1` (s).
+///
+/// Errors name the input that broke a rule (parameters, initial state, frame rates, span,
+/// settings); an integration that cannot go on returns its trajectory so far, with a status
+/// that says why.
+pub fn simulate(
+    params: &Params,
+    initial: &Initial,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+) -> Result<Trajectory> {
+    simulate_with_interrupt(params, initial, t_span, options, &mut || false)
+}
+
+/// [`simulate`], asking `interrupt` every few dozen steps whether to stop (for example on
+/// Ctrl-C); it stops with [`crate::ode::Failure::Interrupted`] and the trajectory so far.
+pub fn simulate_with_interrupt(
+    params: &Params,
+    initial: &Initial,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    interrupt: &mut dyn FnMut() -> bool,
+) -> Result<Trajectory> {
+    params.validate()?;
+    check_frame("output_frame", options.output_frame)?;
+    if let Initial::State { frame, .. } = initial {
+        check_frame("initial frame", *frame)?;
+    }
+    let output = match &options.t_eval {
+        Some(times) => Output::Times(times.clone()),
+        None => Output::Steps,
+    };
+    // The span first, since the start time enters the frame conversions.
+    validate_problem(t_span, &[0.0; 12], &output)?;
+    let t0 = t_span.0;
+    let start = StartState::new(params, initial, t0)?;
+    match options.formulation {
+        Formulation::Relative => {
+            let model = Relative::new(*params);
+            let y0 = start.relative.to_flat();
+            run(model, y0, t_span, &output, options, interrupt, |_, y| {
+                RelativeState::from_flat(y)
+            })
+        }
+        Formulation::Inertial => {
+            let model = Inertial::new(*params);
+            let y0 = start.inertial.to_flat();
+            run(
+                model,
+                y0,
+                t_span,
+                &output,
+                options,
+                interrupt,
+                move |t, y| model.relative_state(t, y),
+            )
+        }
+        Formulation::Rotating => {
+            let omega = rotating_rate(initial, options)?;
+            let model = Rotating::new(*params, omega);
+            let y0 = match initial {
+                // Already in these axes: no round trip through the inertial frame.
+                Initial::State {
+                    frame: Frame::Rotating { omega: w },
+                    state,
+                } if *w == omega => state.to_flat(),
+                _ => inertial_to_rotating(&start.inertial, omega, t0).to_flat(),
+            };
+            run(
+                model,
+                y0,
+                t_span,
+                &output,
+                options,
+                interrupt,
+                move |t, y| model.relative_state(t, y),
+            )
+        }
+    }
+}
+
+/// The initial state in both inertial forms, validated.
+struct StartState {
+    inertial: State,
+    relative: RelativeState,
+}
+
+impl StartState {
+    fn new(params: &Params, initial: &Initial, t0: f64) -> Result<Self> {
+        match initial {
+            Initial::State { frame, state } => {
+                state.validate(params)?;
+                let inertial = match frame {
+                    Frame::Inertial => *state,
+                    Frame::Rotating { omega } => rotating_to_inertial(state, *omega, t0),
+                };
+                Ok(Self {
+                    inertial,
+                    relative: RelativeState::from_state(params, &inertial),
+                })
+            }
+            Initial::Relative(relative) => {
+                let y = relative.to_flat();
+                let names = ["com", "separation", "com_velocity", "separation_velocity"];
+                if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+                    return Err(Error::InvalidState {
+                        name: names[i / 3].to_string(),
+                        rule: format!("component {} is {}, must be a finite number", i % 3, y[i]),
+                    });
+                }
+                let inertial = relative.to_state(params);
+                if relative.separation.norm_squared() == 0.0 {
+                    return Err(Error::InvalidState {
+                        name: "separation".into(),
+                        rule: "is zero; the spring's direction is undefined at zero separation"
+                            .into(),
+                    });
+                }
+                // Only the surface remains to check: the absolute positions may round a tiny
+                // separation to zero, which the relative formulation does not mind.
+                for (name, r) in [("r1", inertial.r1), ("r2", inertial.r2)] {
+                    let radius = r.norm();
+                    if radius <= params.planet_radius {
+                        return Err(Error::InvalidState {
+                            name: name.into(),
+                            rule: format!(
+                                "|{name}| = {radius} m is not above the planet's surface (radius {} m)",
+                                params.planet_radius
+                            ),
+                        });
+                    }
+                }
+                Ok(Self {
+                    inertial,
+                    relative: *relative,
+                })
+            }
+        }
+    }
+}
+
+fn check_frame(name: &'static str, frame: Frame) -> Result<()> {
+    match frame {
+        Frame::Rotating { omega } if !omega.is_finite() => Err(Error::InvalidSetting {
+            name,
+            rule: format!("the frame's rate omega must be finite; got {omega}"),
+        }),
+        _ => Ok(()),
+    }
+}
+
+fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> {
+    let omega = match (options.rotating_omega, options.output_frame, initial) {
+        (Some(omega), _, _) => omega,
+        (None, Frame::Rotating { omega }, _) => omega,
+        (
+            None,
+            _,
+            Initial::State {
+                frame: Frame::Rotating { omega },
+                ..
+            },
+        ) => *omega,
+        _ => {
+            return Err(Error::InvalidSetting {
+                name: "rotating_omega",
+                rule: "the rotating formulation needs its frame's rate: set it, or give the \
+                       initial state or the output in a rotating frame"
+                    .into(),
+            });
+        }
+    };
+    if !omega.is_finite() {
+        return Err(Error::InvalidSetting {
+            name: "rotating_omega",
+            rule: format!("must be finite; got {omega}"),
+        });
+    }
+    Ok(omega)
+}
+
+#[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
+fn run<M, F>(
+    model: M,
+    y0: FlatState,
+    t_span: (f64, f64),
+    output: &Output,
+    options: &SimulationOptions,
+    interrupt: &mut dyn FnMut() -> bool,
+    relative_of: F,
+) -> Result<Trajectory>
+where
+    M: Model + Copy + Send + Sync + 'static,
+    F: Fn(f64, &FlatState) -> RelativeState,
+{
+    let events: Vec<Event<12>> = options.events.iter().map(|e| e.event(model)).collect();
+    let solution = match options.method {
+        Method::Dopri5 => {
+            let atol = options.atol.unwrap_or_else(|| {
+                Tolerance::PerComponent(model.state_scales(&y0).map(|s| options.rtol * s))
+            });
+            let adaptive = AdaptiveOptions {
+                rtol: Tolerance::Scalar(options.rtol),
+                atol,
+                first_step: options.first_step,
+                max_step: options.max_step,
+                max_steps: options.max_steps,
+                dense: false,
+                controller: None,
+            };
+            Dopri5::new(adaptive)
+                .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+        }
+        Method::Rk4 { dt } => {
+            for (name, set) in [
+                ("first_step", options.first_step),
+                ("max_step", options.max_step),
+            ] {
+                if set.is_some() {
+                    return Err(Error::InvalidSetting {
+                        name,
+                        rule: "applies to the adaptive method only; Rk4 takes the fixed step dt"
+                            .into(),
+                    });
+                }
+            }
+            let rk4 = Rk4 {
+                dt,
+                max_steps: options.max_steps,
+                dense: false,
+            };
+            rk4.solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+        }
+    };
+    Ok(trajectory(
+        &model,
+        solution,
+        options.output_frame,
+        &relative_of,
+    ))
+}
+
+fn trajectory<M: Model>(
+    model: &M,
+    solution: Solution<12>,
+    frame: Frame,
+    relative_of: &dyn Fn(f64, &FlatState) -> RelativeState,
+) -> Trajectory {
+    let in_frame = |t: f64, y: &FlatState| {
+        let inertial = model.to_inertial(t, y);
+        match frame {
+            Frame::Inertial => inertial.to_flat(),
+            Frame::Rotating { omega } => inertial_to_rotating(&inertial, omega, t).to_flat(),
+        }
+    };
+    let events = solution
+        .events
+        .iter()
+        .map(|hit| TrajectoryEvent {
+            name: hit.name.clone(),
+            t: hit.t,
+            y: in_frame(hit.t, &hit.y),
+            relative: relative_of(hit.t, &hit.y),
+        })
+        .collect();
+    Trajectory {
+        y: solution
+            .t
+            .iter()
+            .zip(&solution.y)
+            .map(|(&t, y)| in_frame(t, y))
+            .collect(),
+        relative: solution
+            .t
+            .iter()
+            .zip(&solution.y)
+            .map(|(&t, y)| relative_of(t, y))
+            .collect(),
+        t: solution.t,
+        status: solution.status,
+        stats: solution.stats,
+        events,
+    }
+}
