@@ -2,6 +2,8 @@
 //! angular momentum are conserved without friction; with friction, angular momentum is
 //! conserved and the energy falls by exactly the dissipation integrated along the motion.
 
+use std::f64::consts::{PI, TAU};
+
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use springsat::Params;
@@ -48,7 +50,7 @@ fn cases(with_friction: bool) -> impl Strategy<Value = Case> {
             1.0f64..50.0,
         ),
         (-3.0f64..-1.0, 0.5f64..5.0, -2.0f64..0.0),
-        (0.0f64..3.14, 0.0f64..6.28, 0.0f64..1.0),
+        (0.0f64..PI, 0.0f64..TAU, 0.0f64..1.0),
         (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0, 0.5f64..3.0),
         (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
     )
@@ -76,7 +78,7 @@ fn cases(with_friction: bool) -> impl Strategy<Value = Case> {
             let (sn, cn) = node.sin_cos();
             let p = Vector3::new(cn, sn, 0.0);
             let q = Vector3::new(-sn * ci, cn * ci, si);
-            let (sp, cp) = (6.28 * phase).sin_cos();
+            let (sp, cp) = (TAU * phase).sin_cos();
             let e_r = cp * p + sp * q;
             let e_t = -sp * p + cp * q;
             let speed = (gm / radius).sqrt();
@@ -87,7 +89,7 @@ fn cases(with_friction: bool) -> impl Strategy<Value = Case> {
                 com_velocity: speed * e_t,
                 separation_velocity: spin.3 * Vector3::new(spin.0, spin.1, spin.2),
             };
-            let period = 6.283 * (radius.powi(3) / gm).sqrt();
+            let period = TAU * (radius.powi(3) / gm).sqrt();
             Case {
                 params,
                 start,
