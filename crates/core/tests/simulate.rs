@@ -1,0 +1,513 @@
+//! The simulate API: formulations and frames agree, events and failures keep the
+//! trajectory, every invalid input is named.
+
+use std::f64::consts::PI;
+
+use nalgebra::Vector3;
+use springsat::frames::inertial_to_rotating;
+use springsat::model::RelativeState;
+use springsat::ode::{Failure, Status, Tolerance};
+use springsat::{
+    BuiltinEvent, Error, Formulation, Frame, Initial, Method, Params, SimulationOptions, State,
+    simulate, simulate_with_interrupt,
+};
+
+/// A satellite near a circular orbit at 7000 km, stretched, tilted and tumbling a little.
+fn perturbed_start(p: &Params) -> State {
+    let r = 7.0e6;
+    let v = (p.gm / r).sqrt();
+    RelativeState {
+        com: Vector3::new(r, 0.0, 0.0),
+        separation: Vector3::new(2.0, 0.3, -0.2),
+        com_velocity: Vector3::new(0.0, v, 1.0),
+        separation_velocity: Vector3::new(0.001, -0.002, 0.0005),
+    }
+    .to_state(p)
+}
+
+fn params() -> Params {
+    Params {
+        k: 0.07,
+        mu: 0.01,
+        ..Params::default()
+    }
+}
+
+fn orbital_rate(p: &Params) -> f64 {
+    (p.gm / 7.0e6f64.powi(3)).sqrt()
+}
+
+fn options(formulation: Formulation) -> SimulationOptions {
+    SimulationOptions {
+        formulation,
+        rtol: 1e-12,
+        ..SimulationOptions::default()
+    }
+}
+
+#[test]
+fn one_motion_agrees_in_every_formulation() {
+    let p = params();
+    let start = Initial::State {
+        frame: Frame::Inertial,
+        state: perturbed_start(&p),
+    };
+    let span = (0.0, 2000.0);
+    let times: Vec<f64> = (0..=20).map(|i| 100.0 * f64::from(i)).collect();
+    let run = |formulation, rotating_omega| {
+        let o = SimulationOptions {
+            t_eval: Some(times.clone()),
+            rotating_omega,
+            ..options(formulation)
+        };
+        let trajectory = simulate(&p, &start, span, &o).unwrap();
+        assert_eq!(trajectory.status, Status::Finished);
+        assert_eq!(trajectory.t, times);
+        trajectory
+    };
+    let relative = run(Formulation::Relative, None);
+    let inertial = run(Formulation::Inertial, None);
+    let rotating = run(Formulation::Rotating, Some(orbital_rate(&p)));
+    for (name, other) in [("inertial", &inertial), ("rotating", &rotating)] {
+        let mut position_gap = 0.0f64;
+        let mut velocity_gap = 0.0f64;
+        let mut separation_gap = 0.0f64;
+        for ((a, b), (ra, rb)) in relative
+            .y
+            .iter()
+            .zip(&other.y)
+            .zip(relative.relative.iter().zip(&other.relative))
+        {
+            let (a, b) = (State::from_flat(a), State::from_flat(b));
+            position_gap = position_gap
+                .max((a.r1 - b.r1).norm())
+                .max((a.r2 - b.r2).norm());
+            velocity_gap = velocity_gap
+                .max((a.v1 - b.v1).norm())
+                .max((a.v2 - b.v2).norm());
+            separation_gap = separation_gap.max((ra.separation - rb.separation).norm());
+        }
+        println!(
+            "{name}: gaps position {position_gap:e} m, velocity {velocity_gap:e} m/s, separation {separation_gap:e} m"
+        );
+        // Each run keeps positions to about rtol |r| = 7e-6 m per step and velocities to
+        // rtol |v| = 7.5e-9 m/s; over these 2000 s (a few hundred steps, taken differently
+        // by each formulation) they agree to a hundred times that. The absolute
+        // formulations control each position, not the difference of the two, so they know
+        // the separation only to about the positions' tolerance (measured: 1.5e-5 m), and
+        // the spring turns that into velocity errors at its own rate sqrt(k / m_red).
+        let spring_rate = (p.k / p.reduced_mass()).sqrt();
+        let separation_bound = 100.0 * 7e-6;
+        assert!(position_gap < 100.0 * 7e-6, "{name}: {position_gap:e}");
+        assert!(
+            velocity_gap < 100.0 * 7.5e-9 + spring_rate * separation_bound,
+            "{name}: {velocity_gap:e}"
+        );
+        assert!(
+            separation_gap < separation_bound,
+            "{name}: {separation_gap:e}"
+        );
+    }
+}
+
+#[test]
+fn the_output_frame_is_the_inertial_output_turned() {
+    let p = params();
+    let start = Initial::State {
+        frame: Frame::Inertial,
+        state: perturbed_start(&p),
+    };
+    let omega = orbital_rate(&p);
+    let inertial = simulate(&p, &start, (0.0, 500.0), &options(Formulation::Relative)).unwrap();
+    let turned = simulate(
+        &p,
+        &start,
+        (0.0, 500.0),
+        &SimulationOptions {
+            output_frame: Frame::Rotating { omega },
+            ..options(Formulation::Relative)
+        },
+    )
+    .unwrap();
+    assert_eq!(inertial.t, turned.t);
+    for ((&t, a), b) in inertial.t.iter().zip(&inertial.y).zip(&turned.y) {
+        let expected = inertial_to_rotating(&State::from_flat(a), omega, t).to_flat();
+        assert_eq!(&expected, b);
+    }
+    // The relative states are inertial whatever the output frame.
+    assert_eq!(inertial.relative, turned.relative);
+}
+
+#[test]
+fn an_initial_state_in_the_rotating_frame_is_the_same_motion() {
+    let p = params();
+    let omega = orbital_rate(&p);
+    let inertial_start = perturbed_start(&p);
+    let t0 = 300.0;
+    let rotating_start = inertial_to_rotating(&inertial_start, omega, t0);
+    let a = simulate(
+        &p,
+        &Initial::State {
+            frame: Frame::Inertial,
+            state: inertial_start,
+        },
+        (t0, t0 + 400.0),
+        &options(Formulation::Inertial),
+    )
+    .unwrap();
+    let b = simulate(
+        &p,
+        &Initial::State {
+            frame: Frame::Rotating { omega },
+            state: rotating_start,
+        },
+        (t0, t0 + 400.0),
+        &options(Formulation::Inertial),
+    )
+    .unwrap();
+    let (ya, yb) = (
+        State::from_flat(a.y.last().unwrap()),
+        State::from_flat(b.y.last().unwrap()),
+    );
+    assert!(
+        (ya.r1 - yb.r1).norm() < 1e-6,
+        "{:e}",
+        (ya.r1 - yb.r1).norm()
+    );
+}
+
+/// Kepler: the time from apoapsis to radius `r` on an ellipse of semi-major axis `a`,
+/// eccentricity `e`.
+fn time_from_apoapsis(gm: f64, a: f64, e: f64, r: f64) -> f64 {
+    let n = (gm / (a * a * a)).sqrt();
+    let anomaly = ((1.0 - r / a) / e).acos();
+    let since_periapsis = (anomaly - e * anomaly.sin()) / n;
+    PI / n - since_periapsis
+}
+
+#[test]
+fn impact_stops_the_simulation_at_the_surface_when_kepler_says() {
+    // No spring: both points fly the same ellipse, 1 m either side of its plane, and
+    // reach the surface together.
+    let p = Params {
+        k: 0.0,
+        mu: 0.0,
+        ..Params::default()
+    };
+    let (apoapsis, periapsis) = (7.0e6, 6.0e6);
+    let a = 0.5 * (apoapsis + periapsis);
+    let e = (apoapsis - periapsis) / (apoapsis + periapsis);
+    let speed = (p.gm * (2.0 / apoapsis - 1.0 / a)).sqrt();
+    let start = RelativeState {
+        com: Vector3::new(apoapsis, 0.0, 0.0),
+        separation: Vector3::new(0.0, 0.0, 2.0),
+        com_velocity: Vector3::new(0.0, speed, 0.0),
+        separation_velocity: Vector3::zeros(),
+    };
+    let expected = time_from_apoapsis(p.gm, a, e, p.planet_radius);
+    for method in [Method::Dopri5, Method::Rk4 { dt: 1.0 }] {
+        let o = SimulationOptions {
+            method,
+            ..options(Formulation::Relative)
+        };
+        let trajectory = simulate(&p, &Initial::Relative(start), (0.0, 1e4), &o).unwrap();
+        let Status::Event { index: 0, t } = trajectory.status else {
+            panic!("{:?}", trajectory.status)
+        };
+        println!("{method:?}: impact at {t} s, Kepler says {expected} s");
+        // Dopri5 at 1e-12; Rk4 at 1 s, whose error over 2000 s is below 1e-9 of the orbit.
+        assert!((t - expected).abs() < 1e-5, "{method:?}: {t} vs {expected}");
+        assert_eq!(trajectory.events.len(), 1);
+        let hit = &trajectory.events[0];
+        assert_eq!(hit.name, "impact");
+        let s = State::from_flat(&hit.y);
+        let lowest = s.r1.norm().min(s.r2.norm());
+        assert!((lowest - p.planet_radius).abs() < 1e-2, "{lowest}");
+        assert_eq!(*trajectory.t.last().unwrap(), t);
+        assert!(trajectory.success());
+    }
+    // Without the event the motion goes on through the planet.
+    let o = SimulationOptions {
+        events: vec![],
+        ..options(Formulation::Relative)
+    };
+    let trajectory = simulate(&p, &Initial::Relative(start), (0.0, 1e4), &o).unwrap();
+    assert_eq!(trajectory.status, Status::Finished);
+}
+
+#[test]
+fn a_failed_simulation_returns_what_it_computed() {
+    let p = params();
+    let start = Initial::State {
+        frame: Frame::Inertial,
+        state: perturbed_start(&p),
+    };
+    let o = SimulationOptions {
+        max_steps: 25,
+        ..options(Formulation::Relative)
+    };
+    let trajectory = simulate(&p, &start, (0.0, 1e5), &o).unwrap();
+    assert!(matches!(
+        trajectory.status,
+        Status::Failed(Failure::MaxSteps { steps: 25, .. })
+    ));
+    assert_eq!(trajectory.t.len(), 26);
+    assert_eq!(trajectory.y.len(), 26);
+    assert_eq!(trajectory.relative.len(), 26);
+    assert_eq!(trajectory.attitudes(&p).len(), 26);
+    // The steps are the same as those of an unlimited run.
+    let full = simulate(
+        &p,
+        &start,
+        (0.0, 1e5),
+        &SimulationOptions {
+            max_steps: 1000,
+            ..o.clone()
+        },
+    )
+    .unwrap();
+    assert_eq!(&full.y[..26], &trajectory.y[..]);
+    let mut calls = 0;
+    let interrupted = simulate_with_interrupt(
+        &p,
+        &start,
+        (0.0, 1e5),
+        &options(Formulation::Relative),
+        &mut || {
+            calls += 1;
+            calls > 1
+        },
+    )
+    .unwrap();
+    assert!(matches!(
+        interrupted.status,
+        Status::Failed(Failure::Interrupted { .. })
+    ));
+    assert!(!interrupted.t.is_empty());
+}
+
+fn name_of(error: Error) -> String {
+    match error {
+        Error::InvalidParameter { name, .. } | Error::InvalidSetting { name, .. } => {
+            name.to_string()
+        }
+        Error::InvalidState { name, .. } => name,
+        other => panic!("unexpected {other}"),
+    }
+}
+
+#[test]
+fn every_invalid_input_is_named() {
+    let p = params();
+    let good = perturbed_start(&p);
+    let inertial = |state| Initial::State {
+        frame: Frame::Inertial,
+        state,
+    };
+    let default = SimulationOptions::default();
+    let run = |params: Params, initial: Initial, span: (f64, f64), o: SimulationOptions| {
+        name_of(simulate(&params, &initial, span, &o).unwrap_err())
+    };
+    let mut nan_state = good;
+    nan_state.v2.y = f64::NAN;
+    let mut inside = good;
+    inside.r2 = Vector3::new(6.0e6, 0.0, 0.0);
+    let mut together = good;
+    together.r2 = together.r1;
+    let relative = RelativeState::from_state(&p, &good);
+    let cases = [
+        (
+            "m1",
+            run(
+                Params { m1: 0.0, ..p },
+                inertial(good),
+                (0.0, 1.0),
+                default.clone(),
+            ),
+        ),
+        (
+            "gm",
+            run(
+                Params { gm: -1.0, ..p },
+                inertial(good),
+                (0.0, 1.0),
+                default.clone(),
+            ),
+        ),
+        (
+            "k",
+            run(
+                Params { k: -1.0, ..p },
+                inertial(good),
+                (0.0, 1.0),
+                default.clone(),
+            ),
+        ),
+        (
+            "mu",
+            run(
+                Params { mu: f64::NAN, ..p },
+                inertial(good),
+                (0.0, 1.0),
+                default.clone(),
+            ),
+        ),
+        (
+            "v2",
+            run(p, inertial(nan_state), (0.0, 1.0), default.clone()),
+        ),
+        ("r2", run(p, inertial(inside), (0.0, 1.0), default.clone())),
+        (
+            "separation",
+            run(p, inertial(together), (0.0, 1.0), default.clone()),
+        ),
+        (
+            "separation",
+            run(
+                p,
+                Initial::Relative(RelativeState {
+                    separation: Vector3::zeros(),
+                    ..relative
+                }),
+                (0.0, 1.0),
+                default.clone(),
+            ),
+        ),
+        (
+            "com_velocity",
+            run(
+                p,
+                Initial::Relative(RelativeState {
+                    com_velocity: Vector3::new(f64::INFINITY, 0.0, 0.0),
+                    ..relative
+                }),
+                (0.0, 1.0),
+                default.clone(),
+            ),
+        ),
+        (
+            "t_span",
+            run(p, inertial(good), (1.0, 1.0), default.clone()),
+        ),
+        (
+            "t_span",
+            run(p, inertial(good), (f64::NAN, 1.0), default.clone()),
+        ),
+        (
+            "t_eval",
+            run(
+                p,
+                inertial(good),
+                (0.0, 1.0),
+                SimulationOptions {
+                    t_eval: Some(vec![2.0]),
+                    ..default.clone()
+                },
+            ),
+        ),
+        (
+            "rtol",
+            run(
+                p,
+                inertial(good),
+                (0.0, 1.0),
+                SimulationOptions {
+                    rtol: 0.0,
+                    ..default.clone()
+                },
+            ),
+        ),
+        (
+            "atol",
+            run(
+                p,
+                inertial(good),
+                (0.0, 1.0),
+                SimulationOptions {
+                    atol: Some(Tolerance::Scalar(-1.0)),
+                    ..default.clone()
+                },
+            ),
+        ),
+        (
+            "dt",
+            run(
+                p,
+                inertial(good),
+                (0.0, 1.0),
+                SimulationOptions {
+                    method: Method::Rk4 { dt: 0.0 },
+                    ..default.clone()
+                },
+            ),
+        ),
+        (
+            "first_step",
+            run(
+                p,
+                inertial(good),
+                (0.0, 1.0),
+                SimulationOptions {
+                    method: Method::Rk4 { dt: 0.1 },
+                    first_step: Some(0.1),
+                    ..default.clone()
+                },
+            ),
+        ),
+        (
+            "max_steps",
+            run(
+                p,
+                inertial(good),
+                (0.0, 1.0),
+                SimulationOptions {
+                    max_steps: 0,
+                    ..default.clone()
+                },
+            ),
+        ),
+        (
+            "rotating_omega",
+            run(
+                p,
+                inertial(good),
+                (0.0, 1.0),
+                SimulationOptions {
+                    formulation: Formulation::Rotating,
+                    ..default.clone()
+                },
+            ),
+        ),
+        (
+            "output_frame",
+            run(
+                p,
+                inertial(good),
+                (0.0, 1.0),
+                SimulationOptions {
+                    output_frame: Frame::Rotating { omega: f64::NAN },
+                    ..default.clone()
+                },
+            ),
+        ),
+        (
+            "initial frame",
+            run(
+                p,
+                Initial::State {
+                    frame: Frame::Rotating {
+                        omega: f64::INFINITY,
+                    },
+                    state: good,
+                },
+                (0.0, 1.0),
+                default.clone(),
+            ),
+        ),
+    ];
+    for (expected, got) in cases {
+        assert_eq!(got, expected);
+    }
+    // The builtin events keep their names.
+    assert_eq!(BuiltinEvent::Impact.name(), "impact");
+}
