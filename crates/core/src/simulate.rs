@@ -12,8 +12,8 @@ use crate::frames::{inertial_to_rotating, rotating_to_inertial};
 use crate::model::{Attitude, Inertial, Model, Relative, RelativeState, Rotating, attitude};
 use crate::ode::settings::validate_problem;
 use crate::ode::{
-    AdaptiveOptions, Direction, Dopri5, Event, Integrator, Output, Rk4, Solution, Stats, Status,
-    Tolerance,
+    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Integrator, Output, Rk4, Solution, Stats,
+    Status, Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -69,6 +69,8 @@ pub enum Method {
     /// Dormand–Prince 5(4), adaptive ([`Dopri5`]).
     #[default]
     Dopri5,
+    /// Dormand–Prince 8(5,3), adaptive ([`Dop853`]): fewer steps at tight tolerances.
+    Dop853,
     /// The classical Runge–Kutta method with the fixed step `dt` (s) ([`Rk4`]).
     Rk4 {
         /// The step, s.
@@ -114,7 +116,7 @@ pub struct SimulationOptions {
     pub formulation: Formulation,
     /// The integration method.
     pub method: Method,
-    /// Relative tolerance of the adaptive method (dimensionless); ignored by `Rk4`.
+    /// Relative tolerance of the adaptive methods (dimensionless); ignored by `Rk4`.
     pub rtol: f64,
     /// Absolute tolerance of the adaptive method in the units of the formulation's state
     /// (`[R, d, V, d']` for [`Formulation::Relative`], `[r1, r2, v1, v2]` otherwise); `None`
@@ -399,7 +401,7 @@ where
 {
     let events: Vec<Event<12>> = options.events.iter().map(|e| e.event(model)).collect();
     let solution = match options.method {
-        Method::Dopri5 => {
+        Method::Dopri5 | Method::Dop853 => {
             let atol = options.atol.unwrap_or_else(|| {
                 Tolerance::PerComponent(model.state_scales(&y0).map(|s| options.rtol * s))
             });
@@ -412,8 +414,13 @@ where
                 dense: false,
                 controller: None,
             };
-            Dopri5::new(adaptive)
-                .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+            if options.method == Method::Dopri5 {
+                Dopri5::new(adaptive)
+                    .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+            } else {
+                Dop853::new(adaptive)
+                    .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+            }
         }
         Method::Rk4 { dt } => {
             for (name, set) in [

@@ -4,8 +4,8 @@ use std::f64::consts::PI;
 
 use springsat::Error;
 use springsat::ode::{
-    AdaptiveOptions, Direction, Dopri5, Event, Failure, Integrator, OdeSystem, Output, Rk4, Status,
-    Tolerance,
+    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Failure, Integrator, OdeSystem, Output, Rk4,
+    Status, Tolerance,
 };
 
 /// x'' = -x: y = (cos t, -sin t) from (1, 0).
@@ -718,4 +718,155 @@ fn every_invalid_setting_is_named() {
         setting_error(rk4.solve(&Oscillator, (0.0, 1.0), [1.0, 0.0], &Output::Steps, &[])).0,
         "max_steps"
     );
+}
+
+/// Global error at t = 10 of the oscillator with `n` equal steps of an adaptive method whose
+/// tolerance accepts every step.
+fn fixed_step_error<I: Integrator<2>>(make: impl Fn(AdaptiveOptions<2>) -> I, n: u32) -> f64 {
+    let h = 10.0 / f64::from(n);
+    let options = AdaptiveOptions {
+        first_step: Some(h),
+        max_step: Some(h),
+        ..AdaptiveOptions::with_tolerances(1.0, 1e10)
+    };
+    let solution = make(options)
+        .solve(&Oscillator, (0.0, 10.0), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    assert_eq!(solution.stats.accepted_steps, n as usize);
+    assert_eq!(solution.stats.rejected_steps, 0);
+    max_error(
+        &solution.t[solution.t.len() - 1..],
+        &solution.y[solution.y.len() - 1..],
+    )
+}
+
+#[test]
+fn the_pairs_converge_at_their_orders() {
+    for (name, order, steps) in [("Dopri5", 5, [40, 80, 160]), ("Dop853", 8, [20, 40, 80])] {
+        let errors: Vec<f64> = steps
+            .iter()
+            .map(|&n| match name {
+                "Dopri5" => fixed_step_error(Dopri5::new, n),
+                _ => fixed_step_error(Dop853::new, n),
+            })
+            .collect();
+        for w in errors.windows(2) {
+            let observed = (w[0] / w[1]).log2();
+            println!("{name}: observed order {observed}");
+            // Halving the step divides the error by 2^order, up to the next term.
+            assert!(
+                (observed - f64::from(order)).abs() < 0.3,
+                "{name}: {observed}"
+            );
+        }
+    }
+}
+
+#[test]
+fn dop853_error_tracks_its_tolerance() {
+    let mut previous = f64::INFINITY;
+    for exponent in 5..=13 {
+        let tol = 10f64.powi(-exponent);
+        let solution = Dop853::with_tolerances(tol, tol)
+            .solve(&Oscillator, (0.0, 16.0), [1.0, 0.0], &Output::Steps, &[])
+            .unwrap();
+        let error = max_error(&solution.t, &solution.y);
+        let steps = solution.stats.accepted_steps;
+        println!("Dop853 tol {tol:e}: error {error:e}, steps {steps}");
+        // Measured: 2.4 to 2.6 times the tolerance, one decade per decade, and
+        // 10^(1/8) = 1.33 times the steps per decade for an eighth-order method.
+        assert!(
+            error > tol && error < 10.0 * tol,
+            "tol {tol:e}: error {error:e}"
+        );
+        if previous.is_finite() {
+            let ratio = previous / error;
+            assert!((7.0..14.0).contains(&ratio), "tol {tol:e}: {ratio}");
+        }
+        previous = error;
+    }
+}
+
+#[test]
+fn dop853_closes_the_arenstorf_orbit_in_fewer_steps() {
+    let dopri = Dopri5::with_tolerances(1e-12, 1e-12)
+        .solve(
+            &Arenstorf,
+            (0.0, ARENSTORF_PERIOD),
+            ARENSTORF_START,
+            &Output::Steps,
+            &[],
+        )
+        .unwrap();
+    let dop853 = Dop853::with_tolerances(1e-12, 1e-12)
+        .solve(
+            &Arenstorf,
+            (0.0, ARENSTORF_PERIOD),
+            ARENSTORF_START,
+            &Output::Steps,
+            &[],
+        )
+        .unwrap();
+    let end = dop853.y.last().unwrap();
+    let miss = (0..4)
+        .map(|i| (end[i] - ARENSTORF_START[i]).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "Dop853 Arenstorf: miss {miss:e}, {:?}; Dopri5 {:?}",
+        dop853.stats, dopri.stats
+    );
+    assert!(miss < 1e-6, "{miss:e}");
+    assert!(dop853.stats.rhs_evaluations < dopri.stats.rhs_evaluations / 2);
+}
+
+/// y' = p(t) with p of degree 6: a seventh-order continuous extension is exact.
+struct Septic;
+
+impl OdeSystem<1> for Septic {
+    fn rhs(&self, t: f64, _y: &[f64; 1], dydt: &mut [f64; 1]) {
+        dydt[0] = 7.0 * t.powi(6) - 3.0 * t * t + 1.0;
+    }
+}
+
+#[test]
+fn the_dop853_extension_is_exact_for_degree_seven() {
+    let options = AdaptiveOptions {
+        dense: true,
+        first_step: Some(0.7),
+        max_step: Some(0.7),
+        ..AdaptiveOptions::with_tolerances(1e-3, 1e-3)
+    };
+    let solution = Dop853::new(options)
+        .solve(&Septic, (0.0, 2.0), [0.0], &Output::Steps, &[])
+        .unwrap();
+    let dense = solution.dense.unwrap();
+    for i in 0..=40 {
+        let t = 0.05 * f64::from(i);
+        let exact = t.powi(7) - t.powi(3) + t;
+        let y = dense.evaluate(t).unwrap()[0];
+        assert!(
+            (y - exact).abs() < 1e-13 * (1.0 + exact.abs()),
+            "t = {t}: {y} vs {exact}"
+        );
+    }
+}
+
+#[test]
+fn dop853_events_and_output_times() {
+    let events = [Event::new("x = 0", |_, y: &[f64; 2]| y[0]).terminal()];
+    let solution = Dop853::with_tolerances(1e-12, 1e-12)
+        .solve(
+            &Oscillator,
+            (0.0, 10.0),
+            [1.0, 0.0],
+            &Output::Times(vec![0.5, 1.0, 1.5, 2.0]),
+            &events,
+        )
+        .unwrap();
+    let Status::Event { t, .. } = solution.status else {
+        panic!()
+    };
+    assert!((t - PI / 2.0).abs() < 1e-11);
+    assert_eq!(solution.t, vec![0.5, 1.0, 1.5]);
+    assert!(max_error(&solution.t, &solution.y) < 1e-11);
 }

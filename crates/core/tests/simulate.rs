@@ -205,7 +205,7 @@ fn impact_stops_the_simulation_at_the_surface_when_kepler_says() {
         separation_velocity: Vector3::zeros(),
     };
     let expected = time_from_apoapsis(p.gm, a, e, p.planet_radius);
-    for method in [Method::Dopri5, Method::Rk4 { dt: 1.0 }] {
+    for method in [Method::Dopri5, Method::Dop853, Method::Rk4 { dt: 1.0 }] {
         let o = SimulationOptions {
             method,
             ..options(Formulation::Relative)
@@ -215,7 +215,7 @@ fn impact_stops_the_simulation_at_the_surface_when_kepler_says() {
             panic!("{:?}", trajectory.status)
         };
         println!("{method:?}: impact at {t} s, Kepler says {expected} s");
-        // Dopri5 at 1e-12; Rk4 at 1 s, whose error over 2000 s is below 1e-9 of the orbit.
+        // Dopri5 and Dop853 at 1e-12; Rk4 at 1 s, whose error over 2000 s is below 1e-9 of the orbit.
         assert!((t - expected).abs() < 1e-5, "{method:?}: {t} vs {expected}");
         assert_eq!(trajectory.events.len(), 1);
         let hit = &trajectory.events[0];

@@ -22,6 +22,11 @@ pub(crate) trait EmbeddedPair<const N: usize, const K: usize> {
     /// The interpolation formula.
     const KIND: InterpolantKind;
 
+    /// The step-size controller's gains when the user sets none.
+    fn default_controller() -> PiController {
+        PiController::for_order(Self::ERROR_ORDER)
+    }
+
     /// Attempts the step from `(t, y)` of signed length `h`, where `f = f(t, y)`. Writes the
     /// new state and `f(t + h, y_new)` and returns the RMS norm of the error estimate
     /// weighted by `atol + rtol max(|y|, |y_new|)` (1 is the tolerance; NaN if not finite).
@@ -38,9 +43,12 @@ pub(crate) trait EmbeddedPair<const N: usize, const K: usize> {
         tolerances: &Weights<N>,
     ) -> f64;
 
-    /// The interpolant of the step last attempted, once accepted.
-    fn interpolant(
+    /// The interpolant of the step last attempted, once accepted (some methods need more
+    /// evaluations of the system for it).
+    #[allow(clippy::too_many_arguments)]
+    fn interpolant<S: OdeSystem<N> + ?Sized>(
         &mut self,
+        system: &S,
         t: f64,
         h: f64,
         y: &[f64; N],
@@ -149,9 +157,7 @@ where
             rule: reason,
         })?;
     let weights = Weights { rtol, atol };
-    let controller = options
-        .controller
-        .unwrap_or_else(|| PiController::for_order(P::ERROR_ORDER));
+    let controller = options.controller.unwrap_or_else(P::default_controller);
     let direction = (t_end - t0).signum();
     let span = (t_end - t0).abs();
     let max_step = options.max_step.unwrap_or(f64::INFINITY).min(span);
@@ -238,7 +244,7 @@ where
             }
             stats.accepted_steps += 1;
             if interpolate {
-                let step = pair.interpolant(t, signed_h, &y, &y_new, &f, &f_new);
+                let step = pair.interpolant(system, t, signed_h, &y, &y_new, &f, &f_new);
                 stats.rhs_evaluations += P::EVALUATIONS_PER_INTERPOLANT;
                 if let Some((index, t_event)) = recorder.step(&step, t_new, &y_new) {
                     break Status::Event { index, t: t_event };

@@ -191,8 +191,9 @@ impl<const N: usize> EmbeddedPair<N, 5> for Stages<N> {
         weights.norm(&error, y, y_new)
     }
 
-    fn interpolant(
+    fn interpolant<S: OdeSystem<N> + ?Sized>(
         &mut self,
+        _system: &S,
         t: f64,
         h: f64,
         y: &[f64; N],

@@ -4,6 +4,8 @@
 //! - [`Rk4`]: the classical fixed-step method; the last step lands exactly on the end.
 //! - [`Dopri5`]: Dormand–Prince 5(4), adaptive, with per-component tolerances, a PI
 //!   step-size controller, an automatic first step and its own dense output.
+//! - [`Dop853`]: Dormand–Prince 8(5,3) with the same options and a seventh-order dense
+//!   output: fewer steps at tight tolerances.
 //! - [`Event`]: zeros of a function of `(t, y)`, located on the dense output; terminal or not.
 //! - [`Solution`]: the output states, the [`Status`] (finished, stopped by an event, or failed
 //!   with a reason: a failure keeps everything computed before it), the [`Stats`], and on
@@ -32,12 +34,14 @@
 //! ```
 
 mod adaptive;
+mod dop853;
 mod dopri5;
 mod events;
 mod rk4;
 pub(crate) mod settings;
 mod solution;
 
+pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 pub use events::{Direction, Event, EventFunction};
 pub use rk4::Rk4;

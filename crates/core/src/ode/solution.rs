@@ -170,6 +170,8 @@ pub(crate) enum InterpolantKind {
     Hermite,
     /// Dormand–Prince's continuous extension of Dopri5 (fourth order).
     Dopri5,
+    /// The continuous extension of DOP853 (seventh order).
+    Dop853,
 }
 
 impl InterpolantKind {
@@ -178,6 +180,7 @@ impl InterpolantKind {
         match self {
             InterpolantKind::Hermite => 4,
             InterpolantKind::Dopri5 => 5,
+            InterpolantKind::Dop853 => 8,
         }
     }
 }
@@ -218,6 +221,14 @@ fn evaluate<const N: usize>(kind: InterpolantKind, theta: f64, c: &[[f64; N]]) -
                     + theta
                         * (c[1][i]
                             + one_minus * (c[2][i] + theta * (c[3][i] + one_minus * c[4][i])));
+            }
+        }
+        InterpolantKind::Dop853 => {
+            for i in 0..N {
+                let tail = c[4][i] + theta * (c[5][i] + one_minus * (c[6][i] + theta * c[7][i]));
+                y[i] = c[0][i]
+                    + theta
+                        * (c[1][i] + one_minus * (c[2][i] + theta * (c[3][i] + one_minus * tail)));
             }
         }
     }

@@ -1,0 +1,529 @@
+//! Dormand–Prince 8(5,3): the explicit Runge–Kutta method of order 8 of Dormand and Prince
+//! (1981) in the form of Hairer, Nørsett and Wanner's DOP853 (Solving ODEs I, II.10): twelve
+//! stages, an error estimate that blends a fifth- and a third-order one, and a seventh-order
+//! continuous extension that costs three more stages per step when it is used.
+
+use super::adaptive::{EmbeddedPair, Weights, integrate};
+use super::events::Event;
+use super::settings::{AdaptiveOptions, Output, PiController, Tolerance};
+use super::solution::{InterpolantKind, Solution, StepInterpolant};
+use super::{Integrator, OdeSystem};
+use crate::error::Result;
+
+/// The published coefficients, as sparse rows: `(j, a)` means `a` times stage `j` (stage 0 is
+/// `f(t, y)`, stage 12 is `f(t + h, y_new)`, stages 13 to 15 serve the dense output only).
+#[allow(clippy::excessive_precision, clippy::unreadable_literal)]
+pub(crate) mod tableau {
+    pub const C: [f64; 16] = [
+        0.0,
+        0.05260015195876773,
+        0.0789002279381516,
+        0.1183503419072274,
+        0.2816496580927726,
+        0.3333333333333333,
+        0.25,
+        0.3076923076923077,
+        0.6512820512820513,
+        0.6,
+        0.8571428571428571,
+        1.0,
+        1.0,
+        0.1,
+        0.2,
+        0.7777777777777778,
+    ];
+    // stage 2
+    pub const A2: [(usize, f64); 1] = [(0, 0.05260015195876773)];
+    // stage 3
+    pub const A3: [(usize, f64); 2] = [(0, 0.0197250569845379), (1, 0.0591751709536137)];
+    // stage 4
+    pub const A4: [(usize, f64); 2] = [(0, 0.02958758547680685), (2, 0.08876275643042054)];
+    // stage 5
+    pub const A5: [(usize, f64); 3] = [
+        (0, 0.2413651341592667),
+        (2, -0.8845494793282861),
+        (3, 0.924834003261792),
+    ];
+    // stage 6
+    pub const A6: [(usize, f64); 3] = [
+        (0, 0.037037037037037035),
+        (3, 0.17082860872947386),
+        (4, 0.12546768756682242),
+    ];
+    // stage 7
+    pub const A7: [(usize, f64); 4] = [
+        (0, 0.037109375),
+        (3, 0.17025221101954405),
+        (4, 0.06021653898045596),
+        (5, -0.017578125),
+    ];
+    // stage 8
+    pub const A8: [(usize, f64); 5] = [
+        (0, 0.03709200011850479),
+        (3, 0.17038392571223998),
+        (4, 0.10726203044637328),
+        (5, -0.015319437748624402),
+        (6, 0.008273789163814023),
+    ];
+    // stage 9
+    pub const A9: [(usize, f64); 6] = [
+        (0, 0.6241109587160757),
+        (3, -3.3608926294469414),
+        (4, -0.868219346841726),
+        (5, 27.59209969944671),
+        (6, 20.154067550477894),
+        (7, -43.48988418106996),
+    ];
+    // stage 10
+    pub const A10: [(usize, f64); 7] = [
+        (0, 0.47766253643826434),
+        (3, -2.4881146199716677),
+        (4, -0.590290826836843),
+        (5, 21.230051448181193),
+        (6, 15.279233632882423),
+        (7, -33.28821096898486),
+        (8, -0.020331201708508627),
+    ];
+    // stage 11
+    pub const A11: [(usize, f64); 8] = [
+        (0, -0.9371424300859873),
+        (3, 5.186372428844064),
+        (4, 1.0914373489967295),
+        (5, -8.149787010746927),
+        (6, -18.52006565999696),
+        (7, 22.739487099350505),
+        (8, 2.4936055526796523),
+        (9, -3.0467644718982196),
+    ];
+    // stage 12
+    pub const A12: [(usize, f64); 9] = [
+        (0, 2.273310147516538),
+        (3, -10.53449546673725),
+        (4, -2.0008720582248625),
+        (5, -17.9589318631188),
+        (6, 27.94888452941996),
+        (7, -2.8589982771350235),
+        (8, -8.87285693353063),
+        (9, 12.360567175794303),
+        (10, 0.6433927460157636),
+    ];
+    // stage 14
+    pub const A14: [(usize, f64); 8] = [
+        (0, 0.056167502283047954),
+        (6, 0.25350021021662483),
+        (7, -0.2462390374708025),
+        (8, -0.12419142326381637),
+        (9, 0.15329179827876568),
+        (10, 0.00820105229563469),
+        (11, 0.007567897660545699),
+        (12, -0.008298),
+    ];
+    // stage 15
+    pub const A15: [(usize, f64); 8] = [
+        (0, 0.03183464816350214),
+        (5, 0.028300909672366776),
+        (6, 0.053541988307438566),
+        (7, -0.05492374857139099),
+        (10, -0.00010834732869724932),
+        (11, 0.0003825710908356584),
+        (12, -0.00034046500868740456),
+        (13, 0.1413124436746325),
+    ];
+    // stage 16
+    pub const A16: [(usize, f64); 8] = [
+        (0, -0.42889630158379194),
+        (5, -4.697621415361164),
+        (6, 7.683421196062599),
+        (7, 4.06898981839711),
+        (8, 0.3567271874552811),
+        (12, -0.0013990241651590145),
+        (13, 2.9475147891527724),
+        (14, -9.15095847217987),
+    ];
+    pub const B: [(usize, f64); 8] = [
+        (0, 0.054293734116568765),
+        (5, 4.450312892752409),
+        (6, 1.8915178993145003),
+        (7, -5.801203960010585),
+        (8, 0.3111643669578199),
+        (9, -0.1521609496625161),
+        (10, 0.20136540080403034),
+        (11, 0.04471061572777259),
+    ];
+    pub const E5: [(usize, f64); 8] = [
+        (0, 0.01312004499419488),
+        (5, -1.2251564463762044),
+        (6, -0.4957589496572502),
+        (7, 1.6643771824549864),
+        (8, -0.35032884874997366),
+        (9, 0.3341791187130175),
+        (10, 0.08192320648511571),
+        (11, -0.022355307863886294),
+    ];
+    pub const BHH: [f64; 3] = [0.2440944881889764, 0.7338466882816118, 0.022058823529411766];
+    pub const D4: [(usize, f64); 12] = [
+        (0, -8.428938276109013),
+        (5, 0.5667149535193777),
+        (6, -3.0689499459498917),
+        (7, 2.38466765651207),
+        (8, 2.117034582445028),
+        (9, -0.871391583777973),
+        (10, 2.2404374302607883),
+        (11, 0.6315787787694688),
+        (12, -0.08899033645133331),
+        (13, 18.148505520854727),
+        (14, -9.194632392478356),
+        (15, -4.436036387594894),
+    ];
+    pub const D5: [(usize, f64); 12] = [
+        (0, 10.427508642579134),
+        (5, 242.28349177525817),
+        (6, 165.20045171727028),
+        (7, -374.5467547226902),
+        (8, -22.113666853125306),
+        (9, 7.733432668472264),
+        (10, -30.674084731089398),
+        (11, -9.332130526430229),
+        (12, 15.697238121770845),
+        (13, -31.139403219565178),
+        (14, -9.35292435884448),
+        (15, 35.81684148639408),
+    ];
+    pub const D6: [(usize, f64); 12] = [
+        (0, 19.985053242002433),
+        (5, -387.0373087493518),
+        (6, -189.17813819516758),
+        (7, 527.8081592054236),
+        (8, -11.57390253995963),
+        (9, 6.8812326946963),
+        (10, -1.0006050966910838),
+        (11, 0.7777137798053443),
+        (12, -2.778205752353508),
+        (13, -60.19669523126412),
+        (14, 84.32040550667716),
+        (15, 11.99229113618279),
+    ];
+    pub const D7: [(usize, f64); 12] = [
+        (0, -25.69393346270375),
+        (5, -154.18974869023643),
+        (6, -231.5293791760455),
+        (7, 357.6391179106141),
+        (8, 93.40532418362432),
+        (9, -37.45832313645163),
+        (10, 104.0996495089623),
+        (11, 29.8402934266605),
+        (12, -43.53345659001114),
+        (13, 96.32455395918828),
+        (14, -39.17726167561544),
+        (15, -149.72683625798564),
+    ];
+}
+
+use tableau::*;
+
+/// The Dormand–Prince 8(5,3) integrator (DOP853): adaptive steps, per-component tolerances,
+/// seventh-order dense output, events. The method of choice for tight tolerances.
+///
+/// Costs twelve evaluations of the right-hand side per step attempt, and three more per
+/// accepted step when an interpolant is needed (events, output times, dense solution).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Dop853<const N: usize> {
+    /// Tolerances, step limits, dense output.
+    pub options: AdaptiveOptions<N>,
+}
+
+impl<const N: usize> Dop853<N> {
+    /// The integrator with these options.
+    pub fn new(options: AdaptiveOptions<N>) -> Self {
+        Self { options }
+    }
+
+    /// The integrator with tolerances `rtol` (dimensionless) and `atol` (units of `y`),
+    /// other options at their defaults.
+    pub fn with_tolerances(rtol: impl Into<Tolerance<N>>, atol: impl Into<Tolerance<N>>) -> Self {
+        Self::new(AdaptiveOptions::with_tolerances(rtol, atol))
+    }
+}
+
+impl<const N: usize> Integrator<N> for Dop853<N> {
+    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
+        &self,
+        system: &S,
+        t_span: (f64, f64),
+        y0: [f64; N],
+        output: &Output,
+        events: &[Event<N>],
+        interrupt: &mut dyn FnMut() -> bool,
+    ) -> Result<Solution<N>> {
+        let mut pair = Stages::<N>::new();
+        integrate(
+            &mut pair,
+            &self.options,
+            system,
+            t_span,
+            y0,
+            output,
+            events,
+            interrupt,
+        )
+    }
+}
+
+/// The sixteen stages of the step being attempted and, once accepted, interpolated.
+struct Stages<const N: usize> {
+    k: [[f64; N]; 16],
+}
+
+impl<const N: usize> Stages<N> {
+    fn new() -> Self {
+        Self { k: [[0.0; N]; 16] }
+    }
+
+    /// `y + h sum(a_j k_j)` over the terms of one row.
+    #[inline(always)]
+    fn combine<const T: usize>(
+        &self,
+        y: &[f64; N],
+        h: f64,
+        row: &[(usize, f64); T],
+        out: &mut [f64; N],
+    ) {
+        for i in 0..N {
+            let mut sum = 0.0;
+            for &(j, a) in row {
+                sum += a * self.k[j][i];
+            }
+            out[i] = y[i] + h * sum;
+        }
+    }
+
+    /// `sum(a_j k_j)` over the terms of one row, component `i`.
+    #[inline(always)]
+    fn weighted<const T: usize>(&self, row: &[(usize, f64); T], i: usize) -> f64 {
+        let mut sum = 0.0;
+        for &(j, a) in row {
+            sum += a * self.k[j][i];
+        }
+        sum
+    }
+}
+
+impl<const N: usize> EmbeddedPair<N, 8> for Stages<N> {
+    const ERROR_ORDER: u32 = 8;
+    const EVALUATIONS_PER_ATTEMPT: usize = 12;
+    const EVALUATIONS_PER_INTERPOLANT: usize = 3;
+    const KIND: InterpolantKind = InterpolantKind::Dop853;
+
+    fn default_controller() -> PiController {
+        // Hairer's DOP853 defaults: no integral part, growth by at most 6, shrinking by at
+        // most 3 per step.
+        PiController {
+            alpha: 1.0 / 8.0,
+            beta: 0.0,
+            safety: 0.9,
+            min_factor: 1.0 / 3.0,
+            max_factor: 6.0,
+        }
+    }
+
+    fn attempt<S: OdeSystem<N> + ?Sized>(
+        &mut self,
+        system: &S,
+        t: f64,
+        y: &[f64; N],
+        f: &[f64; N],
+        h: f64,
+        y_new: &mut [f64; N],
+        f_new: &mut [f64; N],
+        weights: &Weights<N>,
+    ) -> f64 {
+        self.k[0] = *f;
+        let mut state = [0.0; N];
+        macro_rules! stage {
+            ($index:expr, $row:expr) => {
+                self.combine(y, h, &$row, &mut state);
+                system.rhs(t + C[$index] * h, &state, &mut self.k[$index]);
+            };
+        }
+        stage!(1, A2);
+        stage!(2, A3);
+        stage!(3, A4);
+        stage!(4, A5);
+        stage!(5, A6);
+        stage!(6, A7);
+        stage!(7, A8);
+        stage!(8, A9);
+        stage!(9, A10);
+        stage!(10, A11);
+        self.combine(y, h, &A12, &mut state);
+        system.rhs(t + h, &state, &mut self.k[11]);
+        self.combine(y, h, &B, y_new);
+        system.rhs(t + h, y_new, f_new);
+        self.k[12] = *f_new;
+
+        // Hairer's blend of a fifth-order estimate e5 and a third-order one e3:
+        // err = |h| |e5|^2 / sqrt(N (|e5|^2 + 0.01 |e3|^2)), norms weighted by the tolerances.
+        let (mut fifth, mut third) = (0.0, 0.0);
+        for i in 0..N {
+            let scale = weights.atol[i] + weights.rtol[i] * y[i].abs().max(y_new[i].abs());
+            let e5 = self.weighted(&E5, i) / scale;
+            let high = self.weighted(&B, i);
+            let e3 =
+                (high - BHH[0] * self.k[0][i] - BHH[1] * self.k[8][i] - BHH[2] * self.k[11][i])
+                    / scale;
+            fifth += e5 * e5;
+            third += e3 * e3;
+        }
+        let mut denominator = fifth + 0.01 * third;
+        if denominator <= 0.0 {
+            denominator = 1.0;
+        }
+        h.abs() * fifth / (N as f64 * denominator).sqrt()
+    }
+
+    fn interpolant<S: OdeSystem<N> + ?Sized>(
+        &mut self,
+        system: &S,
+        t: f64,
+        h: f64,
+        y: &[f64; N],
+        y_new: &[f64; N],
+        f: &[f64; N],
+        f_new: &[f64; N],
+    ) -> StepInterpolant<N, 8> {
+        let mut state = [0.0; N];
+        self.combine(y, h, &A14, &mut state);
+        system.rhs(t + C[13] * h, &state, &mut self.k[13]);
+        self.combine(y, h, &A15, &mut state);
+        system.rhs(t + C[14] * h, &state, &mut self.k[14]);
+        self.combine(y, h, &A16, &mut state);
+        system.rhs(t + C[15] * h, &state, &mut self.k[15]);
+        let mut c = [[0.0; N]; 8];
+        for i in 0..N {
+            let difference = y_new[i] - y[i];
+            let start_slope = h * f[i] - difference;
+            c[0][i] = y[i];
+            c[1][i] = difference;
+            c[2][i] = start_slope;
+            c[3][i] = difference - h * f_new[i] - start_slope;
+            c[4][i] = h * self.weighted(&D4, i);
+            c[5][i] = h * self.weighted(&D5, i);
+            c[6][i] = h * self.weighted(&D6, i);
+            c[7][i] = h * self.weighted(&D7, i);
+        }
+        StepInterpolant {
+            kind: InterpolantKind::Dop853,
+            t,
+            h,
+            coefficients: c,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tableau::*;
+
+    /// Row `row` as a dense vector over the sixteen stages.
+    fn dense<const T: usize>(row: &[(usize, f64); T]) -> [f64; 16] {
+        let mut v = [0.0; 16];
+        for &(j, a) in row {
+            v[j] = a;
+        }
+        v
+    }
+
+    fn rows() -> Vec<(usize, [f64; 16])> {
+        vec![
+            (1, dense(&A2)),
+            (2, dense(&A3)),
+            (3, dense(&A4)),
+            (4, dense(&A5)),
+            (5, dense(&A6)),
+            (6, dense(&A7)),
+            (7, dense(&A8)),
+            (8, dense(&A9)),
+            (9, dense(&A10)),
+            (10, dense(&A11)),
+            (11, dense(&A12)),
+            (12, dense(&B)),
+            (13, dense(&A14)),
+            (14, dense(&A15)),
+            (15, dense(&A16)),
+        ]
+    }
+
+    fn matrix() -> [[f64; 16]; 16] {
+        let mut a = [[0.0; 16]; 16];
+        for (i, row) in rows() {
+            a[i] = row;
+        }
+        a
+    }
+
+    fn dot(x: &[f64; 16], y: &[f64; 16]) -> f64 {
+        x.iter().zip(y).map(|(a, b)| a * b).sum()
+    }
+
+    fn powers(q: i32) -> [f64; 16] {
+        std::array::from_fn(|i| C[i].powi(q))
+    }
+
+    #[test]
+    fn rows_sum_to_the_nodes_and_use_only_earlier_stages() {
+        for (i, row) in rows() {
+            let sum: f64 = row.iter().sum();
+            assert!((sum - C[i]).abs() < 1e-14, "stage {i}: {sum} vs {}", C[i]);
+            assert!(
+                row[i..].iter().all(|&a| a == 0.0),
+                "stage {i} is not explicit"
+            );
+        }
+    }
+
+    #[test]
+    fn the_eighth_order_weights_meet_the_quadrature_and_first_tree_conditions() {
+        let b = dense(&B);
+        let a = matrix();
+        for q in 0..8 {
+            let value = dot(&b, &powers(q));
+            let exact = 1.0 / f64::from(q + 1);
+            assert!(
+                (value - exact).abs() < 1e-13,
+                "sum b c^{q} = {value} vs {exact}"
+            );
+        }
+        // sum_i b_i sum_j a_ij c_j^q = 1 / ((q + 1)(q + 2)), up to order 8.
+        for q in 0..7 {
+            let inner: [f64; 16] = std::array::from_fn(|i| dot(&a[i], &powers(q)));
+            let value = dot(&b, &inner);
+            let exact = 1.0 / f64::from((q + 1) * (q + 2));
+            assert!((value - exact).abs() < 1e-13, "q = {q}: {value} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn the_error_estimates_vanish_to_their_orders() {
+        // The fifth-order estimate is b minus a fifth-order formula: zero on c^q, q < 5.
+        let e5 = dense(&E5);
+        for q in 0..5 {
+            assert!(dot(&e5, &powers(q)).abs() < 1e-13, "q = {q}");
+        }
+        assert!(
+            dot(&e5, &powers(7)).abs() > 1e-6,
+            "the estimate must not vanish"
+        );
+        // The third-order formula behind the other estimate.
+        let mut bhh = [0.0; 16];
+        bhh[0] = BHH[0];
+        bhh[8] = BHH[1];
+        bhh[11] = BHH[2];
+        for q in 0..3 {
+            let value = dot(&bhh, &powers(q));
+            assert!(
+                (value - 1.0 / f64::from(q + 1)).abs() < 1e-13,
+                "q = {q}: {value}"
+            );
+        }
+    }
+}
