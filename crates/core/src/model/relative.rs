@@ -190,14 +190,21 @@ impl Model for Relative {
 
     /// The centre of mass's block takes the orbit's radius and speed (at least the circular
     /// speed `sqrt(GM/|R|)`); the separation's block takes the satellite's size `max(|d|, l)`
-    /// and that size times the orbital rate `sqrt(GM/|R|^3)` (or `|d'|`, if larger), so that
-    /// the separation is controlled to its own precision.
+    /// and that size times the fastest rate of its internal motion (the orbital rate
+    /// `sqrt(GM/|R|^3)`, the spring's `sqrt(k/m_red)`, the friction's `mu/m_red`), or `|d'|`
+    /// if larger, so that the separation is controlled to its own precision. The velocity
+    /// scale follows the fastest rate because an error `e` in the separation comes with an
+    /// error of about that rate times `e` in its velocity: a tighter velocity tolerance would
+    /// ask the integrator to resolve its own rounding.
     fn state_scales(&self, y: &FlatState) -> [f64; 12] {
+        let p = &self.params;
         let orbit = norm3(y, 0);
-        let rate = (self.params.gm / (orbit * orbit * orbit)).sqrt();
+        let rate = (p.gm / (orbit * orbit * orbit)).sqrt();
         let speed = norm3(y, 6).max(rate * orbit);
-        let size = norm3(y, 3).max(self.params.l);
-        let size_rate = (size * rate).max(norm3(y, 9));
+        let size = norm3(y, 3).max(p.l);
+        let m_red = p.reduced_mass();
+        let internal_rate = rate.max((p.k / m_red).sqrt()).max(p.mu / m_red);
+        let size_rate = (size * internal_rate).max(norm3(y, 9));
         std::array::from_fn(|i| [orbit, size, speed, size_rate][i / 3])
     }
 }

@@ -28,7 +28,8 @@ pub(crate) trait EmbeddedPair<const N: usize, const K: usize> {
     }
 
     /// Attempts the step from `(t, y)` of signed length `h`, where `f = f(t, y)`. Writes the
-    /// new state and `f(t + h, y_new)` and returns the RMS norm of the error estimate
+    /// new state, summed with compensation (`carry` holds the low-order part of `y` lost to
+    /// rounding so far; the new one goes to `carry_new`), and `f(t + h, y_new)`, and returns the RMS norm of the error estimate
     /// weighted by `atol + rtol max(|y|, |y_new|)` (1 is the tolerance; NaN if not finite).
     #[allow(clippy::too_many_arguments)]
     fn attempt<S: OdeSystem<N> + ?Sized>(
@@ -38,7 +39,9 @@ pub(crate) trait EmbeddedPair<const N: usize, const K: usize> {
         y: &[f64; N],
         f: &[f64; N],
         h: f64,
+        carry: &[f64; N],
         y_new: &mut [f64; N],
+        carry_new: &mut [f64; N],
         f_new: &mut [f64; N],
         tolerances: &Weights<N>,
     ) -> f64;
@@ -56,6 +59,16 @@ pub(crate) trait EmbeddedPair<const N: usize, const K: usize> {
         f: &[f64; N],
         f_new: &[f64; N],
     ) -> StepInterpolant<N, K>;
+}
+
+/// `y + increment` with Kahan's compensated summation: `carry` is what earlier sums lost to
+/// rounding; returns the sum and what this one lost. Over millions of steps the rounding of
+/// the state then stays at a few ulps instead of growing as the square root of the steps.
+#[inline(always)]
+pub(crate) fn compensated_sum(y: f64, increment: f64, carry: f64) -> (f64, f64) {
+    let corrected = increment + carry;
+    let sum = y + corrected;
+    (sum, corrected - (sum - y))
 }
 
 /// The tolerances per component, from which each step's error weights are made.
@@ -199,6 +212,8 @@ where
 
     let mut y_new = [0.0; N];
     let mut f_new = [0.0; N];
+    let mut carry = [0.0; N];
+    let mut carry_new = [0.0; N];
     let mut previous_error = 1e-4;
     let mut after_rejection = false;
     let mut last_error_finite = true;
@@ -233,7 +248,16 @@ where
         }
         let signed_h = direction * h;
         let error = pair.attempt(
-            system, t, &y, &f, signed_h, &mut y_new, &mut f_new, &weights,
+            system,
+            t,
+            &y,
+            &f,
+            signed_h,
+            &carry,
+            &mut y_new,
+            &mut carry_new,
+            &mut f_new,
+            &weights,
         );
         stats.rhs_evaluations += P::EVALUATIONS_PER_ATTEMPT;
         // `error <= 1` is false for NaN: a non-finite step is rejected and retried shorter.
@@ -259,6 +283,7 @@ where
             t = t_new;
             y = y_new;
             f = f_new;
+            carry = carry_new;
             if last {
                 break Status::Finished;
             }

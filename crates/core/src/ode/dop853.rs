@@ -3,7 +3,7 @@
 //! stages, an error estimate that blends a fifth- and a third-order one, and a seventh-order
 //! continuous extension that costs three more stages per step when it is used.
 
-use super::adaptive::{EmbeddedPair, Weights, integrate};
+use super::adaptive::{EmbeddedPair, Weights, compensated_sum, integrate};
 use super::events::Event;
 use super::settings::{AdaptiveOptions, Output, PiController, Tolerance};
 use super::solution::{InterpolantKind, Solution, StepInterpolant};
@@ -333,7 +333,9 @@ impl<const N: usize> EmbeddedPair<N, 8> for Stages<N> {
         y: &[f64; N],
         f: &[f64; N],
         h: f64,
+        carry: &[f64; N],
         y_new: &mut [f64; N],
+        carry_new: &mut [f64; N],
         f_new: &mut [f64; N],
         weights: &Weights<N>,
     ) -> f64 {
@@ -357,7 +359,10 @@ impl<const N: usize> EmbeddedPair<N, 8> for Stages<N> {
         stage!(10, A11);
         self.combine(y, h, &A12, &mut state);
         system.rhs(t + h, &state, &mut self.k[11]);
-        self.combine(y, h, &B, y_new);
+        for i in 0..N {
+            let increment = h * self.weighted(&B, i);
+            (y_new[i], carry_new[i]) = compensated_sum(y[i], increment, carry[i]);
+        }
         system.rhs(t + h, y_new, f_new);
         self.k[12] = *f_new;
 

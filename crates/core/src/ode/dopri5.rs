@@ -2,7 +2,7 @@
 //! stages with the last reused as the next step's first (FSAL), local extrapolation (the
 //! fifth-order solution is propagated), and its fourth-order continuous extension.
 
-use super::adaptive::{EmbeddedPair, Weights, integrate};
+use super::adaptive::{EmbeddedPair, Weights, compensated_sum, integrate};
 use super::events::Event;
 use super::settings::{AdaptiveOptions, Output, Tolerance};
 use super::solution::{InterpolantKind, Solution, StepInterpolant};
@@ -149,7 +149,9 @@ impl<const N: usize> EmbeddedPair<N, 5> for Stages<N> {
         y: &[f64; N],
         f: &[f64; N],
         h: f64,
+        carry: &[f64; N],
         y_new: &mut [f64; N],
+        carry_new: &mut [f64; N],
         f_new: &mut [f64; N],
         weights: &Weights<N>,
     ) -> f64 {
@@ -168,12 +170,9 @@ impl<const N: usize> EmbeddedPair<N, 5> for Stages<N> {
         }
         for i in 0..N {
             let k = &self.k;
-            y_new[i] = y[i]
-                + h * (B[0] * f[i]
-                    + B[2] * k[1][i]
-                    + B[3] * k[2][i]
-                    + B[4] * k[3][i]
-                    + B[5] * k[4][i]);
+            let increment = h
+                * (B[0] * f[i] + B[2] * k[1][i] + B[3] * k[2][i] + B[4] * k[3][i] + B[5] * k[4][i]);
+            (y_new[i], carry_new[i]) = compensated_sum(y[i], increment, carry[i]);
         }
         system.rhs(t + h, y_new, f_new);
         self.k[5] = *f_new;

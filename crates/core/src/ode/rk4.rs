@@ -1,6 +1,6 @@
 //! The classical fourth-order Runge–Kutta method with a fixed step.
 
-use super::adaptive::INTERRUPT_INTERVAL;
+use super::adaptive::{INTERRUPT_INTERVAL, compensated_sum};
 use super::events::{Event, Recorder};
 use super::settings::{Output, check_max_steps, validate_problem};
 use super::solution::{Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant};
@@ -84,6 +84,8 @@ impl<const N: usize> Integrator<N> for Rk4 {
         let (mut k2, mut k3, mut k4) = ([0.0; N], [0.0; N], [0.0; N]);
         let mut stage = [0.0; N];
         let mut y_new = [0.0; N];
+        let mut carry = [0.0; N];
+        let mut carry_new = [0.0; N];
         let mut step_index = 0usize;
         let status = loop {
             if step_index.is_multiple_of(INTERRUPT_INTERVAL) && interrupt() {
@@ -117,7 +119,8 @@ impl<const N: usize> Integrator<N> for Rk4 {
             system.rhs(t_new, &stage, &mut k4);
             stats.rhs_evaluations += 3;
             for i in 0..N {
-                y_new[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+                let increment = h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+                (y_new[i], carry_new[i]) = compensated_sum(y[i], increment, carry[i]);
             }
             if y_new.iter().any(|v| !v.is_finite()) {
                 break Status::Failed(Failure::NonFinite { t });
@@ -155,6 +158,7 @@ impl<const N: usize> Integrator<N> for Rk4 {
             }
             t = t_new;
             y = y_new;
+            carry = carry_new;
             k1 = f_new;
             if last {
                 break Status::Finished;
