@@ -1,7 +1,42 @@
-//! Python bindings of springsat (the pyo3 module `springsat._springsat`).
+//! Python bindings of springsat: the native module `springsat._springsat`, re-exported by
+//! the Python package `springsat` (`python/springsat/__init__.py`).
 //!
-//! The bindings land with the Python issue; until then this crate only keeps
-//! the workspace layout of `docs/DESIGN.md` in place.
+//! The bindings are thin: each function extracts and validates its arguments, calls the
+//! core crate, and converts the result. Errors of the core become Python exceptions in one
+//! place, [`errors`]. No numerics live here.
+
+pub mod arrays;
+pub mod errors;
+pub mod frames;
+pub mod invariants;
+pub mod params;
+
+use pyo3::prelude::*;
+
+/// Native core of springsat. Import `springsat`, not this module: the package re-exports
+/// everything here with its documentation.
+#[pymodule]
+pub mod _springsat {
+    use pyo3::prelude::*;
+
+    #[pymodule_export]
+    use crate::errors::{
+        InvalidParameterError, InvalidSettingError, InvalidStateError, NoEquilibriumError,
+        NotConvergedError, SpringsatError,
+    };
+    #[pymodule_export]
+    use crate::frames::{from_relative, to_inertial, to_relative, to_rotating};
+    #[pymodule_export]
+    use crate::invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};
+    #[pymodule_export]
+    use crate::params::PyParams;
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", super::core_version())?;
+        Ok(())
+    }
+}
 
 /// The version of the core crate these bindings wrap.
 pub fn core_version() -> &'static str {

@@ -1,0 +1,220 @@
+//! Numbers and arrays across the boundary: extraction with clear errors, conversion back.
+//!
+//! Inputs are anything `numpy.asarray` turns into an array of real numbers (float or integer
+//! dtypes, any byte order and any strides); other dtypes raise `TypeError`, other shapes
+//! `ValueError`, each naming the argument.
+
+use numpy::ndarray::{Array1, Array2};
+use numpy::{
+    IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyFloat;
+
+use springsat::state::{DIM, FlatState};
+
+/// `obj` as a float64 ndarray, converting real dtypes and refusing the others.
+pub fn float_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let py = obj.py();
+    let numpy = py.import("numpy")?;
+    let array = numpy.getattr("asarray")?.call1((obj,)).map_err(|e| {
+        PyTypeError::new_err(format!(
+            "`{name}` must be an array of real numbers; numpy could not convert it: {e}"
+        ))
+    })?;
+    let untyped = array
+        .cast_into::<PyUntypedArray>()
+        .map_err(|_| PyTypeError::new_err(format!("`{name}` must be an array of real numbers")))?;
+    let dtype = untyped.dtype();
+    let float64 = numpy::dtype::<f64>(py);
+    let converted = if dtype.is_equiv_to(&float64) {
+        untyped.into_any()
+    } else {
+        match dtype.kind() {
+            b'f' | b'i' | b'u' => untyped.call_method1("astype", (float64,))?,
+            _ => {
+                return Err(PyTypeError::new_err(format!(
+                    "`{name}` must be an array of real numbers (float64, or a float or integer \
+                     dtype converted to it); got dtype {}",
+                    dtype.str()?
+                )));
+            }
+        }
+    };
+    converted
+        .cast_into::<PyArrayDyn<f64>>()
+        .map_err(|_| PyTypeError::new_err(format!("`{name}` could not be read as float64")))
+}
+
+/// States read from a `(12,)` or `(n, 12)` array.
+pub struct States {
+    /// One row per state, in the flat layout of the array.
+    pub rows: Vec<FlatState>,
+    /// Whether the input was a single `(12,)` state (results drop the leading axis).
+    pub single: bool,
+}
+
+/// Reads `obj` as one state of shape `(12,)` or a batch of shape `(n, 12)`.
+pub fn states(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<States> {
+    let array = float_array(obj, name)?;
+    let shape = array.shape().to_vec();
+    let single = match shape.as_slice() {
+        [DIM] => true,
+        [_, DIM] => false,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "`{name}` must have shape (12,) or (n, 12) in the layout [r1, r2, v1, v2]; \
+                 got shape {}",
+                shape_text(&shape)
+            )));
+        }
+    };
+    let readonly = array
+        .try_readonly()
+        .map_err(|e| PyValueError::new_err(format!("`{name}` cannot be read: {e}")))?;
+    let view = readonly.as_array();
+    let rows = if single {
+        let mut row = [0.0; DIM];
+        for (slot, value) in row.iter_mut().zip(view.iter()) {
+            *slot = *value;
+        }
+        vec![row]
+    } else {
+        view.rows()
+            .into_iter()
+            .map(|r| {
+                let mut row = [0.0; DIM];
+                for (slot, value) in row.iter_mut().zip(r.iter()) {
+                    *slot = *value;
+                }
+                row
+            })
+            .collect()
+    };
+    Ok(States { rows, single })
+}
+
+/// A scalar or one value per row: `obj` as a float or an array of shape `(n,)`.
+pub enum PerRow {
+    /// The same value for every row.
+    Scalar(f64),
+    /// One value per row.
+    Each(Vec<f64>),
+}
+
+impl PerRow {
+    /// The value for row `i`.
+    pub fn at(&self, i: usize) -> f64 {
+        match self {
+            PerRow::Scalar(v) => *v,
+            PerRow::Each(values) => values[i],
+        }
+    }
+
+    /// Every value this holds.
+    pub fn values(&self) -> &[f64] {
+        match self {
+            PerRow::Scalar(v) => std::slice::from_ref(v),
+            PerRow::Each(values) => values,
+        }
+    }
+}
+
+/// Reads `obj` as a scalar or as an array of shape `(rows,)` that pairs with a batch.
+pub fn per_row(obj: &Bound<'_, PyAny>, name: &str, states: &States) -> PyResult<PerRow> {
+    let array = float_array(obj, name)?;
+    let readonly = array
+        .try_readonly()
+        .map_err(|e| PyValueError::new_err(format!("`{name}` cannot be read: {e}")))?;
+    let view = readonly.as_array();
+    match view.shape() {
+        [] => Ok(PerRow::Scalar(
+            view.iter().copied().next().unwrap_or(f64::NAN),
+        )),
+        [n] if !states.single && *n == states.rows.len() => {
+            Ok(PerRow::Each(view.iter().copied().collect()))
+        }
+        shape => Err(PyValueError::new_err(format!(
+            "`{name}` must be a number{}; got shape {}",
+            if states.single {
+                String::new()
+            } else {
+                format!(
+                    " or an array of shape ({},), one per state",
+                    states.rows.len()
+                )
+            },
+            shape_text(shape)
+        ))),
+    }
+}
+
+/// A shape as Python prints it.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// States back into Python: `(12,)` for a single input, `(n, 12)` otherwise.
+pub fn states_out(
+    py: Python<'_>,
+    rows: Vec<FlatState>,
+    single: bool,
+) -> PyResult<Bound<'_, PyAny>> {
+    if single && rows.len() == 1 {
+        return Ok(Array1::from_vec(rows[0].to_vec())
+            .into_pyarray(py)
+            .into_any());
+    }
+    Ok(matrix(py, rows)?.into_any())
+}
+
+/// Rows of `M` numbers as a float64 array of shape `(n, M)`, moved into numpy without a copy.
+pub fn matrix<const M: usize>(
+    py: Python<'_>,
+    rows: Vec<[f64; M]>,
+) -> PyResult<Bound<'_, numpy::PyArray2<f64>>> {
+    let n = rows.len();
+    let array = Array2::from_shape_vec((n, M), rows.into_flattened())
+        .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))?;
+    Ok(array.into_pyarray(py))
+}
+
+/// Numbers as a float64 array of shape `(n,)`, moved into numpy without a copy.
+pub fn vector(py: Python<'_>, values: Vec<f64>) -> Bound<'_, numpy::PyArray1<f64>> {
+    values.into_pyarray(py)
+}
+
+/// One number per state: a Python float for a single input, an `(n,)` array otherwise.
+pub fn scalars_out(py: Python<'_>, values: Vec<f64>, single: bool) -> Bound<'_, PyAny> {
+    if single && values.len() == 1 {
+        return PyFloat::new(py, values[0]).into_any();
+    }
+    vector(py, values).into_any()
+}
+
+/// One 3-vector per state: `(3,)` for a single input, `(n, 3)` otherwise.
+pub fn vectors_out(
+    py: Python<'_>,
+    rows: Vec<[f64; 3]>,
+    single: bool,
+) -> PyResult<Bound<'_, PyAny>> {
+    if single && rows.len() == 1 {
+        return Ok(vector(py, rows[0].to_vec()).into_any());
+    }
+    Ok(matrix(py, rows)?.into_any())
+}
