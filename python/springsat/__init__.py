@@ -1,0 +1,56 @@
+"""springsat: a satellite of two mass points joined by a damped spring, orbiting a planet.
+
+The model is that of Kovalev and Sudakov (2020): points A1 (mass m1) and A2 (mass m2) in the
+gravity of a spherical planet (parameter GM, radius R), joined by a spring (stiffness k,
+natural length l) with viscous friction (coefficient mu) along the line between them.
+Units are SI throughout: metres, seconds, kilograms, radians.
+
+States are float64 arrays of 12 numbers in the layout ``[r1, r2, v1, v2]`` (positions in m,
+velocities in m/s), one state as shape ``(12,)``, several as ``(n, 12)``. Every error raised
+for a bad input is a :class:`SpringsatError`, itself a :class:`ValueError`; a wrong dtype
+raises :class:`TypeError`.
+
+Example::
+
+    import springsat as ss
+    p = ss.Params(k=0.07)
+    ss.energy(p, y)   # y of shape (12,) or (n, 12)
+"""
+
+from springsat._springsat import (
+    InvalidParameterError,
+    InvalidSettingError,
+    InvalidStateError,
+    NoEquilibriumError,
+    NotConvergedError,
+    Params,
+    SpringsatError,
+    __version__,
+    angular_momentum,
+    dissipation_rate,
+    energy,
+    from_relative,
+    jacobi_integral,
+    to_inertial,
+    to_relative,
+    to_rotating,
+)
+
+__all__ = [
+    "InvalidParameterError",
+    "InvalidSettingError",
+    "InvalidStateError",
+    "NoEquilibriumError",
+    "NotConvergedError",
+    "Params",
+    "SpringsatError",
+    "__version__",
+    "angular_momentum",
+    "dissipation_rate",
+    "energy",
+    "from_relative",
+    "jacobi_integral",
+    "to_inertial",
+    "to_relative",
+    "to_rotating",
+]
