@@ -10,6 +10,7 @@ pub mod errors;
 pub mod frames;
 pub mod invariants;
 pub mod params;
+pub mod relative;
 
 use pyo3::prelude::*;
 
@@ -30,6 +31,8 @@ pub mod _springsat {
     use crate::invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};
     #[pymodule_export]
     use crate::params::PyParams;
+    #[pymodule_export]
+    use crate::relative::PyRelativeState;
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -1,0 +1,141 @@
+//! `springsat.RelativeState`: the satellite as centre of mass plus separation.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use springsat::model::RelativeState;
+
+use crate::arrays;
+use crate::params::PyParams;
+
+/// A relative state in the inertial frame: centre of mass R (m), separation d = r1 - r2 (m),
+/// and their velocities V and d' (m/s), as the 12 numbers [R, d, V, d'].
+///
+/// RelativeState(array): array of shape (12,) in that layout. Give it to simulate as y0 when
+/// the separation is known better than absolute positions can hold (a 2 m separation at
+/// 7000 km keeps only about 9 digits in r1 - r2, all 16 in d): an equilibrium's
+/// ``relative_state()`` plus a perturbation, for example. ``numpy.asarray(state)`` and
+/// ``state.array`` give the 12 numbers back.
+#[pyclass(frozen, eq, module = "springsat", name = "RelativeState")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PyRelativeState {
+    /// The core state.
+    pub inner: RelativeState,
+}
+
+#[pymethods]
+impl PyRelativeState {
+    #[new]
+    #[pyo3(signature = (array))]
+    fn new(array: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let states = arrays::states(array, "array")?;
+        if !states.single {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "`array` must have shape (12,) in the layout [R, d, V, d']",
+            ));
+        }
+        Ok(Self {
+            inner: RelativeState::from_flat(&states.rows[0]),
+        })
+    }
+
+    /// The relative state of absolute positions and velocities y = [r1, r2, v1, v2] (m,
+    /// m/s, shape (12,)): the separation is as rounded from r1 - r2.
+    #[staticmethod]
+    #[pyo3(signature = (params, y))]
+    fn from_state(params: PyRef<'_, PyParams>, y: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let states = arrays::states(y, "y")?;
+        if !states.single {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "`y` must have shape (12,) in the layout [r1, r2, v1, v2]",
+            ));
+        }
+        let state = springsat::State::from_flat(&states.rows[0]);
+        Ok(Self {
+            inner: RelativeState::from_state(&params.inner, &state),
+        })
+    }
+
+    /// The 12 numbers [R, d, V, d'] (m, m/s) as a new float64 array of shape (12,).
+    #[getter]
+    fn array<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.to_flat().to_vec())
+    }
+
+    /// Centre of mass R = (m1 r1 + m2 r2)/(m1 + m2), m, shape (3,).
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.com.as_slice().to_vec())
+    }
+
+    /// Separation d = r1 - r2, m, shape (3,).
+    #[getter]
+    fn separation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.separation.as_slice().to_vec())
+    }
+
+    /// Velocity of the centre of mass V, m/s, shape (3,).
+    #[getter]
+    fn com_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.com_velocity.as_slice().to_vec())
+    }
+
+    /// Rate of the separation d' = v1 - v2, m/s, shape (3,).
+    #[getter]
+    fn separation_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.separation_velocity.as_slice().to_vec())
+    }
+
+    /// Absolute positions and velocities [r1, r2, v1, v2] (m, m/s), shape (12,), inertial.
+    #[pyo3(name = "to_state", signature = (params))]
+    fn absolute<'py>(
+        &self,
+        py: Python<'py>,
+        params: PyRef<'_, PyParams>,
+    ) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.to_state(&params.inner).to_flat().to_vec())
+    }
+
+    /// A copy with `delta` (shape (12,), layout [R, d, V, d'], m and m/s) added: a
+    /// perturbation that keeps the separation's digits.
+    #[pyo3(signature = (delta))]
+    fn perturbed(&self, delta: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let states = arrays::states(delta, "delta")?;
+        if !states.single {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "`delta` must have shape (12,) in the layout [R, d, V, d']",
+            ));
+        }
+        let mut flat = self.inner.to_flat();
+        for (value, change) in flat.iter_mut().zip(states.rows[0]) {
+            *value += change;
+        }
+        Ok(Self {
+            inner: RelativeState::from_flat(&flat),
+        })
+    }
+
+    #[pyo3(signature = (dtype = None, copy = None))]
+    fn __array__<'py>(
+        &self,
+        py: Python<'py>,
+        dtype: Option<&Bound<'py, PyAny>>,
+        copy: Option<bool>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let _ = copy;
+        let array = self.array(py).into_any();
+        match dtype {
+            Some(dtype) => array.call_method1("astype", (dtype,)),
+            None => Ok(array),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let f = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:?}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        format!("RelativeState([{}])", f(&self.inner.to_flat()))
+    }
+}

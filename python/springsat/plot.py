@@ -1,0 +1,94 @@
+"""Plots of springsat results (needs matplotlib: ``pip install springsat[plot]``).
+
+Every function takes a :class:`springsat.Solution` and returns the matplotlib Figure it drew,
+so that a notebook shows it and a script can ``fig.savefig("motion.png")``.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
+
+    from springsat._springsat import Solution
+
+__all__ = ["tilt_from_vertical", "time_axis", "motion"]
+
+
+def _pyplot() -> Any:
+    try:
+        # Without a display matplotlib picks its file-only backend (Agg) by itself.
+        import matplotlib.pyplot as plt
+    except ImportError as error:  # pragma: no cover - exercised without the extra
+        raise ImportError(
+            "springsat.plot needs matplotlib: pip install 'springsat[plot]'"
+        ) from error
+    return plt
+
+
+def tilt_from_vertical(pitch: NDArray[np.float64], roll: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Angle between the line A1A2 and the local vertical, degrees, in [0, 180].
+
+    pitch, roll: the in-plane and out-of-plane angles of the separation r1 - r2 in the orbital
+    frame of the centre of mass, rad (Solution.pitch, Solution.roll). 0 means A1 straight
+    above A2, 90 means A1A2 horizontal, 180 means A1 straight below A2.
+    """
+    cosine = np.cos(np.asarray(pitch, dtype=float)) * np.cos(np.asarray(roll, dtype=float))
+    return np.asarray(np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))))
+
+
+def time_axis(t: NDArray[np.float64]) -> tuple[NDArray[np.float64], str]:
+    """Times in s rescaled to a readable unit: (values, unit label)."""
+    span = float(np.max(np.abs(t))) if len(t) else 0.0
+    for unit, seconds in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if span >= 3 * seconds:
+            return np.asarray(t) / seconds, unit
+    return np.asarray(t), "s"
+
+
+def motion(solution: Solution, title: str | None = None, l: float | None = None) -> Any:
+    """Separation |r1 - r2| (m), spring extension |r1 - r2| - l (m) and the angle between the
+    line A1A2 and the local vertical (degrees) against time, in three stacked panels.
+
+    solution: a Solution of springsat.simulate; title: the figure's title; l: the spring's
+    natural length, m, drawn as a reference line on the separation panel when given.
+    Returns the matplotlib Figure.
+    """
+    plt = _pyplot()
+    t, unit = time_axis(solution.t)
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9.0, 8.0), constrained_layout=True)
+    sep_ax, ext_ax, tilt_ax = axes
+
+    sep_ax.plot(t, solution.separation, color="tab:blue")
+    if l is not None:
+        sep_ax.axhline(l, color="0.5", linestyle="--", linewidth=1.0, label=f"natural length l = {l:g} m")
+        sep_ax.legend(loc="best")
+    sep_ax.set_ylabel("separation |A1A2| (m)")
+    sep_ax.ticklabel_format(axis="y", useOffset=False)
+
+    ext = np.asarray(solution.extension)
+    scale, prefix = _length_unit(ext)
+    ext_ax.plot(t, ext / scale, color="tab:orange")
+    ext_ax.axhline(0.0, color="0.5", linestyle="--", linewidth=1.0)
+    ext_ax.set_ylabel(f"spring extension ({prefix}m)\n(> 0: stretched)")
+
+    tilt_ax.plot(t, tilt_from_vertical(solution.pitch, solution.roll), color="tab:green")
+    tilt_ax.set_ylabel("angle of A1A2 from\nlocal vertical (deg)")
+    tilt_ax.set_xlabel(f"time ({unit})")
+
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def _length_unit(values: NDArray[np.float64]) -> tuple[float, str]:
+    span = float(np.max(np.abs(values))) if len(values) else 0.0
+    for scale, prefix in ((1.0, ""), (1e-3, "m"), (1e-6, "µ"), (1e-9, "n")):
+        if span >= scale:
+            return scale, prefix
+    return 1e-9, "n"

@@ -1,0 +1,297 @@
+"""springsat.simulate against scipy's solve_ivp (DOP853) on eq. 4 and eq. 20 written in numpy.
+
+Tolerances: both integrators are run at rtol = 1e-12 with atol = 1e-12 times each component's
+scale. A tolerance-controlled integrator keeps the local error of each step near tol * |y|;
+over one orbit (~1200 steps of DOP853, ~5000 of DOPRI5 at this tolerance) the global error of
+a Kepler-like orbit grows about linearly, and the two codes' errors are independent, so the
+bound used is 1e3 * tol * scale (a factor the step count bounds, not fitted to the result).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+import reference as ref
+from scipy.integrate import solve_ivp
+
+import springsat as ss
+
+if not hasattr(ss, "simulate"):  # pragma: no cover - until the core's simulate lands
+    pytest.skip("springsat.simulate is not bound yet", allow_module_level=True)
+
+TOL = 1e-12
+BOUND = 1e3 * TOL
+P = ss.Params(k=0.07, mu=0.01, m2=4.0)
+R = 7.0e6
+W = math.sqrt(P.gm / R**3)
+PERIOD = 2 * math.pi / W
+
+
+def scales(y0: np.ndarray) -> np.ndarray:
+    pos = np.linalg.norm(y0[:6].reshape(2, 3), axis=1).max()
+    vel = np.linalg.norm(y0[6:].reshape(2, 3), axis=1).max()
+    return np.array([pos] * 6 + [vel] * 6)
+
+
+def inertial_states() -> list[np.ndarray]:
+    base = ref.circular_state(P, R, sep=2.5)
+    tilted = ref.circular_state(P, R, sep=3.0, vz=0.01)
+    tilted[3:6] += [0.0, 0.5, 0.3]
+    eccentric = ref.circular_state(P, R * 1.1, sep=1.5)
+    eccentric[6:12] *= 1.05
+    return [base, tilted, eccentric]
+
+
+def scipy_inertial(y0: np.ndarray, t_eval: np.ndarray) -> np.ndarray:
+    atol = TOL * scales(y0)
+    sol = solve_ivp(
+        lambda t, y: ref.inertial_rhs(P, y),
+        (t_eval[0], t_eval[-1]),
+        y0,
+        method="DOP853",
+        rtol=TOL,
+        atol=atol,
+        t_eval=t_eval,
+    )
+    assert sol.success
+    return np.asarray(sol.y.T)
+
+
+@pytest.mark.parametrize("index", range(3))
+@pytest.mark.parametrize("method", ["dopri5", "dop853"])
+@pytest.mark.parametrize("model", ["inertial", "relative", "rotating"])
+def test_inertial_frame_against_scipy(index: int, method: str, model: str) -> None:
+    y0 = inertial_states()[index]
+    t_eval = np.linspace(0.0, PERIOD, 25)
+    expect = scipy_inertial(y0, t_eval)
+    sol = ss.simulate(
+        P,
+        y0,
+        (0.0, PERIOD),
+        method=method,
+        rtol=TOL,
+        atol=TOL * scales(y0),
+        t_eval=t_eval,
+        model=model,
+        omega=W if model == "rotating" else None,
+    )
+    assert sol.success, sol.message
+    assert sol.status == 0
+    np.testing.assert_array_equal(sol.t, t_eval)
+    assert sol.y.shape == (25, 12)
+    assert sol.y.dtype == np.float64
+    np.testing.assert_array_equal(sol.y[0], y0)
+    np.testing.assert_array_less(np.abs(sol.y - expect), BOUND * scales(y0))
+
+
+@pytest.mark.parametrize("model", ["inertial", "relative", "rotating"])
+def test_rotating_frame_against_scipy(model: str) -> None:
+    w = W * 1.01
+    y_inertial = inertial_states()[1]
+    y0 = ss.to_rotating(y_inertial, w)
+    t_eval = np.linspace(0.0, PERIOD, 13)
+    sol_scipy = solve_ivp(
+        lambda t, y: ref.rotating_rhs(P, w, y),
+        (0.0, PERIOD),
+        y0,
+        method="DOP853",
+        rtol=TOL,
+        atol=TOL * scales(y0),
+        t_eval=t_eval,
+    )
+    assert sol_scipy.success
+    sol = ss.simulate(
+        P,
+        y0,
+        (0.0, PERIOD),
+        method="dop853",
+        rtol=TOL,
+        atol=TOL * scales(y0),
+        t_eval=t_eval,
+        model=model,
+        frame="rotating",
+        omega=w,
+    )
+    assert sol.success, sol.message
+    np.testing.assert_array_less(np.abs(sol.y - sol_scipy.y.T), BOUND * scales(y0))
+    # The same motion seen from the inertial frame.
+    back = ss.to_inertial(sol.y, w, sol.t)
+    direct = scipy_inertial(y_inertial, t_eval)
+    np.testing.assert_array_less(np.abs(back - direct), BOUND * scales(y_inertial))
+
+
+def test_rk4_converges_at_fourth_order() -> None:
+    y0 = inertial_states()[0]
+    span = (0.0, PERIOD / 4)
+    expect = scipy_inertial(y0, np.array(span))[-1]
+    errors = []
+    for dt in (20.0, 10.0):
+        sol = ss.simulate(P, y0, span, method="rk4", dt=dt, model="inertial")
+        assert sol.success
+        assert sol.t[-1] == span[1]
+        errors.append(np.abs(sol.y[-1, :3] - expect[:3]).max())
+    ratio = errors[0] / errors[1]
+    assert 12 < ratio < 20  # 2^4 = 16
+
+
+def test_solution_shape_and_derived_arrays() -> None:
+    y0 = inertial_states()[1]
+    sol = ss.simulate(P, y0, (0.0, 600.0), rtol=1e-10)
+    n = len(sol.t)
+    assert n >= 2
+    assert sol.t[0] == 0.0
+    assert sol.t[-1] == 600.0
+    assert np.all(np.diff(sol.t) > 0)
+    assert sol.y.shape == (n, 12)
+    for name in ("separation", "extension", "pitch", "roll"):
+        arr = getattr(sol, name)
+        assert arr.shape == (n,), name
+        assert arr.dtype == np.float64
+    rel = ss.to_relative(P, sol.y)
+    np.testing.assert_allclose(sol.separation, np.linalg.norm(rel[:, 3:6], axis=1), rtol=1e-8)
+    np.testing.assert_allclose(sol.extension, sol.separation - P.l, atol=1e-14)
+    assert sol.relative.shape == (n, 12)
+    assert sol.nfev > 0
+    assert sol.naccepted > 0
+    assert sol.nrejected >= 0
+    assert sol.message
+    assert sol.events == []
+
+
+def test_energy_and_momentum() -> None:
+    p = ss.Params(k=0.07)
+    y0 = inertial_states()[1]
+    sol = ss.simulate(p, y0, (0.0, PERIOD), rtol=1e-12, model="relative")
+    e = ss.energy(p, sol.y)
+    scale = abs(e[0])
+    assert np.abs(e - e[0]).max() < 1e3 * 1e-12 * scale
+    lz = ss.angular_momentum(p, sol.y)
+    assert np.abs(lz - lz[0]).max() < 1e3 * 1e-12 * np.abs(lz[0]).max()
+    pd = ss.Params(k=0.07, mu=0.5)
+    sol = ss.simulate(pd, y0, (0.0, 2000.0), rtol=1e-12)
+    e = ss.energy(pd, sol.y)
+    assert np.all(np.diff(e) < 1e-12 * scale * 10)
+
+
+def test_backward_integration() -> None:
+    y0 = inertial_states()[0]
+    t_eval = np.linspace(0.0, -PERIOD / 2, 7)
+    sol = ss.simulate(P, y0, (0.0, -PERIOD / 2), method="dop853", rtol=TOL,
+                      atol=TOL * scales(y0), t_eval=t_eval, model="inertial")
+    assert sol.success
+    expect = scipy_inertial(y0, t_eval)
+    np.testing.assert_array_less(np.abs(sol.y - expect), BOUND * scales(y0))
+
+
+def falling_state() -> np.ndarray:
+    y0 = ref.circular_state(P, R, sep=2.5)
+    y0[6:12] *= 0.5
+    return y0
+
+
+def test_impact_event_against_scipy() -> None:
+    y0 = falling_state()
+
+    def impact(t: float, y: np.ndarray) -> float:
+        return float(min(np.linalg.norm(y[0:3]), np.linalg.norm(y[3:6])) - P.planet_radius)
+
+    impact.terminal = True  # type: ignore[attr-defined]
+    expect = solve_ivp(
+        lambda t, y: ref.inertial_rhs(P, y), (0.0, PERIOD), y0, method="DOP853",
+        rtol=TOL, atol=TOL * scales(y0), events=impact,
+    )
+    assert expect.status == 1
+    t_hit = expect.t_events[0][0]
+    sol = ss.simulate(P, y0, (0.0, PERIOD), rtol=TOL, atol=TOL * scales(y0), events=("impact",))
+    assert sol.status == 1
+    assert sol.success
+    assert len(sol.events) == 1
+    ev = sol.events[0]
+    assert ev.name == "impact"
+    # The event time is located to the root finder's precision; its error follows the states'.
+    assert abs(ev.t - t_hit) < 1e-6 * PERIOD
+    assert sol.t[-1] == pytest.approx(ev.t, abs=1e-9)
+    assert ev.y.shape == (12,)
+    assert min(np.linalg.norm(ev.y[0:3]), np.linalg.norm(ev.y[3:6])) == pytest.approx(
+        P.planet_radius, rel=1e-9
+    )
+    assert sol.t_events[0].shape == (1,)
+    assert sol.y_events[0].shape == (1, 12)
+    # Without the event the integration goes on below the surface until the end or a failure.
+    free = ss.simulate(P, y0, (0.0, 100.0), events=())
+    assert free.status == 0
+
+
+def test_failures_keep_what_was_computed() -> None:
+    y0 = inertial_states()[0]
+    sol = ss.simulate(P, y0, (0.0, PERIOD), max_steps=10)
+    assert sol.status == -1
+    assert not sol.success
+    assert "step" in sol.message.lower()
+    assert len(sol.t) >= 2
+    assert sol.y.shape == (len(sol.t), 12)
+    np.testing.assert_array_equal(sol.y[0], y0)
+
+
+def test_relative_initial_state_keeps_digits() -> None:
+    # A separation of 2 m + 1e-12 m survives in a relative state, not in absolute positions.
+    p = ss.Params(k=0.07)
+    rel = ss.to_relative(p, ref.circular_state(p, R, sep=2.0))
+    rel[3:6] = [2.0 + 1e-12, 0.0, 0.0]
+    sol = ss.simulate(p, ss.RelativeState(rel), (0.0, 1e-3), method="rk4", dt=1e-3)
+    assert sol.extension[0] == pytest.approx(1e-12, rel=1e-3)
+
+
+def test_one_step_call_overhead() -> None:
+    y0 = inertial_states()[0]
+    ss.simulate(P, y0, (0.0, 1.0), method="rk4", dt=1.0)
+    n = 200
+    start = time.perf_counter()
+    for _ in range(n):
+        ss.simulate(P, y0, (0.0, 1.0), method="rk4", dt=1.0)
+    per_call = (time.perf_counter() - start) / n
+    assert per_call < 1e-3
+
+
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread(), reason="signals")
+def test_ctrl_c_interrupts_promptly() -> None:
+    y0 = inertial_states()[0]
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            # Hours of CPU at this tolerance and step count.
+            ss.simulate(P, y0, (0.0, 1e12), rtol=1e-13, max_steps=10**12)
+    finally:
+        timer.cancel()
+    elapsed = time.perf_counter() - start
+    assert elapsed < 2.0
+
+
+def test_releases_the_gil() -> None:
+    y0 = inertial_states()[0]
+    ticks = 0
+    done = threading.Event()
+
+    def count() -> None:
+        nonlocal ticks
+        while not done.is_set():
+            ticks += 1
+            time.sleep(0.001)
+
+    thread = threading.Thread(target=count)
+    thread.start()
+    start = time.perf_counter()
+    ss.simulate(P, y0, (0.0, 50 * PERIOD), rtol=1e-12)
+    elapsed = time.perf_counter() - start
+    done.set()
+    thread.join()
+    # With the GIL held the other thread would not tick at all during the call.
+    assert ticks > 0.2 * elapsed / 0.001
