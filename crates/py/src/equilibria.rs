@@ -1,0 +1,319 @@
+//! The stationary motions, the radial family's roots and threshold, linear stability.
+
+use numpy::{Complex64, PyArray1};
+use pyo3::prelude::*;
+use springsat::equilibria::{self, Equilibrium, EquilibriumKind, RadialRoot, RootClass};
+use springsat::stability::{self, ModeClass, Verdict};
+
+use crate::arrays;
+use crate::errors::CoreError;
+use crate::params::PyParams;
+use crate::relative::PyRelativeState;
+
+fn kind_name(kind: EquilibriumKind) -> &'static str {
+    match kind {
+        EquilibriumKind::AlongTrack => "along_track",
+        EquilibriumKind::OrbitNormal => "orbit_normal",
+        EquilibriumKind::Radial => "radial",
+    }
+}
+
+/// A stationary motion: an equilibrium of the rotating-frame equations (20) for the frame
+/// turning at omega, positions at t = 0 (when the rotating and inertial frames coincide).
+///
+/// Attributes: kind ("along_track" = S1, "orbit_normal" = S2, "radial" = S3); omega, the
+/// orbital rate, rad/s; state, (12,) [r1, r2, v1, v2] in the rotating frame (m, zero
+/// velocities); com and separation_vector, (3,) rotating-frame centre of mass and
+/// d = r1 - r2 (m, d at full precision); separation |d| and extension |d| - l (m, full
+/// precision); r1, r2, the points' distances from the planet's centre (m).
+/// ``relative_state()`` gives the inertial RelativeState at t = 0 to start simulate from.
+#[pyclass(frozen, module = "springsat", name = "Equilibrium")]
+#[derive(Clone)]
+pub struct PyEquilibrium {
+    /// The core equilibrium.
+    pub inner: Equilibrium,
+}
+
+#[pymethods]
+impl PyEquilibrium {
+    /// Which family: "along_track" (S1), "orbit_normal" (S2) or "radial" (S3).
+    #[getter]
+    fn kind(&self) -> &'static str {
+        kind_name(self.inner.kind)
+    }
+
+    /// Orbital rate about Oz, rad/s.
+    #[getter]
+    fn omega(&self) -> f64 {
+        self.inner.omega
+    }
+
+    /// [r1, r2, v1, v2] in the rotating frame (m, m/s; velocities zero), shape (12,).
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.state.to_flat().to_vec())
+    }
+
+    /// Centre of mass in the rotating frame, m, shape (3,).
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.com.as_slice().to_vec())
+    }
+
+    /// Separation d = r1 - r2 in the rotating frame, m, shape (3,), at full precision.
+    #[getter]
+    fn separation_vector<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.separation_vector.as_slice().to_vec())
+    }
+
+    /// Separation |r1 - r2|, m.
+    #[getter]
+    fn separation(&self) -> f64 {
+        self.inner.separation
+    }
+
+    /// Spring extension |r1 - r2| - l, m (full relative precision; < 0 when compressed).
+    #[getter]
+    fn extension(&self) -> f64 {
+        self.inner.extension
+    }
+
+    /// Distance of A1 from the planet's centre, m.
+    #[getter]
+    fn r1(&self) -> f64 {
+        self.inner.r1
+    }
+
+    /// Distance of A2 from the planet's centre, m.
+    #[getter]
+    fn r2(&self) -> f64 {
+        self.inner.r2
+    }
+
+    /// The stationary motion as an inertial RelativeState at t = 0 (R, d, V = w x R,
+    /// d' = w x d), keeping the separation's digits: a starting point for simulate.
+    fn relative_state(&self) -> PyRelativeState {
+        PyRelativeState {
+            inner: self.inner.relative_state(),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Equilibrium(kind={:?}, omega={:?}, r1={:?}, r2={:?}, separation={:?}, extension={:?})",
+            self.kind(),
+            self.inner.omega,
+            self.inner.r1,
+            self.inner.r2,
+            self.inner.separation,
+            self.inner.extension
+        )
+    }
+}
+
+/// A real root of the radial quartic (14).
+///
+/// Attributes: r2, position of A2 on the axis (m); separation r1 - r2 and extension
+/// r1 - r2 - l (m, polished in that variable); kind ("physical", "below_surface" or
+/// "spurious"); reason, why, in words; omega from eq. (13), rad/s, or None when w^2 <= 0.
+#[pyclass(frozen, module = "springsat", name = "RadialRoot")]
+pub struct PyRadialRoot {
+    #[pyo3(get)]
+    r2: f64,
+    #[pyo3(get)]
+    separation: f64,
+    #[pyo3(get)]
+    extension: f64,
+    #[pyo3(get)]
+    kind: &'static str,
+    #[pyo3(get)]
+    reason: String,
+    #[pyo3(get)]
+    omega: Option<f64>,
+}
+
+#[pymethods]
+impl PyRadialRoot {
+    fn __repr__(&self) -> String {
+        format!(
+            "RadialRoot(r2={:?}, separation={:?}, extension={:?}, kind={:?}, omega={:?})",
+            self.r2, self.separation, self.extension, self.kind, self.omega
+        )
+    }
+}
+
+impl From<RadialRoot> for PyRadialRoot {
+    fn from(root: RadialRoot) -> Self {
+        Self {
+            r2: root.r2,
+            separation: root.separation,
+            extension: root.extension,
+            kind: match root.class {
+                RootClass::Physical => "physical",
+                RootClass::BelowSurface => "below_surface",
+                RootClass::Spurious => "spurious",
+            },
+            reason: root.reason,
+            omega: root.omega,
+        }
+    }
+}
+
+/// The least stiffness for which a radial equilibrium exists at the given r1.
+///
+/// Attributes: k, the threshold stiffness, kg/s^2; separation r1 - r2 and extension
+/// r1 - r2 - l there (m); r2 (m); fold: True when two physical roots meet there (above it
+/// there are two radial equilibria), False when the threshold is where A2 reaches the
+/// planet's surface.
+#[pyclass(frozen, module = "springsat", name = "RadialThreshold")]
+pub struct PyRadialThreshold {
+    #[pyo3(get)]
+    k: f64,
+    #[pyo3(get)]
+    separation: f64,
+    #[pyo3(get)]
+    extension: f64,
+    #[pyo3(get)]
+    r2: f64,
+    #[pyo3(get)]
+    fold: bool,
+}
+
+#[pymethods]
+impl PyRadialThreshold {
+    fn __repr__(&self) -> String {
+        format!(
+            "RadialThreshold(k={:?}, separation={:?}, extension={:?}, r2={:?}, fold={})",
+            self.k,
+            self.separation,
+            self.extension,
+            self.r2,
+            if self.fold { "True" } else { "False" }
+        )
+    }
+}
+
+/// Linear stability of a stationary motion (eigenvalues of the Jacobian of eq. 20).
+///
+/// Attributes: eigenvalues, all 12, complex128 array, 1/s (the motion goes as exp(lambda t));
+/// modes, the 8 eigenvalues left without the orbit's neutral ones, largest real part first;
+/// mode_classes, "growing", "neutral" or "damped" for each; growth_rate, the largest real
+/// part of a mode, 1/s; tolerance on real parts, 1/s; stable (no growing mode); verdict,
+/// "unstable" or "spectrally stable".
+#[pyclass(frozen, module = "springsat", name = "Stability")]
+pub struct PyStability {
+    #[pyo3(get)]
+    eigenvalues: Py<PyArray1<Complex64>>,
+    #[pyo3(get)]
+    modes: Py<PyArray1<Complex64>>,
+    #[pyo3(get)]
+    mode_classes: Vec<&'static str>,
+    #[pyo3(get)]
+    growth_rate: f64,
+    #[pyo3(get)]
+    tolerance: f64,
+    #[pyo3(get)]
+    stable: bool,
+    #[pyo3(get)]
+    verdict: &'static str,
+}
+
+#[pymethods]
+impl PyStability {
+    fn __repr__(&self) -> String {
+        format!(
+            "Stability(verdict={:?}, growth_rate={:?}, tolerance={:?})",
+            self.verdict, self.growth_rate, self.tolerance
+        )
+    }
+}
+
+fn complex(values: impl Iterator<Item = springsat::stability::Complex>) -> Vec<Complex64> {
+    values.map(|c| Complex64::new(c.re, c.im)).collect()
+}
+
+/// The radial stationary motion S3 (both points on one radius, A1 outside, spring stretched).
+///
+/// params: Params (k, l, masses, GM); r1: distance of A1 from the planet's centre, m.
+/// Returns the physical Equilibrium with r2 nearest r1 - l (the paper's row). Raises
+/// NoEquilibriumError when k is below the radial threshold, SpringsatError for bad inputs.
+#[pyfunction]
+#[pyo3(signature = (params, r1))]
+pub fn radial(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyEquilibrium> {
+    let inner = equilibria::radial(&params.inner, r1).map_err(CoreError)?;
+    Ok(PyEquilibrium { inner })
+}
+
+/// Every real root of the radial quartic (14) for this r1 (m), classified: a list of
+/// RadialRoot, physical ones first.
+#[pyfunction]
+#[pyo3(signature = (params, r1))]
+pub fn radial_roots(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<Vec<PyRadialRoot>> {
+    let roots = equilibria::radial_roots(&params.inner, r1).map_err(CoreError)?;
+    Ok(roots.into_iter().map(PyRadialRoot::from).collect())
+}
+
+/// The least stiffness k (kg/s^2) for which a radial equilibrium exists with A1 at r1 (m);
+/// params.k is ignored. Returns a RadialThreshold.
+#[pyfunction]
+#[pyo3(signature = (params, r1))]
+pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadialThreshold> {
+    let t = equilibria::radial_threshold(&params.inner, r1).map_err(CoreError)?;
+    Ok(PyRadialThreshold {
+        k: t.k,
+        separation: t.separation,
+        extension: t.extension,
+        r2: t.r2,
+        fold: t.fold,
+    })
+}
+
+/// The along-track stationary motion S1: both points on the circle of radius r (m) in the
+/// plane z = 0, the spring unstressed (the angle between them follows from params.l).
+#[pyfunction]
+#[pyo3(signature = (params, r))]
+pub fn along_track(params: PyRef<'_, PyParams>, r: f64) -> PyResult<PyEquilibrium> {
+    let inner = equilibria::along_track(&params.inner, r).map_err(CoreError)?;
+    Ok(PyEquilibrium { inner })
+}
+
+/// The orbit-normal stationary motion S2 for the orbital rate omega (rad/s): the
+/// separation across the orbit plane, the spring compressed; any masses.
+#[pyfunction]
+#[pyo3(signature = (params, omega))]
+pub fn orbit_normal(params: PyRef<'_, PyParams>, omega: f64) -> PyResult<PyEquilibrium> {
+    let inner = equilibria::orbit_normal(&params.inner, omega).map_err(CoreError)?;
+    Ok(PyEquilibrium { inner })
+}
+
+/// Linear stability of the stationary motion eq (an Equilibrium) for params: the
+/// eigenvalues of the Jacobian of eq. (20) there, 1/s, and a verdict.
+#[pyfunction]
+#[pyo3(signature = (params, eq))]
+pub fn stability(
+    py: Python<'_>,
+    params: PyRef<'_, PyParams>,
+    eq: PyRef<'_, PyEquilibrium>,
+) -> PyResult<PyStability> {
+    let s = stability::stability(&params.inner, &eq.inner).map_err(CoreError)?;
+    Ok(PyStability {
+        eigenvalues: PyArray1::from_vec(py, complex(s.eigenvalues.iter().copied())).unbind(),
+        modes: PyArray1::from_vec(py, complex(s.modes.iter().map(|m| m.eigenvalue))).unbind(),
+        mode_classes: s
+            .modes
+            .iter()
+            .map(|m| match m.class {
+                ModeClass::Growing => "growing",
+                ModeClass::Neutral => "neutral",
+                ModeClass::Damped => "damped",
+            })
+            .collect(),
+        growth_rate: s.growth_rate,
+        tolerance: s.tolerance,
+        stable: s.stable,
+        verdict: match s.verdict {
+            Verdict::Unstable => "unstable",
+            Verdict::SpectrallyStable => "spectrally stable",
+        },
+    })
+}

@@ -1,0 +1,406 @@
+//! `springsat.simulate`: options from keywords, the integration without the GIL, the
+//! trajectory into numpy arrays.
+
+use std::time::{Duration, Instant};
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyList, PyString};
+
+use springsat::State;
+use springsat::ode::Tolerance;
+use springsat::state::DIM;
+use springsat::{
+    BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
+    simulate_with_interrupt,
+};
+
+use crate::arrays;
+use crate::errors::{CoreError, invalid_setting};
+use crate::params::PyParams;
+use crate::relative::PyRelativeState;
+
+/// How often the integration, running without the GIL, asks Python about pending signals.
+const SIGNAL_POLL: Duration = Duration::from_millis(20);
+
+/// An event that fired during a simulation.
+#[pyclass(frozen, module = "springsat", name = "SimulationEvent")]
+pub struct PyEvent {
+    /// Name of the event (for example "impact").
+    #[pyo3(get)]
+    name: String,
+    /// Time at which it fired, s.
+    #[pyo3(get)]
+    t: f64,
+    /// State [r1, r2, v1, v2] at that time in the output frame (m, m/s), shape (12,).
+    #[pyo3(get)]
+    y: Py<PyArray1<f64>>,
+    /// Relative state [R, d, V, d'] at that time, inertial (m, m/s), shape (12,).
+    #[pyo3(get)]
+    relative: Py<PyArray1<f64>>,
+}
+
+#[pymethods]
+impl PyEvent {
+    fn __repr__(&self) -> String {
+        format!("SimulationEvent(name={:?}, t={:?})", self.name, self.t)
+    }
+}
+
+/// The result of simulate, shaped like scipy's solve_ivp result.
+///
+/// Attributes: t (n,) s; y (n, 12) states [r1, r2, v1, v2] in the output frame, m and m/s;
+/// relative (n, 12) relative states [R, d, V, d'] in the inertial frame; separation |d| (m),
+/// extension |d| - l (m), pitch and roll of d in the orbital frame (rad), each (n,), from the
+/// relative state at full precision; status (0: reached the end, 1: a terminal event, -1:
+/// failed), message, success (status >= 0); nfev (right-hand-side evaluations), naccepted
+/// and nrejected (steps); events (the events that fired, in time order), t_events and
+/// y_events (per requested event, like scipy: arrays of times (k,) and states (k, 12)).
+#[pyclass(frozen, module = "springsat", name = "Solution")]
+pub struct PySolution {
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    y: Py<PyArray2<f64>>,
+    #[pyo3(get)]
+    relative: Py<PyArray2<f64>>,
+    #[pyo3(get)]
+    separation: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    extension: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    pitch: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    roll: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    status: i32,
+    #[pyo3(get)]
+    message: String,
+    #[pyo3(get)]
+    success: bool,
+    #[pyo3(get)]
+    nfev: usize,
+    #[pyo3(get)]
+    naccepted: usize,
+    #[pyo3(get)]
+    nrejected: usize,
+    #[pyo3(get)]
+    events: Py<PyList>,
+    #[pyo3(get)]
+    t_events: Py<PyList>,
+    #[pyo3(get)]
+    y_events: Py<PyList>,
+}
+
+#[pymethods]
+impl PySolution {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!(
+            "Solution(status={}, message={:?}, points={}, nfev={}, events={})",
+            self.status,
+            self.message,
+            self.t.bind(py).len().unwrap_or(0),
+            self.nfev,
+            self.events.bind(py).len()
+        )
+    }
+}
+
+fn method_of(method: &str, dt: Option<f64>) -> PyResult<Method> {
+    match (method, dt) {
+        ("rk4", Some(dt)) => Ok(Method::Rk4 { dt }),
+        ("rk4", None) => Err(invalid_setting(
+            "dt",
+            "method \"rk4\" takes a fixed step: give dt, s".to_string(),
+        )),
+        ("dopri5" | "dop853", Some(dt)) => Err(invalid_setting(
+            "dt",
+            format!(
+                "{dt} s given, but dt is the fixed step of method \"rk4\"; method \"{method}\" \
+                 chooses its steps (use max_step to bound them)"
+            ),
+        )),
+        ("dopri5", None) => Ok(Method::Dopri5),
+        ("dop853", None) => Ok(Method::Dop853),
+        (other, _) => Err(invalid_setting(
+            "method",
+            format!("{other:?}, must be \"dopri5\", \"dop853\" or \"rk4\""),
+        )),
+    }
+}
+
+fn formulation_of(model: &str) -> PyResult<Formulation> {
+    match model {
+        "relative" => Ok(Formulation::Relative),
+        "inertial" => Ok(Formulation::Inertial),
+        "rotating" => Ok(Formulation::Rotating),
+        other => Err(invalid_setting(
+            "model",
+            format!("{other:?}, must be \"relative\", \"inertial\" or \"rotating\""),
+        )),
+    }
+}
+
+fn frame_of(frame: &str, omega: Option<f64>) -> PyResult<Frame> {
+    match (frame, omega) {
+        ("inertial", _) => Ok(Frame::Inertial),
+        ("rotating", Some(omega)) => Ok(Frame::Rotating { omega }),
+        ("rotating", None) => Err(invalid_setting(
+            "omega",
+            "frame \"rotating\" needs the frame's rate omega, rad/s".to_string(),
+        )),
+        (other, _) => Err(invalid_setting(
+            "frame",
+            format!("{other:?}, must be \"inertial\" or \"rotating\""),
+        )),
+    }
+}
+
+fn tolerance_of(obj: &Bound<'_, PyAny>) -> PyResult<Tolerance<DIM>> {
+    let array = arrays::float_array(obj, "atol")?;
+    let readonly = array.readonly();
+    let view = readonly.as_array();
+    match view.shape() {
+        [] => Ok(Tolerance::Scalar(view.iter().copied().next().unwrap_or(f64::NAN))),
+        [DIM] => {
+            let mut values = [0.0; DIM];
+            for (slot, value) in values.iter_mut().zip(view.iter()) {
+                *slot = *value;
+            }
+            Ok(Tolerance::PerComponent(values))
+        }
+        _ => Err(PyValueError::new_err(format!(
+            "`atol` must be a number or an array of shape (12,), one per component of the \
+             state; got shape {:?}",
+            view.shape()
+        ))),
+    }
+}
+
+fn times_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    let array = arrays::float_array(obj, "t_eval")?;
+    let readonly = array.readonly();
+    let view = readonly.as_array();
+    if view.ndim() != 1 {
+        return Err(PyValueError::new_err(format!(
+            "`t_eval` must be a 1-D array of times, s; got shape {:?}",
+            view.shape()
+        )));
+    }
+    Ok(view.iter().copied().collect())
+}
+
+fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>)> {
+    let names: Vec<String> = if obj.is_instance_of::<PyString>() {
+        vec![obj.extract()?]
+    } else {
+        obj.try_iter()
+            .map_err(|_| {
+                PyTypeError::new_err("`events` must be a sequence of event names, like (\"impact\",)")
+            })?
+            .map(|item| {
+                item?.extract::<String>().map_err(|_| {
+                    PyTypeError::new_err("`events` must be a sequence of event names (str)")
+                })
+            })
+            .collect::<PyResult<_>>()?
+    };
+    let events = names
+        .iter()
+        .map(|name| match name.as_str() {
+            "impact" => Ok(BuiltinEvent::Impact),
+            other => Err(invalid_setting(
+                "events",
+                format!("unknown event {other:?}; the built-in events are: \"impact\""),
+            )),
+        })
+        .collect::<PyResult<_>>()?;
+    Ok((events, names))
+}
+
+fn initial_of(
+    y0: &Bound<'_, PyAny>,
+    frame: Frame,
+) -> PyResult<Initial> {
+    if let Ok(relative) = y0.cast::<PyRelativeState>() {
+        return Ok(Initial::Relative(relative.get().inner));
+    }
+    let states = arrays::states(y0, "y0")?;
+    if !states.single {
+        return Err(PyValueError::new_err(
+            "`y0` must be one state of shape (12,) [r1, r2, v1, v2] or a RelativeState",
+        ));
+    }
+    Ok(Initial::State {
+        frame,
+        state: State::from_flat(&states.rows[0]),
+    })
+}
+
+/// Integrates the satellite's motion from y0 over t_span.
+///
+/// params: Params. y0: the initial state, either an array of shape (12,) [r1, r2, v1, v2]
+/// (m, m/s) in `frame`, or a RelativeState (inertial centre of mass and separation, which
+/// keeps the separation's digits). t_span: (t0, t1), s; t1 < t0 integrates backward.
+///
+/// method: "dopri5" (Dormand-Prince 5(4), default), "dop853" (8(5,3)), or "rk4" (fixed step
+/// dt, s). rtol: relative tolerance (default 1e-9); atol: absolute tolerance, a number or a
+/// (12,) array in the units of the model's state (default rtol times the model's state
+/// scales). t_eval: times (s) at which to report the state (default: every step).
+/// model: the equations integrated: "relative" (centre of mass + separation, default: keeps
+/// the separation's digits), "inertial" (eq. 4), "rotating" (eq. 20 in axes turning at
+/// omega). frame: "inertial" or "rotating" (axes turning at omega about Oz, coinciding with
+/// the inertial ones at t = 0): the frame of y0 and of the output y. omega: rate of the
+/// rotating frame, rad/s. first_step, max_step: bounds on the adaptive step, s. max_steps:
+/// most steps before giving up. events: built-in events to watch, ("impact",) by default:
+/// a point reaching the planet's surface ends the integration (status 1).
+///
+/// Returns a Solution. A failed integration (step limit, step too small, singular
+/// separation) still returns what it computed, with status -1 and a message. Invalid inputs
+/// raise SpringsatError (a ValueError) or TypeError naming the input. The GIL is released
+/// during the integration; Ctrl-C raises KeyboardInterrupt.
+#[pyfunction]
+#[pyo3(signature = (
+    params, y0, t_span, *, method = "dopri5", rtol = 1e-9, atol = None, dt = None,
+    t_eval = None, model = "relative", frame = "inertial", omega = None, first_step = None,
+    max_step = None, max_steps = None, events = None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate(
+    py: Python<'_>,
+    params: PyRef<'_, PyParams>,
+    y0: &Bound<'_, PyAny>,
+    t_span: (f64, f64),
+    method: &str,
+    rtol: f64,
+    atol: Option<&Bound<'_, PyAny>>,
+    dt: Option<f64>,
+    t_eval: Option<&Bound<'_, PyAny>>,
+    model: &str,
+    frame: &str,
+    omega: Option<f64>,
+    first_step: Option<f64>,
+    max_step: Option<f64>,
+    max_steps: Option<usize>,
+    events: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PySolution> {
+    let p = params.inner;
+    let formulation = formulation_of(model)?;
+    let output_frame = frame_of(frame, omega)?;
+    if omega.is_some() && frame != "rotating" && model != "rotating" {
+        return Err(invalid_setting(
+            "omega",
+            "the rate of a rotating frame is used only with frame=\"rotating\" or \
+             model=\"rotating\""
+                .to_string(),
+        ));
+    }
+    let (builtin_events, event_names) = match events {
+        Some(obj) => events_of(obj)?,
+        None => (vec![BuiltinEvent::Impact], vec!["impact".to_string()]),
+    };
+    let mut options = SimulationOptions {
+        formulation,
+        method: method_of(method, dt)?,
+        rtol,
+        output_frame,
+        rotating_omega: if model == "rotating" { omega } else { None },
+        first_step,
+        max_step,
+        t_eval: t_eval.map(times_of).transpose()?,
+        events: builtin_events,
+        ..SimulationOptions::default()
+    };
+    if let Some(atol) = atol {
+        options.atol = Some(tolerance_of(atol)?);
+    }
+    if let Some(max_steps) = max_steps {
+        options.max_steps = max_steps;
+    }
+    let initial = initial_of(y0, output_frame)?;
+
+    let (result, interruption) = py.detach(|| {
+        let mut interruption: Option<PyErr> = None;
+        let mut last_poll = Instant::now();
+        let mut interrupt = || {
+            if last_poll.elapsed() < SIGNAL_POLL {
+                return false;
+            }
+            last_poll = Instant::now();
+            match Python::attach(|py| py.check_signals()) {
+                Ok(()) => false,
+                Err(error) => {
+                    interruption = Some(error);
+                    true
+                }
+            }
+        };
+        let result = simulate_with_interrupt(&p, &initial, t_span, &options, &mut interrupt);
+        (result, interruption)
+    });
+    if let Some(error) = interruption {
+        // Ctrl-C (or an exception raised by a signal handler): nothing half-built is returned.
+        return Err(error);
+    }
+    let trajectory = result.map_err(CoreError)?;
+    solution(py, &p, trajectory, &event_names)
+}
+
+fn solution(
+    py: Python<'_>,
+    params: &springsat::Params,
+    trajectory: Trajectory,
+    event_names: &[String],
+) -> PyResult<PySolution> {
+    let attitudes = trajectory.attitudes(params);
+    let pick = |f: fn(&springsat::model::Attitude) -> f64| -> Py<PyArray1<f64>> {
+        arrays::vector(py, attitudes.iter().map(f).collect()).unbind()
+    };
+    let separation = pick(|a| a.separation);
+    let extension = pick(|a| a.extension);
+    let pitch = pick(|a| a.pitch);
+    let roll = pick(|a| a.roll);
+
+    let events = PyList::empty(py);
+    let t_events = PyList::empty(py);
+    let y_events = PyList::empty(py);
+    for name in event_names {
+        let hits: Vec<_> = trajectory.events.iter().filter(|e| &e.name == name).collect();
+        t_events.append(arrays::vector(py, hits.iter().map(|e| e.t).collect()))?;
+        y_events.append(arrays::matrix(py, hits.iter().map(|e| e.y).collect())?)?;
+    }
+    for event in &trajectory.events {
+        let item = PyEvent {
+            name: event.name.clone(),
+            t: event.t,
+            y: arrays::vector(py, event.y.to_vec()).unbind(),
+            relative: arrays::vector(py, event.relative.to_flat().to_vec()).unbind(),
+        };
+        events.append(Bound::new(py, item)?)?;
+    }
+
+    let status = trajectory.status.code();
+    let message = trajectory.status.to_string();
+    let success = trajectory.status.is_success();
+    let stats = trajectory.stats;
+    let relative = trajectory.relative.iter().map(|r| r.to_flat()).collect();
+    Ok(PySolution {
+        t: arrays::vector(py, trajectory.t).unbind(),
+        y: arrays::matrix(py, trajectory.y)?.unbind(),
+        relative: arrays::matrix(py, relative)?.unbind(),
+        separation,
+        extension,
+        pitch,
+        roll,
+        status,
+        message,
+        success,
+        nfev: stats.rhs_evaluations,
+        naccepted: stats.accepted_steps,
+        nrejected: stats.rejected_steps,
+        events: events.unbind(),
+        t_events: t_events.unbind(),
+        y_events: y_events.unbind(),
+    })
+}
