@@ -1,12 +1,12 @@
 """``python -m springsat``: the main job on the paper's example.
 
-    python -m springsat                 paper's table, the three stationary motions with
-                                        their stability, the radial threshold, and a
-                                        simulation from a perturbed radial equilibrium
-                                        plotted to springsat-motion.png
-    python -m springsat --plot FILE     the same, the plot written to FILE (PNG)
-    python -m springsat --no-plot       the same without the simulation's plot
-    python -m springsat table [--json]  the paper's table only (text or JSON)
+python -m springsat                 paper's table, the three stationary motions with
+                                    their stability, the radial threshold, and a
+                                    simulation from a perturbed radial equilibrium
+                                    plotted to springsat-motion.png
+python -m springsat --plot FILE     the same, the plot written to FILE (PNG)
+python -m springsat --no-plot       the same without the simulation's plot
+python -m springsat table [--json]  the paper's table only (text or JSON)
 """
 
 from __future__ import annotations
@@ -51,7 +51,10 @@ def table_rows(p: ss.Params) -> list[dict[str, Any]]:
 
 
 def print_table(rows: list[dict[str, Any]]) -> None:
-    print(f"Radial stationary motion S3, r1 = {R1:.0f} m (paper's table; GM, m1 = m2 = 10 kg, l = 2 m)")
+    print(
+        f"Radial stationary motion S3 at r1 = {R1:.0f} m, the paper's table"
+        " (GM = 3.986005e14 m^3/s^2, m1 = m2 = 10 kg, l = 2 m)"
+    )
     print(
         f"{'k (kg/s^2)':>11} {'r2 (m)':>13} {'r1 - r2 (m)':>12} {'extension (m)':>15}"
         f" {'paper r2':>12} {'paper r1-r2':>11}"

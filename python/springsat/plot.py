@@ -15,7 +15,7 @@ if TYPE_CHECKING:
 
     from springsat._springsat import Solution
 
-__all__ = ["tilt_from_vertical", "time_axis", "motion"]
+__all__ = ["motion", "tilt_from_vertical", "time_axis"]
 
 
 def _pyplot() -> Any:
@@ -29,7 +29,9 @@ def _pyplot() -> Any:
     return plt
 
 
-def tilt_from_vertical(pitch: NDArray[np.float64], roll: NDArray[np.float64]) -> NDArray[np.float64]:
+def tilt_from_vertical(
+    pitch: NDArray[np.float64], roll: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """Angle between the line A1A2 and the local vertical, degrees, in [0, 180].
 
     pitch, roll: the in-plane and out-of-plane angles of the separation r1 - r2 in the orbital
@@ -64,7 +66,9 @@ def motion(solution: Solution, title: str | None = None, l: float | None = None)
 
     sep_ax.plot(t, solution.separation, color="tab:blue")
     if l is not None:
-        sep_ax.axhline(l, color="0.5", linestyle="--", linewidth=1.0, label=f"natural length l = {l:g} m")
+        sep_ax.axhline(
+            l, color="0.5", linestyle="--", linewidth=1.0, label=f"natural length l = {l:g} m"
+        )
         sep_ax.legend(loc="best")
     sep_ax.set_ylabel("separation |A1A2| (m)")
     sep_ax.ticklabel_format(axis="y", useOffset=False)

@@ -51,6 +51,16 @@ pub fn float_array<'py>(
         .map_err(|_| PyTypeError::new_err(format!("`{name}` could not be read as float64")))
 }
 
+/// `obj` as float64: its shape and its values in logical (C) order, whatever its strides.
+pub fn values(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let array = float_array(obj, name)?;
+    let readonly = array
+        .try_readonly()
+        .map_err(|e| PyValueError::new_err(format!("`{name}` cannot be read: {e}")))?;
+    let view = readonly.as_array();
+    Ok((view.shape().to_vec(), view.iter().copied().collect()))
+}
+
 /// States read from a `(12,)` or `(n, 12)` array.
 pub struct States {
     /// One row per state, in the flat layout of the array.
@@ -155,7 +165,7 @@ pub fn per_row(obj: &Bound<'_, PyAny>, name: &str, states: &States) -> PyResult<
 }
 
 /// A shape as Python prints it.
-fn shape_text(shape: &[usize]) -> String {
+pub fn shape_text(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
         _ => format!(

@@ -11,6 +11,7 @@ pub mod frames;
 pub mod invariants;
 pub mod params;
 pub mod relative;
+pub mod simulate;
 
 use pyo3::prelude::*;
 
@@ -33,6 +34,8 @@ pub mod _springsat {
     use crate::params::PyParams;
     #[pymodule_export]
     use crate::relative::PyRelativeState;
+    #[pymodule_export]
+    use crate::simulate::{PyEvent, PySolution, simulate};
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

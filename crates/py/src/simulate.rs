@@ -122,7 +122,13 @@ fn method_of(method: &str, dt: Option<f64>) -> PyResult<Method> {
             ),
         )),
         ("dopri5", None) => Ok(Method::Dopri5),
-        ("dop853", None) => Ok(Method::Dop853),
+        // The core's DOP853 is planned (docs/DESIGN.md); until it lands the name is known
+        // and refused with a clear message.
+        ("dop853", None) => Err(invalid_setting(
+            "method",
+            "\"dop853\" is not available in this version of springsat yet; use \"dopri5\""
+                .to_string(),
+        )),
         (other, _) => Err(invalid_setting(
             "method",
             format!("{other:?}, must be \"dopri5\", \"dop853\" or \"rk4\""),
@@ -158,37 +164,31 @@ fn frame_of(frame: &str, omega: Option<f64>) -> PyResult<Frame> {
 }
 
 fn tolerance_of(obj: &Bound<'_, PyAny>) -> PyResult<Tolerance<DIM>> {
-    let array = arrays::float_array(obj, "atol")?;
-    let readonly = array.readonly();
-    let view = readonly.as_array();
-    match view.shape() {
-        [] => Ok(Tolerance::Scalar(view.iter().copied().next().unwrap_or(f64::NAN))),
-        [DIM] => {
-            let mut values = [0.0; DIM];
-            for (slot, value) in values.iter_mut().zip(view.iter()) {
-                *slot = *value;
-            }
-            Ok(Tolerance::PerComponent(values))
+    let (shape, values) = arrays::values(obj, "atol")?;
+    match (shape.as_slice(), values.as_slice()) {
+        ([], [value]) => Ok(Tolerance::Scalar(*value)),
+        ([DIM], _) => {
+            let mut components = [0.0; DIM];
+            components.copy_from_slice(&values);
+            Ok(Tolerance::PerComponent(components))
         }
         _ => Err(PyValueError::new_err(format!(
             "`atol` must be a number or an array of shape (12,), one per component of the \
-             state; got shape {:?}",
-            view.shape()
+             model's state; got shape {}",
+            arrays::shape_text(&shape)
         ))),
     }
 }
 
 fn times_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    let array = arrays::float_array(obj, "t_eval")?;
-    let readonly = array.readonly();
-    let view = readonly.as_array();
-    if view.ndim() != 1 {
+    let (shape, values) = arrays::values(obj, "t_eval")?;
+    if shape.len() != 1 {
         return Err(PyValueError::new_err(format!(
-            "`t_eval` must be a 1-D array of times, s; got shape {:?}",
-            view.shape()
+            "`t_eval` must be a 1-D array of times, s; got shape {}",
+            arrays::shape_text(&shape)
         )));
     }
-    Ok(view.iter().copied().collect())
+    Ok(values)
 }
 
 fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>)> {
@@ -197,7 +197,9 @@ fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>
     } else {
         obj.try_iter()
             .map_err(|_| {
-                PyTypeError::new_err("`events` must be a sequence of event names, like (\"impact\",)")
+                PyTypeError::new_err(
+                    "`events` must be a sequence of event names, like (\"impact\",)",
+                )
             })?
             .map(|item| {
                 item?.extract::<String>().map_err(|_| {
@@ -219,10 +221,7 @@ fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>
     Ok((events, names))
 }
 
-fn initial_of(
-    y0: &Bound<'_, PyAny>,
-    frame: Frame,
-) -> PyResult<Initial> {
+fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
     if let Ok(relative) = y0.cast::<PyRelativeState>() {
         return Ok(Initial::Relative(relative.get().inner));
     }
@@ -366,7 +365,11 @@ fn solution(
     let t_events = PyList::empty(py);
     let y_events = PyList::empty(py);
     for name in event_names {
-        let hits: Vec<_> = trajectory.events.iter().filter(|e| &e.name == name).collect();
+        let hits: Vec<_> = trajectory
+            .events
+            .iter()
+            .filter(|e| &e.name == name)
+            .collect();
         t_events.append(arrays::vector(py, hits.iter().map(|e| e.t).collect()))?;
         y_events.append(arrays::matrix(py, hits.iter().map(|e| e.y).collect())?)?;
     }
