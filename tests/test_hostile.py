@@ -61,7 +61,9 @@ params = st.builds(
     planet_radius=hostile_float,
 )
 
-SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# Example counts come from the active profile (conftest.py: 150 by default, deep: 3000);
+# deadline off, since the first calls import numpy paths and may be slow.
+SETTINGS = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def call(f, *args, **kwargs):  # type: ignore[no-untyped-def]
@@ -103,3 +105,57 @@ def test_frames_hostile(y: object, omega: float, t: object) -> None:
             assert isinstance(out, np.ndarray)
             assert out.shape[-1] == 12
         call(f, y, omega)
+
+
+y0_good = np.array([7.0e6 + 1.25, 0, 0, 7.0e6 - 1.25, 0, 0, 0, 7546.0, 0, 0, 7546.0, 0])
+
+spans = st.one_of(
+    st.tuples(hostile_float, hostile_float),
+    st.tuples(st.just(0.0), st.floats(-100.0, 100.0)),
+    st.none(),
+    st.text(max_size=2),
+    st.lists(st.floats(0, 10), max_size=3),
+)
+options = st.fixed_dictionaries(
+    {},
+    optional={
+        "method": st.sampled_from(["dopri5", "dop853", "rk4", "euler", ""]),
+        "rtol": hostile_float,
+        "atol": st.one_of(hostile_float, objects),
+        "dt": st.one_of(hostile_float, st.none()),
+        "t_eval": st.one_of(objects, st.just([0.0, 1.0, 2.0]), st.just([2.0, 1.0])),
+        "model": st.sampled_from(["relative", "inertial", "rotating", "x"]),
+        "frame": st.sampled_from(["inertial", "rotating", "y"]),
+        "omega": st.one_of(st.none(), hostile_float),
+        "first_step": st.one_of(st.none(), hostile_float),
+        "max_step": st.one_of(st.none(), hostile_float),
+        "max_steps": st.one_of(st.none(), st.integers(-5, 2000)),
+        "events": st.one_of(st.none(), st.just(()), st.just(("impact",)), st.just(("nope",))),
+    },
+)
+
+
+@SETTINGS
+@given(st.one_of(objects, st.just(y0_good)), spans, options)
+def test_simulate_hostile(y0: object, t_span: object, kw: dict[str, object]) -> None:
+    p = ss.Params(k=0.07, mu=0.01)
+    kw.setdefault("max_steps", 2000)
+    sol = call(ss.simulate, p, y0, t_span, **kw)
+    if sol is not None:
+        n = len(sol.t)
+        assert sol.y.shape == (n, 12)
+        assert sol.relative.shape == (n, 12)
+        assert sol.separation.shape == (n,)
+        assert sol.status in (-1, 0, 1)
+        assert sol.success == (sol.status >= 0)
+        assert isinstance(sol.message, str) and sol.message
+
+
+@SETTINGS
+@given(objects)
+def test_relative_state_hostile(a: object) -> None:
+    rs = call(ss.RelativeState, a)
+    if rs is not None:
+        assert np.asarray(rs).shape == (12,)
+        call(rs.perturbed, a)
+        call(rs.to_state, ss.Params())

@@ -25,7 +25,10 @@ import springsat as ss
 #: A1's distance from the planet's centre in the paper's example, m.
 R1 = 7_000_002.0
 #: Stiffnesses of the paper's table, kg/s^2.
-TABLE_K = (0.0001, 0.0002, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.07)
+TABLE_K = (
+    0.0001, 0.0002, 0.0003, 0.0004, 0.0005, 0.0006, 0.0008, 0.001, 0.0012, 0.0014,
+    0.002, 0.0025, 0.003, 0.004, 0.005, 0.007, 0.01, 0.02, 0.025, 0.07,
+)  # fmt: skip
 #: The rows the paper prints (k: (r2, r1 - r2), m, rounded to the millimetre): docs/PHYSICS.md.
 PAPER_ROWS = {0.0001: (6999999.578, 2.422), 0.001: (6999999.965, 2.035), 0.07: (7000000.0, 2.0)}
 

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyList, PyString};
+use pyo3::types::{PyInt, PyList, PyString};
 
 use springsat::State;
 use springsat::ode::Tolerance;
@@ -180,6 +180,22 @@ fn tolerance_of(obj: &Bound<'_, PyAny>) -> PyResult<Tolerance<DIM>> {
     }
 }
 
+fn max_steps_of(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if let Ok(n) = obj.extract::<usize>() {
+        return Ok(n);
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return Err(invalid_setting(
+            "max_steps",
+            format!("{obj}, must be a positive integer that fits in {} bits", usize::BITS),
+        ));
+    }
+    Err(PyTypeError::new_err(format!(
+        "`max_steps` must be an int; got {}",
+        obj.get_type().name()?
+    )))
+}
+
 fn times_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     let (shape, values) = arrays::values(obj, "t_eval")?;
     if shape.len() != 1 {
@@ -281,7 +297,7 @@ pub fn simulate(
     omega: Option<f64>,
     first_step: Option<f64>,
     max_step: Option<f64>,
-    max_steps: Option<usize>,
+    max_steps: Option<&Bound<'_, PyAny>>,
     events: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySolution> {
     let p = params.inner;
@@ -315,7 +331,7 @@ pub fn simulate(
         options.atol = Some(tolerance_of(atol)?);
     }
     if let Some(max_steps) = max_steps {
-        options.max_steps = max_steps;
+        options.max_steps = max_steps_of(max_steps)?;
     }
     let initial = initial_of(y0, output_frame)?;
 
