@@ -5,6 +5,12 @@ scale. A tolerance-controlled integrator keeps the local error of each step near
 over one orbit (~1200 steps of DOP853, ~5000 of DOPRI5 at this tolerance) the global error of
 a Kepler-like orbit grows about linearly, and the two codes' errors are independent, so the
 bound used is 1e3 * tol * scale (a factor the step count bounds, not fitted to the result).
+
+The scale of a position is the orbit's radius. The scale of a velocity error is the larger of
+the orbital speed and w_s * radius, w_s = sqrt(k / m_red) the spring's rate: a position error
+dx (allowed up to tol * radius per step) moves the spring force by k dx, which turns into a
+velocity error w_s dx within a quarter of the spring's period (40 s here, against 5800 s of
+the orbit).
 """
 
 from __future__ import annotations
@@ -28,7 +34,7 @@ if not hasattr(ss, "simulate"):  # pragma: no cover - until the core's simulate 
 
 TOL = 1e-12
 #: The most accurate method this build offers, for the tightest comparisons.
-METHOD_HIGH = "dopri5"
+METHOD_HIGH = "dop853"
 BOUND = 1e3 * TOL
 P = ss.Params(k=0.07, mu=0.01, m2=4.0)
 R = 7.0e6
@@ -54,9 +60,18 @@ def method_or_skip(method: str) -> str:
 
 
 def scales(y0: np.ndarray) -> np.ndarray:
+    """Per-component scales of states [r1, r2, v1, v2]: the orbit's radius and speed."""
     pos = np.linalg.norm(y0[:6].reshape(2, 3), axis=1).max()
     vel = np.linalg.norm(y0[6:].reshape(2, 3), axis=1).max()
     return np.array([pos] * 6 + [vel] * 6)
+
+
+def error_scales(y0: np.ndarray, p: ss.Params = P) -> np.ndarray:
+    """Scales of the global errors: velocities also carry w_s times the position errors."""
+    s = scales(y0)
+    w_s = math.sqrt(p.k / p.reduced_mass)
+    s[6:] = np.maximum(s[6:], w_s * s[0])
+    return s
 
 
 def inertial_states() -> list[np.ndarray]:
@@ -108,7 +123,7 @@ def test_inertial_frame_against_scipy(index: int, method: str, model: str) -> No
     assert sol.y.dtype == np.float64
     # The first row is y0 itself, or (relative model) y0 through R, d and back: a few ulps.
     assert_close(sol.y[0], y0, 4 * np.spacing(scales(y0)))
-    assert_close(sol.y, expect, BOUND * scales(y0))
+    assert_close(sol.y, expect, BOUND * error_scales(y0))
 
 
 @pytest.mark.parametrize("model", ["inertial", "relative", "rotating"])
@@ -140,11 +155,11 @@ def test_rotating_frame_against_scipy(model: str) -> None:
         omega=w,
     )
     assert sol.success, sol.message
-    assert_close(sol.y, sol_scipy.y.T, BOUND * scales(y0))
+    assert_close(sol.y, sol_scipy.y.T, BOUND * error_scales(y0))
     # The same motion seen from the inertial frame.
     back = ss.to_inertial(sol.y, w, sol.t)
     direct = scipy_inertial(y_inertial, t_eval)
-    assert_close(back, direct, BOUND * scales(y_inertial))
+    assert_close(back, direct, BOUND * error_scales(y_inertial))
 
 
 def test_rk4_converges_at_fourth_order() -> None:
@@ -225,7 +240,7 @@ def test_backward_integration() -> None:
     )
     assert sol.success
     expect = scipy_inertial(y0, t_eval, p)
-    assert_close(sol.y, expect, BOUND * scales(y0))
+    assert_close(sol.y, expect, BOUND * error_scales(y0))
 
 
 def falling_state() -> np.ndarray:

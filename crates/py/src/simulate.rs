@@ -122,13 +122,7 @@ fn method_of(method: &str, dt: Option<f64>) -> PyResult<Method> {
             ),
         )),
         ("dopri5", None) => Ok(Method::Dopri5),
-        // The core's DOP853 is planned (docs/DESIGN.md); until it lands the name is known
-        // and refused with a clear message.
-        ("dop853", None) => Err(invalid_setting(
-            "method",
-            "\"dop853\" is not available in this version of springsat yet; use \"dopri5\""
-                .to_string(),
-        )),
+        ("dop853", None) => Ok(Method::Dop853),
         (other, _) => Err(invalid_setting(
             "method",
             format!("{other:?}, must be \"dopri5\", \"dop853\" or \"rk4\""),
@@ -187,7 +181,10 @@ fn max_steps_of(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
     if obj.is_instance_of::<PyInt>() {
         return Err(invalid_setting(
             "max_steps",
-            format!("{obj}, must be a positive integer that fits in {} bits", usize::BITS),
+            format!(
+                "{obj}, must be a positive integer that fits in {} bits",
+                usize::BITS
+            ),
         ));
     }
     Err(PyTypeError::new_err(format!(
