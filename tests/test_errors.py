@@ -1,0 +1,113 @@
+"""Every error path of the bindings: the exception type and a message naming the input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import springsat as ss
+
+import reference as ref
+
+P = ss.Params(k=0.07)
+Y0 = ref.circular_state(P, 7.0e6, sep=2.5)
+
+
+def simulate(**kw: object) -> ss.Solution:
+    args = {"params": P, "y0": Y0, "t_span": (0.0, 10.0)}
+    args.update(kw)
+    return ss.simulate(**args)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("kw", "exc", "pattern"),
+    [
+        ({"method": "euler"}, ss.InvalidSettingError, "method"),
+        ({"method": "rk4"}, ss.InvalidSettingError, "dt"),
+        ({"method": "rk4", "dt": 0.0}, ss.SpringsatError, "dt"),
+        ({"method": "rk4", "dt": math.nan}, ss.SpringsatError, "dt"),
+        ({"dt": 1.0}, ss.InvalidSettingError, "dt"),
+        ({"model": "cartesian"}, ss.InvalidSettingError, "model"),
+        ({"frame": "body"}, ss.InvalidSettingError, "frame"),
+        ({"frame": "rotating"}, ss.InvalidSettingError, "omega"),
+        ({"frame": "rotating", "omega": math.inf}, ss.SpringsatError, "omega|frame"),
+        ({"omega": 1e-3}, ss.InvalidSettingError, "omega"),
+        ({"model": "rotating"}, ss.SpringsatError, "omega|rate"),
+        ({"rtol": -1.0}, ss.SpringsatError, "rtol"),
+        ({"rtol": math.nan}, ss.SpringsatError, "rtol"),
+        ({"atol": -1.0}, ss.SpringsatError, "atol"),
+        ({"atol": np.ones(11)}, ValueError, "atol"),
+        ({"atol": "tight"}, TypeError, "atol"),
+        ({"t_eval": np.ones((2, 2))}, ValueError, "t_eval"),
+        ({"t_eval": [0.0, 20.0]}, ss.SpringsatError, "t_eval|span"),
+        ({"t_eval": [5.0, 1.0]}, ss.SpringsatError, "t_eval|monoton"),
+        ({"t_eval": ["a"]}, TypeError, "t_eval"),
+        ({"t_span": (0.0, math.nan)}, ss.SpringsatError, "span"),
+        ({"t_span": (0.0, 0.0)}, ss.SpringsatError, "span"),
+        ({"t_span": (0.0,)}, ValueError, "t_span"),
+        ({"t_span": "ab"}, TypeError, "t_span"),
+        ({"max_steps": -1}, ss.InvalidSettingError, "max_steps"),
+        ({"max_steps": 10**40}, ss.InvalidSettingError, "max_steps"),
+        ({"max_steps": 2.5}, TypeError, "max_steps"),
+        ({"first_step": 0.0}, ss.SpringsatError, "first_step"),
+        ({"first_step": 1e3}, ss.SpringsatError, "first_step"),
+        ({"max_step": 0.0}, ss.SpringsatError, "max_step"),
+        ({"events": ("collision",)}, ss.InvalidSettingError, "events"),
+        ({"events": (1,)}, TypeError, "events"),
+        ({"events": 3}, TypeError, "events"),
+        ({"y0": np.zeros(11)}, ValueError, "y0"),
+        ({"y0": np.zeros((2, 12))}, ValueError, "y0"),
+        ({"y0": np.zeros(12, dtype=complex)}, TypeError, "y0"),
+        ({"y0": np.full(12, math.nan)}, ss.InvalidStateError, None),
+        ({"y0": np.zeros(12)}, ss.InvalidStateError, None),
+        ({"params": "paper"}, TypeError, "params"),
+    ],
+)
+def test_simulate_errors(kw: dict[str, object], exc: type[Exception], pattern: str | None) -> None:
+    with pytest.raises(exc, match=pattern) as info:
+        simulate(**kw)
+    assert str(info.value)
+
+
+def test_events_accepts_a_single_name() -> None:
+    assert simulate(events="impact").success
+
+
+def test_impossible_state_below_surface() -> None:
+    y0 = ref.circular_state(P, 6.0e6, sep=2.5)
+    with pytest.raises(ss.InvalidStateError):
+        simulate(y0=y0)
+
+
+def test_relative_state_errors() -> None:
+    with pytest.raises(ValueError, match="array"):
+        ss.RelativeState(np.zeros(11))
+    with pytest.raises(ValueError, match="array"):
+        ss.RelativeState(np.zeros((2, 12)))
+    with pytest.raises(TypeError, match="array"):
+        ss.RelativeState(np.zeros(12, dtype=complex))
+    rs = ss.RelativeState(np.arange(12.0))
+    with pytest.raises(ValueError, match="delta"):
+        rs.perturbed(np.zeros(3))
+    with pytest.raises(ValueError, match="`y`"):
+        ss.RelativeState.from_state(P, np.zeros((1, 12)))
+
+
+def test_relative_state_round_trip() -> None:
+    rel = ss.to_relative(P, Y0)
+    rs = ss.RelativeState(rel)
+    np.testing.assert_array_equal(np.asarray(rs), rel)
+    np.testing.assert_array_equal(rs.array, rel)
+    np.testing.assert_array_equal(rs.com, rel[0:3])
+    np.testing.assert_array_equal(rs.separation, rel[3:6])
+    np.testing.assert_array_equal(rs.com_velocity, rel[6:9])
+    np.testing.assert_array_equal(rs.separation_velocity, rel[9:12])
+    assert rs == ss.RelativeState.from_state(P, Y0)
+    np.testing.assert_allclose(rs.to_state(P), Y0, rtol=1e-15, atol=4 * np.spacing(7e6))
+    delta = np.zeros(12)
+    delta[3] = 1e-12
+    assert rs.perturbed(delta).separation[0] == rel[3] + 1e-12
+    assert repr(rs).startswith("RelativeState([")
+    assert np.asarray(rs, dtype=np.float32).dtype == np.float32
