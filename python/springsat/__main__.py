@@ -139,11 +139,13 @@ def simulation(p: ss.Params, eq: ss.Equilibrium, plot: str | None) -> None:
         fig = ssplot.motion(
             sol,
             title=(
-                "Two-point spring satellite released near the radial stationary motion S3\n"
-                f"k = {p.k:g} kg/s², l = {p.l:g} m, m1 = {p.m1:g} kg, m2 = {p.m2:g} kg,"
-                f" r1 = {R1 / 1000:.3f} km; A1 moved 10 cm along track, spring +1 cm"
+                "Spring satellite released near the radial stationary motion S3\n"
+                f"k = {p.k:g} kg/s², l = {p.l:g} m, m1 = m2 = {p.m1:g} kg, r1 = {R1:.0f} m;"
+                " start: A1 10 cm along track, spring 1 cm longer"
             ),
             l=p.l,
+            reference_separation=eq.separation,
+            period=period,
         )
         fig.savefig(plot, dpi=110)
         print(f"  plot written to {plot}")

@@ -42,6 +42,9 @@ def tilt_from_vertical(
     return np.asarray(np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))))
 
 
+_SECONDS = {"days": 86400.0, "h": 3600.0, "min": 60.0, "s": 1.0}
+
+
 def time_axis(t: NDArray[np.float64]) -> tuple[NDArray[np.float64], str]:
     """Times in s rescaled to a readable unit: (values, unit label)."""
     span = float(np.max(np.abs(t))) if len(t) else 0.0
@@ -51,37 +54,82 @@ def time_axis(t: NDArray[np.float64]) -> tuple[NDArray[np.float64], str]:
     return np.asarray(t), "s"
 
 
-def motion(solution: Solution, title: str | None = None, l: float | None = None) -> Any:
-    """Separation |r1 - r2| (m), spring extension |r1 - r2| - l (m) and the angle between the
-    line A1A2 and the local vertical (degrees) against time, in three stacked panels.
+def motion(
+    solution: Solution,
+    title: str | None = None,
+    l: float | None = None,
+    reference_separation: float | None = None,
+    period: float | None = None,
+) -> Any:
+    """Separation |r1 - r2| (m), spring extension |r1 - r2| - l (mm or m) and the angle between
+    the line A1A2 and the local vertical (degrees) against time, in three stacked panels.
 
     solution: a Solution of springsat.simulate; title: the figure's title; l: the spring's
-    natural length, m, drawn as a reference line on the separation panel when given.
-    Returns the matplotlib Figure.
+    natural length, m (needed to mark the stretched/compressed boundary and the reference
+    extension); reference_separation: a separation to mark, m (for example the equilibrium's);
+    period: the orbital period, s, marked on the time axis. Returns the matplotlib Figure.
     """
     plt = _pyplot()
     t, unit = time_axis(solution.t)
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9.0, 8.0), constrained_layout=True)
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9.0, 8.5), constrained_layout=True)
     sep_ax, ext_ax, tilt_ax = axes
 
-    sep_ax.plot(t, solution.separation, color="tab:blue")
-    if l is not None:
+    sep_ax.plot(t, solution.separation, color="tab:blue", label="separation")
+    if reference_separation is not None:
         sep_ax.axhline(
-            l, color="0.5", linestyle="--", linewidth=1.0, label=f"natural length l = {l:g} m"
+            reference_separation,
+            color="0.4",
+            linestyle="--",
+            linewidth=1.0,
+            label=f"equilibrium {reference_separation:.4f} m",
         )
-        sep_ax.legend(loc="best")
     sep_ax.set_ylabel("separation |A1A2| (m)")
     sep_ax.ticklabel_format(axis="y", useOffset=False)
+    sep_ax.legend(
+        loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2, fontsize="small", frameon=False
+    )
 
     ext = np.asarray(solution.extension)
     scale, prefix = _length_unit(ext)
-    ext_ax.plot(t, ext / scale, color="tab:orange")
-    ext_ax.axhline(0.0, color="0.5", linestyle="--", linewidth=1.0)
-    ext_ax.set_ylabel(f"spring extension ({prefix}m)\n(> 0: stretched)")
+    ext_ax.plot(t, ext / scale, color="tab:orange", label="extension")
+    if reference_separation is not None and l is not None:
+        ext_ax.axhline(
+            (reference_separation - l) / scale,
+            color="0.4",
+            linestyle="--",
+            linewidth=1.0,
+            label="equilibrium",
+        )
+    ext_ax.set_ylabel(f"spring extension ({prefix}m)\n> 0: stretched")
+    ext_ax.legend(
+        loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2, fontsize="small", frameon=False
+    )
 
-    tilt_ax.plot(t, tilt_from_vertical(solution.pitch, solution.roll), color="tab:green")
+    pitch = np.degrees(np.asarray(solution.pitch))
+    tilt_ax.plot(
+        t, tilt_from_vertical(solution.pitch, solution.roll), color="tab:green", label="angle"
+    )
+    tilt_ax.plot(
+        t,
+        pitch,
+        color="tab:purple",
+        linestyle=":",
+        linewidth=1.2,
+        label="in-plane part (pitch), + = A1 ahead",
+    )
+    tilt_ax.axhline(0.0, color="0.4", linewidth=0.8)
     tilt_ax.set_ylabel("angle of A1A2 from\nlocal vertical (deg)")
-    tilt_ax.set_xlabel(f"time ({unit})")
+    tilt_ax.legend(
+        loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2, fontsize="small", frameon=False
+    )
+    xlabel = f"time ({unit})"
+    if period is not None:
+        scaled_period = period / _SECONDS[unit]
+        xlabel += f"; one orbit = {scaled_period:.3g} {unit}"
+        for k in range(1, int(abs(float(solution.t[-1])) / period) + 1 if len(t) else 0):
+            for ax in axes:
+                ax.axvline(k * scaled_period, color="0.85", linewidth=0.8, zorder=0)
+    tilt_ax.set_xlabel(xlabel)
 
     for ax in axes:
         ax.grid(True, alpha=0.3)

@@ -2,8 +2,8 @@
 
 use numpy::{Complex64, PyArray1};
 use pyo3::prelude::*;
-use springsat::equilibria::{self, Equilibrium, EquilibriumKind, RadialRoot, RootClass};
-use springsat::stability::{self, ModeClass, Verdict};
+use springsat::equilibria::{Equilibrium, EquilibriumKind, RadialRoot, RootClass};
+use springsat::stability::{ModeClass, Verdict};
 
 use crate::arrays;
 use crate::errors::CoreError;
@@ -228,10 +228,6 @@ impl PyStability {
     }
 }
 
-fn complex(values: impl Iterator<Item = springsat::stability::Complex>) -> Vec<Complex64> {
-    values.map(|c| Complex64::new(c.re, c.im)).collect()
-}
-
 /// The radial stationary motion S3 (both points on one radius, A1 outside, spring stretched).
 ///
 /// params: Params (k, l, masses, GM); r1: distance of A1 from the planet's centre, m.
@@ -240,7 +236,7 @@ fn complex(values: impl Iterator<Item = springsat::stability::Complex>) -> Vec<C
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
 pub fn radial(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyEquilibrium> {
-    let inner = equilibria::radial(&params.inner, r1).map_err(CoreError)?;
+    let inner = springsat::equilibria::radial(&params.inner, r1).map_err(CoreError)?;
     Ok(PyEquilibrium { inner })
 }
 
@@ -249,7 +245,7 @@ pub fn radial(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyEquilibrium> {
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
 pub fn radial_roots(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<Vec<PyRadialRoot>> {
-    let roots = equilibria::radial_roots(&params.inner, r1).map_err(CoreError)?;
+    let roots = springsat::equilibria::radial_roots(&params.inner, r1).map_err(CoreError)?;
     Ok(roots.into_iter().map(PyRadialRoot::from).collect())
 }
 
@@ -258,7 +254,7 @@ pub fn radial_roots(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<Vec<PyRadi
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
 pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadialThreshold> {
-    let t = equilibria::radial_threshold(&params.inner, r1).map_err(CoreError)?;
+    let t = springsat::equilibria::radial_threshold(&params.inner, r1).map_err(CoreError)?;
     Ok(PyRadialThreshold {
         k: t.k,
         separation: t.separation,
@@ -273,7 +269,7 @@ pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadi
 #[pyfunction]
 #[pyo3(signature = (params, r))]
 pub fn along_track(params: PyRef<'_, PyParams>, r: f64) -> PyResult<PyEquilibrium> {
-    let inner = equilibria::along_track(&params.inner, r).map_err(CoreError)?;
+    let inner = springsat::equilibria::along_track(&params.inner, r).map_err(CoreError)?;
     Ok(PyEquilibrium { inner })
 }
 
@@ -282,7 +278,7 @@ pub fn along_track(params: PyRef<'_, PyParams>, r: f64) -> PyResult<PyEquilibriu
 #[pyfunction]
 #[pyo3(signature = (params, omega))]
 pub fn orbit_normal(params: PyRef<'_, PyParams>, omega: f64) -> PyResult<PyEquilibrium> {
-    let inner = equilibria::orbit_normal(&params.inner, omega).map_err(CoreError)?;
+    let inner = springsat::equilibria::orbit_normal(&params.inner, omega).map_err(CoreError)?;
     Ok(PyEquilibrium { inner })
 }
 
@@ -295,10 +291,10 @@ pub fn stability(
     params: PyRef<'_, PyParams>,
     eq: PyRef<'_, PyEquilibrium>,
 ) -> PyResult<PyStability> {
-    let s = stability::stability(&params.inner, &eq.inner).map_err(CoreError)?;
+    let s = springsat::stability::stability(&params.inner, &eq.inner).map_err(CoreError)?;
     Ok(PyStability {
-        eigenvalues: PyArray1::from_vec(py, complex(s.eigenvalues.iter().copied())).unbind(),
-        modes: PyArray1::from_vec(py, complex(s.modes.iter().map(|m| m.eigenvalue))).unbind(),
+        eigenvalues: PyArray1::from_vec(py, s.eigenvalues.clone()).unbind(),
+        modes: PyArray1::from_vec(py, s.modes.iter().map(|m| m.eigenvalue).collect()).unbind(),
         mode_classes: s
             .modes
             .iter()

@@ -6,6 +6,7 @@
 //! place, [`errors`]. No numerics live here.
 
 pub mod arrays;
+pub mod equilibria;
 pub mod errors;
 pub mod frames;
 pub mod invariants;
@@ -21,6 +22,11 @@ use pyo3::prelude::*;
 pub mod _springsat {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::equilibria::{
+        PyEquilibrium, PyRadialRoot, PyRadialThreshold, PyStability, along_track, orbit_normal,
+        radial, radial_roots, radial_threshold, stability,
+    };
     #[pymodule_export]
     use crate::errors::{
         InvalidParameterError, InvalidSettingError, InvalidStateError, NoEquilibriumError,
