@@ -159,3 +159,36 @@ def test_relative_state_hostile(a: object) -> None:
         assert np.asarray(rs).shape == (12,)
         call(rs.perturbed, a)
         call(rs.to_state, ss.Params())
+
+
+@SETTINGS
+@given(params, hostile_float)
+def test_equilibria_hostile(kw: dict[str, float], x: float) -> None:
+    p = call(ss.Params, **kw)
+    if p is None:
+        return
+    for f in (ss.radial, ss.along_track, ss.orbit_normal):
+        eq = call(f, p, x)
+        if eq is not None:
+            assert eq.state.shape == (12,)
+            assert np.all(np.isfinite(eq.state))
+            st = call(ss.stability, p, eq)
+            if st is not None:
+                assert st.eigenvalues.shape == (12,)
+    roots = call(ss.radial_roots, p, x)
+    if roots is not None:
+        assert all(r.kind in ("physical", "below_surface", "spurious") for r in roots)
+    t = call(ss.radial_threshold, p, x)
+    if t is not None:
+        assert t.k >= 0  # may underflow to 0 for masses near the smallest double
+
+
+@SETTINGS
+@given(st.floats(1e3, 1e9), st.floats(1e-9, 1e3), st.floats(1e-6, 1e4))
+def test_radial_sweep_never_crashes(r1: float, k: float, l: float) -> None:
+    p = ss.Params(k=k, l=l, planet_radius=0.0)
+    eq = call(ss.radial, p, r1)
+    if eq is not None:
+        assert eq.separation > l
+        assert eq.r2 < r1
+        assert call(ss.stability, p, eq) is not None

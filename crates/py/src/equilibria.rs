@@ -228,6 +228,26 @@ impl PyStability {
     }
 }
 
+/// Wraps a core equilibrium, refusing one with non-finite numbers: a guard (seen with GM
+/// near the largest double, where the positions overflow), not a computation.
+fn checked(result: springsat::error::Result<Equilibrium>) -> PyResult<PyEquilibrium> {
+    let inner = result.map_err(CoreError)?;
+    let flat = inner.state.to_flat();
+    if !(flat.iter().all(|v| v.is_finite())
+        && inner.omega.is_finite()
+        && inner.separation.is_finite()
+        && inner.extension.is_finite())
+    {
+        return Err(CoreError(springsat::Error::NoEquilibrium {
+            family: inner.kind.name(),
+            reason: "its positions or rate overflow the range of doubles for these inputs"
+                .to_string(),
+        })
+        .into());
+    }
+    Ok(PyEquilibrium { inner })
+}
+
 /// The radial stationary motion S3 (both points on one radius, A1 outside, spring stretched).
 ///
 /// params: Params (k, l, masses, GM); r1: distance of A1 from the planet's centre, m.
@@ -236,8 +256,7 @@ impl PyStability {
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
 pub fn radial(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyEquilibrium> {
-    let inner = springsat::equilibria::radial(&params.inner, r1).map_err(CoreError)?;
-    Ok(PyEquilibrium { inner })
+    checked(springsat::equilibria::radial(&params.inner, r1))
 }
 
 /// Every real root of the radial quartic (14) for this r1 (m), classified: a list of
@@ -255,6 +274,19 @@ pub fn radial_roots(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<Vec<PyRadi
 #[pyo3(signature = (params, r1))]
 pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadialThreshold> {
     let t = springsat::equilibria::radial_threshold(&params.inner, r1).map_err(CoreError)?;
+    if !(t.k.is_finite() && t.separation.is_finite() && t.r2.is_finite()) {
+        // A guard, not a computation: the core should have said this itself (seen for r1
+        // around 1e29 m); never hand a NaN threshold to Python as if it were a number.
+        return Err(CoreError(springsat::Error::NotConverged {
+            what: "radial_threshold",
+            iterations: 0,
+            reason: format!(
+                "no finite threshold for r1 = {r1:e} m (got k = {:e}, separation = {:e} m)",
+                t.k, t.separation
+            ),
+        })
+        .into());
+    }
     Ok(PyRadialThreshold {
         k: t.k,
         separation: t.separation,
@@ -269,8 +301,7 @@ pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadi
 #[pyfunction]
 #[pyo3(signature = (params, r))]
 pub fn along_track(params: PyRef<'_, PyParams>, r: f64) -> PyResult<PyEquilibrium> {
-    let inner = springsat::equilibria::along_track(&params.inner, r).map_err(CoreError)?;
-    Ok(PyEquilibrium { inner })
+    checked(springsat::equilibria::along_track(&params.inner, r))
 }
 
 /// The orbit-normal stationary motion S2 for the orbital rate omega (rad/s): the
@@ -278,8 +309,7 @@ pub fn along_track(params: PyRef<'_, PyParams>, r: f64) -> PyResult<PyEquilibriu
 #[pyfunction]
 #[pyo3(signature = (params, omega))]
 pub fn orbit_normal(params: PyRef<'_, PyParams>, omega: f64) -> PyResult<PyEquilibrium> {
-    let inner = springsat::equilibria::orbit_normal(&params.inner, omega).map_err(CoreError)?;
-    Ok(PyEquilibrium { inner })
+    checked(springsat::equilibria::orbit_normal(&params.inner, omega))
 }
 
 /// Linear stability of the stationary motion eq (an Equilibrium) for params: the
