@@ -168,3 +168,28 @@ def test_radial_equilibrium_stays_put_in_simulation() -> None:
 def test_equilibria_errors(call, exc: type[Exception], pattern: str | None) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(exc, match=pattern):
         call()
+
+
+def test_equilibrium_seen_from_its_rotating_frame() -> None:
+    # Started from the relative state (inertial), reported in the frame turning at omega:
+    # the points stay at the equilibrium's rotating-frame positions.
+    p = ss.Params(k=0.07)
+    eq = ss.radial(p, r1=R1)
+    period = 2 * math.pi / eq.omega
+    sol = ss.simulate(
+        p,
+        eq.relative_state(),
+        (0.0, period),
+        rtol=1e-12,
+        frame="rotating",
+        omega=eq.omega,
+        t_eval=np.linspace(0.0, period, 11),
+    )
+    assert sol.success
+    # rtol 1e-12 of the orbit's 7e6 m, over ~1e3 steps: 1e-2 m at most; the velocities
+    # stay near zero by w times that.
+    assert np.abs(sol.y[:, :6] - eq.state[:6]).max() < 1e-2
+    assert np.abs(sol.y[:, 6:]).max() < 1e-2 * eq.omega * 10
+    assert np.abs(sol.pitch).max() < 1e-9
+    assert repr(sol).startswith("Solution(status=0")
+    assert repr(eq).startswith('Equilibrium(kind="radial"')

@@ -248,19 +248,24 @@ fn checked(result: springsat::error::Result<Equilibrium>) -> PyResult<PyEquilibr
     Ok(PyEquilibrium { inner })
 }
 
-/// The radial stationary motion S3 (both points on one radius, A1 outside, spring stretched).
+/// The radial stationary motion S3 (paper eqs. 11-14, 23): both points on one radius, A1
+/// outside at (r1, 0, 0), the spring stretched.
 ///
-/// params: Params (k, l, masses, GM); r1: distance of A1 from the planet's centre, m.
-/// Returns the physical Equilibrium with r2 nearest r1 - l (the paper's row). Raises
-/// NoEquilibriumError when k is below the radial threshold, SpringsatError for bad inputs.
+/// params: Params (GM, masses, k, l); r1: distance of A1 from the planet's centre, m.
+/// Returns the Equilibrium on the branch that tends to r2 = r1 - l as k grows (the paper's
+/// row; the root with the least extension), its extension at full relative precision and
+/// omega (rad/s) from eq. 13. Raises NoEquilibriumError when k is below the family's
+/// threshold (see radial_threshold) or r1 - l is not above the surface, InvalidParameterError
+/// for a bad r1.
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
 pub fn radial(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyEquilibrium> {
     checked(springsat::equilibria::radial(&params.inner, r1))
 }
 
-/// Every real root of the radial quartic (14) for this r1 (m), classified: a list of
-/// RadialRoot, physical ones first.
+/// Every real root of the radial quartic (14) for A1 at r1 (m), classified and sorted by
+/// r2 (m): a list of RadialRoot. Raises NoEquilibriumError for k = 0 (the quartic
+/// degenerates), InvalidParameterError for a bad r1.
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
 pub fn radial_roots(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<Vec<PyRadialRoot>> {
@@ -268,8 +273,10 @@ pub fn radial_roots(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<Vec<PyRadi
     Ok(roots.into_iter().map(PyRadialRoot::from).collect())
 }
 
-/// The least stiffness k (kg/s^2) for which a radial equilibrium exists with A1 at r1 (m);
-/// params.k is ignored. Returns a RadialThreshold.
+/// The least stiffness k* (kg/s^2) for which a physical radial equilibrium (S3) exists with
+/// A1 at r1 (m); params.k is ignored. Returns a RadialThreshold: the fold of the family where
+/// two roots meet, or, when that lies below the surface, the stiffness that puts A2 on it.
+/// Raises NoEquilibriumError when r1 - l is not above the surface or l = 0.
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
 pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadialThreshold> {
@@ -296,16 +303,21 @@ pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadi
     })
 }
 
-/// The along-track stationary motion S1: both points on the circle of radius r (m) in the
-/// plane z = 0, the spring unstressed (the angle between them follows from params.l).
+/// The along-track stationary motion S1 (paper eqs. 5, 21): both points on the circular
+/// orbit of radius r (m) in the plane z = 0, w^2 = GM/r^3 (rad/s), the spring unstressed
+/// (|r1 - r2| = l), A2 at (r, 0, 0) and A1 ahead of it. Raises NoEquilibriumError when l = 0,
+/// l >= 2r or r is not above the surface.
 #[pyfunction]
 #[pyo3(signature = (params, r))]
 pub fn along_track(params: PyRef<'_, PyParams>, r: f64) -> PyResult<PyEquilibrium> {
     checked(springsat::equilibria::along_track(&params.inner, r))
 }
 
-/// The orbit-normal stationary motion S2 for the orbital rate omega (rad/s): the
-/// separation across the orbit plane, the spring compressed; any masses.
+/// The orbit-normal stationary motion S2 (paper eqs. 6-10, 22) for the orbital rate omega
+/// (rad/s): the separation across the orbit plane, the spring compressed; any masses (equal
+/// masses in closed form, others by Newton's method). Raises NoEquilibriumError when k = 0,
+/// l = 0, no orbit has this rate, or a point is not above the surface; NotConvergedError
+/// when Newton's method fails.
 #[pyfunction]
 #[pyo3(signature = (params, omega))]
 pub fn orbit_normal(params: PyRef<'_, PyParams>, omega: f64) -> PyResult<PyEquilibrium> {
