@@ -1,0 +1,194 @@
+"""Hostile inputs on every public function: a correct result or SpringsatError/TypeError.
+
+A crash (a Rust panic reaching Python as PanicException, a segfault) fails the test; so does
+any other exception type.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import springsat as ss
+
+ALLOWED = (ss.SpringsatError, TypeError, ValueError)
+
+floats_any = st.floats(allow_nan=True, allow_infinity=True, width=64)
+hostile_float = st.one_of(
+    floats_any,
+    st.sampled_from([0.0, -0.0, 1e-308, 5e-324, 1e308, -1e308, 1e-300, 1e300]),
+    st.integers(min_value=-(10**30), max_value=10**30),
+)
+
+shapes = st.one_of(
+    st.just((12,)),
+    st.tuples(st.integers(0, 4), st.just(12)),
+    hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=13),
+)
+dtypes = st.sampled_from(
+    [np.float64, np.float32, np.int64, np.int8, np.uint16, np.complex128, np.bool_, ">f8"]
+)
+
+
+@st.composite
+def arrays(draw: st.DrawFn) -> np.ndarray:
+    shape = draw(shapes)
+    dtype = np.dtype(draw(dtypes))
+    if dtype.kind == "f":
+        elements = st.floats(allow_nan=True, allow_infinity=True, width=dtype.itemsize * 8)
+        return draw(hnp.arrays(dtype, shape, elements=elements))
+    return draw(hnp.arrays(dtype, shape))
+
+
+objects = st.one_of(
+    arrays(),
+    hostile_float,
+    st.none(),
+    st.text(max_size=3),
+    st.lists(hostile_float, max_size=13),
+)
+
+params = st.builds(
+    lambda **kw: kw,
+    gm=hostile_float,
+    m1=hostile_float,
+    m2=hostile_float,
+    k=hostile_float,
+    l=hostile_float,
+    mu=hostile_float,
+    planet_radius=hostile_float,
+)
+
+# Example counts come from the active profile (conftest.py: 150 by default, deep: 3000);
+# deadline off, since the first calls import numpy paths and may be slow.
+SETTINGS = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def call(f, *args, **kwargs):  # type: ignore[no-untyped-def]
+    try:
+        return f(*args, **kwargs)
+    except ALLOWED:
+        return None
+
+
+@SETTINGS
+@given(params)
+def test_params_hostile(kw: dict[str, float]) -> None:
+    p = call(ss.Params, **kw)
+    if p is not None:
+        assert all(np.isfinite(v) for v in p.as_dict().values())
+        assert p.gm > 0 and p.m1 > 0 and p.m2 > 0
+        assert p.k >= 0 and p.l >= 0 and p.mu >= 0 and p.planet_radius >= 0
+        assert eval(repr(p), {"Params": ss.Params}) == p
+
+
+@SETTINGS
+@given(objects)
+def test_invariants_hostile(y: object) -> None:
+    p = ss.Params(mu=0.1)
+    for f in (ss.energy, ss.angular_momentum, ss.dissipation_rate, ss.to_relative):
+        out = call(f, p, y)
+        if out is not None:
+            assert isinstance(out, (float, np.ndarray))
+    out = call(ss.from_relative, p, y)
+    call(ss.jacobi_integral, p, y, 1e-3)
+
+
+@SETTINGS
+@given(objects, hostile_float, objects)
+def test_frames_hostile(y: object, omega: float, t: object) -> None:
+    for f in (ss.to_rotating, ss.to_inertial):
+        out = call(f, y, omega, t)
+        if out is not None:
+            assert isinstance(out, np.ndarray)
+            assert out.shape[-1] == 12
+        call(f, y, omega)
+
+
+y0_good = np.array([7.0e6 + 1.25, 0, 0, 7.0e6 - 1.25, 0, 0, 0, 7546.0, 0, 0, 7546.0, 0])
+
+spans = st.one_of(
+    st.tuples(hostile_float, hostile_float),
+    st.tuples(st.just(0.0), st.floats(-100.0, 100.0)),
+    st.none(),
+    st.text(max_size=2),
+    st.lists(st.floats(0, 10), max_size=3),
+)
+options = st.fixed_dictionaries(
+    {},
+    optional={
+        "method": st.sampled_from(["dopri5", "dop853", "rk4", "euler", ""]),
+        "rtol": hostile_float,
+        "atol": st.one_of(hostile_float, objects),
+        "dt": st.one_of(hostile_float, st.none()),
+        "t_eval": st.one_of(objects, st.just([0.0, 1.0, 2.0]), st.just([2.0, 1.0])),
+        "model": st.sampled_from(["relative", "inertial", "rotating", "x"]),
+        "frame": st.sampled_from(["inertial", "rotating", "y"]),
+        "omega": st.one_of(st.none(), hostile_float),
+        "first_step": st.one_of(st.none(), hostile_float),
+        "max_step": st.one_of(st.none(), hostile_float),
+        "max_steps": st.one_of(st.none(), st.integers(-5, 2000)),
+        "events": st.one_of(st.none(), st.just(()), st.just(("impact",)), st.just(("nope",))),
+    },
+)
+
+
+@SETTINGS
+@given(st.one_of(objects, st.just(y0_good)), spans, options)
+def test_simulate_hostile(y0: object, t_span: object, kw: dict[str, object]) -> None:
+    p = ss.Params(k=0.07, mu=0.01)
+    kw.setdefault("max_steps", 2000)
+    sol = call(ss.simulate, p, y0, t_span, **kw)
+    if sol is not None:
+        n = len(sol.t)
+        assert sol.y.shape == (n, 12)
+        assert sol.relative.shape == (n, 12)
+        assert sol.separation.shape == (n,)
+        assert sol.status in (-1, 0, 1)
+        assert sol.success == (sol.status >= 0)
+        assert isinstance(sol.message, str) and sol.message
+
+
+@SETTINGS
+@given(objects)
+def test_relative_state_hostile(a: object) -> None:
+    rs = call(ss.RelativeState, a)
+    if rs is not None:
+        assert np.asarray(rs).shape == (12,)
+        call(rs.perturbed, a)
+        call(rs.to_state, ss.Params())
+
+
+@SETTINGS
+@given(params, hostile_float)
+def test_equilibria_hostile(kw: dict[str, float], x: float) -> None:
+    p = call(ss.Params, **kw)
+    if p is None:
+        return
+    for f in (ss.radial, ss.along_track, ss.orbit_normal):
+        eq = call(f, p, x)
+        if eq is not None:
+            assert eq.state.shape == (12,)
+            assert np.all(np.isfinite(eq.state))
+            st = call(ss.stability, p, eq)
+            if st is not None:
+                assert st.eigenvalues.shape == (12,)
+    roots = call(ss.radial_roots, p, x)
+    if roots is not None:
+        assert all(r.kind in ("physical", "below_surface", "spurious") for r in roots)
+    t = call(ss.radial_threshold, p, x)
+    if t is not None:
+        assert t.k >= 0  # may underflow to 0 for masses near the smallest double
+
+
+@SETTINGS
+@given(st.floats(1e3, 1e9), st.floats(1e-9, 1e3), st.floats(1e-6, 1e4))
+def test_radial_sweep_never_crashes(r1: float, k: float, l: float) -> None:
+    p = ss.Params(k=k, l=l, planet_radius=0.0)
+    eq = call(ss.radial, p, r1)
+    if eq is not None:
+        assert eq.separation > l
+        assert eq.r2 < r1
+        assert call(ss.stability, p, eq) is not None
