@@ -17,6 +17,8 @@
 //!   real root of the radial quartic with its classification, the radial family's threshold.
 //! - [`stability`]: the analytic Jacobian of the rotating-frame equations, its eigenvalues with
 //!   the orbit's own neutral modes removed, and a verdict.
+//! - [`simulate`]: one call from an initial state to a trajectory, in the relative
+//!   formulation by default.
 //! - [`error`]: the one error type of the crate.
 
 pub mod equilibria;
@@ -25,6 +27,7 @@ pub mod frames;
 pub mod model;
 pub mod ode;
 pub mod params;
+pub mod simulate;
 pub mod stability;
 pub mod state;
 
@@ -35,6 +38,10 @@ pub use equilibria::{
 };
 pub use error::Error;
 pub use params::Params;
+pub use simulate::{
+    BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
+    TrajectoryEvent, simulate, simulate_with_interrupt,
+};
 pub use stability::{Mode, ModeClass, Stability, Verdict, stability};
 pub use state::State;
 
