@@ -88,14 +88,11 @@ fn describe(name: &str, eq: &Equilibrium, s: &Stability) {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let json_path = match args.iter().position(|a| a == "--json") {
-        Some(i) => Some(
-            args.get(i + 1)
-                .cloned()
-                .unwrap_or_else(|| "tests/data/paper_table.json".to_string()),
-        ),
-        None => None,
-    };
+    let json_path = args.iter().position(|a| a == "--json").map(|i| {
+        args.get(i + 1)
+            .cloned()
+            .unwrap_or_else(|| "tests/data/paper_table.json".to_string())
+    });
     let base = Params::default();
     println!(
         "The paper's example: GM = {:e} m^3/s^2, m1 = m2 = {} kg, l = {} m, r1 = {R1} m",

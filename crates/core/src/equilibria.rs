@@ -13,6 +13,28 @@
 //! Every equilibrium carries its separation vector and its spring's extension computed
 //! directly (not as the difference of two absolute positions), so they keep full relative
 //! precision; [`Equilibrium::relative_state`] passes them on to a simulation.
+//!
+//! # Example (the README's)
+//! ```
+//! use springsat::{Params, along_track, orbit_normal, radial, radial_roots, radial_threshold, stability};
+//!
+//! let p = Params::default();                       // the paper's example, k = 0.001 kg/s^2
+//! let s3 = radial(&p, 7_000_002.0)?;               // S3: A1 at r1, the physical root
+//! println!("r2 = {:.3} m, r1 - r2 = {:.3} m, extension {:e} m, w = {:e} rad/s",
+//!          s3.r2, s3.separation, s3.extension, s3.omega);
+//! let t = radial_threshold(&p, 7_000_002.0)?;      // S3 exists only for k > t.k (p.k ignored)
+//! for root in radial_roots(&p, 7_000_002.0)? {     // every real root of the quartic (14)
+//!     println!("{:e} {:?}: {}", root.r2, root.class, root.reason);
+//! }
+//! let s1 = along_track(&p, 7.0e6)?;                // S1: both points on the circle r = 7000 km
+//! let s2 = orbit_normal(&p, s3.omega)?;            // S2: any masses (Newton for m1 != m2)
+//! for eq in [&s3, &s1, &s2] {
+//!     let st = stability(&p, eq)?;                 // eigenvalues of the Jacobian of eq. (20)
+//!     println!("{:?}: {:?}, growth rate {:e} 1/s", eq.kind, st.verdict, st.growth_rate);
+//! }
+//! let start = s3.relative_state();                 // inertial R, d, V, d' at t = 0 for `simulate`
+//! # Ok::<(), springsat::Error>(())
+//! ```
 
 use nalgebra::{Matrix4, Vector3, Vector4};
 
@@ -902,27 +924,26 @@ pub fn radial_roots(params: &Params, r1: f64) -> Result<Vec<RadialRoot>> {
     // companion matrix cannot separate.
     let mut roots: Vec<RadialRoot> = Vec::new();
     let bal = RadialBalance::new(p, r1);
-    if l > 0.0 {
-        if let Some(e_fold) = radial_fold(&bal) {
-            if bal.balance(k, e_fold) > 0.0 {
-                let balance = |e: f64| {
-                    if e == 0.0 {
-                        -bal.b(l)
-                    } else {
-                        bal.balance(k, e)
-                    }
-                };
-                roots.push(classify_root(
-                    p,
-                    r1,
-                    l + bracketed_root(0.0, e_fold, balance),
-                ));
-                let e_top = (r1 - l) - r1 * 1e-12;
-                if balance(e_top) < 0.0 {
-                    let e = bracketed_root(e_fold, e_top, balance);
-                    roots.push(classify_root(p, r1, l + e));
-                }
+    if l > 0.0
+        && let Some(e_fold) = radial_fold(&bal)
+        && bal.balance(k, e_fold) > 0.0
+    {
+        let balance = |e: f64| {
+            if e == 0.0 {
+                -bal.b(l)
+            } else {
+                bal.balance(k, e)
             }
+        };
+        roots.push(classify_root(
+            p,
+            r1,
+            l + bracketed_root(0.0, e_fold, balance),
+        ));
+        let e_top = (r1 - l) - r1 * 1e-12;
+        if balance(e_top) < 0.0 {
+            let e = bracketed_root(e_fold, e_top, balance);
+            roots.push(classify_root(p, r1, l + e));
         }
     }
     for z in eigen.iter() {

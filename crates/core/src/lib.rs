@@ -15,9 +15,9 @@
 //! - [`ode`]: integrators generic over any fixed-size ODE system.
 //! - [`equilibria`]: the three stationary motions (along-track, orbit-normal, radial), every
 //!   real root of the radial quartic with its classification, the radial family's threshold.
-//! - [`stability`]: the analytic Jacobian of the rotating-frame equations, its eigenvalues with
+//! - [`stability`](mod@stability): the analytic Jacobian of the rotating-frame equations, its eigenvalues with
 //!   the orbit's own neutral modes removed, and a verdict.
-//! - [`simulate`]: one call from an initial state to a trajectory, in the relative
+//! - [`simulate`](mod@simulate): one call from an initial state to a trajectory, in the relative
 //!   formulation by default.
 //! - [`error`]: the one error type of the crate.
 
