@@ -23,7 +23,7 @@ impl OdeSystem<13> for WithDissipation {
         let d = Vector3::new(y[3], y[4], y[5]);
         let d_dot = Vector3::new(y[9], y[10], y[11]);
         let along = d.dot(&d_dot) / d.norm();
-        dydt[12] = self.0.params.mu * along * along;
+        dydt[12] = self.0.params().mu * along * along;
     }
 }
 

@@ -1,6 +1,6 @@
 use nalgebra::Vector3;
 
-use super::{Model, check_separation, coupling_coefficient};
+use super::{Coefficients, Model, check_separation, coupling_coefficient};
 use crate::ode::OdeSystem;
 use crate::params::Params;
 use crate::state::{FlatState, State, put_vec3, vec3_at};
@@ -11,29 +11,32 @@ use crate::state::{FlatState, State, put_vec3, vec3_at};
 /// how well the separation `r1 - r2` is known. [`super::Relative`] does not have that limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertial {
-    /// The physical parameters.
-    pub params: Params,
+    params: Params,
+    coefficients: Coefficients,
 }
 
 impl Inertial {
     /// The inertial-frame model with these parameters.
     pub fn new(params: Params) -> Self {
-        Self { params }
+        Self {
+            params,
+            coefficients: Coefficients::new(&params),
+        }
     }
 }
 
 impl OdeSystem<12> for Inertial {
     #[inline]
     fn rhs(&self, _t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
-        let p = &self.params;
+        let c = &self.coefficients;
         let r1 = vec3_at(y, 0);
         let r2 = vec3_at(y, 3);
         let v1 = vec3_at(y, 6);
         let v2 = vec3_at(y, 9);
         let d = r1 - r2;
-        let coupling = coupling_coefficient(p, &d, &(v1 - v2));
-        let a1 = -p.gm * r1 / cube(r1.norm()) - (coupling / p.m1) * d;
-        let a2 = -p.gm * r2 / cube(r2.norm()) + (coupling / p.m2) * d;
+        let coupling = coupling_coefficient(c, &d, &(v1 - v2));
+        let a1 = -(c.gm / cube(r1.norm())) * r1 - (coupling * c.inv_m1) * d;
+        let a2 = -(c.gm / cube(r2.norm())) * r2 + (coupling * c.inv_m2) * d;
         put_vec3(dydt, 0, &v1);
         put_vec3(dydt, 3, &v2);
         put_vec3(dydt, 6, &a1);

@@ -67,17 +67,57 @@ pub(crate) fn norm3(y: &[f64], offset: usize) -> f64 {
     (y[offset] * y[offset] + y[offset + 1] * y[offset + 1] + y[offset + 2] * y[offset + 2]).sqrt()
 }
 
+/// The constants of the right-hand sides, derived once from the parameters so that the step
+/// loop does not divide by the masses on every evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Coefficients {
+    pub(crate) gm: f64,
+    pub(crate) k: f64,
+    pub(crate) l: f64,
+    pub(crate) mu: f64,
+    /// `1 / m1`, `1 / m2`, 1/kg.
+    pub(crate) inv_m1: f64,
+    pub(crate) inv_m2: f64,
+    /// `m1 / M`, `m2 / M`.
+    pub(crate) f1: f64,
+    pub(crate) f2: f64,
+    /// `1 / m_red`, 1/kg.
+    pub(crate) inv_reduced: f64,
+}
+
+impl Coefficients {
+    pub(crate) fn new(p: &Params) -> Self {
+        let total = p.total_mass();
+        Self {
+            gm: p.gm,
+            k: p.k,
+            l: p.l,
+            mu: p.mu,
+            inv_m1: 1.0 / p.m1,
+            inv_m2: 1.0 / p.m2,
+            f1: p.m1 / total,
+            f2: p.m2 / total,
+            inv_reduced: 1.0 / p.reduced_mass(),
+        }
+    }
+}
+
 /// The coefficient `F` of paper eq. (19): the force on `A1` from the spring and the friction
 /// is `-F d` and the force on `A2` is `+F d`, where `d = r1 - r2` and `d_dot = v1 - v2` (the
 /// projection `d_dot . d` is the same in every frame of the model). Unit: kg/s^2.
 ///
-/// `k (1 - l/rho)` is computed as `k (rho - l)/rho`: `rho - l` is exact when `rho` is near
-/// `l`, which keeps the spring force's digits when the extension is small.
+/// `k (1 - l/rho) + mu (d_dot . d)/rho^2` is computed as `(k (rho - l) rho + mu d_dot . d) /
+/// rho^2`: `rho - l` is exact when `rho` is near `l`, which keeps the spring force's digits
+/// when the extension is small, and one division serves both terms.
 #[inline(always)]
-pub(crate) fn coupling_coefficient(params: &Params, d: &Vector3<f64>, d_dot: &Vector3<f64>) -> f64 {
+pub(crate) fn coupling_coefficient(
+    c: &Coefficients,
+    d: &Vector3<f64>,
+    d_dot: &Vector3<f64>,
+) -> f64 {
     let rho2 = d.norm_squared();
     let rho = rho2.sqrt();
-    params.k * (rho - params.l) / rho + params.mu * d_dot.dot(d) / rho2
+    (c.k * (rho - c.l) * rho + c.mu * d_dot.dot(d)) / rho2
 }
 
 /// The message of the failure when the separation vanishes (the model's singularity).

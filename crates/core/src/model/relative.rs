@@ -1,6 +1,6 @@
 use nalgebra::Vector3;
 
-use super::{Model, check_separation, coupling_coefficient, norm3};
+use super::{Coefficients, Model, check_separation, coupling_coefficient, norm3};
 use crate::ode::OdeSystem;
 use crate::params::Params;
 use crate::state::{FlatState, State, put_vec3, vec3_at};
@@ -107,12 +107,15 @@ pub fn tidal_difference(a: &Vector3<f64>, d: &Vector3<f64>) -> Vector3<f64> {
 fn tidal_difference_and_base(a: &Vector3<f64>, d: &Vector3<f64>) -> (Vector3<f64>, f64) {
     let a2 = a.norm_squared();
     let a_norm = a2.sqrt();
-    let inv_a3 = 1.0 / (a2 * a_norm);
-    let q = (2.0 * a.dot(d) + d.norm_squared()) / a2;
+    let inv_a2 = 1.0 / a2;
+    let inv_a3 = inv_a2 / a_norm;
+    let q = (2.0 * a.dot(d) + d.norm_squared()) * inv_a2;
     let one_plus_q = 1.0 + q;
-    let root = one_plus_q.sqrt();
-    let growth = q * (3.0 + q * (3.0 + q)) / (1.0 + one_plus_q * root);
-    let inv_r1_cubed = inv_a3 / (one_plus_q * root);
+    // (1 + q)^(3/2) = |r1|^3 / |a|^3; one division gives both of its reciprocals below.
+    let power = one_plus_q * one_plus_q.sqrt();
+    let inv_both = 1.0 / (power * (1.0 + power));
+    let growth = q * (3.0 + q * (3.0 + q)) * power * inv_both;
+    let inv_r1_cubed = inv_a3 * (1.0 + power) * inv_both;
     ((d - growth * a) * inv_r1_cubed, inv_a3)
 }
 
@@ -126,31 +129,33 @@ fn tidal_difference_and_base(a: &Vector3<f64>, d: &Vector3<f64>) -> (Vector3<f64
 /// relative precision. The default formulation for simulations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Relative {
-    /// The physical parameters.
-    pub params: Params,
+    params: Params,
+    coefficients: Coefficients,
 }
 
 impl Relative {
     /// The relative-motion model with these parameters.
     pub fn new(params: Params) -> Self {
-        Self { params }
+        Self {
+            params,
+            coefficients: Coefficients::new(&params),
+        }
     }
 }
 
 impl OdeSystem<12> for Relative {
     #[inline]
     fn rhs(&self, _t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
-        let p = &self.params;
+        let c = &self.coefficients;
         let com = vec3_at(y, 0);
         let d = vec3_at(y, 3);
         let com_velocity = vec3_at(y, 6);
         let d_dot = vec3_at(y, 9);
-        let (f1, _) = mass_fractions(p);
-        let r2 = com - f1 * d;
+        let r2 = com - c.f1 * d;
         let (tidal, inv_r2_cubed) = tidal_difference_and_base(&r2, &d);
-        let coupling = coupling_coefficient(p, &d, &d_dot);
-        let com_accel = -p.gm * (inv_r2_cubed * r2 + f1 * tidal);
-        let d_accel = -p.gm * tidal - (coupling / p.reduced_mass()) * d;
+        let coupling = coupling_coefficient(c, &d, &d_dot);
+        let com_accel = -c.gm * (inv_r2_cubed * r2 + c.f1 * tidal);
+        let d_accel = -c.gm * tidal - (coupling * c.inv_reduced) * d;
         put_vec3(dydt, 0, &com_velocity);
         put_vec3(dydt, 3, &d_dot);
         put_vec3(dydt, 6, &com_accel);

@@ -1,7 +1,7 @@
 use nalgebra::Vector3;
 
 use super::inertial::cube;
-use super::{Model, check_separation, coupling_coefficient};
+use super::{Coefficients, Model, check_separation, coupling_coefficient};
 use crate::frames;
 use crate::ode::OdeSystem;
 use crate::params::Params;
@@ -15,8 +15,8 @@ use crate::state::{FlatState, State, put_vec3, vec3_at};
 /// `docs/PHYSICS.md` section 6). The stationary motions are equilibria of this system.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rotating {
-    /// The physical parameters.
-    pub params: Params,
+    params: Params,
+    coefficients: Coefficients,
     /// Rotation rate of the frame about `Oz`, rad/s.
     pub omega: f64,
 }
@@ -24,14 +24,18 @@ pub struct Rotating {
 impl Rotating {
     /// The rotating-frame model with these parameters and rate `omega` (rad/s).
     pub fn new(params: Params, omega: f64) -> Self {
-        Self { params, omega }
+        Self {
+            params,
+            coefficients: Coefficients::new(&params),
+            omega,
+        }
     }
 
     /// Acceleration of one point in the rotating frame, without the coupling term.
     #[inline(always)]
     fn frame_and_gravity(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
         let w = self.omega;
-        let gravity = -self.params.gm / cube(r.norm()) * r;
+        let gravity = -(self.coefficients.gm / cube(r.norm())) * r;
         Vector3::new(
             2.0 * w * v.y + w * w * r.x + gravity.x,
             -2.0 * w * v.x + w * w * r.y + gravity.y,
@@ -43,15 +47,15 @@ impl Rotating {
 impl OdeSystem<12> for Rotating {
     #[inline]
     fn rhs(&self, _t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
-        let p = &self.params;
+        let c = &self.coefficients;
         let r1 = vec3_at(y, 0);
         let r2 = vec3_at(y, 3);
         let v1 = vec3_at(y, 6);
         let v2 = vec3_at(y, 9);
         let d = r1 - r2;
-        let coupling = coupling_coefficient(p, &d, &(v1 - v2));
-        let a1 = self.frame_and_gravity(&r1, &v1) - (coupling / p.m1) * d;
-        let a2 = self.frame_and_gravity(&r2, &v2) + (coupling / p.m2) * d;
+        let coupling = coupling_coefficient(c, &d, &(v1 - v2));
+        let a1 = self.frame_and_gravity(&r1, &v1) - (coupling * c.inv_m1) * d;
+        let a2 = self.frame_and_gravity(&r2, &v2) + (coupling * c.inv_m2) * d;
         put_vec3(dydt, 0, &v1);
         put_vec3(dydt, 3, &v2);
         put_vec3(dydt, 6, &a1);
