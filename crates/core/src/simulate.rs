@@ -6,6 +6,24 @@
 //! separation is 3e-7 of its position, and absolute coordinates round it to about 1e-9 m
 //! per step, more than a stiff spring's extension. Use [`Formulation::Inertial`] (eq. 4) or
 //! [`Formulation::Rotating`] (eq. 20) to compare with the paper's equations as written.
+//!
+//! ```
+//! use springsat::{Initial, Method, Params, SimulationOptions, radial, simulate};
+//!
+//! let p = Params { k: 0.07, mu: 0.01, ..Params::default() };
+//! let eq = radial(&p, 7_000_002.0)?;
+//! let mut start = eq.relative_state();             // the separation's digits, exactly
+//! start.separation_velocity.z += 1e-4;             // a small roll, in the separation itself
+//! let period = 2.0 * std::f64::consts::PI / eq.omega;
+//! let options = SimulationOptions { method: Method::Dop853, rtol: 1e-11, ..Default::default() };
+//! let run = simulate(&p, &Initial::Relative(start), (0.0, 3.0 * period), &options)?;
+//! println!("{} after {} steps", run.status, run.stats.accepted_steps);
+//! for a in run.attitudes(&p).iter().step_by(100) {  // separation, extension, pitch, roll, rates
+//!     println!("{:.15} m  {:+.3e} rad", a.separation, a.roll);
+//! }
+//! assert!(run.success());
+//! # Ok::<(), springsat::Error>(())
+//! ```
 
 use crate::error::{Error, Result};
 use crate::frames::{inertial_to_rotating, rotating_to_inertial};
