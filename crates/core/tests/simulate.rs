@@ -187,24 +187,36 @@ fn time_from_apoapsis(gm: f64, a: f64, e: f64, r: f64) -> f64 {
 
 #[test]
 fn impact_stops_the_simulation_at_the_surface_when_kepler_says() {
-    // No spring: both points fly the same ellipse, 1 m either side of its plane, and
-    // reach the surface together.
+    // No spring: each point flies its own ellipse, both starting at apoapsis on the x axis
+    // (A2 2 m below A1, both at the same speed), and the first to reach the surface stops
+    // the simulation. (Side by side across the orbit plane they would instead collide at
+    // the orbits' common node, a quarter of an orbit later: the model's singularity.)
     let p = Params {
         k: 0.0,
         mu: 0.0,
         ..Params::default()
     };
-    let (apoapsis, periapsis) = (7.0e6, 6.0e6);
-    let a = 0.5 * (apoapsis + periapsis);
-    let e = (apoapsis - periapsis) / (apoapsis + periapsis);
-    let speed = (p.gm * (2.0 / apoapsis - 1.0 / a)).sqrt();
-    let start = RelativeState {
-        com: Vector3::new(apoapsis, 0.0, 0.0),
-        separation: Vector3::new(0.0, 0.0, 2.0),
-        com_velocity: Vector3::new(0.0, speed, 0.0),
-        separation_velocity: Vector3::zeros(),
+    let apoapsis = 7.0e6;
+    let speed = (p.gm * (2.0 / apoapsis - 1.0 / 6.5e6)).sqrt();
+    let ellipse = |r: f64| {
+        let a = 1.0 / (2.0 / r - speed * speed / p.gm);
+        (a, (r - a) / a)
     };
-    let expected = time_from_apoapsis(p.gm, a, e, p.planet_radius);
+    let (a1, e1) = ellipse(apoapsis);
+    let (a2, e2) = ellipse(apoapsis - 2.0);
+    let expected = time_from_apoapsis(p.gm, a1, e1, p.planet_radius).min(time_from_apoapsis(
+        p.gm,
+        a2,
+        e2,
+        p.planet_radius,
+    ));
+    let state = State {
+        r1: Vector3::new(apoapsis, 0.0, 0.0),
+        r2: Vector3::new(apoapsis - 2.0, 0.0, 0.0),
+        v1: Vector3::new(0.0, speed, 0.0),
+        v2: Vector3::new(0.0, speed, 0.0),
+    };
+    let start = RelativeState::from_state(&p, &state);
     for method in [Method::Dopri5, Method::Dop853, Method::Rk4 { dt: 1.0 }] {
         let o = SimulationOptions {
             method,
@@ -215,8 +227,9 @@ fn impact_stops_the_simulation_at_the_surface_when_kepler_says() {
             panic!("{:?}", trajectory.status)
         };
         println!("{method:?}: impact at {t} s, Kepler says {expected} s");
-        // Dopri5 and Dop853 at 1e-12; Rk4 at 1 s, whose error over 2000 s is below 1e-9 of the orbit.
-        assert!((t - expected).abs() < 1e-5, "{method:?}: {t} vs {expected}");
+        // Positions to about rtol |r| = 7e-6 m at a radial speed of some km/s: a few ns (measured
+        // 4e-9 s); Rk4 at 1 s is more accurate still. 1e-7 s leaves a margin of 25.
+        assert!((t - expected).abs() < 1e-7, "{method:?}: {t} vs {expected}");
         assert_eq!(trajectory.events.len(), 1);
         let hit = &trajectory.events[0];
         assert_eq!(hit.name, "impact");
@@ -510,4 +523,66 @@ fn every_invalid_input_is_named() {
     }
     // The builtin events keep their names.
     assert_eq!(BuiltinEvent::Impact.name(), "impact");
+}
+
+#[test]
+fn points_passing_through_each_other_fail_with_the_trajectory_before() {
+    // Head-on at 1 m/s from 2 m apart, no spring, no gravity to speak of: they would meet at
+    // t = 2 s, where the model is singular.
+    let p = Params {
+        gm: 1.0,
+        k: 0.0,
+        mu: 0.0,
+        planet_radius: 0.0,
+        ..Params::default()
+    };
+    let start = RelativeState {
+        com: Vector3::new(1e3, 0.0, 0.0),
+        separation: Vector3::new(2.0, 0.0, 0.0),
+        com_velocity: Vector3::zeros(),
+        separation_velocity: Vector3::new(-1.0, 0.0, 0.0),
+    };
+    for formulation in [Formulation::Relative, Formulation::Inertial] {
+        for method in [Method::Dopri5, Method::Dop853, Method::Rk4 { dt: 0.3 }] {
+            let o = SimulationOptions {
+                formulation,
+                method,
+                events: vec![],
+                ..SimulationOptions::default()
+            };
+            let run = simulate(&p, &Initial::Relative(start), (0.0, 5.0), &o).unwrap();
+            let Status::Failed(Failure::InvalidState { t, reason }) = &run.status else {
+                panic!("{formulation:?} {method:?}: {}", run.status)
+            };
+            assert!(reason.contains("collapsed"), "{reason}");
+            assert!(*t < 2.0 && t == run.t.last().unwrap());
+            let last = run.relative.last().unwrap().separation;
+            assert!(last.x > 0.0, "{formulation:?} {method:?}: {last:?}");
+        }
+    }
+}
+
+#[test]
+fn a_fast_tumble_is_not_a_collapse() {
+    // The separation turns at 5 rad/s: loose tolerances take long steps, yet no step turns
+    // it anywhere near the half turn a collapse would look like.
+    let p = Params {
+        k: 10.0,
+        ..Params::default()
+    };
+    let r = 7.0e6;
+    let start = RelativeState {
+        com: Vector3::new(r, 0.0, 0.0),
+        separation: Vector3::new(2.0, 0.0, 0.0),
+        com_velocity: Vector3::new(0.0, (p.gm / r).sqrt(), 0.0),
+        separation_velocity: Vector3::new(0.0, 10.0, 0.0),
+    };
+    for rtol in [1e-3, 1e-6] {
+        let o = SimulationOptions {
+            rtol,
+            ..SimulationOptions::default()
+        };
+        let run = simulate(&p, &Initial::Relative(start), (0.0, 100.0), &o).unwrap();
+        assert_eq!(run.status, Status::Finished, "rtol {rtol:e}");
+    }
 }

@@ -133,6 +133,33 @@ pub(crate) fn check_separation(d: &Vector3<f64>) -> Result<(), String> {
     }
 }
 
+/// The message of the failure when the separation passes through zero during a step (the
+/// points passing through each other), which [`check_separation`] cannot see: it looks at the
+/// chord from `d` to `d_new` (the separation at both ends of the step) and fails when the
+/// chord passes within 1e-3 of the longer end's length from zero. A smooth motion that the
+/// error control follows turns the separation by far less than the nearly half a turn per
+/// step that a chord that close to zero would take.
+pub(crate) fn check_separation_step(d: &Vector3<f64>, d_new: &Vector3<f64>) -> Result<(), String> {
+    check_separation(d_new)?;
+    let chord = d_new - d;
+    let length2 = chord.norm_squared();
+    if length2 == 0.0 {
+        return Ok(());
+    }
+    let along = (-d.dot(&chord) / length2).clamp(0.0, 1.0);
+    let closest = (d + along * chord).norm();
+    if closest < 1e-3 * d.norm().max(d_new.norm()) {
+        Err(format!(
+            "the separation collapsed: it went from {:e} m to {:e} m through (nearly) zero, \
+             where the spring's direction is undefined (a singularity of the model)",
+            d.norm(),
+            d_new.norm()
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

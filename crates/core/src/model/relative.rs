@@ -1,6 +1,8 @@
 use nalgebra::Vector3;
 
-use super::{Coefficients, Model, check_separation, coupling_coefficient, norm3};
+use super::{
+    Coefficients, Model, check_separation, check_separation_step, coupling_coefficient, norm3,
+};
 use crate::ode::OdeSystem;
 use crate::params::Params;
 use crate::state::{FlatState, State, put_vec3, vec3_at};
@@ -164,6 +166,16 @@ impl OdeSystem<12> for Relative {
 
     fn check_state(&self, _t: f64, y: &[f64; 12]) -> Result<(), String> {
         check_separation(&vec3_at(y, 3))
+    }
+
+    fn check_step(
+        &self,
+        _t: f64,
+        y: &[f64; 12],
+        _t_new: f64,
+        y_new: &[f64; 12],
+    ) -> Result<(), String> {
+        check_separation_step(&vec3_at(y, 3), &vec3_at(y_new, 3))
     }
 }
 

@@ -1,7 +1,7 @@
 use nalgebra::Vector3;
 
 use super::inertial::cube;
-use super::{Coefficients, Model, check_separation, coupling_coefficient};
+use super::{Coefficients, Model, check_separation, check_separation_step, coupling_coefficient};
 use crate::frames;
 use crate::ode::OdeSystem;
 use crate::params::Params;
@@ -64,6 +64,19 @@ impl OdeSystem<12> for Rotating {
 
     fn check_state(&self, _t: f64, y: &[f64; 12]) -> Result<(), String> {
         check_separation(&(vec3_at(y, 0) - vec3_at(y, 3)))
+    }
+
+    fn check_step(
+        &self,
+        _t: f64,
+        y: &[f64; 12],
+        _t_new: f64,
+        y_new: &[f64; 12],
+    ) -> Result<(), String> {
+        check_separation_step(
+            &(vec3_at(y, 0) - vec3_at(y, 3)),
+            &(vec3_at(y_new, 0) - vec3_at(y_new, 3)),
+        )
     }
 }
 

@@ -263,7 +263,7 @@ where
         // `error <= 1` is false for NaN: a non-finite step is rejected and retried shorter.
         if error <= 1.0 {
             let t_new = if last { t_end } else { t + signed_h };
-            if let Err(reason) = system.check_state(t_new, &y_new) {
+            if let Err(reason) = system.check_step(t, &y, t_new, &y_new) {
                 break Status::Failed(Failure::InvalidState { t, reason });
             }
             stats.accepted_steps += 1;

@@ -64,6 +64,20 @@ pub trait OdeSystem<const N: usize> {
     fn check_state(&self, _t: f64, _y: &[f64; N]) -> std::result::Result<(), String> {
         Ok(())
     }
+
+    /// Says why the step from `(t, y)` to `(t_new, y_new)` left the system's domain, for
+    /// singularities that a step can jump over without ever landing on them (two points
+    /// passing through each other). The integrators call it on every accepted step; the
+    /// default checks only the new state with [`OdeSystem::check_state`].
+    fn check_step(
+        &self,
+        _t: f64,
+        _y: &[f64; N],
+        t_new: f64,
+        y_new: &[f64; N],
+    ) -> std::result::Result<(), String> {
+        self.check_state(t_new, y_new)
+    }
 }
 
 /// An integration method for systems of dimension `N`.

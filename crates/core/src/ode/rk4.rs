@@ -125,7 +125,7 @@ impl<const N: usize> Integrator<N> for Rk4 {
             if y_new.iter().any(|v| !v.is_finite()) {
                 break Status::Failed(Failure::NonFinite { t });
             }
-            if let Err(reason) = system.check_state(t_new, &y_new) {
+            if let Err(reason) = system.check_step(t, &y, t_new, &y_new) {
                 break Status::Failed(Failure::InvalidState { t, reason });
             }
             step_index += 1;
