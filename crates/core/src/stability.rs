@@ -19,7 +19,7 @@
 //! `span(G^T, v_z)` in time units `1/w` (velocities scaled by `w`, so positions and velocities
 //! weigh alike), and judges its eigenvalues. The full spectrum is reported too.
 
-use nalgebra::{Complex, DMatrix, Matrix3, SMatrix, SymmetricEigen, Vector3};
+use nalgebra::{Complex, DMatrix, DVector, Matrix3, SMatrix, Vector3};
 
 use crate::equilibria::Equilibrium;
 use crate::error::{Error, Result};
@@ -106,6 +106,9 @@ pub struct Mode {
     pub eigenvalue: Complex<f64>,
     /// Growing, neutral or damped.
     pub class: ModeClass,
+    /// The bound on the rounding error of [`Mode::eigenvalue`], 1/s (module documentation):
+    /// the real part is judged against it.
+    pub tolerance: f64,
 }
 
 /// The linear stability of a stationary motion.
@@ -144,7 +147,7 @@ impl Stability {
 }
 
 /// Eigenvalues of a square matrix by nalgebra's real Schur decomposition.
-fn eigenvalues(m: DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
+fn schur_eigenvalues(m: DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let n = m.nrows();
     nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 100_000)
         .map(|s| s.complex_eigenvalues().iter().copied().collect())
@@ -155,10 +158,356 @@ fn eigenvalues(m: DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
         })
 }
 
+/// Starting values for the eigenvalues of `a`: its Schur form's, or, when nalgebra's QR
+/// iteration stalls (it has no exceptional shifts, and a reducible matrix with exact zeros,
+/// such as the orbit-normal family's, can cycle), those of `H a H` for a fixed Householder
+/// reflection `H` (an orthogonal similarity: same eigenvalues, same norm).
+fn start_values(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
+    schur_eigenvalues(a.clone()).or_else(|_| {
+        let n = a.nrows();
+        let v = DVector::from_fn(n, |i, _| 1.0 + (i as f64 * 0.7).sin());
+        let h = DMatrix::identity(n, n) - (2.0 / v.norm_squared()) * &v * v.transpose();
+        schur_eigenvalues(&h * a * &h)
+    })
+}
+
+/// Diagonal balancing (the Parlett-Reinsch iteration in radix 2): scales row `i` by `1/s_i`
+/// and column `i` by `s_i`, powers of two (exact), until every row and column have comparable
+/// off-diagonal 1-norms. Returns the balanced matrix `S^-1 A S`; the eigenvalues are unchanged.
+fn balance(mut a: DMatrix<f64>) -> DMatrix<f64> {
+    let n = a.nrows();
+    for _sweep in 0..200 {
+        let mut converged = true;
+        for i in 0..n {
+            let mut c = 0.0;
+            let mut r = 0.0;
+            for j in (0..n).filter(|&j| j != i) {
+                c += a[(j, i)].abs();
+                r += a[(i, j)].abs();
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let total = c + r;
+            let mut f = 1.0;
+            while c < r / 2.0 {
+                f *= 2.0;
+                c *= 4.0;
+            }
+            while c >= 2.0 * r {
+                f /= 2.0;
+                c /= 4.0;
+            }
+            if (c + r) / f < 0.95 * total {
+                converged = false;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    a
+}
+
+/// `(A - z I) x` for a real matrix and complex `z`, `x`, by plain dot products: the
+/// rounding of entry `i` is at most `(n + 1) eps ((|A| + |z| I)|x|)_i`.
+fn residual(a: &DMatrix<f64>, z: Complex<f64>, x: &DVector<Complex<f64>>) -> DVector<Complex<f64>> {
+    DVector::from_fn(a.nrows(), |i, _| {
+        let mut s = -z * x[i];
+        for j in 0..a.ncols() {
+            s += x[j] * a[(i, j)];
+        }
+        s
+    })
+}
+
+/// `A - z I` as a complex matrix.
+fn shifted(a: &DMatrix<f64>, z: Complex<f64>) -> DMatrix<Complex<f64>> {
+    let n = a.nrows();
+    DMatrix::from_fn(n, n, |i, j| {
+        Complex::new(a[(i, j)], 0.0) - if i == j { z } else { Complex::new(0.0, 0.0) }
+    })
+}
+
+/// An eigenvector of `a` for the eigenvalue estimate `z` by two steps of inverse iteration
+/// (`None` if the shifted matrix is exactly singular twice over), scaled to largest entry 1.
+fn inverse_iteration(a: &DMatrix<f64>, z: Complex<f64>) -> Option<DVector<Complex<f64>>> {
+    let n = a.nrows();
+    let nudge = Complex::new(f64::EPSILON * a.norm().max(f64::MIN_POSITIVE), 0.0);
+    let lu = shifted(a, z).lu();
+    let lu = if lu.is_invertible() {
+        lu
+    } else {
+        shifted(a, z + nudge).lu()
+    };
+    // A start with no special structure (not orthogonal to any eigenvector in practice).
+    let mut x = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.0));
+    for _ in 0..2 {
+        x = lu.solve(&x)?;
+        let big = x.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        if !(big.is_finite() && big > 0.0) {
+            return None;
+        }
+        x /= Complex::new(big, 0.0);
+    }
+    Some(x)
+}
+
+/// One eigenvalue refined by Newton's method on the eigenpair: a start `z0` (from the Schur
+/// form) and the residual `(A - z I) x`, whose every entry carries only the rounding of its
+/// own terms, so that the fixed point is as accurate as the matrix entries allow (module
+/// documentation). Returns the eigenvalue, the first-order error bound of
+/// [`ErrorBound`] and `false` if Newton's method failed (the start is then returned).
+fn refine(a: &DMatrix<f64>, z0: Complex<f64>, spacing: f64) -> (Complex<f64>, f64, bool) {
+    let n = a.nrows();
+    let fallback = |z: Complex<f64>| (z, bound(a, z).unwrap_or(f64::INFINITY), false);
+    let Some(mut x) = inverse_iteration(a, z0) else {
+        return fallback(z0);
+    };
+    let mut z = z0;
+    let mut last_step = f64::INFINITY;
+    for _ in 0..12 {
+        let j = (0..n)
+            .max_by(|&p, &q| x[p].norm().total_cmp(&x[q].norm()))
+            .unwrap_or(0);
+        let scale = x[j];
+        x /= scale;
+        let r = residual(a, z, &x);
+        // (A - z I) dx - dz x = -r with dx_j = 0: column j carries -x instead.
+        let mut m = shifted(a, z);
+        for i in 0..n {
+            m[(i, j)] = -x[i];
+        }
+        let Some(step) = m.lu().solve(&(-r)) else {
+            break;
+        };
+        let dz = step[j];
+        for i in (0..n).filter(|&i| i != j) {
+            x[i] += step[i];
+        }
+        z += dz;
+        let size = dz.norm();
+        if size <= 2.0 * f64::EPSILON * z.norm() || size >= last_step {
+            break;
+        }
+        last_step = size;
+    }
+    // Newton may not leave the start's neighbourhood: within a tenth of the distance to the
+    // nearest other eigenvalue estimate (else it found another root).
+    if !(z.re.is_finite() && z.im.is_finite()) || (z - z0).norm() > 0.1 * spacing {
+        return fallback(z0);
+    }
+    match bound(a, z) {
+        Some(b) => (z, b, true),
+        None => fallback(z0),
+    }
+}
+
+/// The first-order error bound of an eigenvalue `z` of `a` against rounding of relative size
+/// [`ENTRY_ROUNDING`] in every entry of `a` and in the residual: with right and left
+/// eigenvectors `x`, `y`, `|dz| <= c eps |y|^T (|A| + |z| I) |x| / |y^H x|`.
+fn bound(a: &DMatrix<f64>, z: Complex<f64>) -> Option<f64> {
+    let x = inverse_iteration(a, z)?;
+    let y = inverse_iteration(&a.transpose(), z)?;
+    let n = a.nrows();
+    let mut weighted = 0.0;
+    for i in 0..n {
+        let mut row = z.norm() * x[i].norm();
+        for j in 0..n {
+            row += a[(i, j)].abs() * x[j].norm();
+        }
+        weighted += y[i].norm() * row;
+    }
+    // y^T x (not y^H x): for a real matrix the left eigenvector of A for z solves
+    // A^T y = z y, and the eigenvalue's derivative is y^T dA x / y^T x.
+    let overlap = y
+        .iter()
+        .zip(x.iter())
+        .map(|(u, v)| u * v)
+        .sum::<Complex<f64>>()
+        .norm();
+    (overlap > 0.0).then(|| ENTRY_ROUNDING * (n as f64 + 2.0) * f64::EPSILON * weighted / overlap)
+}
+
+/// The relative rounding of the reduced matrix's entries, in units of `(n + 2) eps`: each
+/// entry comes out of at most a dozen roundings (the gravity gradients, the frame change to
+/// the separation's axes, the elimination of the neutral modes), the residual adds `n + 1`.
+const ENTRY_ROUNDING: f64 = 8.0;
+
+/// The linearisation in centre-of-mass and separation coordinates, time unit `1/w`.
+struct Linearisation {
+    /// The 12x12 matrix of `x = [dR, dq, dR'/w, dq'/w]` (see the module documentation).
+    a: DMatrix<f64>,
+    /// The three rows `dL/dx` (any scale).
+    g: DMatrix<f64>,
+    /// The rotation generator about `Oz` in these coordinates.
+    vz: DVector<f64>,
+}
+
+/// Orthonormal axes of the separation: `e_d = d/|d|` first, then `e_a` (along `z^ x e_d` when
+/// that is well defined, along the orbit in the radial family), then `e_b = e_d x e_a`.
+fn separation_axes(d: &Vector3<f64>) -> Matrix3<f64> {
+    let e_d = d.normalize();
+    let turned = Vector3::z().cross(&e_d);
+    let e_a = if turned.norm() > 0.5 {
+        turned.normalize()
+    } else {
+        // The coordinate axis least aligned with e_d, made orthogonal to it.
+        let i = (0..3)
+            .min_by(|&p, &q| e_d[p].abs().total_cmp(&e_d[q].abs()))
+            .unwrap_or(0);
+        let mut axis = Vector3::zeros();
+        axis[i] = 1.0;
+        (axis - e_d * e_d.dot(&axis)).normalize()
+    };
+    let e_b = e_d.cross(&e_a);
+    Matrix3::from_columns(&[e_d, e_a, e_b])
+}
+
+fn linearise(p: &Params, eq: &Equilibrium) -> Linearisation {
+    let w = eq.omega;
+    let total = p.total_mass();
+    let m_red = p.reduced_mass();
+    let (f1, f2) = (p.m1 / total, p.m2 / total);
+    let com = eq.com;
+    let d = eq.separation_vector;
+    let rho = eq.separation;
+    let r1 = com + f2 * d;
+    let r2 = com - f1 * d;
+    let gradient = |r: &Vector3<f64>| {
+        let n2 = r.norm_squared();
+        let n = n2.sqrt();
+        -p.gm / (n2 * n) * (Matrix3::identity() - 3.0 / n2 * r * r.transpose())
+    };
+    let (g1, g2) = (gradient(&r1), gradient(&r2));
+    let t = separation_axes(&d);
+    let frame = Matrix3::from_diagonal(&Vector3::new(w * w, w * w, 0.0));
+    let coriolis = Matrix3::new(0.0, 2.0 * w, 0.0, -2.0 * w, 0.0, 0.0, 0.0, 0.0, 0.0);
+    // The spring and friction in the separation's axes: F = k e / rho from the extension
+    // itself; the stiffness along d is F + k l / rho (= k); the friction acts along d only.
+    let tension = p.k * eq.extension / rho;
+    let spring = Matrix3::from_diagonal(&Vector3::new(tension + p.k * p.l / rho, tension, tension));
+    let friction = Matrix3::from_diagonal(&Vector3::new(p.mu, 0.0, 0.0));
+    let tidal = g1 - g2;
+    let blocks: [(usize, usize, Matrix3<f64>); 6] = [
+        // dR'' = (frame + f1 G1 + f2 G2) dR + f1 f2 (G1 - G2) T dq + Coriolis dR'
+        (6, 0, frame + f1 * g1 + f2 * g2),
+        (6, 3, f1 * f2 * tidal * t),
+        (6, 6, coriolis),
+        // dq'' = T^T (G1 - G2) dR + T^T (frame + f2 G1 + f1 G2) T dq - spring dq / m_red
+        //        + (T^T Coriolis T - friction / m_red) dq'
+        (9, 0, t.transpose() * tidal),
+        (
+            9,
+            3,
+            t.transpose() * (frame + f2 * g1 + f1 * g2) * t - spring / m_red,
+        ),
+        (9, 9, t.transpose() * coriolis * t - friction / m_red),
+    ];
+    let mut a = DMatrix::zeros(12, 12);
+    for i in 0..6 {
+        a[(i, i + 6)] = 1.0;
+    }
+    for (row, col, block) in blocks {
+        // Units of 1/w: accelerations over w^2, velocities in units of w.
+        let scale = if col < 6 { 1.0 / (w * w) } else { 1.0 / w };
+        for i in 0..3 {
+            for j in 0..3 {
+                a[(row + i, col + j)] = block[(i, j)] * scale;
+            }
+        }
+    }
+    // L = M R x (V + w z^ x R) + m_red d x (d' + w z^ x d); at V = d' = 0,
+    // dL/dr = w m [[-z, 0, -x], [0, -z, -y], [2x, 2y, 0]] and dL/dv = m [r]x.
+    let dl_dr = |r: &Vector3<f64>, m: f64| {
+        w * m * Matrix3::new(-r.z, 0.0, -r.x, 0.0, -r.z, -r.y, 2.0 * r.x, 2.0 * r.y, 0.0)
+    };
+    let g_blocks = [
+        (0, dl_dr(&com, total)),
+        (3, dl_dr(&d, m_red) * t),
+        (6, total * com.cross_matrix() * w),
+        (9, m_red * d.cross_matrix() * t * w),
+    ];
+    let mut g = DMatrix::zeros(3, 12);
+    for (col, block) in g_blocks {
+        for i in 0..3 {
+            for j in 0..3 {
+                g[(i, col + j)] = block[(i, j)];
+            }
+        }
+    }
+    let mut vz = DVector::zeros(12);
+    let turned_com = Vector3::z().cross(&com);
+    let turned_d = t.transpose() * Vector3::z().cross(&d);
+    for i in 0..3 {
+        vz[i] = turned_com[i];
+        vz[3 + i] = turned_d[i];
+    }
+    Linearisation { a, g, vz }
+}
+
+/// The 8x8 map induced on `ker G / span(v_z)`, by elimination rather than projection: three
+/// centre-of-mass coordinates (pivots of `G`, complete pivoting) are solved for from `G x = 0`,
+/// and one more (the largest component of `v_z` among the centre of mass's positions) is set
+/// to zero to pick the representative of each class. The separation's rows and columns keep
+/// their entries (up to the tidal coupling), so the spring's stiffness stays in one entry.
+fn reduce(lin: &Linearisation) -> DMatrix<f64> {
+    let com_columns = [0usize, 1, 2, 6, 7, 8];
+    // Complete pivoting over the centre of mass's columns of G.
+    let mut g = lin.g.clone();
+    let mut pivots: Vec<usize> = Vec::with_capacity(3);
+    let mut rows: Vec<usize> = vec![0, 1, 2];
+    for _ in 0..3 {
+        let mut best = (0usize, 0usize, 0.0);
+        for &r in &rows {
+            for &c in com_columns.iter().filter(|c| !pivots.contains(c)) {
+                if g[(r, c)].abs() > best.2 {
+                    best = (r, c, g[(r, c)].abs());
+                }
+            }
+        }
+        let (r, c, _) = best;
+        pivots.push(c);
+        rows.retain(|&q| q != r);
+        for &q in &rows {
+            let factor = g[(q, c)] / g[(r, c)];
+            for j in 0..12 {
+                g[(q, j)] -= factor * g[(r, j)];
+            }
+        }
+    }
+    let free: Vec<usize> = (0..12).filter(|c| !pivots.contains(c)).collect();
+    // x_P = -G_P^-1 G_N x_N.
+    let g_p = DMatrix::from_fn(3, 3, |i, j| lin.g[(i, pivots[j])]);
+    let g_n = DMatrix::from_fn(3, free.len(), |i, j| lin.g[(i, free[j])]);
+    let h = g_p
+        .lu()
+        .solve(&g_n)
+        .unwrap_or_else(|| DMatrix::zeros(3, free.len()));
+    let j_nn = DMatrix::from_fn(free.len(), free.len(), |i, j| lin.a[(free[i], free[j])]);
+    let j_np = DMatrix::from_fn(free.len(), 3, |i, j| lin.a[(free[i], pivots[j])]);
+    let a_n = j_nn - j_np * h;
+    // The representative with coordinate `fixed` of v_z zero.
+    let v: Vec<f64> = free.iter().map(|&c| lin.vz[c]).collect();
+    let fixed = (0..free.len())
+        .filter(|&i| free[i] < 3)
+        .max_by(|&p, &q| v[p].abs().total_cmp(&v[q].abs()))
+        .unwrap_or(0);
+    let kept: Vec<usize> = (0..free.len()).filter(|&i| i != fixed).collect();
+    DMatrix::from_fn(kept.len(), kept.len(), |i, j| {
+        let (r, c) = (kept[i], kept[j]);
+        a_n[(r, c)] - v[r] * a_n[(fixed, c)] / v[fixed]
+    })
+}
+
 /// The linear stability of the stationary motion `eq` (computed with `params`): the
-/// Jacobian of eq. (20) at it ([`jacobian`]), the eigenvalues of the map it induces once
-/// the orbit's neutral modes are removed (module documentation), and the verdict against
-/// [`Stability::tolerance`].
+/// linearisation of eq. (20) at it in centre-of-mass and separation coordinates, the
+/// eigenvalues of the map it induces once the orbit's neutral modes are removed, each refined
+/// and given an error bound (module documentation), and the verdict.
 ///
 /// Errors: `InvalidParameter` for invalid `params`; `NotConverged` if an eigenvalue
 /// computation fails.
@@ -173,84 +522,38 @@ pub fn stability(params: &Params, eq: &Equilibrium) -> Result<Stability> {
             rule: "must be a positive finite number",
         });
     }
-    let y = eq.state.to_flat();
-    let j = jacobian(p, w, &y);
-    // Time unit 1/w: x~ = D^-1 x with D = diag(1 x6, w x6), J~ = D^-1 J D / w.
-    let mut js = j;
-    for r in 0..12 {
-        for c in 0..12 {
-            let row_scale = if r < 6 { 1.0 } else { 1.0 / w };
-            let col_scale = if c < 6 { 1.0 } else { w };
-            js[(r, c)] *= row_scale * col_scale / w;
-        }
-    }
-    // Left-invariant rows G = dL/dx (scaled: velocity columns times w) and v_z.
-    let mut basis: Vec<SMatrix<f64, 12, 1>> = Vec::with_capacity(4);
-    for axis in 0..3 {
-        let mut g = SMatrix::<f64, 12, 1>::zeros();
-        for (i, m, r) in [(0, p.m1, eq.state.r1), (1, p.m2, eq.state.r2)] {
-            // L = sum m (r x v + w r x (z^ x r)); at v = 0:
-            // dL/dr = w m [[-z, 0, -x], [0, -z, -y], [2x, 2y, 0]], dL/dv = m [r]x.
-            let dl_dr =
-                w * m * Matrix3::new(-r.z, 0.0, -r.x, 0.0, -r.z, -r.y, 2.0 * r.x, 2.0 * r.y, 0.0);
-            let dl_dv = m * r.cross_matrix();
-            for c in 0..3 {
-                g[3 * i + c] = dl_dr[(axis, c)];
-                g[6 + 3 * i + c] = dl_dv[(axis, c)] * w;
-            }
-        }
-        basis.push(g);
-    }
-    let mut vz = SMatrix::<f64, 12, 1>::zeros();
-    for (i, r) in [(0, eq.state.r1), (1, eq.state.r2)] {
-        vz[3 * i] = -r.y;
-        vz[3 * i + 1] = r.x;
-    }
-    basis.push(vz);
-    // Orthonormalise (modified Gram-Schmidt, twice for safety).
-    let mut ortho: Vec<SMatrix<f64, 12, 1>> = Vec::with_capacity(4);
-    for mut v in basis {
-        for _ in 0..2 {
-            for u in &ortho {
-                v -= u * u.dot(&v);
-            }
-        }
-        let n = v.norm();
-        if n > 0.0 {
-            ortho.push(v / n);
-        }
-    }
-    // Orthonormal basis Q of the complement: eigenvectors of I - U U^T with eigenvalue 1.
-    let mut projector = Matrix12::identity();
-    for u in &ortho {
-        projector -= u * u.transpose();
-    }
-    let sym = SymmetricEigen::new(projector);
-    let columns: Vec<SMatrix<f64, 12, 1>> = (0..12)
-        .filter(|&i| sym.eigenvalues[i] > 0.5)
-        .map(|i| sym.eigenvectors.column(i).into_owned())
-        .collect();
-    let q = DMatrix::from_fn(12, columns.len(), |r, c| columns[c][r]);
-    let js_dyn = DMatrix::from_fn(12, 12, |r, c| js[(r, c)]);
-    let reduced = q.transpose() * &js_dyn * &q;
-    let n = reduced.nrows();
-    let tolerance = 100.0 * n as f64 * f64::EPSILON * reduced.norm() * w;
-    let mut full: Vec<Complex<f64>> = eigenvalues(js_dyn)?.into_iter().map(|z| z * w).collect();
-    full.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
-    let mut modes: Vec<Mode> = eigenvalues(reduced)?
+    let lin = linearise(p, eq);
+    let reduced = balance(reduce(&lin));
+    let mut full: Vec<Complex<f64>> = schur_eigenvalues(balance(lin.a.clone()))?
         .into_iter()
-        .map(|z| {
-            let eigenvalue = z * w;
-            let class = if eigenvalue.re > tolerance {
-                ModeClass::Growing
-            } else if eigenvalue.re < -tolerance {
-                ModeClass::Damped
-            } else {
-                ModeClass::Neutral
-            };
-            Mode { eigenvalue, class }
-        })
+        .map(|z| z * w)
         .collect();
+    full.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+    let starts = start_values(&reduced)?;
+    let mut modes: Vec<Mode> = Vec::with_capacity(starts.len());
+    for (i, &z0) in starts.iter().enumerate() {
+        let spacing = starts
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, z)| (z - z0).norm())
+            .fold(f64::INFINITY, f64::min);
+        let (z, error, _) = refine(&reduced, z0, spacing);
+        let eigenvalue = z * w;
+        let tolerance = error * w;
+        let class = if eigenvalue.re > tolerance {
+            ModeClass::Growing
+        } else if eigenvalue.re < -tolerance {
+            ModeClass::Damped
+        } else {
+            ModeClass::Neutral
+        };
+        modes.push(Mode {
+            eigenvalue,
+            class,
+            tolerance,
+        });
+    }
     modes.sort_by(|a, b| {
         b.eigenvalue
             .re
@@ -261,7 +564,8 @@ pub fn stability(params: &Params, eq: &Equilibrium) -> Result<Stability> {
         .iter()
         .map(|m| m.eigenvalue.re)
         .fold(f64::NEG_INFINITY, f64::max);
-    let stable = growth_rate <= tolerance;
+    let tolerance = modes.iter().map(|m| m.tolerance).fold(0.0, f64::max);
+    let stable = modes.iter().all(|m| m.class != ModeClass::Growing);
     Ok(Stability {
         eigenvalues: full,
         modes,
