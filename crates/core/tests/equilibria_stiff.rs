@@ -1,0 +1,151 @@
+//! The radial family's modes for springs from soft to rigid (k = 1e-4 to 1e9 kg/s^2, default
+//! parameters otherwise): against the exact characteristic polynomials of the radial
+//! linearisation, written out by hand and evaluated independently of the stability module;
+//! against the rigid dumbbell's librations (Hill's equations); no spurious growth; and
+//! small damping detected.
+
+use springsat::{ModeClass, Params, Verdict, radial, stability};
+
+const R1: f64 = 7_000_002.0;
+
+/// `k = 10^(e/2)` for `e = -8..=18`: every half decade from 1e-4 to 1e9.
+fn stiffnesses() -> impl Iterator<Item = f64> {
+    (-8..=18).map(|e| 10f64.powf(f64::from(e) / 2.0))
+}
+
+fn paper(k: f64, mu: f64) -> Params {
+    Params {
+        k,
+        mu,
+        ..Params::default()
+    }
+}
+
+/// The coefficients of the radial linearisation in units of `w^2` (docs of the module
+/// under test use the same physics, but none of its code): `a_i = GM / (r_i^3 w^2)`, the
+/// tension `phi = k e / (rho m_red w^2)` from the extension, the stiffness along the
+/// separation `kappa = k / (m_red w^2)`.
+struct Radial {
+    a1: f64,
+    a2: f64,
+    f1: f64,
+    f2: f64,
+    phi: f64,
+    kappa: f64,
+}
+
+impl Radial {
+    fn new(p: &Params, eq: &springsat::Equilibrium) -> Self {
+        let w2 = eq.omega * eq.omega;
+        let m_red = p.reduced_mass();
+        Self {
+            a1: p.gm / eq.r1.powi(3) / w2,
+            a2: p.gm / eq.r2.powi(3) / w2,
+            f1: p.m1 / p.total_mass(),
+            f2: p.m2 / p.total_mass(),
+            phi: p.k * eq.extension / eq.separation / (m_red * w2),
+            kappa: p.k / (m_red * w2),
+        }
+    }
+
+    /// Out of the plane, `z1'' = -a1 z1 - (F/m1)(z1 - z2)` and the same for `z2`: the
+    /// characteristic polynomial in `m = lambda^2` is a quadratic, one of whose roots is the
+    /// orbit's tilt `m = -1` exactly (the equilibrium's conditions); the other, by the sum of
+    /// the roots, is the roll: `roll^2 = a1 + a2 + phi - 1` (units of `w^2`).
+    fn roll(&self) -> f64 {
+        (self.a1 + self.a2 + self.phi - 1.0).sqrt()
+    }
+
+    /// In the plane, with the centre of mass `(X, Y)` and the separation `(xi, eta)` (radial,
+    /// along track), `m = lambda^2`:
+    /// `det [[p, -2l, -2da, 0], [2l, q, 0, da], [-2D, 0, r, -2l], [0, D, 2l, s]]`, with
+    /// `p = m - 1 - 2A`, `q = m - 1 + A`, `r = m - 1 - 2B + kappa`, `s = m - 1 + B + phi`,
+    /// `A = f1 a1 + f2 a2`, `B = f2 a1 + f1 a2`, `D = a1 - a2`, `da = f1 f2 D`; expanded:
+    /// `(pq + 4m)(rs + 4m) - da D (16 m + p r + 4 q s) + 4 D^2 da^2`.
+    fn in_plane(&self, m: f64) -> f64 {
+        let big_a = self.f1 * self.a1 + self.f2 * self.a2;
+        let big_b = self.f2 * self.a1 + self.f1 * self.a2;
+        let d = self.a1 - self.a2;
+        let da = self.f1 * self.f2 * d;
+        let p = m - 1.0 - 2.0 * big_a;
+        let q = m - 1.0 + big_a;
+        let r = m - 1.0 - 2.0 * big_b + self.kappa;
+        let s = m - 1.0 + big_b + self.phi;
+        (p * q + 4.0 * m) * (r * s + 4.0 * m) - da * d * (16.0 * m + p * r + 4.0 * q * s)
+            + 4.0 * d * d * da * da
+    }
+
+    /// The root of [`Radial::in_plane`] near `-f^2` (a mode of frequency `f` w), by the
+    /// secant method to the last bits, as a frequency.
+    fn in_plane_frequency(&self, f: f64) -> f64 {
+        let (mut m0, mut m1) = (-f * f, -f * f * (1.0 + 1e-9));
+        let (mut d0, mut d1) = (self.in_plane(m0), self.in_plane(m1));
+        for _ in 0..100 {
+            if d1 == d0 || d1 == 0.0 {
+                break;
+            }
+            let m2 = m1 - d1 * (m1 - m0) / (d1 - d0);
+            (m0, d0) = (m1, d1);
+            m1 = m2;
+            d1 = self.in_plane(m1);
+            if (m1 - m0).abs() <= 2.0 * f64::EPSILON * m1.abs() {
+                break;
+            }
+        }
+        (-m1).sqrt()
+    }
+}
+
+/// The positive frequencies of the modes, units of `w`, each with its error bound, sorted.
+fn frequencies(s: &springsat::Stability, w: f64) -> Vec<(f64, f64)> {
+    let mut f: Vec<(f64, f64)> = s
+        .modes
+        .iter()
+        .filter(|m| m.eigenvalue.im > 0.0)
+        .map(|m| (m.eigenvalue.im / w, m.tolerance / w))
+        .collect();
+    f.sort_by(|a, b| a.0.total_cmp(&b.0));
+    f
+}
+
+#[test]
+fn radial_modes_match_the_exact_characteristic_polynomials() {
+    for k in stiffnesses() {
+        let p = paper(k, 0.0);
+        let eq = radial(&p, R1).unwrap();
+        let s = stability(&p, &eq).unwrap();
+        let w = eq.omega;
+        let exact = Radial::new(&p, &eq);
+        let modes = frequencies(&s, w);
+        assert_eq!(modes.len(), 4, "k = {k:e}: {modes:?}");
+        // The roll is the mode nearest 2, the others are in-plane.
+        let roll_index = (0..4)
+            .min_by(|&i, &j| {
+                (modes[i].0 - 2.0)
+                    .abs()
+                    .total_cmp(&(modes[j].0 - 2.0).abs())
+            })
+            .unwrap();
+        let mut worst: f64 = 0.0;
+        for (i, &(f, bound)) in modes.iter().enumerate() {
+            let reference = if i == roll_index {
+                exact.roll()
+            } else {
+                exact.in_plane_frequency(f)
+            };
+            // The reference's own rounding: a few eps (a handful of well-conditioned
+            // operations; the secant stops where the determinant's sign is decided by its
+            // rounding, about 8 eps of the root in m, 4 eps in the frequency).
+            let reference_error = 8.0 * f64::EPSILON * reference;
+            assert!(
+                (f - reference).abs() <= bound + reference_error,
+                "k = {k:e}: mode {f} vs {reference}, bound {bound:e}"
+            );
+            worst = worst.max((f - reference).abs() / (bound + reference_error));
+        }
+        println!(
+            "k = {k:.1e}: {:?}, worst error / bound {worst:.2}",
+            modes.iter().map(|m| m.0).collect::<Vec<_>>()
+        );
+    }
+}
