@@ -149,3 +149,144 @@ fn radial_modes_match_the_exact_characteristic_polynomials() {
         );
     }
 }
+
+/// `(|d| / |R|)^2`, the relative size of the finite-size corrections that Hill's equations
+/// (the gravity-gradient approximation) leave out for equal masses (the first-order terms
+/// cancel by symmetry); at k = 1e9 the spring's own correction is below it.
+fn size_floor(eq: &springsat::Equilibrium) -> f64 {
+    (eq.separation / eq.com.norm()).powi(2)
+}
+
+#[test]
+fn a_stiff_spring_librates_like_a_rigid_dumbbell() {
+    // Hill's equations for the separation (units of w, kappa = k/(m_red w^2) = (w_s/w)^2):
+    // in plane (lambda^2 + kappa - 3)(lambda^2 + 3) + 4 lambda^2 = 0, whose small root is
+    // lambda^2 = -3 + 12/kappa + 24/kappa^2 + ..., so that
+    //   pitch / sqrt(3) = 1 - 2/kappa - 6/kappa^2 - ...,
+    // and whose large root is the spring, lambda^2 = -(kappa + 4) + 3 - 12/kappa + ...; out
+    // of the plane the roll is 2 for every kappa (the tension, not the stiffness, holds the
+    // separation radial, and the tidal force fixes the tension).
+    for k in stiffnesses() {
+        let p = paper(k, 0.0);
+        let eq = radial(&p, R1).unwrap();
+        let s = stability(&p, &eq).unwrap();
+        let kappa = k / (p.reduced_mass() * eq.omega * eq.omega);
+        let modes = frequencies(&s, eq.omega);
+        let floor = size_floor(&eq) + 4.0 * f64::EPSILON;
+        let (epicycle, pitch, roll, spring) = (modes[0], modes[1], modes[2], modes[3]);
+        // The spring: the large root of Hill's quadratic, to Hill's accuracy (the size ratio).
+        let b = kappa + 4.0;
+        let disc = (b * b - 12.0 * (kappa - 3.0)).sqrt();
+        let hill_spring = (0.5 * (b + disc)).sqrt();
+        // The small root from the product of the roots, 3 (kappa - 3), without cancellation.
+        let hill_pitch = (3.0 * (kappa - 3.0)).sqrt() / hill_spring;
+        println!(
+            "k = {k:.1e}, kappa = {kappa:.3e}: pitch/sqrt3 - 1 = {:.3e} (-2/kappa = {:.3e}), \
+             roll/2 - 1 = {:.3e}, spring/Hill - 1 = {:.3e}, pitch/Hill - 1 = {:.3e}, \
+             epicycle - 1 = {:.3e}",
+            pitch.0 / 3f64.sqrt() - 1.0,
+            -2.0 / kappa,
+            roll.0 / 2.0 - 1.0,
+            spring.0 / hill_spring - 1.0,
+            pitch.0 / hill_pitch - 1.0,
+            epicycle.0 - 1.0
+        );
+        // Hill's equations neglect terms of relative size (|d|/|R|)^2 (measured: up to 1.2
+        // times it for the pitch, 0.03 for the spring).
+        assert!(
+            (spring.0 / hill_spring - 1.0).abs() <= 2.0 * floor,
+            "{spring:?}"
+        );
+        assert!(
+            (pitch.0 / hill_pitch - 1.0).abs() <= 2.0 * floor,
+            "{pitch:?}"
+        );
+        assert!(
+            (roll.0 / 2.0 - 1.0).abs() <= floor,
+            "k = {k:e}: roll {roll:?}"
+        );
+        if kappa >= 100.0 {
+            // The expansion's next term is below kappa^-3 times a coefficient under 100.
+            let pitch_error = pitch.0 / 3f64.sqrt() - 1.0;
+            assert!(
+                pitch_error.abs() <= 2.0 / kappa + 7.0 / (kappa * kappa) + floor,
+                "k = {k:e}: pitch {pitch:?}"
+            );
+            assert!(
+                (pitch_error + 2.0 / kappa).abs() <= 7.0 / (kappa * kappa) + floor,
+                "k = {k:e}: pitch {pitch:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn no_spurious_growth_at_any_stiffness() {
+    for k in stiffnesses() {
+        let p = paper(k, 0.0);
+        let eq = radial(&p, R1).unwrap();
+        let s = stability(&p, &eq).unwrap();
+        assert_eq!(s.verdict, Verdict::SpectrallyStable, "k = {k:e}: {s:?}");
+        assert!(s.growth_rate <= s.tolerance, "k = {k:e}: {s:?}");
+        for m in &s.modes {
+            assert_eq!(m.class, ModeClass::Neutral, "k = {k:e}: {m:?}");
+            assert!(m.tolerance <= s.tolerance);
+        }
+        // The tolerance reflects the eigenvalues' accuracy: for the librations a few
+        // hundred eps of w, for the spring a few hundred eps of its frequency (it was
+        // 100 n eps |M|, that is 800 eps w kappa, before).
+        let kappa = k / (p.reduced_mass() * eq.omega * eq.omega);
+        let spring_rate = eq.omega * (kappa + 1.0).sqrt();
+        assert!(
+            s.tolerance < 1e3 * f64::EPSILON * spring_rate,
+            "k = {k:e}: {:e}",
+            s.tolerance
+        );
+        for m in s
+            .modes
+            .iter()
+            .filter(|m| m.eigenvalue.im.abs() < 3.0 * eq.omega)
+        {
+            assert!(m.tolerance < 1e3 * f64::EPSILON * eq.omega, "{m:?}");
+        }
+    }
+}
+
+#[test]
+fn small_damping_of_the_stretch_is_detected() {
+    // The friction damps the stretch at the rate mu / (2 m_red) (1/s) to first order in
+    // 1/kappa; it is classed damped once that exceeds the spring mode's error bound, about
+    // 160 eps w_s: mu > 320 eps m_red w_s, 5e-9 kg/s at k = 1e9 and 4e-15 kg/s at k = 1e-4.
+    // Ten times that limit is tested, where the old tolerance (800 eps kappa w) missed it
+    // by factors up to 1e7.
+    for k in stiffnesses() {
+        let undamped = paper(k, 0.0);
+        let eq = radial(&undamped, R1).unwrap();
+        let s = stability(&undamped, &eq).unwrap();
+        let spring_bound = s
+            .modes
+            .iter()
+            .max_by(|a, b| a.eigenvalue.im.total_cmp(&b.eigenvalue.im))
+            .unwrap()
+            .tolerance;
+        let m_red = undamped.reduced_mass();
+        let mu = 10.0 * 2.0 * m_red * spring_bound;
+        let p = paper(k, mu);
+        let eq = radial(&p, R1).unwrap();
+        let s = stability(&p, &eq).unwrap();
+        assert_eq!(s.verdict, Verdict::SpectrallyStable, "k = {k:e}: {s:?}");
+        let spring: Vec<_> = s
+            .modes
+            .iter()
+            .filter(|m| m.eigenvalue.im.abs() > 3.0 * eq.omega)
+            .collect();
+        assert_eq!(spring.len(), 2, "k = {k:e}: {s:?}");
+        for m in spring {
+            assert_eq!(m.class, ModeClass::Damped, "k = {k:e}, mu = {mu:e}: {m:?}");
+            // The damping rate itself, to first order in 1/kappa (and in mu).
+            let rate = -m.eigenvalue.re / (mu / (2.0 * m_red));
+            assert!((rate - 1.0).abs() < 0.5, "k = {k:e}: {rate}");
+        }
+        assert!(s.damped_count() >= 2);
+    }
+}
