@@ -196,7 +196,7 @@ fn measured_libration(params: &Params) -> (f64, f64) {
 
 #[test]
 fn librations_oscillate_at_the_predicted_frequencies() {
-    for k in [1e-3, 1e-2, 1.0] {
+    for k in [1e-3, 1e-2, 1.0, 1e2, 1e4] {
         let params = Params {
             k,
             ..Params::default()
@@ -219,36 +219,41 @@ fn librations_oscillate_at_the_predicted_frequencies() {
         };
         let (pitch_mode, roll_mode) = (nearest(pitch), nearest(roll));
         println!(
-            "k = {k:e}: pitch {:.6} w (mode {:.6} w), roll {:.6} w (mode {:.6} w); modes {:?}",
+            "k = {k:e}: pitch {:.9} w (mode {:.9} w, {:.1e}), roll {:.9} w (mode {:.9} w, {:.1e}); modes {:?}",
             pitch / eq.omega,
             pitch_mode / eq.omega,
+            pitch / pitch_mode - 1.0,
             roll / eq.omega,
             roll_mode / eq.omega,
+            roll / roll_mode - 1.0,
             predicted.iter().map(|f| f / eq.omega).collect::<Vec<_>>()
         );
-        // The spectral peak of 10 orbits is good to about 1e-6 (measured agreement: 1e-6 at
-        // k <= 1e-2); at k = 1 the stability module's eigenvalues are off by 7e-6 (its
-        // eigenproblem grows ill-conditioned with the spring's stiffness), hence 2e-5.
+        // The stability module's eigenvalues are exact to ~1e-13 (tests/equilibria_stiff.rs),
+        // so this compares with the measurement's own error: the spectral peak of 10 orbits
+        // reads low by 2e-7 (pitch) and 6.1e-7 (roll) at every k from 1e-3 to 1e4 (measured:
+        // a bias of the estimator, the same for every stiffness), hence 1e-6.
+        const MEASUREMENT: f64 = 1e-6;
         assert!(
-            (pitch - pitch_mode).abs() < 2e-5 * pitch_mode,
+            (pitch - pitch_mode).abs() < MEASUREMENT * pitch_mode,
             "k = {k:e}: pitch"
         );
         assert!(
-            (roll - roll_mode).abs() < 2e-5 * roll_mode,
+            (roll - roll_mode).abs() < MEASUREMENT * roll_mode,
             "k = {k:e}: roll"
         );
         // Independent of the stability module: a rigid dumbbell in a circular orbit pitches
         // at sqrt(3) w and rolls at 2 w, which a stiff spring approaches up to corrections
-        // of order (w / w_spring)^2 (5.8e-6 at k = 1).
+        // of order (w / w_spring)^2 (pitch: -2 (w/w_spring)^2, 1.2e-5 at k = 1; the roll has
+        // none), here below the measurement's error from k = 1e2 on.
         if k >= 1.0 {
             let softness = eq.omega * eq.omega * params.reduced_mass() / k;
             let (pitch_ratio, roll_ratio) = (pitch / eq.omega, roll / eq.omega);
             assert!(
-                (pitch_ratio / 3f64.sqrt() - 1.0).abs() < 5.0 * softness,
+                (pitch_ratio / 3f64.sqrt() - 1.0).abs() < 5.0 * softness + MEASUREMENT,
                 "{pitch_ratio}"
             );
             assert!(
-                (roll_ratio / 2.0 - 1.0).abs() < 5.0 * softness,
+                (roll_ratio / 2.0 - 1.0).abs() < 5.0 * softness + MEASUREMENT,
                 "{roll_ratio}"
             );
         }
