@@ -15,9 +15,44 @@
 //! - the rotation generator `v_z = (z^ x r1, z^ x r2, 0, 0)` is in `ker G` with `J v_z = 0`;
 //!   the map that `J` induces on `ker G / span(v_z)` has the remaining eight eigenvalues.
 //!
-//! [`stability`] forms that 8x8 map with an orthonormal basis of the complement of
-//! `span(G^T, v_z)` in time units `1/w` (velocities scaled by `w`, so positions and velocities
-//! weigh alike), and judges its eigenvalues. The full spectrum is reported too.
+//! # Accuracy for stiff springs
+//! The spring's mode has frequency `w_s = sqrt(k/m_red)`, up to `1.3e7 w` for `k = 1e9`,
+//! while the librations are of order `w`. [`stability`] keeps every mode to full precision:
+//! - **Coordinates.** The centre of mass `R` and the separation `d = r1 - r2`, the latter in
+//!   its own axes `(e_d, e_a, e_b)` (stretch first), positions in m, velocities over `w`,
+//!   time in `1/w`. The tension `F = k e / |d|` comes from [`Equilibrium::extension`]: from
+//!   the absolute positions (as [`jacobian`] must) `|d| - l` carries an error `eps |r| ~ 1e-9`
+//!   m, which times `k` is the whole tension at `k = 1e4` (measured: pitch 1.7904 w and roll
+//!   2.0508 w there, 1.7320419 w and 2.0000097 w at `k = 1`: the defect this cures). The
+//!   stiffness `k/m_red` then sits in one entry (stretch row, stretch column); the tidal
+//!   couplings of `R` and `d` are of relative size `|d|/|R|`.
+//! - **Neutral modes by elimination.** Three centre-of-mass coordinates (complete pivoting
+//!   on `G`) are solved for from `G x = 0`, and one (the largest component of `v_z`) is set
+//!   to zero: the induced 8x8 map keeps the separation's rows as they were (an orthonormal
+//!   projection would smear the stiff entry over every row).
+//! - **Balancing, Schur, Newton.** The 8x8 matrix `A` is balanced (Parlett-Reinsch, radix 2,
+//!   exact); its Schur form gives starting values, good to `eps |A| ~ eps w_s`; each eigenpair
+//!   is then refined by Newton's method on `(A - z I) x = 0`. The residual's entry `i` is
+//!   rounded by at most `(n + 1) eps ((|A| + |z|) |x|)_i`: for a libration the stretch
+//!   component of `x` is `O(w^2/w_s^2)`, so the stiff entry contributes `O(1)` and the
+//!   fixed point is accurate to `eps` relative, as for the spring mode itself.
+//!
+//! **Error bound.** To first order, rounding of relative size `delta` in every entry of `A`
+//! and of the residual moves an eigenvalue by at most
+//! `|dz| <= delta |y|^T (|A| + |z| I) |x| / |y^T x|` (right and left eigenvectors `x`, `y`).
+//! Each mode's [`Mode::tolerance`] is that bound with `delta = 8 (n + 2) eps` (each entry
+//! comes out of about a dozen roundings, the residual adds `n + 1`), times `w`. Measured
+//! against the exact characteristic polynomials of the radial family (tests/equilibria_stiff.rs,
+//! `k = 1e-4..1e9`): errors at most 3 % of the bound. The bounds come out near `100 eps w`
+//! for the librations and `160 eps w_s` for the spring mode, where the former tolerance
+//! `800 eps |M| w` grew like `k`.
+//!
+//! **Classification.** A mode is growing (damped) when its real part exceeds (is below minus)
+//! its own tolerance, so a friction that damps the stretch at `mu / (2 m_red)` is detected for
+//! `mu > ~320 eps m_red w_s` (5e-9 kg/s at `k = 1e9`, default masses). The verdict is unstable
+//! when a mode grows; [`Stability::tolerance`] is the largest mode tolerance.
+//! The full spectrum [`Stability::eigenvalues`] is the Schur form of the balanced 12x12
+//! matrix in the same coordinates (not refined: the double zero is a Jordan block).
 
 use nalgebra::{Complex, DMatrix, DVector, Matrix3, SMatrix, Vector3};
 
@@ -38,6 +73,11 @@ pub type Matrix12 = SMatrix<f64, 12, 12>;
 /// `dF/dd = k l d/rho^3 + mu (d'/rho^2 - 2 (d'.d) d/rho^4)` and `d(F d)/dd' = mu d d^T/rho^2`;
 /// gravity gives `-GM (I/r^3 - 3 r r^T/r^5)`, the frame `w^2 diag(1, 1, 0)` (centrifugal) and
 /// `2w [[0, 1, 0], [-1, 0, 0], [0, 0, 0]]` (Coriolis, on the velocities).
+///
+/// At an equilibrium of a stiff spring the tension `F` computed here from the absolute
+/// positions carries an error of about `k eps |r|` (as large as `F` itself from `k ~ 1e4`
+/// kg/s^2 at 7000 km); [`stability`] therefore does not use this matrix but builds its own
+/// from the equilibrium's separation and extension.
 pub fn jacobian(params: &Params, omega: f64, y: &FlatState) -> Matrix12 {
     let p = params;
     let r1 = vec3_at(y, 0);
@@ -81,7 +121,7 @@ pub fn jacobian(params: &Params, omega: f64, y: &FlatState) -> Matrix12 {
 /// The overall verdict on a stationary motion's linear stability.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Verdict {
-    /// At least one mode grows: an eigenvalue's real part exceeds the tolerance.
+    /// At least one mode grows: an eigenvalue's real part exceeds its tolerance.
     Unstable,
     /// Every mode's eigenvalue has real part at most the tolerance: no mode grows
     /// exponentially (a linear statement; nonlinear stability is not decided).
@@ -124,10 +164,8 @@ pub struct Stability {
     pub orbit_eigenvalues: [Complex<f64>; 4],
     /// The largest real part among [`Stability::modes`], 1/s: the growth rate when unstable.
     pub growth_rate: f64,
-    /// The tolerance on real parts, 1/s: `100 n eps |M|_F w`, where `M` is the 8x8 reduced
-    /// matrix in time units `1/w`, `n = 8` and `eps` the double's epsilon, a bound on the
-    /// rounding of the eigenvalues of a well-conditioned eigenproblem (backward error of the
-    /// Schur decomposition, a small multiple of `n eps |M|`).
+    /// The largest of the modes' [`Mode::tolerance`], 1/s: a first-order bound on the
+    /// rounding error of every mode's eigenvalue (module documentation).
     pub tolerance: f64,
     /// `true` when [`Stability::verdict`] is `SpectrallyStable`.
     pub stable: bool,
@@ -261,7 +299,7 @@ fn inverse_iteration(a: &DMatrix<f64>, z: Complex<f64>) -> Option<DVector<Comple
 /// form) and the residual `(A - z I) x`, whose every entry carries only the rounding of its
 /// own terms, so that the fixed point is as accurate as the matrix entries allow (module
 /// documentation). Returns the eigenvalue, the first-order error bound of
-/// [`ErrorBound`] and `false` if Newton's method failed (the start is then returned).
+/// [`bound`] and `false` if Newton's method failed (the start is then returned).
 fn refine(a: &DMatrix<f64>, z0: Complex<f64>, spacing: f64) -> (Complex<f64>, f64, bool) {
     let n = a.nrows();
     let fallback = |z: Complex<f64>| (z, bound(a, z).unwrap_or(f64::INFINITY), false);
