@@ -6,11 +6,10 @@ over one orbit (~1200 steps of DOP853, ~5000 of DOPRI5 at this tolerance) the gl
 a Kepler-like orbit grows about linearly, and the two codes' errors are independent, so the
 bound used is 1e3 * tol * scale (a factor the step count bounds, not fitted to the result).
 
-The scale of a position is the orbit's radius. The scale of a velocity error is the larger of
-the orbital speed and w_s * radius, w_s = sqrt(k / m_red) the spring's rate: a position error
-dx (allowed up to tol * radius per step) moves the spring force by k dx, which turns into a
-velocity error w_s dx within a quarter of the spring's period (40 s here, against 5800 s of
-the orbit).
+The scales are the orbit's radius for positions and its speed for velocities. (The spring
+also turns a position error dx into a velocity error w_s dx, w_s = sqrt(k / m_red) = 0.16/s
+here; with the measured position errors, ~1e-12 of the radius, that stays below the velocity
+bound, which it would not if the position errors used up their own bound.)
 """
 
 from __future__ import annotations
@@ -66,12 +65,9 @@ def scales(y0: np.ndarray) -> np.ndarray:
     return np.array([pos] * 6 + [vel] * 6)
 
 
-def error_scales(y0: np.ndarray, p: ss.Params = P) -> np.ndarray:
-    """Scales of the global errors: velocities also carry w_s times the position errors."""
-    s = scales(y0)
-    w_s = math.sqrt(p.k / p.reduced_mass)
-    s[6:] = np.maximum(s[6:], w_s * s[0])
-    return s
+def error_scales(y0: np.ndarray) -> np.ndarray:
+    """Scales of the global errors: those of the state."""
+    return scales(y0)
 
 
 def inertial_states() -> list[np.ndarray]:
