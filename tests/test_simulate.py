@@ -151,7 +151,11 @@ def test_rotating_frame_against_scipy(model: str) -> None:
         omega=w,
     )
     assert sol.success, sol.message
-    assert_close(sol.y, sol_scipy.y.T, BOUND * error_scales(y0))
+    # Error scales are the inertial ones: a formulation integrating inertial coordinates makes
+    # velocity errors of tol * (orbital speed), and the frame's rotation moves position errors
+    # into rotating-frame velocities by omega * dr; the rotating-frame speeds (1% of the
+    # orbital speed here) are no measure of either.
+    assert_close(sol.y, sol_scipy.y.T, BOUND * error_scales(y_inertial))
     # The same motion seen from the inertial frame.
     back = ss.to_inertial(sol.y, w, sol.t)
     direct = scipy_inertial(y_inertial, t_eval)
