@@ -192,3 +192,42 @@ def test_radial_sweep_never_crashes(r1: float, k: float, l: float) -> None:
         assert eq.separation > l
         assert eq.r2 < r1
         assert call(ss.stability, p, eq) is not None
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.floats(0.5, 50.0),
+    st.floats(-0.05, 0.05),
+    st.floats(1e-4, 1.0),
+    st.floats(0.0, 1.0),
+    st.sampled_from(["dopri5", "dop853"]),
+)
+def test_formulations_agree_on_random_states(
+    sep: float, dv: float, k: float, mu: float, method: str
+) -> None:
+    # The same motion integrated in the three formulations: equal to a bound that follows the
+    # tolerance (1e-11 of the orbit per step, ~1e3 steps), and the energy never rises. The
+    # absolute formulations hold the separation only to ~tol * r, which a stiff spring turns
+    # into velocity errors w_s * tol * r (w_s = sqrt(k / m_red), up to 0.45/s here): the
+    # velocity bound carries that term.
+    p = ss.Params(k=k, mu=mu)
+    r = 7.0e6
+    w = np.sqrt(p.gm / r**3)
+    y0 = np.array([r + sep, 0, 0, r, 0, 0, 0, w * (r + sep), dv, 0, w * r, -dv])
+    span = (0.0, 300.0)
+    t_eval = np.linspace(*span, 7)
+    runs = [
+        ss.simulate(p, y0, span, method=method, rtol=1e-11, t_eval=t_eval, model=m, omega=w)
+        if m == "rotating"
+        else ss.simulate(p, y0, span, method=method, rtol=1e-11, t_eval=t_eval, model=m)
+        for m in ("relative", "inertial", "rotating")
+    ]
+    for sol in runs:
+        assert sol.success, sol.message
+        assert sol.y.shape == (7, 12)
+    w_s = np.sqrt(k / p.reduced_mass)
+    bound = 1e3 * 1e-11 * np.array([r] * 6 + [max(w, w_s) * r] * 6)
+    for sol in runs[1:]:
+        assert np.all(np.abs(sol.y - runs[0].y) < bound)
+    e = ss.energy(p, runs[0].y)
+    assert np.all(np.diff(e) <= 1e3 * 1e-11 * abs(e[0]))
