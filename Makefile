@@ -4,9 +4,17 @@
 SHELL := /bin/bash
 CARGO ?= cargo
 
-.PHONY: demo test rust-checks rust-tests python-tests
+.PHONY: demo demo-rust test rust-checks rust-tests python-tests
 
+# The main job: installs the Python package (with matplotlib) into target/venv-demo and runs
+# `python -m springsat`: the paper's table, the stationary motions and their stability, the
+# radial threshold, and a simulation from a perturbed radial equilibrium plotted to
+# springsat-motion.png.
 demo:
+	scripts/demo-python.sh
+
+# The same tables from the Rust example, without Python.
+demo-rust:
 	$(CARGO) run --release -p springsat --example paper_table
 
 test: rust-checks rust-tests python-tests

@@ -233,64 +233,74 @@ fn no_equilibrium(kind: EquilibriumKind, reason: String) -> Error {
 /// `NoEquilibrium` when `l = 0` (the points would coincide), `l >= 2r` (the chord does not fit
 /// on the circle), or `r` is not above the planet's surface.
 pub fn along_track(params: &Params, r: f64) -> Result<Equilibrium> {
-    params.validate()?;
-    let kind = EquilibriumKind::AlongTrack;
-    if !r.is_finite() || r <= 0.0 {
-        return Err(invalid(
-            "r",
-            r,
-            "the orbit radius must be a positive finite number",
-        ));
-    }
-    if r <= params.planet_radius {
-        return Err(no_equilibrium(
-            kind,
-            format!(
-                "the orbit radius r = {r} m is not above the planet's surface (radius {} m)",
-                params.planet_radius
-            ),
-        ));
-    }
-    let l = params.l;
-    if l <= 0.0 {
-        return Err(no_equilibrium(
-            kind,
-            "the natural length l = 0 puts both points at one place (a singularity)".into(),
-        ));
-    }
-    if l >= 2.0 * r {
-        return Err(no_equilibrium(
-            kind,
-            format!(
-                "the natural length l = {l} m does not fit as a chord of the orbit of radius r = {r} m (needs l < 2r)"
-            ),
-        ));
-    }
-    let omega = (params.gm / (r * r * r)).sqrt();
-    let q = l / (2.0 * r);
-    let d = Vector3::new(-l * q, l * (1.0 - q * q).sqrt(), 0.0);
-    let r2 = Vector3::new(r, 0.0, 0.0);
-    let com = r2 + (params.m1 / params.total_mass()) * d;
-    let mut eq = Equilibrium::assemble(params, kind, omega, com, d, 0.0);
-    // Both points lie on the circle: set A2 exactly and keep |A1| = r to rounding.
-    eq.state.r2 = r2;
-    eq.r2 = r;
-    eq.r1 = r;
-    eq.separation = l;
-    Ok(eq)
+    finite_equilibrium(
+        "along-track",
+        (|| -> Result<Equilibrium> {
+            params.validate()?;
+            let kind = EquilibriumKind::AlongTrack;
+            if !r.is_finite() || r <= 0.0 {
+                return Err(invalid(
+                    "r",
+                    r,
+                    "the orbit radius must be a positive finite number",
+                ));
+            }
+            if r <= params.planet_radius {
+                return Err(no_equilibrium(
+                    kind,
+                    format!(
+                        "the orbit radius r = {r} m is not above the planet's surface (radius {} m)",
+                        params.planet_radius
+                    ),
+                ));
+            }
+            let l = params.l;
+            if l <= 0.0 {
+                return Err(no_equilibrium(
+                    kind,
+                    "the natural length l = 0 puts both points at one place (a singularity)".into(),
+                ));
+            }
+            if l >= 2.0 * r {
+                return Err(no_equilibrium(
+                    kind,
+                    format!(
+                        "the natural length l = {l} m does not fit as a chord of the orbit of radius r = {r} m (needs l < 2r)"
+                    ),
+                ));
+            }
+            let omega = (params.gm / (r * r * r)).sqrt();
+            let q = l / (2.0 * r);
+            let d = Vector3::new(-l * q, l * (1.0 - q * q).sqrt(), 0.0);
+            let r2 = Vector3::new(r, 0.0, 0.0);
+            let com = r2 + (params.m1 / params.total_mass()) * d;
+            let mut eq = Equilibrium::assemble(params, kind, omega, com, d, 0.0);
+            // Both points lie on the circle: set A2 exactly and keep |A1| = r to rounding.
+            eq.state.r2 = r2;
+            eq.r2 = r;
+            eq.r1 = r;
+            eq.separation = l;
+            Ok(eq)
+        })(),
+    )
 }
 
 /// S1 for the orbital rate `omega` (rad/s) instead of the radius: [`along_track`] at
 /// `r = (GM/w^2)^(1/3)`. Errors as [`along_track`], and `InvalidParameter` for a non-finite
 /// or non-positive `omega`.
 pub fn along_track_with_omega(params: &Params, omega: f64) -> Result<Equilibrium> {
-    params.validate()?;
-    if !omega.is_finite() || omega <= 0.0 {
-        return Err(invalid("omega", omega, "must be a positive finite number"));
-    }
-    let mut eq = along_track(params, (params.gm / (omega * omega)).cbrt())?;
-    eq.omega = omega;
-    Ok(eq)
+    finite_equilibrium(
+        "along-track",
+        (|| -> Result<Equilibrium> {
+            params.validate()?;
+            if !omega.is_finite() || omega <= 0.0 {
+                return Err(invalid("omega", omega, "must be a positive finite number"));
+            }
+            let mut eq = along_track(params, (params.gm / (omega * omega)).cbrt())?;
+            eq.omega = omega;
+            Ok(eq)
+        })(),
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -416,55 +426,60 @@ fn normal_newton(
 /// `k = 0` or `l = 0` (the points would coincide), when `rho^2 = (GM/w^2)^(2/3) - z1^2 <= 0`, or
 /// when a point is not above the planet's surface; `NotConverged` when Newton fails.
 pub fn orbit_normal(params: &Params, omega: f64) -> Result<Equilibrium> {
-    params.validate()?;
-    let kind = EquilibriumKind::OrbitNormal;
-    if !omega.is_finite() || omega <= 0.0 {
-        return Err(invalid("omega", omega, "must be a positive finite number"));
-    }
-    let p = params;
-    if p.k == 0.0 || p.l == 0.0 {
-        return Err(no_equilibrium(
-            kind,
-            format!(
-                "with k = {} and l = {} the spring cannot hold the points apart (they coincide)",
-                p.k, p.l
-            ),
-        ));
-    }
-    // Equal-mass solution with the same reduced mass (exact when m1 = m2).
-    let m = 2.0 * p.reduced_mass();
-    let (z1, extension) = equal_mass_normal(p.k, p.l, m, omega);
-    let radius = (p.gm / (omega * omega)).cbrt();
-    let rho2 = radius * radius - z1 * z1;
-    if rho2 <= 0.0 {
-        return Err(no_equilibrium(
-            kind,
-            format!("rho^2 = (GM/w^2)^(2/3) - z1^2 = {rho2:e} m^2 is not positive"),
-        ));
-    }
-    let x0 = Vector4::new(rho2.sqrt(), 0.0, extension, 0.0);
-    let x = if p.m1 == p.m2 {
-        x0
-    } else {
-        match normal_newton(p, omega, x0, 30) {
-            Ok((x, _)) => x,
-            Err(direct) => normal_continuation(p, omega, x0).map_err(|_| direct)?,
-        }
-    };
-    let (com, d, _, e) = normal_geometry(p, &x);
-    let eq = Equilibrium::assemble(p, kind, omega, com, d, e);
-    for (name, r) in [("A1", eq.r1), ("A2", eq.r2)] {
-        if r <= p.planet_radius {
-            return Err(no_equilibrium(
-                kind,
-                format!(
-                    "{name} would be at {r} m from the centre, not above the planet's surface (radius {} m)",
-                    p.planet_radius
-                ),
-            ));
-        }
-    }
-    Ok(eq)
+    finite_equilibrium(
+        "orbit-normal",
+        (|| -> Result<Equilibrium> {
+            params.validate()?;
+            let kind = EquilibriumKind::OrbitNormal;
+            if !omega.is_finite() || omega <= 0.0 {
+                return Err(invalid("omega", omega, "must be a positive finite number"));
+            }
+            let p = params;
+            if p.k == 0.0 || p.l == 0.0 {
+                return Err(no_equilibrium(
+                    kind,
+                    format!(
+                        "with k = {} and l = {} the spring cannot hold the points apart (they coincide)",
+                        p.k, p.l
+                    ),
+                ));
+            }
+            // Equal-mass solution with the same reduced mass (exact when m1 = m2).
+            let m = 2.0 * p.reduced_mass();
+            let (z1, extension) = equal_mass_normal(p.k, p.l, m, omega);
+            let radius = (p.gm / (omega * omega)).cbrt();
+            let rho2 = radius * radius - z1 * z1;
+            if rho2 <= 0.0 {
+                return Err(no_equilibrium(
+                    kind,
+                    format!("rho^2 = (GM/w^2)^(2/3) - z1^2 = {rho2:e} m^2 is not positive"),
+                ));
+            }
+            let x0 = Vector4::new(rho2.sqrt(), 0.0, extension, 0.0);
+            let x = if p.m1 == p.m2 {
+                x0
+            } else {
+                match normal_newton(p, omega, x0, 30) {
+                    Ok((x, _)) => x,
+                    Err(direct) => normal_continuation(p, omega, x0).map_err(|_| direct)?,
+                }
+            };
+            let (com, d, _, e) = normal_geometry(p, &x);
+            let eq = Equilibrium::assemble(p, kind, omega, com, d, e);
+            for (name, r) in [("A1", eq.r1), ("A2", eq.r2)] {
+                if r <= p.planet_radius {
+                    return Err(no_equilibrium(
+                        kind,
+                        format!(
+                            "{name} would be at {r} m from the centre, not above the planet's surface (radius {} m)",
+                            p.planet_radius
+                        ),
+                    ));
+                }
+            }
+            Ok(eq)
+        })(),
+    )
 }
 
 /// Newton continued from equal masses to `p`'s masses at a fixed reduced mass, in 16 steps of
@@ -500,53 +515,58 @@ fn normal_continuation(p: &Params, omega: f64, x0: Vector4<f64>) -> Result<Vecto
 /// Errors as [`orbit_normal`], `InvalidParameter` for a bad `radius`, `NotConverged` when
 /// the secant method fails.
 pub fn orbit_normal_with_radius(params: &Params, radius: f64) -> Result<Equilibrium> {
-    params.validate()?;
-    if !radius.is_finite() || radius <= 0.0 {
-        return Err(invalid(
-            "radius",
-            radius,
-            "must be a positive finite number",
-        ));
-    }
-    let p = params;
-    let g = |omega: f64| -> Result<(Equilibrium, f64)> {
-        let eq = orbit_normal(p, omega)?;
-        let miss = eq.com.norm() / radius - 1.0;
-        Ok((eq, miss))
-    };
-    // For equal masses |R| = rho = sqrt(r^2 - z1^2) with r = (GM/w^2)^(1/3): the rate that
-    // gives |R| = radius solves r^2 = radius^2 + z1(w)^2; z1 hardly depends on w, so a
-    // fixed-point start is already close.
-    let m = 2.0 * p.reduced_mass();
-    let mut omega0 = (p.gm / (radius * radius * radius)).sqrt();
-    for _ in 0..3 {
-        let (z1, _) = equal_mass_normal(p.k, p.l, m, omega0);
-        let r = (radius * radius + z1 * z1).sqrt();
-        omega0 = (p.gm / (r * r * r)).sqrt();
-    }
-    let (mut eq0, mut f0) = g(omega0)?;
-    if f0.abs() <= 4.0 * f64::EPSILON {
-        return Ok(eq0);
-    }
-    let mut omega1 = omega0 * (1.0 + 1.5 * f0);
-    let (mut eq1, mut f1) = g(omega1)?;
-    for _ in 0..40 {
-        if f1.abs() <= 4.0 * f64::EPSILON || f1 == f0 {
-            return Ok(eq1);
-        }
-        let next = omega1 - f1 * (omega1 - omega0) / (f1 - f0);
-        omega0 = omega1;
-        f0 = f1;
-        eq0 = eq1;
-        omega1 = next;
-        (eq1, f1) = g(omega1)?;
-    }
-    let _ = eq0;
-    Err(Error::NotConverged {
-        what: "orbit-normal rate for a given radius (secant method)",
-        iterations: 40,
-        reason: format!("relative radius miss {f1:e} at omega = {omega1:e} rad/s"),
-    })
+    finite_equilibrium(
+        "orbit-normal",
+        (|| -> Result<Equilibrium> {
+            params.validate()?;
+            if !radius.is_finite() || radius <= 0.0 {
+                return Err(invalid(
+                    "radius",
+                    radius,
+                    "must be a positive finite number",
+                ));
+            }
+            let p = params;
+            let g = |omega: f64| -> Result<(Equilibrium, f64)> {
+                let eq = orbit_normal(p, omega)?;
+                let miss = eq.com.norm() / radius - 1.0;
+                Ok((eq, miss))
+            };
+            // For equal masses |R| = rho = sqrt(r^2 - z1^2) with r = (GM/w^2)^(1/3): the rate that
+            // gives |R| = radius solves r^2 = radius^2 + z1(w)^2; z1 hardly depends on w, so a
+            // fixed-point start is already close.
+            let m = 2.0 * p.reduced_mass();
+            let mut omega0 = (p.gm / (radius * radius * radius)).sqrt();
+            for _ in 0..3 {
+                let (z1, _) = equal_mass_normal(p.k, p.l, m, omega0);
+                let r = (radius * radius + z1 * z1).sqrt();
+                omega0 = (p.gm / (r * r * r)).sqrt();
+            }
+            let (mut eq0, mut f0) = g(omega0)?;
+            if f0.abs() <= 4.0 * f64::EPSILON {
+                return Ok(eq0);
+            }
+            let mut omega1 = omega0 * (1.0 + 1.5 * f0);
+            let (mut eq1, mut f1) = g(omega1)?;
+            for _ in 0..40 {
+                if f1.abs() <= 4.0 * f64::EPSILON || f1 == f0 {
+                    return Ok(eq1);
+                }
+                let next = omega1 - f1 * (omega1 - omega0) / (f1 - f0);
+                omega0 = omega1;
+                f0 = f1;
+                eq0 = eq1;
+                omega1 = next;
+                (eq1, f1) = g(omega1)?;
+            }
+            let _ = eq0;
+            Err(Error::NotConverged {
+                what: "orbit-normal rate for a given radius (secant method)",
+                iterations: 40,
+                reason: format!("relative radius miss {f1:e} at omega = {omega1:e} rad/s"),
+            })
+        })(),
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -744,27 +764,32 @@ fn radial_fold(bal: &RadialBalance) -> Option<f64> {
 /// Errors: `InvalidParameter` for invalid `params` or `r1`; `NoEquilibrium` when `r1 - l` is
 /// not above the surface or `l = 0` (not treated: the family then has no fold).
 pub fn radial_threshold(params: &Params, r1: f64) -> Result<RadialThreshold> {
-    check_radial_input(params, r1)?;
-    let bal = RadialBalance::new(params, r1);
-    let surface_e = r1 - params.planet_radius - params.l;
-    let threshold_at = |e: f64, fold: bool| {
-        let s = params.l + e;
-        RadialThreshold {
-            k: bal.stiffness(e),
-            separation: s,
-            extension: e,
-            r2: r1 - s,
-            fold,
-        }
-    };
-    match radial_fold(&bal) {
-        Some(e) if e < surface_e => Ok(threshold_at(e, true)),
-        _ if params.planet_radius > 0.0 => Ok(threshold_at(surface_e, false)),
-        _ => Err(no_equilibrium(
-            EquilibriumKind::Radial,
-            "the stiffness K(e) has no minimum above the centre".into(),
-        )),
-    }
+    finite_threshold(
+        "radial",
+        (|| -> Result<RadialThreshold> {
+            check_radial_input(params, r1)?;
+            let bal = RadialBalance::new(params, r1);
+            let surface_e = r1 - params.planet_radius - params.l;
+            let threshold_at = |e: f64, fold: bool| {
+                let s = params.l + e;
+                RadialThreshold {
+                    k: bal.stiffness(e),
+                    separation: s,
+                    extension: e,
+                    r2: r1 - s,
+                    fold,
+                }
+            };
+            match radial_fold(&bal) {
+                Some(e) if e < surface_e => Ok(threshold_at(e, true)),
+                _ if params.planet_radius > 0.0 => Ok(threshold_at(surface_e, false)),
+                _ => Err(no_equilibrium(
+                    EquilibriumKind::Radial,
+                    "the stiffness K(e) has no minimum above the centre".into(),
+                )),
+            }
+        })(),
+    )
 }
 
 /// S3, the radial stationary motion (paper eqs. 11-14, 23) with `A1` at `(r1, 0, 0)` (m):
@@ -781,50 +806,55 @@ pub fn radial_threshold(params: &Params, r1: f64) -> Result<RadialThreshold> {
 /// the family's threshold (the message gives it, see [`radial_threshold`]) or `r1 - l` is not
 /// above the planet's surface.
 pub fn radial(params: &Params, r1: f64) -> Result<Equilibrium> {
-    check_radial_input(params, r1)?;
-    let p = params;
-    let kind = EquilibriumKind::Radial;
-    let threshold = radial_threshold(p, r1)?;
-    if p.k <= threshold.k {
-        let what = if threshold.fold {
-            "the fold of the family"
-        } else {
-            "the stiffness that puts A2 on the planet's surface"
-        };
-        return Err(no_equilibrium(
-            kind,
-            format!(
-                "k = {:e} kg/s^2 is not above the threshold k* = {:e} kg/s^2 for r1 = {r1} m \
-                 ({what}; separation {} m there)",
-                p.k, threshold.k, threshold.separation
-            ),
-        ));
-    }
-    let bal = RadialBalance::new(p, r1);
-    // balance(e) = e A (k - K(e)) < 0 for small e, > 0 at the threshold's extension.
-    let e = bracketed_root(0.0, threshold.extension, |e| {
-        if e == 0.0 {
-            -bal.b(p.l)
-        } else {
-            bal.balance(p.k, e)
-        }
-    });
-    if e <= 0.0 {
-        return Err(no_equilibrium(
-            kind,
-            format!("the extension underflowed to zero for k = {:e}", p.k),
-        ));
-    }
-    let s = p.l + e;
-    let r2 = r1 - s;
-    let omega = bal.omega2(r2).sqrt();
-    let com = Vector3::new(r1 - (p.m2 / p.total_mass()) * s, 0.0, 0.0);
-    let mut eq = Equilibrium::assemble(p, kind, omega, com, Vector3::new(s, 0.0, 0.0), e);
-    eq.state.r1 = Vector3::new(r1, 0.0, 0.0);
-    eq.state.r2 = Vector3::new(r2, 0.0, 0.0);
-    eq.r1 = r1;
-    eq.r2 = r2;
-    Ok(eq)
+    finite_equilibrium(
+        "radial",
+        (|| -> Result<Equilibrium> {
+            check_radial_input(params, r1)?;
+            let p = params;
+            let kind = EquilibriumKind::Radial;
+            let threshold = radial_threshold(p, r1)?;
+            if p.k <= threshold.k {
+                let what = if threshold.fold {
+                    "the fold of the family"
+                } else {
+                    "the stiffness that puts A2 on the planet's surface"
+                };
+                return Err(no_equilibrium(
+                    kind,
+                    format!(
+                        "k = {:e} kg/s^2 is not above the threshold k* = {:e} kg/s^2 for r1 = {r1} m \
+                     ({what}; separation {} m there)",
+                        p.k, threshold.k, threshold.separation
+                    ),
+                ));
+            }
+            let bal = RadialBalance::new(p, r1);
+            // balance(e) = e A (k - K(e)) < 0 for small e, > 0 at the threshold's extension.
+            let e = bracketed_root(0.0, threshold.extension, |e| {
+                if e == 0.0 {
+                    -bal.b(p.l)
+                } else {
+                    bal.balance(p.k, e)
+                }
+            });
+            if e <= 0.0 {
+                return Err(no_equilibrium(
+                    kind,
+                    format!("the extension underflowed to zero for k = {:e}", p.k),
+                ));
+            }
+            let s = p.l + e;
+            let r2 = r1 - s;
+            let omega = bal.omega2(r2).sqrt();
+            let com = Vector3::new(r1 - (p.m2 / p.total_mass()) * s, 0.0, 0.0);
+            let mut eq = Equilibrium::assemble(p, kind, omega, com, Vector3::new(s, 0.0, 0.0), e);
+            eq.state.r1 = Vector3::new(r1, 0.0, 0.0);
+            eq.state.r2 = Vector3::new(r2, 0.0, 0.0);
+            eq.r1 = r1;
+            eq.r2 = r2;
+            Ok(eq)
+        })(),
+    )
 }
 
 /// Classification of a real root of the radial quartic (14).
@@ -1030,6 +1060,53 @@ fn classify_root(p: &Params, r1: f64, s: f64) -> RadialRoot {
     }
 }
 
+/// Refuses an equilibrium with a non-finite number in it: inputs at the edge of the doubles'
+/// range (a radius of 1e29 m, GM of 1e307) can overflow in the formulas, and the result must
+/// then be an error, never a NaN or an infinity.
+fn finite_equilibrium(family: &'static str, result: Result<Equilibrium>) -> Result<Equilibrium> {
+    let eq = result?;
+    let numbers = eq.state.to_flat();
+    let finite = numbers.iter().all(|v| v.is_finite())
+        && [eq.omega, eq.separation, eq.extension, eq.r1, eq.r2]
+            .iter()
+            .all(|v| v.is_finite())
+        && eq
+            .com
+            .iter()
+            .chain(eq.separation_vector.iter())
+            .all(|v| v.is_finite());
+    if finite {
+        Ok(eq)
+    } else {
+        Err(Error::NoEquilibrium {
+            family,
+            reason: "the computation overflowed the range of doubles for these inputs".into(),
+        })
+    }
+}
+
+/// Refuses a threshold with a non-finite number in it (see [`finite_equilibrium`]).
+fn finite_threshold(
+    family: &'static str,
+    result: Result<RadialThreshold>,
+) -> Result<RadialThreshold> {
+    let t = result?;
+    if [t.k, t.separation, t.extension, t.r2]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        Ok(t)
+    } else {
+        Err(Error::NoEquilibrium {
+            family,
+            reason: format!(
+                "no finite threshold: the computation overflowed the range of doubles (k = {:e})",
+                t.k
+            ),
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1041,5 +1118,22 @@ mod tests {
         // A root many decades below the bracket's top.
         let x = bracketed_root(0.0, 1e5, |x| x - 3e-14);
         assert!((x - 3e-14).abs() <= 3e-14 * 4.0 * f64::EPSILON, "{x:e}");
+    }
+
+    #[test]
+    fn overflowing_inputs_are_errors_not_nans() {
+        let huge_orbit = radial_threshold(&Params::default(), 6e29);
+        assert!(huge_orbit.is_err() || huge_orbit.as_ref().is_ok_and(|t| t.k.is_finite()));
+        let huge_gm = Params {
+            gm: 4.5e307,
+            ..Params::default()
+        };
+        let result = orbit_normal(&huge_gm, 1.0);
+        assert!(
+            result.is_err()
+                || result
+                    .as_ref()
+                    .is_ok_and(|e| e.state.to_flat().iter().all(|v| v.is_finite()))
+        );
     }
 }

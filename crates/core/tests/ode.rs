@@ -870,3 +870,25 @@ fn dop853_events_and_output_times() {
     assert_eq!(solution.t, vec![0.5, 1.0, 1.5]);
     assert!(max_error(&solution.t, &solution.y) < 1e-11);
 }
+
+#[test]
+fn a_long_span_does_not_forbid_short_steps_near_its_start() {
+    // Steps are limited by how finely time resolves t, not by the span: a 1e12 s span at a
+    // tight tolerance starts with steps far below 1e12 eps.
+    let options = AdaptiveOptions {
+        max_steps: 100,
+        ..AdaptiveOptions::with_tolerances(1e-13, 1e-13)
+    };
+    let solution = Dopri5::new(options)
+        .solve(&Oscillator, (0.0, 1e12), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    assert!(
+        matches!(
+            solution.status,
+            Status::Failed(Failure::MaxSteps { steps: 100, .. })
+        ),
+        "{}",
+        solution.status
+    );
+    assert!(max_error(&solution.t, &solution.y) < 1e-11);
+}

@@ -229,7 +229,7 @@ where
             });
         }
         // Below this, t + h rounds to a time too close to t for the step to mean anything.
-        let least_step = 16.0 * f64::EPSILON * t.abs().max(span);
+        let least_step = (16.0 * f64::EPSILON * t.abs()).max(f64::MIN_POSITIVE);
         if h < least_step {
             break Status::Failed(if last_error_finite {
                 Failure::StepSizeTooSmall {
