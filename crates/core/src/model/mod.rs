@@ -121,16 +121,20 @@ pub(crate) fn coupling_coefficient(
 }
 
 /// The message of the failure when the separation vanishes (the model's singularity).
+#[inline]
 pub(crate) fn check_separation(d: &Vector3<f64>) -> Result<(), String> {
     if d.norm_squared() > 0.0 {
         Ok(())
     } else {
-        Err(
-            "the separation |r1 - r2| collapsed to zero, where the spring's direction is \
-             undefined (a singularity of the model)"
-                .to_string(),
-        )
+        Err(collapsed_separation())
     }
+}
+
+#[cold]
+fn collapsed_separation() -> String {
+    "the separation |r1 - r2| collapsed to zero, where the spring's direction is undefined \
+     (a singularity of the model)"
+        .to_string()
 }
 
 /// The message of the failure when the separation passes through zero during a step (the
@@ -139,7 +143,19 @@ pub(crate) fn check_separation(d: &Vector3<f64>) -> Result<(), String> {
 /// chord passes within 1e-3 of the longer end's length from zero. A smooth motion that the
 /// error control follows turns the separation by far less than the nearly half a turn per
 /// step that a chord that close to zero would take.
+#[inline]
 pub(crate) fn check_separation_step(d: &Vector3<f64>, d_new: &Vector3<f64>) -> Result<(), String> {
+    // A chord that close to zero joins nearly opposite ends: ends less than a right angle
+    // apart (every step of a smooth motion) need no more.
+    if d.dot(d_new) > 0.0 {
+        return Ok(());
+    }
+    check_separation_turn(d, d_new)
+}
+
+/// The slow path of [`check_separation_step`]: ends at least a right angle apart.
+#[cold]
+fn check_separation_turn(d: &Vector3<f64>, d_new: &Vector3<f64>) -> Result<(), String> {
     check_separation(d_new)?;
     let chord = d_new - d;
     let length2 = chord.norm_squared();

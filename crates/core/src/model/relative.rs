@@ -164,10 +164,12 @@ impl OdeSystem<12> for Relative {
         put_vec3(dydt, 9, &d_accel);
     }
 
+    #[inline]
     fn check_state(&self, _t: f64, y: &[f64; 12]) -> Result<(), String> {
         check_separation(&vec3_at(y, 3))
     }
 
+    #[inline]
     fn check_step(
         &self,
         _t: f64,

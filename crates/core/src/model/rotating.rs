@@ -62,10 +62,12 @@ impl OdeSystem<12> for Rotating {
         put_vec3(dydt, 9, &a2);
     }
 
+    #[inline]
     fn check_state(&self, _t: f64, y: &[f64; 12]) -> Result<(), String> {
         check_separation(&(vec3_at(y, 0) - vec3_at(y, 3)))
     }
 
+    #[inline]
     fn check_step(
         &self,
         _t: f64,

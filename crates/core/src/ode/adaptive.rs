@@ -182,7 +182,6 @@ where
         &y0,
         options.dense.then_some(P::KIND),
     );
-    let interpolate = recorder.needs_interpolant();
     let mut stats = Stats::default();
     let mut t = t0;
     let mut y = y0;
@@ -267,7 +266,7 @@ where
                 break Status::Failed(Failure::InvalidState { t, reason });
             }
             stats.accepted_steps += 1;
-            if interpolate {
+            if recorder.needs_interpolant_for(t_new, &y_new) {
                 let step = pair.interpolant(system, t, signed_h, &y, &y_new, &f, &f_new);
                 stats.rhs_evaluations += P::EVALUATIONS_PER_INTERPOLANT;
                 if let Some((index, t_event)) = recorder.step(&step, t_new, &y_new) {

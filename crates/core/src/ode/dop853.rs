@@ -279,6 +279,20 @@ impl<const N: usize> Stages<N> {
         Self { k: [[0.0; N]; 16] }
     }
 
+    /// `sum(a_j k_j)` over the terms of one row, every component. Terms outermost, so that
+    /// the inner loop runs over contiguous components (and vectorises).
+    #[inline(always)]
+    fn weighted<const T: usize>(&self, row: &[(usize, f64); T]) -> [f64; N] {
+        let mut sum = [0.0; N];
+        for &(j, a) in row {
+            let stage = &self.k[j];
+            for i in 0..N {
+                sum[i] += a * stage[i];
+            }
+        }
+        sum
+    }
+
     /// `y + h sum(a_j k_j)` over the terms of one row.
     #[inline(always)]
     fn combine<const T: usize>(
@@ -288,23 +302,10 @@ impl<const N: usize> Stages<N> {
         row: &[(usize, f64); T],
         out: &mut [f64; N],
     ) {
+        let sum = self.weighted(row);
         for i in 0..N {
-            let mut sum = 0.0;
-            for &(j, a) in row {
-                sum += a * self.k[j][i];
-            }
-            out[i] = y[i] + h * sum;
+            out[i] = y[i] + h * sum[i];
         }
-    }
-
-    /// `sum(a_j k_j)` over the terms of one row, component `i`.
-    #[inline(always)]
-    fn weighted<const T: usize>(&self, row: &[(usize, f64); T], i: usize) -> f64 {
-        let mut sum = 0.0;
-        for &(j, a) in row {
-            sum += a * self.k[j][i];
-        }
-        sum
     }
 }
 
@@ -359,22 +360,22 @@ impl<const N: usize> EmbeddedPair<N, 8> for Stages<N> {
         stage!(10, A11);
         self.combine(y, h, &A12, &mut state);
         system.rhs(t + h, &state, &mut self.k[11]);
+        let high = self.weighted(&B);
         for i in 0..N {
-            let increment = h * self.weighted(&B, i);
-            (y_new[i], carry_new[i]) = compensated_sum(y[i], increment, carry[i]);
+            (y_new[i], carry_new[i]) = compensated_sum(y[i], h * high[i], carry[i]);
         }
         system.rhs(t + h, y_new, f_new);
         self.k[12] = *f_new;
 
         // Hairer's blend of a fifth-order estimate e5 and a third-order one e3:
         // err = |h| |e5|^2 / sqrt(N (|e5|^2 + 0.01 |e3|^2)), norms weighted by the tolerances.
+        let estimate5 = self.weighted(&E5);
         let (mut fifth, mut third) = (0.0, 0.0);
         for i in 0..N {
             let scale = weights.atol[i] + weights.rtol[i] * y[i].abs().max(y_new[i].abs());
-            let e5 = self.weighted(&E5, i) / scale;
-            let high = self.weighted(&B, i);
+            let e5 = estimate5[i] / scale;
             let e3 =
-                (high - BHH[0] * self.k[0][i] - BHH[1] * self.k[8][i] - BHH[2] * self.k[11][i])
+                (high[i] - BHH[0] * self.k[0][i] - BHH[1] * self.k[8][i] - BHH[2] * self.k[11][i])
                     / scale;
             fifth += e5 * e5;
             third += e3 * e3;
@@ -403,6 +404,12 @@ impl<const N: usize> EmbeddedPair<N, 8> for Stages<N> {
         system.rhs(t + C[14] * h, &state, &mut self.k[14]);
         self.combine(y, h, &A16, &mut state);
         system.rhs(t + C[15] * h, &state, &mut self.k[15]);
+        let (d4, d5, d6, d7) = (
+            self.weighted(&D4),
+            self.weighted(&D5),
+            self.weighted(&D6),
+            self.weighted(&D7),
+        );
         let mut c = [[0.0; N]; 8];
         for i in 0..N {
             let difference = y_new[i] - y[i];
@@ -411,10 +418,10 @@ impl<const N: usize> EmbeddedPair<N, 8> for Stages<N> {
             c[1][i] = difference;
             c[2][i] = start_slope;
             c[3][i] = difference - h * f_new[i] - start_slope;
-            c[4][i] = h * self.weighted(&D4, i);
-            c[5][i] = h * self.weighted(&D5, i);
-            c[6][i] = h * self.weighted(&D6, i);
-            c[7][i] = h * self.weighted(&D7, i);
+            c[4][i] = h * d4[i];
+            c[5][i] = h * d5[i];
+            c[6][i] = h * d6[i];
+            c[7][i] = h * d7[i];
         }
         StepInterpolant {
             kind: InterpolantKind::Dop853,

@@ -156,15 +156,22 @@ impl<const N: usize> EmbeddedPair<N, 5> for Stages<N> {
         weights: &Weights<N>,
     ) -> f64 {
         let mut stage_state = [0.0; N];
-        // Stages 2..6 (k[0]..k[4]); stage s uses row s - 1 of A over f and k[0..s-1].
+        // Stages 2..6 (k[0]..k[4]); stage s uses row s - 1 of A over f and k[0..s-1]. Terms
+        // outermost, so that the inner loops run over contiguous components.
         for s in 0..5 {
             let row = &A[s];
+            let mut sum = [0.0; N];
             for i in 0..N {
-                let mut sum = row[0] * f[i];
-                for j in 0..s {
-                    sum += row[j + 1] * self.k[j][i];
+                sum[i] = row[0] * f[i];
+            }
+            for j in 0..s {
+                let (a, stage) = (row[j + 1], &self.k[j]);
+                for i in 0..N {
+                    sum[i] += a * stage[i];
                 }
-                stage_state[i] = y[i] + h * sum;
+            }
+            for i in 0..N {
+                stage_state[i] = y[i] + h * sum[i];
             }
             system.rhs(t + C[s + 1] * h, &stage_state, &mut self.k[s]);
         }

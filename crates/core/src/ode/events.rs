@@ -159,6 +159,8 @@ pub(crate) struct Recorder<'a, const N: usize> {
     events: &'a [Event<N>],
     /// Each event function's value at the last accepted state.
     previous_values: Vec<f64>,
+    /// Each event function's value at the state of the step being recorded.
+    new_values: Vec<f64>,
     t: Vec<f64>,
     y: Vec<[f64; N]>,
     hits: Vec<EventHit<N>>,
@@ -180,6 +182,7 @@ impl<'a, const N: usize> Recorder<'a, N> {
             forward: t_span.1 > t0,
             events,
             previous_values: events.iter().map(|e| e.value(t0, y0)).collect(),
+            new_values: vec![0.0; events.len()],
             t: Vec::new(),
             y: Vec::new(),
             hits: Vec::new(),
@@ -202,21 +205,56 @@ impl<'a, const N: usize> Recorder<'a, N> {
         self.y.push(y);
     }
 
-    /// Whether steps must build their interpolant (for events, output times or a dense
-    /// solution); otherwise the integrator may skip that work.
-    pub(crate) fn needs_interpolant(&self) -> bool {
-        !self.events.is_empty() || self.dense.is_some() || matches!(self.output, Output::Times(_))
+    /// Evaluates the events at the end `(t_new, y_new)` of an accepted step and says whether
+    /// the step must build its interpolant: for an event that changed sign, a dense solution,
+    /// or an output time inside the step (one at its end takes the end state). Otherwise the
+    /// integrator skips that work (for Dop853, three evaluations of the system). Call it once
+    /// per accepted step, then [`Recorder::step`] or [`Recorder::push_step`].
+    #[inline]
+    pub(crate) fn needs_interpolant_for(&mut self, t_new: f64, y_new: &[f64; N]) -> bool {
+        if !self.events.is_empty() {
+            let mut crossing = false;
+            for (index, event) in self.events.iter().enumerate() {
+                let after = event.value(t_new, y_new);
+                self.new_values[index] = after;
+                crossing |= event.crosses(self.previous_values[index], after);
+            }
+            if crossing {
+                return true;
+            }
+        }
+        if self.dense.is_some() {
+            return true;
+        }
+        match self.output {
+            Output::Steps => false,
+            Output::Times(times) => times
+                .get(self.next_time)
+                .is_some_and(|&t| if self.forward { t < t_new } else { t > t_new }),
+        }
     }
 
-    /// Records an accepted step ending at `(t_new, y_new)` when no interpolant is needed
-    /// (output at every step, no events, no dense solution).
+    /// Records an accepted step ending at `(t_new, y_new)` that needs no interpolant (see
+    /// [`Recorder::needs_interpolant_for`]).
+    #[inline]
     pub(crate) fn push_step(&mut self, t_new: f64, y_new: &[f64; N]) {
-        debug_assert!(!self.needs_interpolant());
-        self.push(t_new, *y_new);
+        if !self.events.is_empty() {
+            self.previous_values.copy_from_slice(&self.new_values);
+        }
+        match self.output {
+            Output::Steps => self.push(t_new, *y_new),
+            Output::Times(times) => {
+                while times.get(self.next_time) == Some(&t_new) {
+                    self.push(t_new, *y_new);
+                    self.next_time += 1;
+                }
+            }
+        }
     }
 
-    /// Records an accepted step ending at `(t_new, y_new)`, with its interpolant. Returns the
-    /// index and time of a terminal event that ends the integration inside the step.
+    /// Records an accepted step ending at `(t_new, y_new)`, with its interpolant, after
+    /// [`Recorder::needs_interpolant_for`]. Returns the index and time of a terminal event
+    /// that ends the integration inside the step.
     pub(crate) fn step<const K: usize>(
         &mut self,
         step: &StepInterpolant<N, K>,
@@ -228,7 +266,7 @@ impl<'a, const N: usize> Recorder<'a, N> {
         let mut terminal: Option<(usize, f64)> = None;
         for (index, event) in self.events.iter().enumerate() {
             let before = self.previous_values[index];
-            let after = event.value(t_new, y_new);
+            let after = self.new_values[index];
             self.previous_values[index] = after;
             if !event.crosses(before, after) {
                 continue;

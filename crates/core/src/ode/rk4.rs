@@ -74,7 +74,6 @@ impl<const N: usize> Integrator<N> for Rk4 {
             &y0,
             self.dense.then_some(InterpolantKind::Hermite),
         );
-        let interpolate = recorder.needs_interpolant();
         let mut stats = Stats::default();
         let mut t = t0;
         let mut y = y0;
@@ -131,6 +130,7 @@ impl<const N: usize> Integrator<N> for Rk4 {
             step_index += 1;
             stats.accepted_steps += 1;
             // The next step's first stage, and this step's slope at its end.
+            let interpolate = recorder.needs_interpolant_for(t_new, &y_new);
             let mut f_new = [0.0; N];
             if !last || interpolate {
                 system.rhs(t_new, &y_new, &mut f_new);
