@@ -194,9 +194,13 @@ impl Model for Relative {
         RelativeState::from_state(&self.params, s).to_flat()
     }
 
+    #[inline]
     fn radii(&self, y: &FlatState) -> (f64, f64) {
-        let s = self.to_inertial(0.0, y);
-        (s.r1.norm(), s.r2.norm())
+        // Positions only: the impact event asks for these on every step.
+        let c = &self.coefficients;
+        let com = vec3_at(y, 0);
+        let d = vec3_at(y, 3);
+        ((com + c.f2 * d).norm(), (com - c.f1 * d).norm())
     }
 
     fn separation_vector(&self, y: &FlatState) -> Vector3<f64> {

@@ -84,7 +84,12 @@ impl PiController {
         let factor = if err == 0.0 {
             self.max_factor
         } else {
-            self.safety * err.powf(-self.alpha) * err_old.powf(self.beta)
+            let integral = if self.beta == 0.0 {
+                1.0
+            } else {
+                err_old.powf(self.beta)
+            };
+            self.safety * integral / root(err, self.alpha)
         };
         let upper = if after_rejection {
             1.0
@@ -99,7 +104,7 @@ impl PiController {
         if !err.is_finite() {
             return self.min_factor;
         }
-        (self.safety * err.powf(-self.alpha)).clamp(self.min_factor, 1.0)
+        (self.safety / root(err, self.alpha)).clamp(self.min_factor, 1.0)
     }
 
     fn validate(&self) -> Result<()> {
@@ -123,6 +128,17 @@ impl PiController {
                 ),
             })
         }
+    }
+}
+
+/// `x^alpha`, by three square roots when `alpha = 1/8` (DOP853's exponent): `powf` is a
+/// few percent of a whole step's cost.
+#[inline]
+fn root(x: f64, alpha: f64) -> f64 {
+    if alpha == 0.125 {
+        x.sqrt().sqrt().sqrt()
+    } else {
+        x.powf(alpha)
     }
 }
 
