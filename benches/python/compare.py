@@ -1,0 +1,677 @@
+"""Work-precision comparison of springsat, scipy and heyoka on the benchmark of issue 6.
+
+For each variant (A: k = 0.001, mu = 0; B: k = 0.001, mu = 0.01; C: k = 0.07, mu = 0) and a
+sweep of tolerances (or steps, for rk4), every method integrates 10 orbital periods from the
+same initial doubles (see reference.py) and is scored at the end against the real128
+reference (reference.json): separation error |d - d_ref| (the main metric), position error
+|r1 - r1_ref| and, for mu = 0, relative energy error |E - E_ref| / |E_ref| (the energy of
+each final state evaluated exactly from its doubles).
+
+Timings are medians (time.perf_counter) of repeated runs, taken in interleaved rounds: every
+configuration of a variant is run a few times per round, round after round, so that a change
+of the machine's load is spread over all methods instead of biasing one.
+
+What is timed:
+
+* springsat: ``springsat.simulate(params, relative_state, (0, T), method=..., rtol=tol,
+  t_eval=[T])`` from Python, call overhead included; the default relative formulation, and
+  springsat is given the relative initial state (equilibrium + perturbation), so the digits
+  of its separation are not lost at the input.
+* scipy: ``solve_ivp(rhs, (0, T), y0, method=..., rtol=tol, atol=tol, t_eval=[T])`` with a
+  vectorised numpy right-hand side of eq. (4) on the 12-vector [r1, r2, v1, v2].
+* heyoka (double): the integrator is built once per tolerance (its JIT compilation, reported
+  apart, is not timed); a run resets the state and time and calls propagate_until(T).
+  Scalar (taylor_adaptive, compact_mode=False) and batch (taylor_adaptive_batch, 4 copies of
+  the same start in one SIMD batch; the time reported is per trajectory, total / 4).
+
+Writes results.json, results.md (the work-precision tables and the targets of issue 6) and
+work_precision.png beside this file. ``--quick`` is a smoke run of a few seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from decimal import Decimal
+from pathlib import Path
+from typing import Any
+
+import heyoka as hy
+import numpy as np
+import scipy
+from scipy.integrate import solve_ivp
+
+import springsat as ss
+from reference import (
+    VARIANTS,
+    Problem,
+    absolute_real128,
+    energy_decimal,
+    load,
+    problem,
+    system_for,
+)
+
+HERE = Path(__file__).resolve().parent
+BATCH = 4
+
+# Tolerance sweeps (rtol for springsat and scipy, tol for heyoka) and rk4 step counts.
+FULL = {
+    "springsat dopri5": [10.0**-e for e in range(5, 16)],
+    "springsat dop853": [10.0**-e for e in range(5, 16)] + [3e-16],
+    "scipy RK45": [1e-5, 1e-6, 1e-7, 1e-8],
+    "scipy DOP853": [1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12],
+    "heyoka scalar": [10.0**-e for e in range(5, 19)],
+    "heyoka batch": [10.0**-e for e in range(5, 19)],
+    "springsat dop853 inertial": [10.0**-e for e in range(6, 16)],
+}
+QUICK = {
+    "springsat dopri5": [1e-6, 1e-9, 1e-12],
+    "springsat dop853": [1e-6, 1e-10, 1e-14],
+    "scipy RK45": [1e-5],
+    "scipy DOP853": [1e-6],
+    "heyoka scalar": [1e-6, 1e-10, 1e-15],
+    "heyoka batch": [1e-6, 1e-15],
+    "springsat dop853 inertial": [1e-10],
+}
+# rk4: number of fixed steps over the 10 orbits, per variant (the spring's period is
+# about 440 s for k = 0.001 and 53 s for k = 0.07; the orbit's 5830 s).
+RK4_STEPS_FULL = {
+    "A": [500, 1000, 2000, 4000, 8000, 16000],
+    "B": [500, 1000, 2000, 4000, 8000, 16000],
+    "C": [4000, 8000, 16000, 32000, 64000],
+}
+RK4_STEPS_QUICK = {"A": [2000], "B": [2000], "C": [16000]}
+
+METHOD_ORDER = [
+    "springsat dopri5",
+    "springsat dop853",
+    "springsat rk4",
+    "springsat dop853 inertial",
+    "scipy RK45",
+    "scipy DOP853",
+    "heyoka scalar",
+    "heyoka batch",
+]
+
+
+@dataclass
+class Config:
+    """One method at one setting on one variant, with its runner and its measurements."""
+
+    method: str
+    setting: float  # tolerance, or the number of steps for rk4
+    run: Callable[[], np.ndarray]  # returns the final state (12,): relative or absolute
+    relative: bool  # whether run() returns [R, d, V, d'] rather than [r1, r2, v1, v2]
+    info: dict[str, Any] = field(default_factory=dict)
+    samples: list[float] = field(default_factory=list)
+    per_round: int = 1
+    per_trajectory: int = 1  # the run integrates this many trajectories at once
+
+
+# ---------------------------------------------------------------------------------------
+# The methods
+
+
+def springsat_config(
+    prob: Problem, method: str, setting: float, model: str = "relative"
+) -> Config:
+    relative = model == "relative"
+    y0: Any = ss.RelativeState(prob.relative0) if relative else prob.absolute0.copy()
+    span = (0.0, prob.t_end)
+    t_eval = np.array([prob.t_end])
+    if method == "rk4":
+        steps = int(setting)
+        kwargs: dict[str, Any] = {"method": "rk4", "dt": prob.t_end / steps}
+        kwargs["max_steps"] = steps + 10
+    else:
+        kwargs = {"method": method, "rtol": setting, "max_steps": 10_000_000}
+    kwargs["model"] = model
+    info: dict[str, Any] = {}
+
+    def run() -> np.ndarray:
+        sol = ss.simulate(prob.params, y0, span, t_eval=t_eval, **kwargs)
+        if not sol.success:
+            raise RuntimeError(f"springsat {method} {setting:g}: {sol.message}")
+        info["nfev"] = sol.nfev
+        info["steps"] = sol.naccepted + sol.nrejected
+        info["rejected"] = sol.nrejected
+        return np.array(sol.relative[-1] if relative else sol.y[-1])
+
+    label = f"springsat {method}" + ("" if relative else f" {model}")
+    return Config(label, setting, run, relative, info)
+
+
+def numpy_rhs(prob: Problem) -> Callable[[float, np.ndarray], np.ndarray]:
+    """Eq. (4) as a scipy user writes it: vectorised numpy on the 12-vector."""
+    p = prob.params
+    gm, m1, m2, k, l, mu = p.gm, p.m1, p.m2, p.k, p.l, p.mu
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        r1, r2, v1, v2 = y[0:3], y[3:6], y[6:9], y[9:12]
+        d = r1 - r2
+        rho = np.sqrt(d @ d)
+        f = -k * (1.0 - l / rho) - mu * (d @ (v1 - v2)) / rho**2
+        a1 = -gm * r1 / np.linalg.norm(r1) ** 3 + (f / m1) * d
+        a2 = -gm * r2 / np.linalg.norm(r2) ** 3 - (f / m2) * d
+        return np.concatenate((v1, v2, a1, a2))
+
+    return rhs
+
+
+def scipy_config(prob: Problem, method: str, tol: float) -> Config:
+    rhs = numpy_rhs(prob)
+    y0 = prob.absolute0.copy()
+    t_eval = np.array([prob.t_end])
+    info: dict[str, Any] = {}
+
+    def run() -> np.ndarray:
+        sol = solve_ivp(
+            rhs, (0.0, prob.t_end), y0, method=method, rtol=tol, atol=tol, t_eval=t_eval
+        )
+        if not sol.success:
+            raise RuntimeError(f"scipy {method} {tol:g}: {sol.message}")
+        info["nfev"] = int(sol.nfev)
+        return np.array(sol.y[:, -1])
+
+    return Config(f"scipy {method}", tol, run, False, info)
+
+
+def heyoka_config(prob: Problem, batch: bool, tol: float) -> Config:
+    sys_ = system_for(prob, float)
+    info: dict[str, Any] = {}
+    t0 = time.perf_counter()
+    if batch:
+        y0 = np.repeat(prob.absolute0[:, None], BATCH, axis=1)
+        ta = hy.taylor_adaptive_batch(sys_, y0, tol=tol, compact_mode=False)
+    else:
+        y0 = prob.absolute0.copy()
+        ta = hy.taylor_adaptive(sys_, y0, tol=tol, compact_mode=False)
+    info["compile_s"] = time.perf_counter() - t0
+    info["order"] = int(ta.order)
+
+    def run() -> np.ndarray:
+        ta.state[:] = y0
+        if batch:
+            ta.set_time(0.0)
+            ta.propagate_until(prob.t_end)
+            outcomes = [res[0] for res in ta.propagate_res]
+            if any(o != hy.taylor_outcome.time_limit for o in outcomes):
+                raise RuntimeError(f"heyoka batch {tol:g}: {outcomes}")
+            return np.array(ta.state[:, 0])
+        ta.time = 0.0
+        outcome, _, _, nsteps, _, _ = ta.propagate_until(prob.t_end)
+        if outcome != hy.taylor_outcome.time_limit:
+            raise RuntimeError(f"heyoka {tol:g}: {outcome}")
+        info["steps"] = int(nsteps)
+        return np.array(ta.state)
+
+    config = Config("heyoka batch" if batch else "heyoka scalar", tol, run, False, info)
+    config.per_trajectory = BATCH if batch else 1
+    return config
+
+
+def configs_for(prob: Problem, quick: bool) -> list[Config]:
+    sweep = QUICK if quick else FULL
+    rk4 = (RK4_STEPS_QUICK if quick else RK4_STEPS_FULL)[prob.name]
+    out = [springsat_config(prob, "dopri5", t) for t in sweep["springsat dopri5"]]
+    out += [springsat_config(prob, "dop853", t) for t in sweep["springsat dop853"]]
+    out += [springsat_config(prob, "rk4", n) for n in rk4]
+    out += [
+        springsat_config(prob, "dop853", t, "inertial")
+        for t in sweep["springsat dop853 inertial"]
+    ]
+    out += [scipy_config(prob, "RK45", t) for t in sweep["scipy RK45"]]
+    out += [scipy_config(prob, "DOP853", t) for t in sweep["scipy DOP853"]]
+    out += [heyoka_config(prob, False, t) for t in sweep["heyoka scalar"]]
+    out += [heyoka_config(prob, True, t) for t in sweep["heyoka batch"]]
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Errors against the reference
+
+
+def real128_array(strings: list[str]) -> np.ndarray:
+    return np.array([hy.real128(s) for s in strings], dtype=hy.real128)
+
+
+def norm128(x: np.ndarray) -> float:
+    return float(np.sqrt(np.dot(x, x)))
+
+
+def errors(prob: Problem, ref: dict[str, Any], final: np.ndarray, relative: bool) -> dict:
+    """Separation, position and (mu = 0) relative energy errors of a final state."""
+    if relative:
+        absolute = absolute_real128(final)  # exact expansion of R, d, V, d'
+        d = np.asarray(final[3:6], dtype=np.float64).astype(hy.real128)
+    else:
+        absolute = np.asarray(final, dtype=np.float64).astype(hy.real128)
+        d = absolute[0:3] - absolute[3:6]  # exact (Sterbenz) for these doubles
+    out = {
+        "separation_error": norm128(d - real128_array(ref["separation"])),
+        "position_error": norm128(absolute[0:3] - real128_array(ref["r1"])),
+    }
+    if "energy" in ref:
+        e_ref = Decimal(ref["energy"])
+        out["energy_error"] = float(abs((energy_decimal(prob.params, absolute) - e_ref) / e_ref))
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Timing
+
+
+def load_average() -> float:
+    return os.getloadavg()[0]
+
+
+def measure(configs: list[Config], rounds: int, round_budget: float, max_total: float) -> None:
+    """Median timings in interleaved rounds (a warm-up run calibrates each config)."""
+    for c in configs:
+        t0 = time.perf_counter()
+        c.run()
+        first = time.perf_counter() - t0
+        # Repeats per round such that one round of this config costs about round_budget,
+        # and all rounds together at most max_total (but at least one run per round).
+        c.per_round = max(1, min(200, int(round_budget / max(first, 1e-7))))
+        if first * rounds > max_total:
+            c.per_round = 0  # long runs: a sample in the first rounds only
+            c.info["rounds"] = max(1, int(max_total / first))
+    for r in range(rounds):
+        for c in configs:
+            n = c.per_round or (1 if r < c.info["rounds"] else 0)
+            for _ in range(n):
+                t0 = time.perf_counter()
+                c.run()
+                c.samples.append(time.perf_counter() - t0)
+
+
+def call_overhead(repeats: int) -> dict[str, Any]:
+    """Wall time of tiny springsat calls (one step), median over batches of calls."""
+    prob = problem("A")
+    p = prob.params
+    rel = ss.RelativeState(prob.relative0)
+    one = np.array([1.0])
+    calls: dict[str, Callable[[], object]] = {
+        "simulate rk4, one step (dt = 1 s), every step output": lambda: ss.simulate(
+            p, rel, (0.0, 1.0), method="rk4", dt=1.0
+        ),
+        "simulate rk4, one step, t_eval=[1]": lambda: ss.simulate(
+            p, rel, (0.0, 1.0), method="rk4", dt=1.0, t_eval=one
+        ),
+        "simulate dopri5, one step (first_step = span = 1 s)": lambda: ss.simulate(
+            p, rel, (0.0, 1.0), first_step=1.0, rtol=1e-3
+        ),
+        "simulate rk4, one step, absolute y0 array": lambda: ss.simulate(
+            p, prob.absolute0, (0.0, 1.0), method="rk4", dt=1.0
+        ),
+        "energy(params, y) (a trivial call, for scale)": lambda: ss.energy(p, prob.absolute0),
+    }
+    out: dict[str, Any] = {}
+    batch = 100
+    for name, f in calls.items():
+        for _ in range(batch):
+            f()
+        per_call = []
+        for _ in range(max(1, repeats // batch)):
+            t0 = time.perf_counter()
+            for _ in range(batch):
+                f()
+            per_call.append((time.perf_counter() - t0) / batch)
+        out[name] = {"median_us": statistics.median(per_call) * 1e6, "calls": batch * len(per_call)}
+    sol = ss.simulate(p, rel, (0.0, 1.0), method="rk4", dt=1.0)
+    out["steps_of_the_tiny_call"] = sol.naccepted
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Work-precision curves and the targets
+
+
+def front(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """The Pareto front of (error, time): by increasing time, each more accurate than the last."""
+    out: list[tuple[float, float]] = []
+    for err, t in sorted(points, key=lambda q: (q[1], q[0])):
+        if err > 0 and (not out or err < out[-1][0]):
+            out.append((err, t))
+    return out
+
+
+def time_at(points: list[tuple[float, float]], target: float) -> dict[str, Any]:
+    """Time to reach `target` error, log-log interpolation on the front of (error, time).
+
+    ``kind``: "interpolated"; "bounded" when even the cheapest point is more accurate than
+    the target (its time is then an upper bound); "unreachable" when no point reaches it.
+    """
+    f = front(points)
+    if not f or f[-1][0] > target:
+        best = f[-1][0] if f else None
+        return {"time": None, "kind": "unreachable", "best_error": best}
+    if f[0][0] <= target:
+        return {"time": f[0][1], "kind": "bounded", "best_error": f[-1][0]}
+    for (e0, t0), (e1, t1) in zip(f, f[1:]):
+        if e1 <= target <= e0:
+            w = (math.log(target) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            t = math.exp(math.log(t0) + w * (math.log(t1) - math.log(t0)))
+            return {"time": t, "kind": "interpolated", "best_error": f[-1][0]}
+    raise AssertionError("unreachable")
+
+
+def curves(results: dict[str, Any]) -> dict[str, list[tuple[float, float]]]:
+    pts: dict[str, list[tuple[float, float]]] = {}
+    for row in results["rows"]:
+        pts.setdefault(row["method"], []).append((row["separation_error"], row["time_s"]))
+    # The best a springsat user gets from the default (relative) formulation, any method.
+    pts["springsat best"] = (
+        pts["springsat dopri5"] + pts["springsat dop853"] + pts["springsat rk4"]
+    )
+    return pts
+
+
+def targets(variant: dict[str, Any], overhead_us: float) -> dict[str, Any]:
+    pts = curves(variant)
+    out: dict[str, Any] = {}
+    for e in (1e-6, 1e-8):
+        ours = time_at(pts["springsat best"], e)
+        theirs = time_at(pts["heyoka scalar"], e)
+        ratio = ours["time"] / theirs["time"] if ours["time"] and theirs["time"] else None
+        out[f"vs_heyoka_{e:g}"] = {
+            "springsat_s": ours,
+            "heyoka_s": theirs,
+            "ratio": ratio,
+            "target": 0.5,
+            "met": ratio is not None and ratio <= 0.5,
+        }
+    ours = time_at(pts["springsat best"], 1e-11)
+    heyoka8 = time_at(pts["heyoka scalar"], 1e-8)
+    ratio = ours["time"] / heyoka8["time"] if ours["time"] and heyoka8["time"] else None
+    out["1e-11_vs_heyoka_1e-8"] = {
+        "springsat_s": ours,
+        "heyoka_1e-8_s": heyoka8,
+        "ratio": ratio,
+        "target": 2.0,
+        "met": ratio is not None and ratio <= 2.0,
+    }
+    scipy_best = {}
+    for e in (1e-6, 1e-8):
+        ours = time_at(pts["springsat best"], e)
+        theirs = time_at(pts["scipy DOP853"], e)
+        speedup = theirs["time"] / ours["time"] if ours["time"] and theirs["time"] else None
+        scipy_best[f"{e:g}"] = {
+            "springsat_s": ours,
+            "scipy_s": theirs,
+            "speedup": speedup,
+            "target": 1000.0,
+            "met": speedup is not None and speedup >= 1000.0,
+        }
+    out["vs_scipy_DOP853"] = scipy_best
+    out["call_overhead_us"] = {"value": overhead_us, "target": 10.0, "met": overhead_us < 10.0}
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Output
+
+
+def fmt_time(t: float | None) -> str:
+    if t is None:
+        return "-"
+    if t < 1e-3:
+        return f"{t * 1e6:.0f} us"
+    if t < 1.0:
+        return f"{t * 1e3:.3g} ms"
+    return f"{t:.3g} s"
+
+
+def setting_text(method: str, setting: float) -> str:
+    return f"{int(setting)} steps" if method.endswith("rk4") else f"{setting:.0e}"
+
+
+def markdown(results: dict[str, Any]) -> str:
+    lines: list[str] = []
+    for name, variant in results["variants"].items():
+        v = VARIANTS[name]
+        lines.append(f"### Variant {name}: k = {v['k']:g}, mu = {v['mu']:g}")
+        lines.append("")
+        lines.append(
+            "| method | tol / steps | time (median) | runs | separation error (m) "
+            "| position error (m) | energy error (rel.) | RHS evals / steps |"
+        )
+        lines.append("|---|---|---|---|---|---|---|---|")
+        for row in variant["rows"]:
+            energy = row.get("energy_error")
+            work = row.get("nfev", row.get("steps", ""))
+            if "steps" in row and "nfev" in row:
+                work = f"{row['nfev']} / {row['steps']}"
+            elif "steps" in row:
+                work = f"- / {row['steps']}"
+            lines.append(
+                f"| {row['method']} | {setting_text(row['method'], row['setting'])} "
+                f"| {fmt_time(row['time_s'])} | {row['runs']} "
+                f"| {row['separation_error']:.2e} | {row['position_error']:.2e} "
+                f"| {'-' if energy is None else f'{energy:.1e}'} | {work} |"
+            )
+        lines.append("")
+    lines.append("### Targets of issue 6 (ratios from this run)")
+    lines.append("")
+    lines.append("| variant | target | springsat | other | ratio | goal | met |")
+    lines.append("|---|---|---|---|---|---|---|")
+    for name, variant in results["variants"].items():
+        t = variant["targets"]
+        for e in ("1e-06", "1e-08"):
+            x = t[f"vs_heyoka_{e}"]
+            lines.append(
+                f"| {name} | time to separation error {e} m vs heyoka scalar "
+                f"| {fmt_time(x['springsat_s']['time'])} ({x['springsat_s']['kind']}) "
+                f"| {fmt_time(x['heyoka_s']['time'])} ({x['heyoka_s']['kind']}) "
+                f"| {ratio_text(x['ratio'])} | <= 0.5x | {yes(x['met'])} |"
+            )
+        x = t["1e-11_vs_heyoka_1e-8"]
+        lines.append(
+            f"| {name} | separation error 1e-11 m, time vs heyoka's for 1e-8 m "
+            f"| {fmt_time(x['springsat_s']['time'])} ({x['springsat_s']['kind']}; best "
+            f"{x['springsat_s']['best_error']:.1e} m) "
+            f"| {fmt_time(x['heyoka_1e-8_s']['time'])} ({x['heyoka_1e-8_s']['kind']}) "
+            f"| {ratio_text(x['ratio'])} | <= 2x | {yes(x['met'])} |"
+        )
+        for e, x in t["vs_scipy_DOP853"].items():
+            lines.append(
+                f"| {name} | speed-up over scipy DOP853 at separation error {e} m "
+                f"| {fmt_time(x['springsat_s']['time'])} "
+                f"| {fmt_time(x['scipy_s']['time'])} ({x['scipy_s']['kind']}) "
+                f"| {ratio_text(x['speedup'])} | >= 1000x | {yes(x['met'])} |"
+            )
+    o = results["call_overhead"]
+    tiny = o["simulate rk4, one step (dt = 1 s), every step output"]["median_us"]
+    lines.append(
+        f"| all | call overhead of a tiny simulate (one rk4 step) | {tiny:.2f} us | | "
+        f"| < 10 us | {yes(tiny < 10.0)} |"
+    )
+    lines.append("")
+    lines.append("### Call overhead (median per call)")
+    lines.append("")
+    lines.append("| call | median | calls |")
+    lines.append("|---|---|---|")
+    for name, x in o.items():
+        if isinstance(x, dict):
+            lines.append(f"| {name} | {x['median_us']:.2f} us | {x['calls']} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def ratio_text(r: float | None) -> str:
+    return "-" if r is None else f"{r:.3g}x"
+
+
+def yes(met: bool) -> str:
+    return "yes" if met else "**no**"
+
+
+STYLE = {
+    "springsat dopri5": ("tab:blue", "o", "-"),
+    "springsat dop853": ("tab:cyan", "s", "-"),
+    "springsat rk4": ("tab:purple", "^", "-"),
+    "springsat dop853 inertial": ("tab:gray", "s", "-."),
+    "scipy RK45": ("tab:orange", "v", "--"),
+    "scipy DOP853": ("tab:red", "D", "--"),
+    "heyoka scalar": ("tab:green", "P", ":"),
+    "heyoka batch": ("olive", "X", ":"),
+}
+
+
+def plot(results: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(results["variants"])
+    fig, axes = plt.subplots(1, len(names), figsize=(6.2 * len(names), 5.6), sharey=True)
+    axes = np.atleast_1d(axes)
+    for ax, name in zip(axes, names):
+        variant = results["variants"][name]
+        by_method: dict[str, list[tuple[float, float]]] = {}
+        for row in variant["rows"]:
+            by_method.setdefault(row["method"], []).append(
+                (row["separation_error"], row["time_s"])
+            )
+        for method in METHOD_ORDER:
+            if method not in by_method:
+                continue
+            color, marker, ls = STYLE[method]
+            pts = sorted(by_method[method], key=lambda q: q[1])
+            ax.loglog(
+                [e for e, _ in pts],
+                [t for _, t in pts],
+                marker=marker,
+                linestyle=ls,
+                color=color,
+                label=method + (" (per trajectory)" if method == "heyoka batch" else ""),
+                markersize=5,
+            )
+        for e in (1e-6, 1e-8, 1e-11):
+            ax.axvline(e, color="0.75", linewidth=0.8, zorder=0)
+        v = VARIANTS[name]
+        ax.set_title(f"Variant {name}: k = {v['k']:g} kg/s², μ = {v['mu']:g} kg/s")
+        ax.set_xlabel("separation error |d − d_ref| after 10 orbits (m)")
+        ax.grid(True, which="major", alpha=0.3)
+        ax.invert_xaxis()
+    axes[0].set_ylabel("wall time per run from Python (s), median")
+    axes[0].legend(loc="upper left", fontsize=9)
+    fig.suptitle(
+        "Work–precision, 10 orbits of the radial equilibrium + perturbation "
+        "(lower right is better; grey lines: 1e-6, 1e-8, 1e-11 m)",
+        fontsize=12,
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def machine() -> dict[str, str]:
+    def run(cmd: list[str]) -> str:
+        try:
+            return subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+        except (OSError, subprocess.CalledProcessError):
+            return ""
+
+    model = ""
+    for line in run(["lscpu"]).splitlines():
+        if line.startswith("Model name:"):
+            model = line.split(":", 1)[1].strip()
+    return {
+        "cpu": model,
+        "cpus": str(os.cpu_count()),
+        "uname": run(["uname", "-srm"]).strip(),
+        "python": sys.version.split()[0],
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "heyoka": hy.__version__,
+        "springsat": ss.__version__,
+        "platform": platform.platform(),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="a smoke run of a few seconds")
+    parser.add_argument("--variants", default="ABC", help="which variants (default ABC)")
+    parser.add_argument("--rounds", type=int, default=None, help="interleaved timing rounds")
+    parser.add_argument("--output", type=Path, default=HERE, help="directory of the outputs")
+    args = parser.parse_args()
+    quick = args.quick
+    rounds = args.rounds or (2 if quick else 5)
+    round_budget = 0.01 if quick else 0.06
+    max_total = 0.5 if quick else 8.0
+
+    ref = load()
+    started = time.perf_counter()
+    results: dict[str, Any] = {
+        "machine": machine(),
+        "quick": quick,
+        "rounds": rounds,
+        "load_average_start": load_average(),
+        "variants": {},
+    }
+    print(f"load average at start: {results['load_average_start']:.2f}", flush=True)
+    overhead = call_overhead(2_000 if quick else 50_000)
+    results["call_overhead"] = overhead
+    tiny = overhead["simulate rk4, one step (dt = 1 s), every step output"]["median_us"]
+    print(f"call overhead of a tiny simulate: {tiny:.2f} us", flush=True)
+    for name in args.variants:
+        prob = problem(name)
+        configs = configs_for(prob, quick)
+        measure(configs, rounds, round_budget, max_total)
+        rows = []
+        for c in configs:
+            final = c.run()
+            row = {
+                "method": c.method,
+                "setting": c.setting,
+                "time_s": statistics.median(c.samples) / c.per_trajectory,
+                "runs": len(c.samples),
+                **errors(prob, ref["variants"][name], final, c.relative),
+                **{k: v for k, v in c.info.items() if k != "rounds"},
+            }
+            rows.append(row)
+            print(
+                f"{name} {c.method:18s} {setting_text(c.method, c.setting):>12s} "
+                f"{fmt_time(row['time_s']):>10s}  sep {row['separation_error']:.2e} m  "
+                f"pos {row['position_error']:.2e} m",
+                flush=True,
+            )
+        variant = {"t_end": prob.t_end, "omega": prob.omega, "rows": rows}
+        variant["targets"] = targets(variant, tiny)
+        results["variants"][name] = variant
+    results["load_average_end"] = load_average()
+    results["run_seconds"] = time.perf_counter() - started
+    args.output.mkdir(parents=True, exist_ok=True)
+    with open(args.output / "results.json", "w") as f:
+        json.dump(results, f, indent=1)
+        f.write("\n")
+    table = markdown(results)
+    header = (
+        f"Machine: {results['machine']['cpu']}, {results['machine']['cpus']} CPUs, "
+        f"{results['machine']['uname']}; load average {results['load_average_start']:.2f} "
+        f"at start, {results['load_average_end']:.2f} at end; "
+        f"{results['run_seconds']:.0f} s in all.\n\n"
+    )
+    (args.output / "results.md").write_text(header + table)
+    plot(results, args.output / "work_precision.png")
+    print()
+    print(table)
+    print(f"wrote results.json, results.md, work_precision.png in {args.output}")
+
+
+if __name__ == "__main__":
+    main()
