@@ -51,6 +51,7 @@ import scipy
 from scipy.integrate import solve_ivp
 
 import springsat as ss
+
 from reference import (
     VARIANTS,
     Problem,
@@ -122,9 +123,7 @@ class Config:
 # The methods
 
 
-def springsat_config(
-    prob: Problem, method: str, setting: float, model: str = "relative"
-) -> Config:
+def springsat_config(prob: Problem, method: str, setting: float, model: str = "relative") -> Config:
     relative = model == "relative"
     y0: Any = ss.RelativeState(prob.relative0) if relative else prob.absolute0.copy()
     span = (0.0, prob.t_end)
@@ -227,8 +226,7 @@ def configs_for(prob: Problem, quick: bool) -> list[Config]:
     out += [springsat_config(prob, "dop853", t) for t in sweep["springsat dop853"]]
     out += [springsat_config(prob, "rk4", n) for n in rk4]
     out += [
-        springsat_config(prob, "dop853", t, "inertial")
-        for t in sweep["springsat dop853 inertial"]
+        springsat_config(prob, "dop853", t, "inertial") for t in sweep["springsat dop853 inertial"]
     ]
     out += [scipy_config(prob, "RK45", t) for t in sweep["scipy RK45"]]
     out += [scipy_config(prob, "DOP853", t) for t in sweep["scipy DOP853"]]
@@ -372,9 +370,7 @@ def curves(results: dict[str, Any]) -> dict[str, list[tuple[float, float]]]:
     for row in results["rows"]:
         pts.setdefault(row["method"], []).append((row["separation_error"], row["time_s"]))
     # The best a springsat user gets from the default (relative) formulation, any method.
-    pts["springsat best"] = (
-        pts["springsat dopri5"] + pts["springsat dop853"] + pts["springsat rk4"]
-    )
+    pts["springsat best"] = pts["springsat dopri5"] + pts["springsat dop853"] + pts["springsat rk4"]
     return pts
 
 
@@ -536,44 +532,55 @@ def plot(results: dict[str, Any], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     names = list(results["variants"])
-    fig, axes = plt.subplots(1, len(names), figsize=(6.2 * len(names), 5.6), sharey=True)
+    fig, axes = plt.subplots(1, len(names), figsize=(6.0 * len(names), 6.4), sharey=True)
     axes = np.atleast_1d(axes)
+    handles: dict[str, Any] = {}
     for ax, name in zip(axes, names):
         variant = results["variants"][name]
-        by_method: dict[str, list[tuple[float, float]]] = {}
+        by_method: dict[str, list[tuple[float, float, float]]] = {}
         for row in variant["rows"]:
             by_method.setdefault(row["method"], []).append(
-                (row["separation_error"], row["time_s"])
+                (row["setting"], row["separation_error"], row["time_s"])
             )
         for method in METHOD_ORDER:
             if method not in by_method:
                 continue
             color, marker, ls = STYLE[method]
-            pts = sorted(by_method[method], key=lambda q: q[1])
-            ax.loglog(
-                [e for e, _ in pts],
-                [t for _, t in pts],
+            # In the order of the sweep: tightening tolerance, or more rk4 steps.
+            pts = sorted(by_method[method], reverse=not method.endswith("rk4"))
+            (line,) = ax.loglog(
+                [e for _, e, _ in pts],
+                [t for _, _, t in pts],
                 marker=marker,
                 linestyle=ls,
                 color=color,
-                label=method + (" (per trajectory)" if method == "heyoka batch" else ""),
                 markersize=5,
+                linewidth=1.4,
             )
+            handles[method + (" (per trajectory of 4)" if method == "heyoka batch" else "")] = line
         for e in (1e-6, 1e-8, 1e-11):
-            ax.axvline(e, color="0.75", linewidth=0.8, zorder=0)
+            ax.axvline(e, color="0.6", linewidth=0.9, linestyle="--", zorder=0)
         v = VARIANTS[name]
         ax.set_title(f"Variant {name}: k = {v['k']:g} kg/s², μ = {v['mu']:g} kg/s")
-        ax.set_xlabel("separation error |d − d_ref| after 10 orbits (m)")
+        ax.set_xlabel("separation error |d - d_ref| after 10 orbits (m)")
+        ax.set_xlim(1e1, 1e-13)  # decreasing error to the right
         ax.grid(True, which="major", alpha=0.3)
-        ax.invert_xaxis()
-    axes[0].set_ylabel("wall time per run from Python (s), median")
-    axes[0].legend(loc="upper left", fontsize=9)
+        ax.tick_params(labelleft=True)
+    axes[0].set_ylabel("wall time per run, from Python (s, median)")
+    fig.legend(
+        list(handles.values()),
+        list(handles.keys()),
+        loc="lower center",
+        ncol=4,
+        fontsize=10,
+        frameon=False,
+    )
     fig.suptitle(
-        "Work–precision, 10 orbits of the radial equilibrium + perturbation "
-        "(lower right is better; grey lines: 1e-6, 1e-8, 1e-11 m)",
+        "Work-precision on 10 orbits from the perturbed radial equilibrium: "
+        "lower right is better (dashed: 1e-6, 1e-8, 1e-11 m)",
         fontsize=12,
     )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.09, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

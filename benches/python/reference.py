@@ -158,9 +158,7 @@ def system_for(prob: Problem, fp_type: type = float) -> list[tuple[Any, Any]]:
     def c(x: float) -> Any:
         return hy.expression(fp_type(x))
 
-    return inertial_system(
-        c(p.k), c(p.mu), c(p.gm), c(p.m1), c(p.m2), c(p.l), c(1.0), c(1.5)
-    )
+    return inertial_system(c(p.k), c(p.mu), c(p.gm), c(p.m1), c(p.m2), c(p.l), c(1.0), c(1.5))
 
 
 def energy_decimal(params: ss.Params, y: Any, prec: int = 60) -> Decimal:
