@@ -64,6 +64,7 @@ from reference import (
 
 HERE = Path(__file__).resolve().parent
 BATCH = 4
+M_RED = 5.0  # reduced mass m1 m2 / (m1 + m2) of the benchmark, kg
 
 # Tolerance sweeps (rtol for springsat and scipy, tol for heyoka) and rk4 step counts.
 FULL = {
@@ -332,6 +333,63 @@ def call_overhead(repeats: int) -> dict[str, Any]:
     return out
 
 
+def scaling(quick: bool) -> dict[str, Any]:
+    """How springsat's cost grows with the span, the tolerance and the stiffness (variant A).
+
+    Steps and RHS evaluations are exact counts; times are medians. Against the span: dop853
+    at rtol 1e-10 over 1 to 40 orbits. Against the stiffness: dop853 at rtol 1e-10 and
+    heyoka at tol 1e-15 (both from the radial equilibrium for that k, + the perturbation),
+    10 orbits. The tolerance dependence is read off the main sweep (``order_fits``).
+    """
+    out: dict[str, Any] = {"span": [], "stiffness": []}
+    spans = [1, 10] if quick else [1, 2, 5, 10, 20, 40]
+    for orbits in spans:
+        prob = problem("A", orbits=orbits)
+        c = springsat_config(prob, "dop853", 1e-10)
+        c.run()
+        t = median_of(c.run, 0.05 if quick else 0.3)
+        out["span"].append({"orbits": orbits, "time_s": t, **c.info})
+    ks = [1e-3, 7e-2] if quick else [2e-4, 1e-3, 1e-2, 7e-2, 1.0, 10.0]
+    for k in ks:
+        prob = problem("A", k=k)
+        row: dict[str, Any] = {"k": k}
+        for label, c in (
+            ("dop853", springsat_config(prob, "dop853", 1e-10)),
+            ("dopri5", springsat_config(prob, "dopri5", 1e-10)),
+            ("heyoka", heyoka_config(prob, False, 1e-15)),
+        ):
+            c.run()
+            row[label] = {"time_s": median_of(c.run, 0.05 if quick else 0.3), **c.info}
+        out["stiffness"].append(row)
+    return out
+
+
+def median_of(f: Callable[[], object], budget: float) -> float:
+    samples: list[float] = []
+    start = time.perf_counter()
+    while len(samples) < 3 or (time.perf_counter() - start < budget and len(samples) < 200):
+        t0 = time.perf_counter()
+        f()
+        samples.append(time.perf_counter() - t0)
+    return statistics.median(samples)
+
+
+def order_fits(results: dict[str, Any]) -> dict[str, Any]:
+    """Slope of log(RHS evaluations) against log(rtol) for springsat, per variant.
+
+    A method of order p needs about rtol^(-1/p) steps: the slope is -1/p.
+    """
+    out: dict[str, Any] = {}
+    for name, variant in results["variants"].items():
+        for method in ("springsat dopri5", "springsat dop853"):
+            rows = [r for r in variant["rows"] if r["method"] == method and r["setting"] >= 1e-14]
+            x = np.log10([r["setting"] for r in rows])
+            y = np.log10([r["nfev"] for r in rows])
+            slope = float(np.polyfit(x, y, 1)[0]) if len(rows) > 1 else float("nan")
+            out[f"{name} {method}"] = {"slope": slope, "order_estimate": -1.0 / slope}
+    return out
+
+
 # ---------------------------------------------------------------------------------------
 # Work-precision curves and the targets
 
@@ -494,6 +552,8 @@ def markdown(results: dict[str, Any]) -> str:
         f"| < 10 us | {yes(tiny < 10.0)} |"
     )
     lines.append("")
+    if "scaling" in results:
+        lines += scaling_markdown(results)
     lines.append("### Call overhead (median per call)")
     lines.append("")
     lines.append("| call | median | calls |")
@@ -503,6 +563,50 @@ def markdown(results: dict[str, Any]) -> str:
             lines.append(f"| {name} | {x['median_us']:.2f} us | {x['calls']} |")
     lines.append("")
     return "\n".join(lines)
+
+
+def scaling_markdown(results: dict[str, Any]) -> list[str]:
+    sc = results["scaling"]
+    lines = ["### Scaling (variant A's problem, springsat from Python)", ""]
+    lines.append("Span (dop853, rtol 1e-10):")
+    lines.append("")
+    lines.append("| orbits | time | steps | RHS evals | time per orbit |")
+    lines.append("|---|---|---|---|---|")
+    for r in sc["span"]:
+        lines.append(
+            f"| {r['orbits']} | {fmt_time(r['time_s'])} | {r['steps']} | {r['nfev']} "
+            f"| {fmt_time(r['time_s'] / r['orbits'])} |"
+        )
+    lines.append("")
+    lines.append(
+        "Stiffness (10 orbits from the radial equilibrium of that k; springsat rtol 1e-10, "
+        "heyoka tol 1e-15):"
+    )
+    lines.append("")
+    lines.append(
+        "| k (kg/s^2) | extension period 2 pi / (k/m_red + 3 w^2)^(1/2) (s) | dop853 time | dop853 steps | dopri5 time "
+        "| dopri5 steps | heyoka time | heyoka steps |"
+    )
+    lines.append("|---|---|---|---|---|---|---|---|")
+    for r in sc["stiffness"]:
+        period = 2 * math.pi / math.sqrt(r["k"] / (M_RED) + 3 * 0.00107800746**2)
+        lines.append(
+            f"| {r['k']:g} | {period:.3g} | {fmt_time(r['dop853']['time_s'])} "
+            f"| {r['dop853']['steps']} | {fmt_time(r['dopri5']['time_s'])} "
+            f"| {r['dopri5']['steps']} | {fmt_time(r['heyoka']['time_s'])} "
+            f"| {r['heyoka']['steps']} |"
+        )
+    lines.append("")
+    lines.append(
+        "Tolerance: slope of log(RHS evaluations) against log(rtol), over rtol 1e-5..1e-14:"
+    )
+    lines.append("")
+    lines.append("| variant, method | slope | order estimate -1/slope |")
+    lines.append("|---|---|---|")
+    for key, r in results["order_fits"].items():
+        lines.append(f"| {key} | {r['slope']:.3f} | {r['order_estimate']:.1f} |")
+    lines.append("")
+    return lines
 
 
 def ratio_text(r: float | None) -> str:
@@ -660,6 +764,9 @@ def main() -> None:
         variant = {"t_end": prob.t_end, "omega": prob.omega, "rows": rows}
         variant["targets"] = targets(variant, tiny)
         results["variants"][name] = variant
+    if "A" in args.variants:
+        results["scaling"] = scaling(quick)
+        results["order_fits"] = order_fits(results)
     results["load_average_end"] = load_average()
     results["run_seconds"] = time.perf_counter() - started
     args.output.mkdir(parents=True, exist_ok=True)

@@ -82,10 +82,13 @@ class Problem:
         return self.params.k
 
 
-def problem(name: str) -> Problem:
-    """The variant `name` ("A", "B" or "C") of the benchmark problem."""
+def problem(name: str, k: float | None = None, orbits: float = ORBITS) -> Problem:
+    """The variant `name` ("A", "B" or "C") of the benchmark problem.
+
+    `k` (another stiffness, for the scaling study) and `orbits` (another span) change it.
+    """
     v = VARIANTS[name]
-    p = ss.Params(gm=GM, m1=M1, m2=M2, l=L, k=v["k"], mu=v["mu"])
+    p = ss.Params(gm=GM, m1=M1, m2=M2, l=L, k=v["k"] if k is None else k, mu=v["mu"])
     eq = ss.radial(p, r1=R1)
     total = M1 + M2
     dv = np.array(DV2)
@@ -95,7 +98,7 @@ def problem(name: str) -> Problem:
     rel = eq.relative_state().perturbed(delta)
     relative0 = np.array(rel.array, dtype=np.float64)
     absolute0 = nearest_doubles(absolute_real128(relative0))
-    t_end = ORBITS * 2.0 * math.pi / eq.omega
+    t_end = orbits * 2.0 * math.pi / eq.omega
     return Problem(name, p, eq.omega, t_end, relative0, absolute0)
 
 
