@@ -584,7 +584,8 @@ def scaling_markdown(results: dict[str, Any]) -> list[str]:
     )
     lines.append("")
     lines.append(
-        "| k (kg/s^2) | extension period 2 pi / (k/m_red + 3 w^2)^(1/2) (s) | dop853 time | dop853 steps | dopri5 time "
+        "| k (kg/s^2) | extension period 2 pi / (k/m_red + 3 w^2)^(1/2) (s) | dop853 time "
+        "| dop853 steps | dopri5 time "
         "| dopri5 steps | heyoka time | heyoka steps |"
     )
     lines.append("|---|---|---|---|---|---|---|---|")

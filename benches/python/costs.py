@@ -54,9 +54,13 @@ def main() -> None:
             model = "inertial" if inertial else "relative"
 
             def run(
-                y0: object = y0, kw: dict = kw, model: str = model, p: ss.Params = prob.params
+                y0: object = y0,
+                kw: dict = kw,
+                model: str = model,
+                p: ss.Params = prob.params,
+                t1: float = prob.t_end,
             ) -> ss.Solution:
-                return ss.simulate(p, y0, (0.0, end[0]), t_eval=end, model=model, **kw)
+                return ss.simulate(p, y0, (0.0, t1), t_eval=[t1], model=model, **kw)
 
             sol = run()
             t = median_time(run)
