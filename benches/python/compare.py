@@ -411,8 +411,8 @@ def time_at(points: list[tuple[float, float]], target: float) -> dict[str, Any]:
     """
     f = front(points)
     if not f or f[-1][0] > target:
-        best = f[-1][0] if f else None
-        return {"time": None, "kind": "unreachable", "best_error": best}
+        best = f[-1] if f else (None, None)
+        return {"time": None, "kind": "unreachable", "best_error": best[0], "best_time": best[1]}
     if f[0][0] <= target:
         return {"time": f[0][1], "kind": "bounded", "best_error": f[-1][0]}
     for (e0, t0), (e1, t1) in zip(f, f[1:]):
@@ -432,43 +432,49 @@ def curves(results: dict[str, Any]) -> dict[str, list[tuple[float, float]]]:
     return pts
 
 
+def ratio_of(ours: dict[str, Any], theirs: dict[str, Any], goal: float, speedup: bool) -> dict:
+    """springsat's time over the other's (or the other's over springsat's for a speed-up).
+
+    When the other method never reaches the error but springsat does, the ratio is taken
+    against the other's most accurate run, which is still less accurate: the other would
+    need more than that time, so the time ratio is an upper bound (a speed-up, a lower
+    bound), and ``met`` is None (not applicable).
+    """
+    out: dict[str, Any] = {"springsat_s": ours, "other_s": theirs, "goal": goal}
+    a, b = ours["time"], theirs["time"]
+    if a is not None and b is None and theirs.get("best_time"):
+        b = theirs["best_time"]
+        out["against"] = "the other's most accurate run (it never reaches this error)"
+        met = None
+    else:
+        met = False
+    if a is None or b is None:
+        out["ratio"] = None
+        out["met"] = False
+        return out
+    ratio = b / a if speedup else a / b
+    out["ratio"] = ratio
+    if met is None:
+        out["met"] = None
+    else:
+        out["met"] = ratio >= goal if speedup else ratio <= goal
+    return out
+
+
 def targets(variant: dict[str, Any], overhead_us: float) -> dict[str, Any]:
     pts = curves(variant)
     out: dict[str, Any] = {}
     for e in (1e-6, 1e-8):
         ours = time_at(pts["springsat best"], e)
-        theirs = time_at(pts["heyoka scalar"], e)
-        ratio = ours["time"] / theirs["time"] if ours["time"] and theirs["time"] else None
-        out[f"vs_heyoka_{e:g}"] = {
-            "springsat_s": ours,
-            "heyoka_s": theirs,
-            "ratio": ratio,
-            "target": 0.5,
-            "met": ratio is not None and ratio <= 0.5,
-        }
+        out[f"vs_heyoka_{e:g}"] = ratio_of(ours, time_at(pts["heyoka scalar"], e), 0.5, False)
     ours = time_at(pts["springsat best"], 1e-11)
-    heyoka8 = time_at(pts["heyoka scalar"], 1e-8)
-    ratio = ours["time"] / heyoka8["time"] if ours["time"] and heyoka8["time"] else None
-    out["1e-11_vs_heyoka_1e-8"] = {
-        "springsat_s": ours,
-        "heyoka_1e-8_s": heyoka8,
-        "ratio": ratio,
-        "target": 2.0,
-        "met": ratio is not None and ratio <= 2.0,
+    out["1e-11_vs_heyoka_1e-8"] = ratio_of(ours, time_at(pts["heyoka scalar"], 1e-8), 2.0, False)
+    out["vs_scipy_DOP853"] = {
+        f"{e:g}": ratio_of(
+            time_at(pts["springsat best"], e), time_at(pts["scipy DOP853"], e), 1000.0, True
+        )
+        for e in (1e-6, 1e-8)
     }
-    scipy_best = {}
-    for e in (1e-6, 1e-8):
-        ours = time_at(pts["springsat best"], e)
-        theirs = time_at(pts["scipy DOP853"], e)
-        speedup = theirs["time"] / ours["time"] if ours["time"] and theirs["time"] else None
-        scipy_best[f"{e:g}"] = {
-            "springsat_s": ours,
-            "scipy_s": theirs,
-            "speedup": speedup,
-            "target": 1000.0,
-            "met": speedup is not None and speedup >= 1000.0,
-        }
-    out["vs_scipy_DOP853"] = scipy_best
     out["call_overhead_us"] = {"value": overhead_us, "target": 10.0, "met": overhead_us < 10.0}
     return out
 
@@ -523,27 +529,27 @@ def markdown(results: dict[str, Any]) -> str:
     for name, variant in results["variants"].items():
         t = variant["targets"]
         for e in ("1e-06", "1e-08"):
-            x = t[f"vs_heyoka_{e}"]
             lines.append(
-                f"| {name} | time to separation error {e} m vs heyoka scalar "
-                f"| {fmt_time(x['springsat_s']['time'])} ({x['springsat_s']['kind']}) "
-                f"| {fmt_time(x['heyoka_s']['time'])} ({x['heyoka_s']['kind']}) "
-                f"| {ratio_text(x['ratio'])} | <= 0.5x | {yes(x['met'])} |"
+                target_row(
+                    name,
+                    f"time to separation error {e} m vs heyoka scalar",
+                    t[f"vs_heyoka_{e}"],
+                    "<= 0.5x",
+                )
             )
-        x = t["1e-11_vs_heyoka_1e-8"]
         lines.append(
-            f"| {name} | separation error 1e-11 m, time vs heyoka's for 1e-8 m "
-            f"| {fmt_time(x['springsat_s']['time'])} ({x['springsat_s']['kind']}; best "
-            f"{x['springsat_s']['best_error']:.1e} m) "
-            f"| {fmt_time(x['heyoka_1e-8_s']['time'])} ({x['heyoka_1e-8_s']['kind']}) "
-            f"| {ratio_text(x['ratio'])} | <= 2x | {yes(x['met'])} |"
+            target_row(
+                name,
+                "separation error 1e-11 m: its time vs heyoka's time for 1e-8 m",
+                t["1e-11_vs_heyoka_1e-8"],
+                "<= 2x",
+            )
         )
         for e, x in t["vs_scipy_DOP853"].items():
             lines.append(
-                f"| {name} | speed-up over scipy DOP853 at separation error {e} m "
-                f"| {fmt_time(x['springsat_s']['time'])} "
-                f"| {fmt_time(x['scipy_s']['time'])} ({x['scipy_s']['kind']}) "
-                f"| {ratio_text(x['speedup'])} | >= 1000x | {yes(x['met'])} |"
+                target_row(
+                    name, f"speed-up over scipy DOP853 at separation error {e} m", x, ">= 1000x"
+                )
             )
     o = results["call_overhead"]
     tiny = o["simulate rk4, one step (dt = 1 s), every step output"]["median_us"]
@@ -608,6 +614,26 @@ def scaling_markdown(results: dict[str, Any]) -> list[str]:
         lines.append(f"| {key} | {r['slope']:.3f} | {r['order_estimate']:.1f} |")
     lines.append("")
     return lines
+
+
+def point_text(x: dict[str, Any]) -> str:
+    if x["time"] is not None:
+        return f"{fmt_time(x['time'])} ({x['kind']})"
+    if x.get("best_error") is None:
+        return "-"
+    return f"never (best {x['best_error']:.1e} m in {fmt_time(x['best_time'])})"
+
+
+def target_row(name: str, what: str, x: dict[str, Any], goal: str) -> str:
+    met = x["met"]
+    verdict = "n/a" if met is None else yes(met)
+    ratio = ratio_text(x["ratio"])
+    if "against" in x and x["ratio"] is not None:
+        ratio += " vs its best run"
+    return (
+        f"| {name} | {what} | {point_text(x['springsat_s'])} | {point_text(x['other_s'])} "
+        f"| {ratio} | {goal} | {verdict} |"
+    )
 
 
 def ratio_text(r: float | None) -> str:
