@@ -736,6 +736,8 @@ def machine() -> dict[str, str]:
         "scipy": scipy.__version__,
         "heyoka": hy.__version__,
         "springsat": ss.__version__,
+        "springsat_module": ss.__file__,
+        "git_head": run(["git", "-C", str(HERE), "rev-parse", "HEAD"]).strip(),
         "platform": platform.platform(),
     }
 
