@@ -25,7 +25,8 @@ What is timed:
   the same start in one SIMD batch; the time reported is per trajectory, total / 4).
 
 Writes results.json, results.md (the work-precision tables and the targets of issue 6) and
-work_precision.png beside this file. ``--quick`` is a smoke run of a few seconds.
+work_precision.png beside this file. ``--quick`` is a smoke run of about ten seconds, which
+writes them to quick/ beside this file instead (not committed).
 """
 
 from __future__ import annotations
@@ -747,9 +748,16 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="a smoke run of a few seconds")
     parser.add_argument("--variants", default="ABC", help="which variants (default ABC)")
     parser.add_argument("--rounds", type=int, default=None, help="interleaved timing rounds")
-    parser.add_argument("--output", type=Path, default=HERE, help="directory of the outputs")
+    parser.add_argument(
+        "--output",
+        type=Path,
+        default=None,
+        help="directory of the outputs (default: beside this file; quick/ there with --quick)",
+    )
     args = parser.parse_args()
     quick = args.quick
+    if args.output is None:
+        args.output = HERE / "quick" if quick else HERE
     rounds = args.rounds or (2 if quick else 5)
     round_budget = 0.01 if quick else 0.06
     max_total = 0.5 if quick else 8.0
