@@ -297,7 +297,7 @@ def measure(configs: list[Config], rounds: int, round_budget: float, max_total: 
 
 
 def call_overhead(repeats: int) -> dict[str, Any]:
-    """Wall time of tiny springsat calls (one step), median over batches of calls."""
+    """Wall time of tiny springsat calls (one step): median over batches of 100 calls."""
     prob = problem("A")
     p = prob.params
     rel = ss.RelativeState(prob.relative0)
@@ -319,16 +319,21 @@ def call_overhead(repeats: int) -> dict[str, Any]:
     }
     out: dict[str, Any] = {}
     batch = 100
-    for name, f in calls.items():
+    rounds = 5
+    per_call: dict[str, list[float]] = {name: [] for name in calls}
+    for f in calls.values():
         for _ in range(batch):
             f()
-        per_call = []
-        for _ in range(max(1, repeats // batch)):
-            t0 = time.perf_counter()
-            for _ in range(batch):
-                f()
-            per_call.append((time.perf_counter() - t0) / batch)
-        out[name] = {"median_us": statistics.median(per_call) * 1e6, "calls": batch * len(per_call)}
+    # Interleaved rounds over the kinds of call, so that a transient hits all of them.
+    for _ in range(rounds):
+        for name, f in calls.items():
+            for _ in range(max(1, repeats // (batch * rounds))):
+                t0 = time.perf_counter()
+                for _ in range(batch):
+                    f()
+                per_call[name].append((time.perf_counter() - t0) / batch)
+    for name, samples in per_call.items():
+        out[name] = {"median_us": statistics.median(samples) * 1e6, "calls": batch * len(samples)}
     sol = ss.simulate(p, rel, (0.0, 1.0), method="rk4", dt=1.0)
     out["steps_of_the_tiny_call"] = sol.naccepted
     return out
