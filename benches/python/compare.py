@@ -276,10 +276,20 @@ def load_average() -> float:
 
 
 def measure(configs: list[Config], rounds: int, round_budget: float, max_total: float) -> None:
-    """Median timings in interleaved rounds (a warm-up run calibrates each config)."""
-    for c in configs:
+    """Median timings in interleaved rounds (a warm-up run calibrates each config).
+
+    A configuration whose run fails (springsat reports, for example, that the absolute
+    formulation at a loose tolerance let the separation pass through zero) is reported and
+    dropped from ``configs``: a failed run has no error to plot.
+    """
+    for c in list(configs):
         t0 = time.perf_counter()
-        c.run()
+        try:
+            c.run()
+        except RuntimeError as failure:
+            print(f"dropped: {failure}")
+            configs.remove(c)
+            continue
         first = time.perf_counter() - t0
         # Repeats per round such that one round of this config costs about round_budget,
         # and all rounds together at most max_total (but at least one run per round).
