@@ -81,9 +81,9 @@ fn the_separation_stays_at_the_radial_equilibrium_for_any_stiffness() {
             inertial / unit,
             eq.extension
         );
-        // Measured: 76 to 2826 ulps of the 2 m separation (at most 1.3e-12 m) for the
+        // Measured: 113 to 2388 ulps of the 2 m separation (at most 1.1e-12 m) for the
         // relative formulation, a random walk of the undamped spring mode driven by
-        // rounding; 1e8 to 2e11 ulps (4e-8 to 9e-5 m) for the absolute one.
+        // rounding; 6e7 to 2e11 ulps (3e-8 to 8e-5 m) for the absolute one.
         assert!(
             relative < 1e4 * unit,
             "k = {k:e}: {:.0} ulps",
