@@ -217,27 +217,44 @@ impl OdeSystem<1> for Quadrature {
     }
 }
 
-#[test]
-fn the_continuous_extension_is_exact_for_quartics() {
+/// Integrates `y' = p(t)`, `y(0) = 0` over [0, 2] in steps of 0.7 with a dense solution and
+/// checks the interpolant against the exact `y` at 41 times: an extension of order `q` is
+/// exact (to rounding) for polynomials `y` of degree `q`.
+fn assert_dense_output_exact<I: Integrator<1>>(
+    make: impl Fn(AdaptiveOptions<1>) -> I,
+    system: &impl OdeSystem<1>,
+    exact: impl Fn(f64) -> f64,
+    tolerance: f64,
+) {
     let options = AdaptiveOptions {
         dense: true,
         first_step: Some(0.7),
         max_step: Some(0.7),
         ..AdaptiveOptions::with_tolerances(1e-3, 1e-3)
     };
-    let solution = Dopri5::new(options)
-        .solve(&Quadrature, (0.0, 2.0), [0.0], &Output::Steps, &[])
+    let solution = make(options)
+        .solve(system, (0.0, 2.0), [0.0], &Output::Steps, &[])
         .unwrap();
     let dense = solution.dense.unwrap();
     for i in 0..=40 {
         let t = 0.05 * f64::from(i);
-        let exact = t.powi(4) - t.powi(3) + t * t - t;
+        let expected = exact(t);
         let y = dense.evaluate(t).unwrap()[0];
         assert!(
-            (y - exact).abs() < 1e-14 * (1.0 + exact.abs()),
-            "t = {t}: {y} vs {exact}"
+            (y - expected).abs() < tolerance * (1.0 + expected.abs()),
+            "t = {t}: {y} vs {expected}"
         );
     }
+}
+
+#[test]
+fn the_continuous_extension_is_exact_for_quartics() {
+    assert_dense_output_exact(
+        Dopri5::new,
+        &Quadrature,
+        |t| t.powi(4) - t.powi(3) + t * t - t,
+        1e-14,
+    );
 }
 
 #[test]
@@ -830,25 +847,7 @@ impl OdeSystem<1> for Septic {
 
 #[test]
 fn the_dop853_extension_is_exact_for_degree_seven() {
-    let options = AdaptiveOptions {
-        dense: true,
-        first_step: Some(0.7),
-        max_step: Some(0.7),
-        ..AdaptiveOptions::with_tolerances(1e-3, 1e-3)
-    };
-    let solution = Dop853::new(options)
-        .solve(&Septic, (0.0, 2.0), [0.0], &Output::Steps, &[])
-        .unwrap();
-    let dense = solution.dense.unwrap();
-    for i in 0..=40 {
-        let t = 0.05 * f64::from(i);
-        let exact = t.powi(7) - t.powi(3) + t;
-        let y = dense.evaluate(t).unwrap()[0];
-        assert!(
-            (y - exact).abs() < 1e-13 * (1.0 + exact.abs()),
-            "t = {t}: {y} vs {exact}"
-        );
-    }
+    assert_dense_output_exact(Dop853::new, &Septic, |t| t.powi(7) - t.powi(3) + t, 1e-13);
 }
 
 #[test]

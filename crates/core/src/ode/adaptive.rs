@@ -7,6 +7,54 @@ use super::settings::{AdaptiveOptions, Output, PiController, validate_problem};
 use super::solution::{Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant};
 use crate::error::{Error, Result};
 
+/// The constructors and the [`super::Integrator`] impl of an adaptive method `$method<N>`
+/// (a struct with one field, `options: AdaptiveOptions<N>`) driven by the pair `$pair<N>`
+/// (which has `fn new() -> Self`): the same for every embedded pair.
+macro_rules! adaptive_method {
+    ($method:ident, $pair:ident) => {
+        impl<const N: usize> $method<N> {
+            /// The integrator with these options.
+            pub fn new(options: AdaptiveOptions<N>) -> Self {
+                Self { options }
+            }
+
+            /// The integrator with tolerances `rtol` (dimensionless) and `atol` (units of
+            /// `y`), other options at their defaults.
+            pub fn with_tolerances(
+                rtol: impl Into<Tolerance<N>>,
+                atol: impl Into<Tolerance<N>>,
+            ) -> Self {
+                Self::new(AdaptiveOptions::with_tolerances(rtol, atol))
+            }
+        }
+
+        impl<const N: usize> Integrator<N> for $method<N> {
+            fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
+                &self,
+                system: &S,
+                t_span: (f64, f64),
+                y0: [f64; N],
+                output: &Output,
+                events: &[Event<N>],
+                interrupt: &mut dyn FnMut() -> bool,
+            ) -> Result<Solution<N>> {
+                let mut pair = $pair::<N>::new();
+                integrate(
+                    &mut pair,
+                    &self.options,
+                    system,
+                    t_span,
+                    y0,
+                    output,
+                    events,
+                    interrupt,
+                )
+            }
+        }
+    };
+}
+pub(crate) use adaptive_method;
+
 /// How often (in step attempts) the step loop asks whether to stop.
 pub(crate) const INTERRUPT_INTERVAL: usize = 64;
 

@@ -3,7 +3,7 @@
 //! stages, an error estimate that blends a fifth- and a third-order one, and a seventh-order
 //! continuous extension that costs three more stages per step when it is used.
 
-use super::adaptive::{EmbeddedPair, Weights, compensated_sum, integrate};
+use super::adaptive::{EmbeddedPair, Weights, adaptive_method, compensated_sum, integrate};
 use super::events::Event;
 use super::settings::{AdaptiveOptions, Output, PiController, Tolerance};
 use super::solution::{InterpolantKind, Solution, StepInterpolant};
@@ -232,42 +232,7 @@ pub struct Dop853<const N: usize> {
     pub options: AdaptiveOptions<N>,
 }
 
-impl<const N: usize> Dop853<N> {
-    /// The integrator with these options.
-    pub fn new(options: AdaptiveOptions<N>) -> Self {
-        Self { options }
-    }
-
-    /// The integrator with tolerances `rtol` (dimensionless) and `atol` (units of `y`),
-    /// other options at their defaults.
-    pub fn with_tolerances(rtol: impl Into<Tolerance<N>>, atol: impl Into<Tolerance<N>>) -> Self {
-        Self::new(AdaptiveOptions::with_tolerances(rtol, atol))
-    }
-}
-
-impl<const N: usize> Integrator<N> for Dop853<N> {
-    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
-        &self,
-        system: &S,
-        t_span: (f64, f64),
-        y0: [f64; N],
-        output: &Output,
-        events: &[Event<N>],
-        interrupt: &mut dyn FnMut() -> bool,
-    ) -> Result<Solution<N>> {
-        let mut pair = Stages::<N>::new();
-        integrate(
-            &mut pair,
-            &self.options,
-            system,
-            t_span,
-            y0,
-            output,
-            events,
-            interrupt,
-        )
-    }
-}
+adaptive_method!(Dop853, Stages);
 
 /// The sixteen stages of the step being attempted and, once accepted, interpolated.
 struct Stages<const N: usize> {

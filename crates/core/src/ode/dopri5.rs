@@ -2,7 +2,7 @@
 //! stages with the last reused as the next step's first (FSAL), local extrapolation (the
 //! fifth-order solution is propagated), and its fourth-order continuous extension.
 
-use super::adaptive::{EmbeddedPair, Weights, compensated_sum, integrate};
+use super::adaptive::{EmbeddedPair, Weights, adaptive_method, compensated_sum, integrate};
 use super::events::Event;
 use super::settings::{AdaptiveOptions, Output, Tolerance};
 use super::solution::{InterpolantKind, Solution, StepInterpolant};
@@ -88,42 +88,7 @@ pub struct Dopri5<const N: usize> {
     pub options: AdaptiveOptions<N>,
 }
 
-impl<const N: usize> Dopri5<N> {
-    /// The integrator with these options.
-    pub fn new(options: AdaptiveOptions<N>) -> Self {
-        Self { options }
-    }
-
-    /// The integrator with tolerances `rtol` (dimensionless) and `atol` (units of `y`),
-    /// other options at their defaults.
-    pub fn with_tolerances(rtol: impl Into<Tolerance<N>>, atol: impl Into<Tolerance<N>>) -> Self {
-        Self::new(AdaptiveOptions::with_tolerances(rtol, atol))
-    }
-}
-
-impl<const N: usize> Integrator<N> for Dopri5<N> {
-    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
-        &self,
-        system: &S,
-        t_span: (f64, f64),
-        y0: [f64; N],
-        output: &Output,
-        events: &[Event<N>],
-        interrupt: &mut dyn FnMut() -> bool,
-    ) -> Result<Solution<N>> {
-        let mut pair = Stages::<N>::new();
-        integrate(
-            &mut pair,
-            &self.options,
-            system,
-            t_span,
-            y0,
-            output,
-            events,
-            interrupt,
-        )
-    }
-}
+adaptive_method!(Dopri5, Stages);
 
 /// Stages 2 to 7 of the step being attempted.
 struct Stages<const N: usize> {
