@@ -891,3 +891,85 @@ fn a_long_span_does_not_forbid_short_steps_near_its_start() {
     );
     assert!(max_error(&solution.t, &solution.y) < 1e-11);
 }
+
+#[test]
+fn backward_integration_keeps_events_output_times_and_the_dense_solution() {
+    // From t = 0 back to t = -10: x = cos t falls through zero (as the integration proceeds
+    // towards negative times) at -pi/2 - 2 n pi... and rises at -3 pi/2 - 2 n pi.
+    let events = [
+        Event::new("x falls", |_, y: &[f64; 2]| y[0]).direction(Direction::Falling),
+        Event::new("x rises", |_, y: &[f64; 2]| y[0]).direction(Direction::Rising),
+    ];
+    let times: Vec<f64> = (0..=20).map(|i| -0.5 * f64::from(i)).collect();
+    for dense in [false, true] {
+        let options = AdaptiveOptions {
+            dense,
+            ..AdaptiveOptions::with_tolerances(1e-12, 1e-12)
+        };
+        let solutions = [
+            Dopri5::new(options.clone()).solve(
+                &Oscillator,
+                (0.0, -10.0),
+                [1.0, 0.0],
+                &Output::Times(times.clone()),
+                &events,
+            ),
+            Dop853::new(options).solve(
+                &Oscillator,
+                (0.0, -10.0),
+                [1.0, 0.0],
+                &Output::Times(times.clone()),
+                &events,
+            ),
+        ];
+        for solution in solutions {
+            let solution = solution.unwrap();
+            assert_eq!(solution.status, Status::Finished);
+            assert_eq!(solution.t, times);
+            assert!(max_error(&solution.t, &solution.y) < 1e-10);
+            let falls: Vec<f64> = solution
+                .events
+                .iter()
+                .filter(|e| e.index == 0)
+                .map(|e| e.t)
+                .collect();
+            let rises: Vec<f64> = solution
+                .events
+                .iter()
+                .filter(|e| e.index == 1)
+                .map(|e| e.t)
+                .collect();
+            assert_eq!(falls.len(), 2, "{falls:?}");
+            assert_eq!(rises.len(), 1, "{rises:?}");
+            assert!(
+                (falls[0] + PI / 2.0).abs() < 1e-10
+                    && (falls[1] + PI / 2.0 + 2.0 * PI).abs() < 1e-10
+            );
+            assert!((rises[0] + 3.0 * PI / 2.0).abs() < 1e-10);
+            // In the order of integration: decreasing times.
+            assert!(solution.events.windows(2).all(|w| w[0].t >= w[1].t));
+            if dense {
+                let d = solution.dense.as_ref().unwrap();
+                assert_eq!(d.span(), Some((0.0, -10.0)));
+                for t in [-0.3, -4.1, -9.99] {
+                    assert!(
+                        max_error(&[t], &[d.evaluate(t).unwrap()]) < 1e-10,
+                        "t = {t}"
+                    );
+                }
+                assert!(d.evaluate(0.1).is_none() && d.evaluate(-10.1).is_none());
+            }
+        }
+    }
+    let rk4 = Rk4::new(0.01)
+        .solve(
+            &Oscillator,
+            (0.0, -10.0),
+            [1.0, 0.0],
+            &Output::Times(times.clone()),
+            &events,
+        )
+        .unwrap();
+    assert_eq!(rk4.t, times);
+    assert_eq!(rk4.events.len(), 3);
+}
