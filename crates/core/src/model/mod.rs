@@ -7,12 +7,14 @@
 //!   computed without cancellation, so that the separation keeps its digits.
 
 mod attitude;
+mod deviation;
 mod inertial;
 mod invariants;
 mod relative;
 mod rotating;
 
 pub use attitude::{Attitude, attitude};
+pub use deviation::Deviation;
 pub use inertial::Inertial;
 pub use invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};
 pub use relative::{Relative, RelativeState, tidal_difference};

@@ -106,7 +106,7 @@ pub fn tidal_difference(a: &Vector3<f64>, d: &Vector3<f64>) -> Vector3<f64> {
 
 /// [`tidal_difference`] and `1/|a|^3`, which the centre of mass's gravity reuses.
 #[inline(always)]
-fn tidal_difference_and_base(a: &Vector3<f64>, d: &Vector3<f64>) -> (Vector3<f64>, f64) {
+pub(crate) fn tidal_difference_and_base(a: &Vector3<f64>, d: &Vector3<f64>) -> (Vector3<f64>, f64) {
     let a2 = a.norm_squared();
     let a_norm = a2.sqrt();
     let inv_a2 = 1.0 / a2;
