@@ -93,3 +93,62 @@ fn the_separation_keeps_a_few_ulps_at_the_radial_equilibrium() {
         assert!(relative > 10.0 * separation.max(unit), "k = {k:e}");
     }
 }
+
+#[test]
+fn a_perturbed_motion_is_the_relative_formulations_motion() {
+    // Away from the reference the deviation formulation must be the same equations: start
+    // 1 cm and 1 mm/s off the radial motion (with friction), integrate both for an orbit.
+    let params = Params {
+        k: 0.07,
+        mu: 0.01,
+        ..Params::default()
+    };
+    let eq = radial(&params, R1).unwrap();
+    let model = Deviation::around(params, &eq);
+    let mut start = eq.relative_state();
+    start.separation += nalgebra::Vector3::new(0.01, -0.005, 0.002);
+    start.separation_velocity += nalgebra::Vector3::new(-0.001, 0.0005, 0.0003);
+    let state = start.to_state(&params);
+    let y_dev = model.state_from_inertial(0.0, &state);
+    let relative = Relative::new(params);
+    let y_rel = start.to_flat();
+    let span = 2.0 * std::f64::consts::PI / eq.omega;
+    let rtol = 1e-12;
+    let times = output_times(span);
+    let dev = Dop853::new(AdaptiveOptions::with_tolerances(
+        rtol,
+        model.tolerances(rtol, &y_dev),
+    ))
+    .solve(&model, (0.0, span), y_dev, &times, &[])
+    .unwrap();
+    let scales = springsat::model::Model::state_scales(&relative, &y_rel);
+    let rel = Dop853::new(AdaptiveOptions::with_tolerances(
+        rtol,
+        Tolerance::PerComponent(scales.map(|s| rtol * s)),
+    ))
+    .solve(&relative, (0.0, span), y_rel, &times, &[])
+    .unwrap();
+    let mut worst_separation = 0.0f64;
+    let mut worst_com = 0.0f64;
+    for ((&t, a), b) in dev.t.iter().zip(&dev.y).zip(&rel.y) {
+        let s = model.relative_state(t, a);
+        let d = nalgebra::Vector3::new(b[3], b[4], b[5]);
+        let com = nalgebra::Vector3::new(b[0], b[1], b[2]);
+        worst_separation = worst_separation.max((s.separation - d).norm());
+        worst_com = worst_com.max((s.com - com).norm());
+    }
+    println!(
+        "perturbed: separation gap {worst_separation:e} m, centre of mass gap {worst_com:e} m"
+    );
+    // Both keep the separation to about rtol of its 2 m per step over some 3000 steps, and
+    // the centre of mass to rtol of its 7e6 m: a few hundred times that, at most.
+    assert!(worst_separation < 1e3 * rtol * 2.0, "{worst_separation:e}");
+    assert!(worst_com < 1e3 * rtol * 7e6, "{worst_com:e}");
+    // The motion is far from the reference: a wrong equation would show.
+    let moved = dev
+        .y
+        .iter()
+        .map(|y| (y[3] * y[3] + y[4] * y[4] + y[5] * y[5]).sqrt())
+        .fold(0.0, f64::max);
+    assert!(moved > 0.005, "{moved}");
+}
