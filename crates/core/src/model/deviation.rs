@@ -1,7 +1,7 @@
 use nalgebra::Vector3;
 
-use super::relative::tidal_difference_and_base;
-use super::{Coefficients, RelativeState, check_separation_step, norm3};
+use super::relative::{centre_of_mass_scales, tidal_difference_and_base};
+use super::{Coefficients, RelativeState, check_separation_step};
 use crate::equilibria::Equilibrium;
 use crate::ode::{OdeSystem, Tolerance};
 use crate::params::Params;
@@ -163,13 +163,8 @@ impl Deviation {
     /// is what keeps the separation to a few ulps (measured: with a whole ulp instead of a
     /// 64th, up to 19 ulps over 10 orbits at k = 1e6).
     pub fn tolerances(&self, rtol: f64, y: &FlatState) -> Tolerance<12> {
-        let p = &self.params;
-        let orbit = norm3(y, 0);
-        let rate = (p.gm / (orbit * orbit * orbit)).sqrt();
-        let speed = norm3(y, 6).max(rate * orbit);
-        let size = p.l + self.extension.abs();
-        let m_red = p.reduced_mass();
-        let internal_rate = rate.max((p.k / m_red).sqrt()).max(p.mu / m_red);
+        let (orbit, speed, internal_rate) = centre_of_mass_scales(&self.params, y);
+        let size = self.params.l + self.extension.abs();
         let deviation = f64::EPSILON * size / 64.0;
         Tolerance::PerComponent(std::array::from_fn(|i| {
             [

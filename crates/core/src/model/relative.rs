@@ -121,6 +121,21 @@ pub(crate) fn tidal_difference_and_base(a: &Vector3<f64>, d: &Vector3<f64>) -> (
     ((d - growth * a) * inv_r1_cubed, inv_a3)
 }
 
+/// For a state `[R, ., V, .]`: the orbit's radius `|R|` (m), its speed `|V|`, at least the
+/// circular speed (m/s), and the fastest rate of the satellite's internal motion (1/s): the
+/// orbital rate `sqrt(GM/|R|^3)`, the spring's `sqrt(k/m_red)` or the friction's `mu/m_red`.
+pub(crate) fn centre_of_mass_scales(p: &Params, y: &FlatState) -> (f64, f64, f64) {
+    let orbit = norm3(y, 0);
+    let rate = (p.gm / (orbit * orbit * orbit)).sqrt();
+    let speed = norm3(y, 6).max(rate * orbit);
+    let m_red = p.reduced_mass();
+    (
+        orbit,
+        speed,
+        rate.max((p.k / m_red).sqrt()).max(p.mu / m_red),
+    )
+}
+
 /// The equations of motion in centre-of-mass and separation variables (inertial frame); state
 /// `[R, d, V, d']` of [`RelativeState`].
 ///
@@ -220,13 +235,8 @@ impl Model for Relative {
     /// error of about that rate times `e` in its velocity: a tighter velocity tolerance would
     /// ask the integrator to resolve its own rounding.
     fn state_scales(&self, y: &FlatState) -> [f64; 12] {
-        let p = &self.params;
-        let orbit = norm3(y, 0);
-        let rate = (p.gm / (orbit * orbit * orbit)).sqrt();
-        let speed = norm3(y, 6).max(rate * orbit);
-        let size = norm3(y, 3).max(p.l);
-        let m_red = p.reduced_mass();
-        let internal_rate = rate.max((p.k / m_red).sqrt()).max(p.mu / m_red);
+        let (orbit, speed, internal_rate) = centre_of_mass_scales(&self.params, y);
+        let size = norm3(y, 3).max(self.params.l);
         let size_rate = (size * internal_rate).max(norm3(y, 9));
         std::array::from_fn(|i| [orbit, size, speed, size_rate][i / 3])
     }

@@ -3,9 +3,9 @@
 
 use super::OdeSystem;
 use super::events::{Event, Recorder};
-use super::settings::{AdaptiveOptions, Output, PiController, validate_problem};
+use super::settings::{AdaptiveOptions, Output, PiController, validate_start};
 use super::solution::{Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant};
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// The constructors and the [`super::Integrator`] impl of an adaptive method `$method<N>`
 /// (a struct with one field, `options: AdaptiveOptions<N>`) driven by the pair `$pair<N>`
@@ -208,15 +208,9 @@ where
     P: EmbeddedPair<N, K>,
     S: OdeSystem<N> + ?Sized,
 {
-    validate_problem(t_span, &y0, output)?;
+    validate_start(system, t_span, &y0, output)?;
     let (t0, t_end) = t_span;
     let (rtol, atol) = options.validated(t_end - t0)?;
-    system
-        .check_state(t0, &y0)
-        .map_err(|reason| Error::InvalidState {
-            name: "y0".into(),
-            rule: reason,
-        })?;
     let weights = Weights { rtol, atol };
     let controller = options.controller.unwrap_or_else(P::default_controller);
     let direction = (t_end - t0).signum();

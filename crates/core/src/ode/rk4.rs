@@ -2,7 +2,7 @@
 
 use super::adaptive::{INTERRUPT_INTERVAL, compensated_sum};
 use super::events::{Event, Recorder};
-use super::settings::{Output, check_max_steps, validate_problem};
+use super::settings::{Output, check_max_steps, validate_start};
 use super::solution::{Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant};
 use super::{Integrator, OdeSystem};
 use crate::error::{Error, Result};
@@ -46,7 +46,7 @@ impl<const N: usize> Integrator<N> for Rk4 {
         events: &[Event<N>],
         interrupt: &mut dyn FnMut() -> bool,
     ) -> Result<Solution<N>> {
-        validate_problem(t_span, &y0, output)?;
+        validate_start(system, t_span, &y0, output)?;
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(Error::InvalidSetting {
                 name: "dt",
@@ -54,12 +54,6 @@ impl<const N: usize> Integrator<N> for Rk4 {
             });
         }
         check_max_steps(self.max_steps)?;
-        system
-            .check_state(t_span.0, &y0)
-            .map_err(|reason| Error::InvalidState {
-                name: "y0".into(),
-                rule: reason,
-            })?;
         let (t0, t_end) = t_span;
         let direction = (t_end - t0).signum();
         // Steps needed; a span a hair over a whole number of steps (by rounding) gets no

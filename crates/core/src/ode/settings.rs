@@ -245,6 +245,23 @@ pub(crate) fn check_max_steps(max_steps: usize) -> Result<()> {
     Ok(())
 }
 
+/// Checks the span, the output grid and the initial state, finite and inside `system`'s
+/// domain: what every integrator checks before its first step.
+pub(crate) fn validate_start<const N: usize, S: super::OdeSystem<N> + ?Sized>(
+    system: &S,
+    t_span: (f64, f64),
+    y0: &[f64; N],
+    output: &Output,
+) -> Result<()> {
+    validate_problem(t_span, y0, output)?;
+    system
+        .check_state(t_span.0, y0)
+        .map_err(|reason| Error::InvalidState {
+            name: "y0".into(),
+            rule: reason,
+        })
+}
+
 /// Checks the span, the initial state and the output grid that every integrator takes.
 pub(crate) fn validate_problem<const N: usize>(
     t_span: (f64, f64),
