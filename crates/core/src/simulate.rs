@@ -5,7 +5,10 @@
 //! which keeps the separation's digits: at 7000 km from the planet a 2 m satellite's
 //! separation is 3e-7 of its position, and absolute coordinates round it to about 1e-9 m
 //! per step, more than a stiff spring's extension. Use [`Formulation::Inertial`] (eq. 4) or
-//! [`Formulation::Rotating`] (eq. 20) to compare with the paper's equations as written.
+//! [`Formulation::Rotating`] (eq. 20) to compare with the paper's equations as written, and
+//! [`Formulation::Deviation`] for motions near a stationary motion when the last digits of
+//! the separation, the extension or the centre of mass matter (precision studies, stiff
+//! springs, soft springs whose stretch follows the orbit's radius).
 //!
 //! ```
 //! use springsat::{Initial, Method, Params, SimulationOptions, radial, simulate};
@@ -25,9 +28,12 @@
 //! # Ok::<(), springsat::Error>(())
 //! ```
 
+use crate::equilibria::Equilibrium;
 use crate::error::{Error, Result};
 use crate::frames::{inertial_to_rotating, rotating_to_inertial};
-use crate::model::{Attitude, Inertial, Model, Relative, RelativeState, Rotating, attitude};
+use crate::model::{
+    Attitude, Deviation, Inertial, Model, Relative, RelativeState, Rotating, attitude,
+};
 use crate::ode::settings::validate_problem;
 use crate::ode::{
     AdaptiveOptions, Direction, Dop853, Dopri5, Event, Integrator, Output, Rk4, Solution, Stats,
@@ -37,7 +43,7 @@ use crate::params::Params;
 use crate::state::{FlatState, State};
 
 /// Which equations of motion are integrated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Formulation {
     /// Centre of mass and separation in the inertial frame, with the difference of the two
     /// gravities computed without cancellation (the [`Relative`] model): the separation and
@@ -49,6 +55,16 @@ pub enum Formulation {
     /// Both points in axes turning about `Oz`, paper eq. (20) (the [`Rotating`] model); the
     /// rate is [`SimulationOptions::rotating_omega`].
     Rotating,
+    /// Centre of mass and separation as their deviations from a stationary motion (the
+    /// [`Deviation`] model around it), for motions near it: started on it, the separation
+    /// stays within a few ulps over 10 orbits for any stiffness from 1e-4 to 1e6 and the
+    /// centre of mass within an ulp of the orbit, where [`Formulation::Relative`] drifts by
+    /// hundreds to thousands of ulps. The tolerances apply to the deviations: the default
+    /// absolute tolerances are a 64th of an ulp of the orbit's radius and of the separation
+    /// ([`Deviation::tolerances`]), and `rtol` is relative to the deviations' size. Away
+    /// from the reference that is a tighter control than the relative formulation's, and
+    /// costs steps (measured: 3 times as many at rtol 1e-12, a metre off the radial motion).
+    Deviation(Equilibrium),
 }
 
 /// A frame in which states are given or returned.
@@ -116,8 +132,8 @@ impl BuiltinEvent {
         match self {
             BuiltinEvent::Impact => {
                 let surface = model.params().planet_radius;
-                Event::new(self.name(), move |_, y: &FlatState| {
-                    let (r1, r2) = model.radii(y);
+                Event::new(self.name(), move |t, y: &FlatState| {
+                    let (r1, r2) = model.radii(t, y);
                     r1.min(r2) - surface
                 })
                 .direction(Direction::Falling)
@@ -137,9 +153,11 @@ pub struct SimulationOptions {
     /// Relative tolerance of the adaptive methods (dimensionless); ignored by `Rk4`.
     pub rtol: f64,
     /// Absolute tolerance of the adaptive method in the units of the formulation's state
-    /// (`[R, d, V, d']` for [`Formulation::Relative`], `[r1, r2, v1, v2]` otherwise); `None`
-    /// takes `rtol` times the model's state scales at the start (for the relative model:
-    /// the orbit for `R, V`, the satellite's size for `d, d'`). Ignored by `Rk4`.
+    /// (`[R, d, V, d']` for [`Formulation::Relative`], their deviations for
+    /// [`Formulation::Deviation`], `[r1, r2, v1, v2]` otherwise); `None` takes `rtol` times the
+    /// model's state scales at the start (for the relative model: the orbit for `R, V`, the
+    /// satellite's size for `d, d'`), and for the deviation formulation a 64th of an ulp of
+    /// the reference's orbit and separation. Ignored by `Rk4`.
     pub atol: Option<Tolerance<12>>,
     /// First step of the adaptive method, s; `None` chooses it.
     pub first_step: Option<f64>,
@@ -202,6 +220,10 @@ pub struct Trajectory {
     /// Centre of mass and separation (inertial frame) at the same times, at the precision of
     /// the formulation integrated: full precision of the separation for the relative one.
     pub relative: Vec<RelativeState>,
+    /// The spring's extension `|d| - l` (m) at the same times, at the precision of the
+    /// formulation integrated: to an ulp of `|d|` for the relative one, to a fraction of it
+    /// from the deviation itself for [`Formulation::Deviation`].
+    pub extension: Vec<f64>,
     /// How the simulation ended.
     pub status: Status,
     /// What it cost.
@@ -213,7 +235,14 @@ pub struct Trajectory {
 impl Trajectory {
     /// Separation, extension, pitch and roll (and rates) at every output time.
     pub fn attitudes(&self, params: &Params) -> Vec<Attitude> {
-        self.relative.iter().map(|s| attitude(params, s)).collect()
+        self.relative
+            .iter()
+            .zip(&self.extension)
+            .map(|(s, &extension)| Attitude {
+                extension,
+                ..attitude(params, s)
+            })
+            .collect()
     }
 
     /// Whether the simulation reached the end of its span or a terminal event.
@@ -300,6 +329,20 @@ pub fn simulate_with_interrupt(
                 move |t, y| model.relative_state(t, y),
             )
         }
+        Formulation::Deviation(reference) => {
+            check_reference(&reference)?;
+            let model = Deviation::around(*params, &reference);
+            let y0 = model.state_from_relative(t0, &start.relative);
+            run(
+                model,
+                y0,
+                t_span,
+                &output,
+                options,
+                interrupt,
+                move |t, y| model.relative_state(t, y),
+            )
+        }
     }
 }
 
@@ -363,6 +406,29 @@ impl StartState {
     }
 }
 
+fn check_reference(eq: &Equilibrium) -> Result<()> {
+    let finite = eq.omega.is_finite()
+        && eq.extension.is_finite()
+        && eq
+            .com
+            .iter()
+            .chain(eq.separation_vector.iter())
+            .all(|v| v.is_finite());
+    let rule = if !finite {
+        "the reference's rate, centre of mass, separation and extension must be finite"
+    } else if eq.com.norm_squared() == 0.0 {
+        "the reference's centre of mass must not be at the planet's centre"
+    } else if eq.separation_vector.norm_squared() == 0.0 {
+        "the reference's separation must not be zero"
+    } else {
+        return Ok(());
+    };
+    Err(Error::InvalidSetting {
+        name: "formulation",
+        rule: rule.into(),
+    })
+}
+
 fn check_frame(name: &'static str, frame: Frame) -> Result<()> {
     match frame {
         Frame::Rotating { omega } if !omega.is_finite() => Err(Error::InvalidSetting {
@@ -420,9 +486,9 @@ where
     let events: Vec<Event<12>> = options.events.iter().map(|e| e.event(model)).collect();
     let solution = match options.method {
         Method::Dopri5 | Method::Dop853 => {
-            let atol = options.atol.unwrap_or_else(|| {
-                Tolerance::PerComponent(model.state_scales(&y0).map(|s| options.rtol * s))
-            });
+            let atol = options
+                .atol
+                .unwrap_or_else(|| model.default_atol(options.rtol, &y0));
             let adaptive = AdaptiveOptions {
                 rtol: Tolerance::Scalar(options.rtol),
                 atol,
@@ -504,6 +570,12 @@ fn trajectory<M: Model>(
             .iter()
             .zip(&solution.y)
             .map(|(&t, y)| relative_of(t, y))
+            .collect(),
+        extension: solution
+            .t
+            .iter()
+            .zip(&solution.y)
+            .map(|(&t, y)| model.extension(t, y))
             .collect(),
         t: solution.t,
         status: solution.status,

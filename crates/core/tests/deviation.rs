@@ -1,9 +1,9 @@
-//! The deviation formulation: the separation measured from a reference turning rigidly with
-//! the radial stationary motion keeps a few ulps over 10 orbits, where the relative
-//! formulation's stages round it to an ulp of |d| every time and drift by hundreds to
-//! thousands of ulps.
+//! The deviation formulation: the centre of mass and the separation measured from the radial
+//! stationary motion keep a few ulps over 10 orbits, where the relative formulation's stages
+//! round the separation to an ulp of |d| every time, its error control lets the centre of
+//! mass err by rtol |R|, and the separation drifts by hundreds to thousands of ulps.
 
-use springsat::model::{Deviation, Relative};
+use springsat::model::{Deviation, Model, Relative};
 use springsat::ode::{AdaptiveOptions, Dop853, Integrator, Output, Tolerance};
 use springsat::{Params, radial};
 
@@ -20,17 +20,17 @@ fn output_times(span: f64) -> Output {
     Output::Times(times)
 }
 
-/// Worst departure of `|d|` (m) and of the extension (m) from the equilibrium's over 10
-/// orbits, deviation formulation.
-fn deviation_drift(params: &Params) -> (f64, f64) {
+/// Worst departure of `|d|` (m), of the extension (m) and of the centre of mass (m) from the
+/// equilibrium's over 10 orbits, deviation formulation.
+fn deviation_drift(params: &Params) -> (f64, f64, f64) {
     let eq = radial(params, R1).unwrap();
     let model = Deviation::around(*params, &eq);
-    let y0 = model.start_at(&eq);
+    let y0 = model.start_at_reference();
     let span = 10.0 * 2.0 * std::f64::consts::PI / eq.omega;
     let rtol = 1e-13;
     let options = AdaptiveOptions {
         max_steps: 10_000_000,
-        ..AdaptiveOptions::with_tolerances(rtol, model.tolerances(rtol, &y0))
+        ..AdaptiveOptions::with_tolerances(rtol, model.tolerances())
     };
     let solution = Dop853::new(options)
         .solve(&model, (0.0, span), y0, &output_times(span), &[])
@@ -38,12 +38,14 @@ fn deviation_drift(params: &Params) -> (f64, f64) {
     assert!(solution.status.is_success(), "{}", solution.status);
     let mut separation = 0.0f64;
     let mut extension = 0.0f64;
+    let mut com = 0.0f64;
     for (&t, y) in solution.t.iter().zip(&solution.y) {
+        com = com.max((y[0] * y[0] + y[1] * y[1] + y[2] * y[2]).sqrt());
         separation =
             separation.max((model.relative_state(t, y).separation.norm() - eq.separation).abs());
         extension = extension.max((model.extension(t, y) - eq.extension).abs());
     }
-    (separation, extension)
+    (separation, extension, com)
 }
 
 /// The same for the relative formulation at the same rtol, for comparison.
@@ -70,21 +72,48 @@ fn relative_drift(params: &Params) -> f64 {
 
 #[test]
 fn the_separation_keeps_a_few_ulps_at_the_radial_equilibrium() {
-    for k in [1e-2, 1.0, 1e2, 1e4] {
+    for k in [1e-4, 1e-2, 1.0, 1e2, 1e4] {
+        keeps_a_few_ulps(k);
+    }
+}
+
+/// The stiffest spring of the issue: some 45 million steps, about a minute, so run on demand
+/// (`cargo test --release -p springsat --test deviation -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn the_separation_keeps_a_few_ulps_with_the_stiffest_spring() {
+    keeps_a_few_ulps(1e6);
+}
+
+fn keeps_a_few_ulps(k: f64) {
+    {
         let params = Params {
             k,
             ..Params::default()
         };
         let eq = radial(&params, R1).unwrap();
         let unit = ulp(eq.separation);
-        let (separation, extension) = deviation_drift(&params);
+        let (separation, extension, com) = deviation_drift(&params);
         let relative = relative_drift(&params);
         println!(
-            "k = {k:e}: deviation {:.0} ulps, extension error {:.1e} of it; relative {:.0} ulps",
+            "k = {k:e}: deviation {:.1} ulps, extension error {extension:.1e} m = {:.1e} of it \
+             ({:.0} of its ulps), centre of mass {com:.1e} m; relative {:.0} ulps",
             separation / unit,
             extension / eq.extension,
+            extension / ulp(eq.extension),
             relative / unit
         );
+        // The extension no worse than the separation, however small the extension (it is
+        // computed from the deviation, not from the rounded |d|): measured at 0.2 to 0.4 of
+        // an ulp of |d| for k >= 1e-2, which is the deviation's error control (a 64th of an
+        // ulp of |d| per step) accumulated over the steps.
+        assert!(
+            extension <= 4.0 * unit,
+            "k = {k:e}: extension error {extension:e} m"
+        );
+        // The centre of mass within an ulp of the orbit's radius (9.3e-10 m), where the
+        // relative formulation lets it err by rtol |R| = 7e-7 m.
+        assert!(com <= ulp(R1), "k = {k:e}: centre of mass off by {com:e} m");
         assert!(
             separation <= 4.0 * unit,
             "k = {k:e}: {:.0} ulps",
@@ -115,12 +144,9 @@ fn a_perturbed_motion_is_the_relative_formulations_motion() {
     let span = 2.0 * std::f64::consts::PI / eq.omega;
     let rtol = 1e-12;
     let times = output_times(span);
-    let dev = Dop853::new(AdaptiveOptions::with_tolerances(
-        rtol,
-        model.tolerances(rtol, &y_dev),
-    ))
-    .solve(&model, (0.0, span), y_dev, &times, &[])
-    .unwrap();
+    let dev = Dop853::new(AdaptiveOptions::with_tolerances(rtol, model.tolerances()))
+        .solve(&model, (0.0, span), y_dev, &times, &[])
+        .unwrap();
     let scales = springsat::model::Model::state_scales(&relative, &y_rel);
     let rel = Dop853::new(AdaptiveOptions::with_tolerances(
         rtol,

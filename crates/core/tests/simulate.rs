@@ -111,6 +111,117 @@ fn one_motion_agrees_in_every_formulation() {
 }
 
 #[test]
+fn the_deviation_formulation_is_the_relative_formulations_motion() {
+    // Near the radial stationary motion (the perturbed start is 1 m and 1 m/s off it in the
+    // centre of mass, tens of cm in the separation), with friction: both formulations
+    // integrate the same equations.
+    let p = params();
+    let eq = springsat::radial(&p, 7_000_002.0).unwrap();
+    let start = Initial::State {
+        frame: Frame::Inertial,
+        state: perturbed_start(&p),
+    };
+    let times: Vec<f64> = (0..=20).map(|i| 100.0 * f64::from(i)).collect();
+    let run = |formulation| {
+        let o = SimulationOptions {
+            t_eval: Some(times.clone()),
+            ..options(formulation)
+        };
+        let trajectory = simulate(&p, &start, (0.0, 2000.0), &o).unwrap();
+        assert_eq!(trajectory.status, Status::Finished);
+        trajectory
+    };
+    let relative = run(Formulation::Relative);
+    let deviation = run(Formulation::Deviation(eq));
+    let mut com_gap = 0.0f64;
+    let mut separation_gap = 0.0f64;
+    let mut extension_gap = 0.0f64;
+    for ((a, b), (xa, xb)) in relative
+        .relative
+        .iter()
+        .zip(&deviation.relative)
+        .zip(relative.extension.iter().zip(&deviation.extension))
+    {
+        com_gap = com_gap.max((a.com - b.com).norm());
+        separation_gap = separation_gap.max((a.separation - b.separation).norm());
+        extension_gap = extension_gap.max((xa - xb).abs());
+    }
+    println!(
+        "deviation vs relative: centre of mass {com_gap:e} m, separation {separation_gap:e} m, \
+         extension {extension_gap:e} m ({} vs {} steps)",
+        deviation.stats.accepted_steps, relative.stats.accepted_steps
+    );
+    // The relative run keeps the centre of mass to rtol |R| = 7e-6 m per step and the
+    // separation to rtol (|d| + l) = 4e-12 m per step, over a few hundred steps; the
+    // deviation run is far tighter on both: the gaps are the relative run's errors.
+    assert!(com_gap < 100.0 * 7e-6, "{com_gap:e}");
+    assert!(separation_gap < 1e3 * 4e-12, "{separation_gap:e}");
+    assert!(extension_gap <= separation_gap, "{extension_gap:e}");
+    // The deviation's own extension is the one its separation implies, to an ulp of |d|.
+    for (s, x) in deviation.relative.iter().zip(&deviation.extension) {
+        assert!((s.separation.norm() - p.l - x).abs() <= 4.0 * f64::EPSILON * 2.0);
+    }
+    let attitudes = deviation.attitudes(&p);
+    assert!(
+        attitudes
+            .iter()
+            .zip(&deviation.extension)
+            .all(|(a, x)| a.extension == *x)
+    );
+}
+
+#[test]
+fn on_a_stationary_motion_the_deviation_formulation_stays_to_a_few_ulps() {
+    // Through `simulate`: a stiff spring, 10 orbits on the radial stationary motion.
+    let p = Params {
+        k: 1e4,
+        ..Params::default()
+    };
+    let eq = springsat::radial(&p, 7_000_002.0).unwrap();
+    let period = 2.0 * PI / eq.omega;
+    let mut times: Vec<f64> = (0..=100)
+        .map(|i| 10.0 * period * f64::from(i) / 100.0)
+        .collect();
+    times[100] = 10.0 * period;
+    let o = SimulationOptions {
+        formulation: Formulation::Deviation(eq),
+        method: Method::Dop853,
+        rtol: 1e-13,
+        max_steps: 10_000_000,
+        t_eval: Some(times),
+        ..SimulationOptions::default()
+    };
+    let run = simulate(
+        &p,
+        &Initial::Relative(eq.relative_state()),
+        (0.0, 10.0 * period),
+        &o,
+    )
+    .unwrap();
+    assert_eq!(run.status, Status::Finished);
+    let ulp = f64::EPSILON * 2.0;
+    let separation = run
+        .relative
+        .iter()
+        .map(|s| (s.separation.norm() - eq.separation).abs())
+        .fold(0.0, f64::max);
+    let extension = run
+        .extension
+        .iter()
+        .map(|x| (x - eq.extension).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "k = 1e4 through simulate: separation {:.1} ulps, extension {:.1e} of it",
+        separation / ulp,
+        extension / eq.extension
+    );
+    // As the model's own test (tests/deviation.rs): a few ulps of |d|; the extension, 3.5e-9 m
+    // here, is known to a fraction of an ulp of |d|, where |d| - l would lose it to rounding.
+    assert!(separation <= 4.0 * ulp, "{:.1} ulps", separation / ulp);
+    assert!(extension <= ulp, "{extension:e}");
+}
+
+#[test]
 fn the_output_frame_is_the_inertial_output_turned() {
     let p = params();
     let start = Initial::State {

@@ -76,11 +76,11 @@ impl Model for Inertial {
         s.to_flat()
     }
 
-    fn radii(&self, y: &FlatState) -> (f64, f64) {
+    fn radii(&self, _t: f64, y: &FlatState) -> (f64, f64) {
         (vec3_at(y, 0).norm(), vec3_at(y, 3).norm())
     }
 
-    fn separation_vector(&self, y: &FlatState) -> Vector3<f64> {
+    fn separation_vector(&self, _t: f64, y: &FlatState) -> Vector3<f64> {
         vec3_at(y, 0) - vec3_at(y, 3)
     }
 }

@@ -4,7 +4,9 @@
 //! - [`Inertial`]: paper eq. (4), positions and velocities of both points in the inertial frame;
 //! - [`Rotating`]: paper eq. (20), the same in axes turning about `Oz` at a constant rate;
 //! - [`Relative`]: centre of mass and separation, with the difference of the two gravities
-//!   computed without cancellation, so that the separation keeps its digits.
+//!   computed without cancellation, so that the separation keeps its digits;
+//! - [`Deviation`]: both as deviations from a stationary motion, for motions near it, with
+//!   the separation and the extension to a few ulps.
 
 mod attitude;
 mod deviation;
@@ -22,7 +24,7 @@ pub use rotating::Rotating;
 
 use nalgebra::Vector3;
 
-use crate::ode::OdeSystem;
+use crate::ode::{OdeSystem, Tolerance};
 use crate::params::Params;
 use crate::state::{FlatState, State};
 
@@ -38,11 +40,20 @@ pub trait Model: OdeSystem<12> {
     /// The model's state at time `t` (s) for the inertial state `s`.
     fn state_from_inertial(&self, t: f64, s: &State) -> FlatState;
 
-    /// Distances of `A1` and `A2` from the planet's centre, m, for the model's state `y`.
-    fn radii(&self, y: &FlatState) -> (f64, f64);
+    /// Distances of `A1` and `A2` from the planet's centre, m, for the model's state `y` at
+    /// time `t` (s).
+    fn radii(&self, t: f64, y: &FlatState) -> (f64, f64);
 
-    /// Separation vector `d = r1 - r2`, m, in the model's frame, for the state `y`.
-    fn separation_vector(&self, y: &FlatState) -> Vector3<f64>;
+    /// Separation vector `d = r1 - r2`, m, in the model's frame, for the state `y` at time
+    /// `t` (s).
+    fn separation_vector(&self, t: f64, y: &FlatState) -> Vector3<f64>;
+
+    /// The spring's extension `|d| - l`, m, for the state `y` at time `t` (s), at the
+    /// precision the formulation carries (the default takes it from
+    /// [`Model::separation_vector`]).
+    fn extension(&self, t: f64, y: &FlatState) -> f64 {
+        self.separation_vector(t, y).norm() - self.params().l
+    }
 
     /// Centre of mass and separation (inertial frame) at time `t` (s) for the state `y`. The
     /// default goes through the absolute positions, which rounds the separation to their
@@ -60,6 +71,12 @@ pub trait Model: OdeSystem<12> {
         let circular = (self.params().gm / orbit).sqrt();
         let speed = norm3(y, 6).max(norm3(y, 9)).max(circular);
         std::array::from_fn(|i| if i < 6 { orbit } else { speed })
+    }
+
+    /// The absolute tolerances of a simulation at relative tolerance `rtol` that starts at
+    /// `y` when none are given: `rtol` times [`Model::state_scales`] by default.
+    fn default_atol(&self, rtol: f64, y: &FlatState) -> Tolerance<12> {
+        Tolerance::PerComponent(self.state_scales(y).map(|s| rtol * s))
     }
 }
 

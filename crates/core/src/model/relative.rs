@@ -210,7 +210,7 @@ impl Model for Relative {
     }
 
     #[inline]
-    fn radii(&self, y: &FlatState) -> (f64, f64) {
+    fn radii(&self, _t: f64, y: &FlatState) -> (f64, f64) {
         // Positions only: the impact event asks for these on every step.
         let c = &self.coefficients;
         let com = vec3_at(y, 0);
@@ -218,7 +218,7 @@ impl Model for Relative {
         ((com + c.f2 * d).norm(), (com - c.f1 * d).norm())
     }
 
-    fn separation_vector(&self, y: &FlatState) -> Vector3<f64> {
+    fn separation_vector(&self, _t: f64, y: &FlatState) -> Vector3<f64> {
         vec3_at(y, 3)
     }
 
@@ -374,6 +374,6 @@ mod tests {
         // Through absolute positions the separation keeps only ~1e-9 m.
         assert!((s.separation_vector() - rel.separation).norm() < 2e-9);
         // The model reads the separation straight from the state.
-        assert_eq!(Relative::new(p).separation_vector(&y), rel.separation);
+        assert_eq!(Relative::new(p).separation_vector(0.0, &y), rel.separation);
     }
 }

@@ -95,11 +95,11 @@ impl Model for Rotating {
         frames::inertial_to_rotating(s, self.omega, t).to_flat()
     }
 
-    fn radii(&self, y: &FlatState) -> (f64, f64) {
+    fn radii(&self, _t: f64, y: &FlatState) -> (f64, f64) {
         (vec3_at(y, 0).norm(), vec3_at(y, 3).norm())
     }
 
-    fn separation_vector(&self, y: &FlatState) -> Vector3<f64> {
+    fn separation_vector(&self, _t: f64, y: &FlatState) -> Vector3<f64> {
         vec3_at(y, 0) - vec3_at(y, 3)
     }
 }
