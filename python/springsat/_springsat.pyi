@@ -172,13 +172,14 @@ def simulate(
     atol: float | ArrayLike | None = None,
     dt: float | None = None,
     t_eval: ArrayLike | None = None,
-    model: Literal["relative", "inertial", "rotating"] = "relative",
+    model: Literal["relative", "inertial", "rotating", "deviation"] = "relative",
     frame: Literal["inertial", "rotating"] = "inertial",
     omega: float | None = None,
     first_step: float | None = None,
     max_step: float | None = None,
     max_steps: int | None = None,
     events: Sequence[str] | None = None,
+    reference: Equilibrium | None = None,
 ) -> Solution: ...
 
 @final

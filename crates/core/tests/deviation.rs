@@ -72,17 +72,9 @@ fn relative_drift(params: &Params) -> f64 {
 
 #[test]
 fn the_separation_keeps_a_few_ulps_at_the_radial_equilibrium() {
-    for k in [1e-4, 1e-2, 1.0, 1e2, 1e4] {
+    for k in [1e-4, 1e-2, 1.0, 1e2, 1e4, 1e6] {
         keeps_a_few_ulps(k);
     }
-}
-
-/// The stiffest spring of the issue: some 45 million steps, about a minute, so run on demand
-/// (`cargo test --release -p springsat --test deviation -- --ignored --nocapture`).
-#[test]
-#[ignore]
-fn the_separation_keeps_a_few_ulps_with_the_stiffest_spring() {
-    keeps_a_few_ulps(1e6);
 }
 
 fn keeps_a_few_ulps(k: f64) {

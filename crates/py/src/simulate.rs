@@ -18,6 +18,7 @@ use springsat::{
 
 use crate::arrays;
 use crate::errors::{CoreError, invalid_setting};
+use crate::equilibria::PyEquilibrium;
 use crate::params::PyParams;
 use crate::relative::PyRelativeState;
 
@@ -130,16 +131,48 @@ fn method_of(method: &str, dt: Option<f64>) -> PyResult<Method> {
     }
 }
 
-fn formulation_of(model: &str) -> PyResult<Formulation> {
-    match model {
-        "relative" => Ok(Formulation::Relative),
-        "inertial" => Ok(Formulation::Inertial),
-        "rotating" => Ok(Formulation::Rotating),
-        other => Err(invalid_setting(
-            "model",
-            format!("{other:?}, must be \"relative\", \"inertial\" or \"rotating\""),
-        )),
+fn formulation_of(model: &str, reference: Option<&Bound<'_, PyAny>>) -> PyResult<Formulation> {
+    let formulation = match model {
+        "relative" => Formulation::Relative,
+        "inertial" => Formulation::Inertial,
+        "rotating" => Formulation::Rotating,
+        "deviation" => {
+            let Some(reference) = reference else {
+                return Err(invalid_setting(
+                    "reference",
+                    "model=\"deviation\" integrates the deviation from a stationary motion: \
+                     pass it as reference= (an Equilibrium, e.g. springsat.radial(params, r1))"
+                        .to_string(),
+                ));
+            };
+            let eq = reference.cast::<PyEquilibrium>().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "`reference` must be an Equilibrium (from radial, along_track or \
+                     orbit_normal); got {}",
+                    reference
+                        .get_type()
+                        .name()
+                        .map_or_else(|_| "?".to_string(), |n| n.to_string())
+                ))
+            })?;
+            return Ok(Formulation::Deviation(eq.get().inner));
+        }
+        other => {
+            return Err(invalid_setting(
+                "model",
+                format!(
+                    "{other:?}, must be \"relative\", \"inertial\", \"rotating\" or \"deviation\""
+                ),
+            ));
+        }
+    };
+    if reference.is_some() {
+        return Err(invalid_setting(
+            "reference",
+            format!("is used only with model=\"deviation\"; got model={model:?}"),
+        ));
     }
+    Ok(formulation)
 }
 
 fn frame_of(frame: &str, omega: Option<f64>) -> PyResult<Frame> {
@@ -262,7 +295,11 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
 /// scales). t_eval: times (s) at which to report the state (default: every step).
 /// model: the equations integrated: "relative" (centre of mass + separation, default: keeps
 /// the separation's digits), "inertial" (eq. 4), "rotating" (eq. 20 in axes turning at
-/// omega). frame: "inertial" or "rotating" (axes turning at omega about Oz, coinciding with
+/// omega), "deviation" (centre of mass and separation as deviations from the stationary
+/// motion `reference`, for motions near it: keeps the separation to a few ulps and the
+/// extension to a fraction of an ulp of |d|; rtol then applies to the deviations and the
+/// default atol is a 64th of an ulp of the orbit and of the separation). reference: an
+/// Equilibrium, only with model="deviation". frame: "inertial" or "rotating" (axes turning at omega about Oz, coinciding with
 /// the inertial ones at t = 0): the frame of y0 and of the output y. omega: rate of the
 /// rotating frame, rad/s. first_step, max_step: bounds on the adaptive step, s. max_steps:
 /// most steps before giving up. events: built-in events to watch, ("impact",) by default:
@@ -276,7 +313,7 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
 #[pyo3(signature = (
     params, y0, t_span, *, method = "dopri5", rtol = 1e-9, atol = None, dt = None,
     t_eval = None, model = "relative", frame = "inertial", omega = None, first_step = None,
-    max_step = None, max_steps = None, events = None
+    max_step = None, max_steps = None, events = None, reference = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
@@ -296,9 +333,10 @@ pub fn simulate(
     max_step: Option<f64>,
     max_steps: Option<&Bound<'_, PyAny>>,
     events: Option<&Bound<'_, PyAny>>,
+    reference: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySolution> {
     let p = params.inner;
-    let formulation = formulation_of(model)?;
+    let formulation = formulation_of(model, reference)?;
     let output_frame = frame_of(frame, omega)?;
     if omega.is_some() && frame != "rotating" && model != "rotating" {
         return Err(invalid_setting(
