@@ -17,8 +17,8 @@ use springsat::{
 };
 
 use crate::arrays;
-use crate::errors::{CoreError, invalid_setting};
 use crate::equilibria::PyEquilibrium;
+use crate::errors::{CoreError, invalid_setting};
 use crate::params::PyParams;
 use crate::relative::PyRelativeState;
 
