@@ -397,6 +397,39 @@ impl<const N: usize> EmbeddedPair<N, 8> for Stages<N> {
     }
 }
 
+/// One step of length `h` of DOP853's eighth-order solution, without error control (a
+/// starting procedure for the multistep methods): the new state summed with compensation
+/// (`carry` as in the adaptive step) and `f` there. Twelve evaluations of the system.
+pub(crate) fn eighth_order_step<const N: usize, S: OdeSystem<N> + ?Sized>(
+    system: &S,
+    t: f64,
+    y: &[f64; N],
+    f: &[f64; N],
+    h: f64,
+    carry: &[f64; N],
+) -> ([f64; N], [f64; N], [f64; N]) {
+    let mut stages = Stages::new();
+    let (mut y_new, mut carry_new, mut f_new) = ([0.0; N], [0.0; N], [0.0; N]);
+    // The error estimate is not used: any positive weights do.
+    let weights = Weights {
+        rtol: [0.0; N],
+        atol: [1.0; N],
+    };
+    stages.attempt(
+        system,
+        t,
+        y,
+        f,
+        h,
+        carry,
+        &mut y_new,
+        &mut carry_new,
+        &mut f_new,
+        &weights,
+    );
+    (y_new, carry_new, f_new)
+}
+
 #[cfg(test)]
 mod tests {
     use super::tableau::*;

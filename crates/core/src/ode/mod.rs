@@ -2,6 +2,8 @@
 //! dimension `N`, so that other tools can integrate their own models with them.
 //!
 //! - [`Rk4`]: the classical fixed-step method; the last step lands exactly on the end.
+//! - [`Adams`]: Adams–Bashforth–Moulton of order 2 to 12 with a fixed step, two
+//!   evaluations per step at any order: the cheapest per unit of accuracy for smooth motions.
 //! - [`Dopri5`]: Dormand–Prince 5(4), adaptive, with per-component tolerances, a PI
 //!   step-size controller, an automatic first step and its own dense output.
 //! - [`Dop853`]: Dormand–Prince 8(5,3) with the same options and a seventh-order dense
@@ -33,6 +35,7 @@
 //! assert!((end[0] + 1.0).abs() < 1e-8);
 //! ```
 
+mod adams;
 mod adaptive;
 mod dop853;
 mod dopri5;
@@ -41,6 +44,7 @@ mod rk4;
 pub(crate) mod settings;
 mod solution;
 
+pub use adams::{Adams, MAX_ORDER as ADAMS_MAX_ORDER};
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 pub use events::{Direction, Event, EventFunction};

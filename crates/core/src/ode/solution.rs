@@ -172,7 +172,13 @@ pub(crate) enum InterpolantKind {
     Dopri5,
     /// The continuous extension of DOP853 (seventh order).
     Dop853,
+    /// A polynomial in `theta` of degree at most [`POLYNOMIAL_WIDTH`]` - 1`, by its monomial
+    /// coefficient vectors (the Adams methods' integrated interpolation polynomial).
+    Polynomial,
 }
+
+/// Coefficient vectors of an [`InterpolantKind::Polynomial`] step: degree 12 at most.
+pub(crate) const POLYNOMIAL_WIDTH: usize = 13;
 
 impl InterpolantKind {
     /// How many vectors of coefficients one step keeps.
@@ -181,6 +187,7 @@ impl InterpolantKind {
             InterpolantKind::Hermite => 4,
             InterpolantKind::Dopri5 => 5,
             InterpolantKind::Dop853 => 8,
+            InterpolantKind::Polynomial => POLYNOMIAL_WIDTH,
         }
     }
 }
@@ -229,6 +236,16 @@ fn evaluate<const N: usize>(kind: InterpolantKind, theta: f64, c: &[[f64; N]]) -
                 y[i] = c[0][i]
                     + theta
                         * (c[1][i] + one_minus * (c[2][i] + theta * (c[3][i] + one_minus * tail)));
+            }
+        }
+        InterpolantKind::Polynomial => {
+            // c[0] + theta (c[1] + theta (c[2] + ...)), Horner's scheme from the top.
+            for i in 0..N {
+                let mut sum = 0.0;
+                for row in c[1..].iter().rev() {
+                    sum = theta * (sum + row[i]);
+                }
+                y[i] = c[0][i] + sum;
             }
         }
     }
