@@ -354,3 +354,46 @@ def test_releases_the_gil() -> None:
     thread.join()
     # With the GIL held the other thread would not tick at all during the call.
     assert ticks > 0.2 * elapsed / 0.001
+
+
+def test_stormer_matches_dop853_without_friction_and_refuses_friction() -> None:
+    # Stormer's method (one evaluation per step) against springsat's dop853 at rtol 1e-13
+    # and against scipy's DOP853 on eq. (4) (an independent code and formulation), one orbit.
+    p = ss.Params(k=0.07, mu=0.0)
+    eq = ss.radial(p, 7_000_002.0)
+    delta = np.zeros(12)
+    delta[9:12] = [1e-3, -1e-3, 5e-4]
+    start = eq.relative_state().perturbed(delta)
+    period = 2 * math.pi / eq.omega
+    rate = math.sqrt(p.k / (p.m1 * p.m2 / (p.m1 + p.m2)))
+    t_eval = np.linspace(0.0, period, 11)
+    t_eval[-1] = period
+    ref = ss.simulate(p, start, (0.0, period), method="dop853", rtol=1e-13, t_eval=t_eval)
+    sol = ss.simulate(
+        p, start, (0.0, period), method="stormer", dt=0.1 / rate, order=10, t_eval=t_eval
+    )
+    assert sol.success and ref.success
+    # Order 10 at w dt = 0.1: about 5e-11 of the 9 mm amplitude per spring period, over 110
+    # periods: 5e-11 m at most (the Rust test measures 5e-12 m).
+    gap = np.abs(sol.relative[:, 3:6] - ref.relative[:, 3:6]).max()
+    assert gap < 1e-9, gap
+    y0 = start.to_state(p)
+    scipy = solve_ivp(
+        lambda t, y: ref.inertial_rhs(p, y),
+        (0.0, period),
+        y0,
+        method="DOP853",
+        rtol=1e-13,
+        atol=1e-13 * scales(y0),
+        t_eval=t_eval,
+    )
+    # scipy's absolute positions hold about 1e-13 of 7e6 m per step over ~1e4 steps.
+    assert np.abs(sol.y[:, 0:6] - scipy.y.T[:, 0:6]).max() < 1e3 * 1e-13 * 7e6
+    with pytest.raises(ss.InvalidSettingError, match="method"):
+        ss.simulate(ss.Params(k=0.07, mu=0.01), start, (0.0, 10.0), method="stormer", dt=1.0)
+    with pytest.raises(ss.InvalidSettingError, match="order"):
+        ss.simulate(p, start, (0.0, 10.0), method="dop853", order=8)
+    with pytest.raises(ss.InvalidSettingError, match="order"):
+        ss.simulate(p, start, (0.0, 10.0), method="stormer", dt=1.0, order=13)
+    with pytest.raises(ss.InvalidSettingError, match="dt"):
+        ss.simulate(p, start, (0.0, 10.0), method="stormer")

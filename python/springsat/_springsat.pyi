@@ -167,7 +167,7 @@ def simulate(
     y0: ArrayLike | RelativeState,
     t_span: tuple[float, float],
     *,
-    method: Literal["dopri5", "dop853", "rk4"] = "dopri5",
+    method: Literal["dopri5", "dop853", "rk4", "stormer"] = "dopri5",
     rtol: float = 1e-9,
     atol: float | ArrayLike | None = None,
     dt: float | None = None,
@@ -180,6 +180,7 @@ def simulate(
     max_steps: int | None = None,
     events: Sequence[str] | None = None,
     reference: Equilibrium | None = None,
+    order: int | None = None,
 ) -> Solution: ...
 
 @final

@@ -37,7 +37,7 @@ use crate::model::{
 use crate::ode::settings::validate_problem;
 use crate::ode::{
     AdaptiveOptions, Direction, Dop853, Dopri5, Event, Integrator, Output, Rk4, Solution, Stats,
-    Status, Tolerance,
+    Status, Stormer, Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -109,6 +109,19 @@ pub enum Method {
     Rk4 {
         /// The step, s.
         dt: f64,
+    },
+    /// Störmer's method of order `order` (2 to 12) with a uniform step of at most `dt` (s)
+    /// ([`Stormer`]), for motions without friction (`mu = 0`) in the relative, inertial or
+    /// deviation formulation (an error otherwise): one evaluation per step, the least work
+    /// for a given separation error on the benchmark problem. It has no error control and is
+    /// stable only while `dt` times the fastest rate `w = sqrt(k/m_red)` stays below about 0.4
+    /// at order 8, 0.2 at order 10 and 0.1 at order 12; order 9 or 10 with `w dt` of 0.15 to
+    /// 0.25 are the useful settings.
+    Stormer {
+        /// The longest step, s.
+        dt: f64,
+        /// The order.
+        order: usize,
     },
 }
 
@@ -507,24 +520,23 @@ where
             }
         }
         Method::Rk4 { dt } => {
-            for (name, set) in [
-                ("first_step", options.first_step),
-                ("max_step", options.max_step),
-            ] {
-                if set.is_some() {
-                    return Err(Error::InvalidSetting {
-                        name,
-                        rule: "applies to the adaptive method only; Rk4 takes the fixed step dt"
-                            .into(),
-                    });
-                }
-            }
-            let rk4 = Rk4 {
+            check_fixed_step(options)?;
+            Rk4 {
                 dt,
                 max_steps: options.max_steps,
                 dense: false,
-            };
-            rk4.solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+            }
+            .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+        }
+        Method::Stormer { dt, order } => {
+            check_fixed_step(options)?;
+            Stormer {
+                dt,
+                order,
+                max_steps: options.max_steps,
+                dense: false,
+            }
+            .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
         }
     };
     Ok(trajectory(
@@ -533,6 +545,24 @@ where
         options.output_frame,
         &relative_of,
     ))
+}
+
+/// The adaptive methods' settings are errors with a fixed-step method, not silently ignored.
+fn check_fixed_step(options: &SimulationOptions) -> Result<()> {
+    for (name, set) in [
+        ("first_step", options.first_step),
+        ("max_step", options.max_step),
+    ] {
+        if set.is_some() {
+            return Err(Error::InvalidSetting {
+                name,
+                rule: "applies to the adaptive methods only; Rk4 and Stormer take the fixed \
+                       step dt"
+                    .into(),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn trajectory<M: Model>(

@@ -697,3 +697,74 @@ fn a_fast_tumble_is_not_a_collapse() {
         assert_eq!(run.status, Status::Finished, "rtol {rtol:e}");
     }
 }
+
+#[test]
+fn stormer_integrates_the_frictionless_motion_and_refuses_friction() {
+    // No friction: Störmer's method (order 10, w dt = 0.1 for the spring's rate w) against
+    // Dop853 at rtol 1e-13 over one orbit, relative and deviation formulations.
+    let p = Params {
+        k: 0.07,
+        mu: 0.0,
+        ..Params::default()
+    };
+    let eq = springsat::radial(&p, 7_000_002.0).unwrap();
+    let mut start = eq.relative_state();
+    start.separation_velocity += Vector3::new(1e-3, -1e-3, 5e-4);
+    let period = 2.0 * PI / eq.omega;
+    let spring_rate = (p.k / p.reduced_mass()).sqrt();
+    let run = |formulation, method| {
+        let o = SimulationOptions {
+            formulation,
+            method,
+            rtol: 1e-13,
+            max_steps: 10_000_000,
+            t_eval: Some(vec![0.0, period]),
+            ..SimulationOptions::default()
+        };
+        let run = simulate(&p, &Initial::Relative(start), (0.0, period), &o).unwrap();
+        assert_eq!(run.status, Status::Finished, "{method:?}");
+        run
+    };
+    let reference = run(Formulation::Relative, Method::Dop853);
+    let stormer = Method::Stormer {
+        dt: 0.1 / spring_rate,
+        order: 10,
+    };
+    for (name, formulation) in [
+        ("relative", Formulation::Relative),
+        ("deviation", Formulation::Deviation(eq)),
+    ] {
+        let s = run(formulation, stormer);
+        let gap = (s.relative[1].separation - reference.relative[1].separation).norm();
+        let velocity_gap =
+            (s.relative[1].separation_velocity - reference.relative[1].separation_velocity).norm();
+        println!("stormer, {name}: separation {gap:e} m, rate {velocity_gap:e} m/s");
+        // Order 10 at w dt = 0.1 errs by at most about 5e-11 of the oscillation's amplitude
+        // (9 mm) per period (x'' = -x in tests/stormer.rs), over the 110 periods of the
+        // spring in an orbit: some 5e-11 m (measured 5e-12 m); Dop853's error at rtol 1e-13
+        // is far smaller.
+        assert!(gap < 1e-9, "{name}: {gap:e}");
+        assert!(velocity_gap < 1e-9 * spring_rate * 10.0, "{velocity_gap:e}");
+        assert_eq!(
+            s.stats.rhs_evaluations,
+            2 + 9 * 4 * 12 + s.stats.accepted_steps - 9
+        );
+    }
+    // With friction, or in the rotating frame (Coriolis), the accelerations depend on the
+    // velocities: refused, naming the method.
+    let damped = Params { mu: 0.01, ..p };
+    let o = SimulationOptions {
+        method: stormer,
+        ..SimulationOptions::default()
+    };
+    let error = simulate(&damped, &Initial::Relative(start), (0.0, 10.0), &o).unwrap_err();
+    assert!(format!("{error}").contains("method"), "{error}");
+    let o = SimulationOptions {
+        method: stormer,
+        formulation: Formulation::Rotating,
+        rotating_omega: Some(eq.omega),
+        ..SimulationOptions::default()
+    };
+    let error = simulate(&p, &Initial::Relative(start), (0.0, 10.0), &o).unwrap_err();
+    assert!(format!("{error}").contains("velocities"), "{error}");
+}

@@ -108,25 +108,49 @@ impl PySolution {
     }
 }
 
-fn method_of(method: &str, dt: Option<f64>) -> PyResult<Method> {
+/// Störmer's order when none is given: the highest stable up to `w dt = 0.2`, which the
+/// benchmark problem's separation errors of 1e-7 to 1e-9 m need.
+const DEFAULT_STORMER_ORDER: i64 = 10;
+
+fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Method> {
+    if order.is_some() && method != "stormer" {
+        return Err(invalid_setting(
+            "order",
+            format!("is the order of method \"stormer\"; method \"{method}\" has a fixed order"),
+        ));
+    }
     match (method, dt) {
         ("rk4", Some(dt)) => Ok(Method::Rk4 { dt }),
-        ("rk4", None) => Err(invalid_setting(
+        ("stormer", Some(dt)) => {
+            let order = order.unwrap_or(DEFAULT_STORMER_ORDER);
+            let max = springsat::ode::ADAMS_MAX_ORDER as i64;
+            if !(2..=max).contains(&order) {
+                return Err(invalid_setting(
+                    "order",
+                    format!("{order}, must be 2 to {max}"),
+                ));
+            }
+            Ok(Method::Stormer {
+                dt,
+                order: order as usize,
+            })
+        }
+        ("rk4" | "stormer", None) => Err(invalid_setting(
             "dt",
-            "method \"rk4\" takes a fixed step: give dt, s".to_string(),
+            format!("method \"{method}\" takes a fixed step: give dt, s"),
         )),
         ("dopri5" | "dop853", Some(dt)) => Err(invalid_setting(
             "dt",
             format!(
-                "{dt} s given, but dt is the fixed step of method \"rk4\"; method \"{method}\" \
-                 chooses its steps (use max_step to bound them)"
+                "{dt} s given, but dt is the fixed step of methods \"rk4\" and \"stormer\"; \
+                 method \"{method}\" chooses its steps (use max_step to bound them)"
             ),
         )),
         ("dopri5", None) => Ok(Method::Dopri5),
         ("dop853", None) => Ok(Method::Dop853),
         (other, _) => Err(invalid_setting(
             "method",
-            format!("{other:?}, must be \"dopri5\", \"dop853\" or \"rk4\""),
+            format!("{other:?}, must be \"dopri5\", \"dop853\", \"rk4\" or \"stormer\""),
         )),
     }
 }
@@ -289,8 +313,12 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
 /// (m, m/s) in `frame`, or a RelativeState (inertial centre of mass and separation, which
 /// keeps the separation's digits). t_span: (t0, t1), s; t1 < t0 integrates backward.
 ///
-/// method: "dopri5" (Dormand-Prince 5(4), default), "dop853" (8(5,3)), or "rk4" (fixed step
-/// dt, s). rtol: relative tolerance (default 1e-9); atol: absolute tolerance, a number or a
+/// method: "dopri5" (Dormand-Prince 5(4), default), "dop853" (8(5,3)), "rk4" (fixed step
+/// dt, s), or "stormer" (Stormer's multistep method of order `order`, 2 to 12, default 10,
+/// with a uniform step of at most dt, s: one evaluation per step, the least work for a
+/// given separation error; only without friction, mu = 0, and not with model="rotating";
+/// unstable when dt times the fastest rate sqrt(k/m_red) exceeds about 0.4 at order 8,
+/// 0.2 at order 10, 0.1 at order 12: use w dt of 0.15 to 0.25 with order 9 or 10). rtol: relative tolerance (default 1e-9); atol: absolute tolerance, a number or a
 /// (12,) array in the units of the model's state (default rtol times the model's state
 /// scales). t_eval: times (s) at which to report the state (default: every step).
 /// model: the equations integrated: "relative" (centre of mass + separation, default: keeps
@@ -313,7 +341,7 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
 #[pyo3(signature = (
     params, y0, t_span, *, method = "dopri5", rtol = 1e-9, atol = None, dt = None,
     t_eval = None, model = "relative", frame = "inertial", omega = None, first_step = None,
-    max_step = None, max_steps = None, events = None, reference = None
+    max_step = None, max_steps = None, events = None, reference = None, order = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
@@ -334,6 +362,7 @@ pub fn simulate(
     max_steps: Option<&Bound<'_, PyAny>>,
     events: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
+    order: Option<i64>,
 ) -> PyResult<PySolution> {
     let p = params.inner;
     let formulation = formulation_of(model, reference)?;
@@ -352,7 +381,7 @@ pub fn simulate(
     };
     let mut options = SimulationOptions {
         formulation,
-        method: method_of(method, dt)?,
+        method: method_of(method, dt, order)?,
         rtol,
         output_frame,
         rotating_omega: if model == "rotating" { omega } else { None },

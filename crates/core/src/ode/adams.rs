@@ -2,6 +2,8 @@
 //! (PECE) form: two evaluations of the system per step at any order, where a Runge–Kutta
 //! method of order 8 takes twelve.
 
+use std::sync::OnceLock;
+
 use super::adaptive::{INTERRUPT_INTERVAL, compensated_sum};
 use super::dop853::eighth_order_step;
 use super::events::{Event, Recorder};
@@ -90,18 +92,18 @@ impl Adams {
 /// lose digits to the cancellation in their sums, and `sum(beta) = 1` would hold only to
 /// about 1e-13, a systematic error of that much of every step's increment.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Fraction {
+pub(super) struct Fraction {
     numerator: i128,
     denominator: i128,
 }
 
 impl Fraction {
-    const ZERO: Fraction = Fraction {
+    pub(super) const ZERO: Fraction = Fraction {
         numerator: 0,
         denominator: 1,
     };
 
-    fn new(numerator: i128, denominator: i128) -> Self {
+    pub(super) fn new(numerator: i128, denominator: i128) -> Self {
         let divisor = gcd(numerator, denominator);
         let sign = if denominator < 0 { -1 } else { 1 };
         Self {
@@ -110,21 +112,21 @@ impl Fraction {
         }
     }
 
-    fn add(self, other: Fraction) -> Fraction {
+    pub(super) fn add(self, other: Fraction) -> Fraction {
         Fraction::new(
             self.numerator * other.denominator + other.numerator * self.denominator,
             self.denominator * other.denominator,
         )
     }
 
-    fn mul(self, other: Fraction) -> Fraction {
+    pub(super) fn mul(self, other: Fraction) -> Fraction {
         Fraction::new(
             self.numerator * other.numerator,
             self.denominator * other.denominator,
         )
     }
 
-    fn to_f64(self) -> f64 {
+    pub(super) fn to_f64(self) -> f64 {
         // Both parts are below 2^53 for every order offered (tested), so each converts
         // exactly and the quotient is correctly rounded.
         self.numerator as f64 / self.denominator as f64
@@ -140,9 +142,9 @@ fn gcd(a: i128, b: i128) -> i128 {
 }
 
 /// For interpolation nodes `nodes` (in steps, relative to the step's start) the monomial
-/// coefficients of `integral_0^theta L_j(s) ds` for each node's Lagrange basis polynomial
-/// `L_j`: row `j`, entry `m` multiplies `theta^m` (entry 0 is zero).
-fn integrated_basis(nodes: &[i128]) -> [[Fraction; POLYNOMIAL_WIDTH]; MAX_ORDER] {
+/// coefficients of each node's Lagrange basis polynomial `L_j(s)`: row `j`, entry `m`
+/// multiplies `s^m`.
+pub(super) fn basis_polynomials(nodes: &[i128]) -> [[Fraction; POLYNOMIAL_WIDTH]; MAX_ORDER] {
     let mut rows = [[Fraction::ZERO; POLYNOMIAL_WIDTH]; MAX_ORDER];
     for (j, row) in rows.iter_mut().enumerate().take(nodes.len()) {
         // prod_{m != j} (s - s_m) / (s_j - s_m), expanded in powers of s.
@@ -162,8 +164,21 @@ fn integrated_basis(nodes: &[i128]) -> [[Fraction; POLYNOMIAL_WIDTH]; MAX_ORDER]
             denominator *= nodes[j] - node;
         }
         for power in 0..=degree {
-            row[power + 1] = Fraction::new(poly[power], denominator * (power as i128 + 1));
+            row[power] = Fraction::new(poly[power], denominator);
         }
+    }
+    rows
+}
+
+/// For interpolation nodes `nodes` the monomial coefficients of `integral_0^theta L_j(s) ds`:
+/// row `j`, entry `m` multiplies `theta^m` (entry 0 is zero).
+fn integrated_basis(nodes: &[i128]) -> [[Fraction; POLYNOMIAL_WIDTH]; MAX_ORDER] {
+    let mut rows = basis_polynomials(nodes);
+    for row in rows.iter_mut().take(nodes.len()) {
+        for power in (0..POLYNOMIAL_WIDTH - 1).rev() {
+            row[power + 1] = row[power].mul(Fraction::new(1, power as i128 + 1));
+        }
+        row[0] = Fraction::ZERO;
     }
     rows
 }
@@ -174,6 +189,7 @@ fn whole_step(row: &[Fraction; POLYNOMIAL_WIDTH]) -> Fraction {
 }
 
 /// The method's coefficients for one order.
+#[derive(Debug, Clone, Copy)]
 struct Coefficients {
     /// Adams–Bashforth weights of `f_n, f_{n-1}, ...` (`order - 1` of them).
     predictor: [f64; MAX_ORDER],
@@ -184,6 +200,13 @@ struct Coefficients {
 }
 
 impl Coefficients {
+    /// The coefficients of `order`, computed once per process (exact fractions cost more
+    /// than a short integration).
+    fn of(order: usize) -> &'static Coefficients {
+        static TABLE: OnceLock<[Coefficients; MAX_ORDER + 1]> = OnceLock::new();
+        &TABLE.get_or_init(|| std::array::from_fn(|order| Coefficients::new(order.max(2))))[order]
+    }
+
     fn new(order: usize) -> Self {
         let history = order - 1;
         let nodes: [i128; MAX_ORDER] = std::array::from_fn(|j| 1 - j as i128);
@@ -195,13 +218,19 @@ impl Coefficients {
             corrector: [0.0; MAX_ORDER],
             interpolant: [[0.0; POLYNOMIAL_WIDTH]; MAX_ORDER],
         };
-        for j in 0..history {
-            c.predictor[j] = whole_step(&predictor_basis[j]).to_f64();
+        for (weight, row) in c.predictor.iter_mut().zip(&predictor_basis).take(history) {
+            *weight = whole_step(row).to_f64();
         }
-        for j in 0..order {
-            c.corrector[j] = whole_step(&corrector_basis[j]).to_f64();
-            for m in 0..POLYNOMIAL_WIDTH {
-                c.interpolant[j][m] = corrector_basis[j][m].to_f64();
+        for ((weight, interpolant), row) in c
+            .corrector
+            .iter_mut()
+            .zip(c.interpolant.iter_mut())
+            .zip(&corrector_basis)
+            .take(order)
+        {
+            *weight = whole_step(row).to_f64();
+            for (value, exact) in interpolant.iter_mut().zip(row) {
+                *value = exact.to_f64();
             }
         }
         c
@@ -256,6 +285,189 @@ fn polynomial_step<const N: usize>(
     }
 }
 
+/// The first steps of a multistep method, by DOP853's eighth-order formula with
+/// [`START_SUBSTEPS`] substeps each: grid times, states and derivatives at the grid points.
+pub(super) struct Start<const N: usize> {
+    pub(super) t: [f64; MAX_ORDER + 1],
+    pub(super) y: [[f64; N]; MAX_ORDER + 1],
+    pub(super) f: [[f64; N]; MAX_ORDER + 1],
+    /// The compensated sum's carry at the last state computed.
+    pub(super) carry: [f64; N],
+    /// Steps computed (all asked for unless a failure stopped them).
+    pub(super) computed: usize,
+    /// Why the start stopped early.
+    pub(super) failure: Option<Status>,
+}
+
+impl<const N: usize> Start<N> {
+    /// `count` (at most [`MAX_ORDER`]) steps from `(grid(0), y0)` with `f0 = f(grid(0), y0)`.
+    pub(super) fn compute<S: OdeSystem<N> + ?Sized>(
+        system: &S,
+        grid: &dyn Fn(usize) -> f64,
+        count: usize,
+        y0: &[f64; N],
+        f0: &[f64; N],
+        stats: &mut Stats,
+    ) -> Self {
+        let mut start = Self {
+            t: [0.0; MAX_ORDER + 1],
+            y: [[0.0; N]; MAX_ORDER + 1],
+            f: [[0.0; N]; MAX_ORDER + 1],
+            carry: [0.0; N],
+            computed: 0,
+            failure: None,
+        };
+        start.t[0] = grid(0);
+        start.y[0] = *y0;
+        start.f[0] = *f0;
+        let mut carry = [0.0; N];
+        'steps: for i in 0..count.min(MAX_ORDER) {
+            let (t_old, t_new) = (start.t[i], grid(i + 1));
+            let (mut t, mut y, mut f) = (t_old, start.y[i], start.f[i]);
+            for sub in 1..=START_SUBSTEPS {
+                let t_sub = if sub == START_SUBSTEPS {
+                    t_new
+                } else {
+                    t_old + (t_new - t_old) * (sub as f64 / START_SUBSTEPS as f64)
+                };
+                let (y_next, carry_next, f_next) =
+                    eighth_order_step(system, t, &y, &f, t_sub - t, &carry);
+                stats.rhs_evaluations += 12;
+                if y_next.iter().chain(&f_next).any(|v| !v.is_finite()) {
+                    start.failure = Some(Status::Failed(Failure::NonFinite { t }));
+                    break 'steps;
+                }
+                (t, y, f, carry) = (t_sub, y_next, f_next, carry_next);
+            }
+            if let Err(reason) = system.check_step(t_old, &start.y[i], t_new, &y) {
+                start.failure = Some(Status::Failed(Failure::InvalidState { t: t_old, reason }));
+                break;
+            }
+            start.t[i + 1] = t_new;
+            start.y[i + 1] = y;
+            start.f[i + 1] = f;
+            start.carry = carry;
+            start.computed = i + 1;
+        }
+        start
+    }
+
+    /// Records the start's steps, each interpolated through all the start's derivatives:
+    /// integrated once, or (`second_order`, for a state `[q, v]` with `q' = v`) the
+    /// accelerations integrated once for `v` and twice for `q`, one order higher in `q`.
+    /// Returns the status that ends the integration here (a terminal event, the step limit,
+    /// the start's failure), if any.
+    pub(super) fn record(
+        &self,
+        recorder: &mut Recorder<'_, N>,
+        max_steps: usize,
+        stats: &mut Stats,
+        second_order: bool,
+    ) -> Option<Status> {
+        let nodes_used = self.computed + 1;
+        for i in 0..self.computed {
+            if i >= max_steps {
+                return Some(Status::Failed(Failure::MaxSteps {
+                    t: self.t[i],
+                    steps: i,
+                }));
+            }
+            stats.accepted_steps += 1;
+            let (t, t_new) = (self.t[i], self.t[i + 1]);
+            if recorder.needs_interpolant_for(t_new, &self.y[i + 1]) {
+                let nodes: [i128; MAX_ORDER] = std::array::from_fn(|j| j as i128 - i as i128);
+                let used = nodes_used.min(MAX_ORDER);
+                let derivatives: [&[f64; N]; MAX_ORDER] = std::array::from_fn(|j| &self.f[j]);
+                let step = if second_order {
+                    let (single, double) = twice_integrated_basis(&nodes[..used]);
+                    second_order_step(
+                        t,
+                        t_new - t,
+                        &self.y[i],
+                        &single[..used],
+                        &double[..used],
+                        &derivatives[..used],
+                    )
+                } else {
+                    let fractions = integrated_basis(&nodes[..used]);
+                    let mut basis = [[0.0; POLYNOMIAL_WIDTH]; MAX_ORDER];
+                    for (row, exact) in basis.iter_mut().zip(&fractions) {
+                        for (b, x) in row.iter_mut().zip(exact) {
+                            *b = x.to_f64();
+                        }
+                    }
+                    polynomial_step(
+                        t,
+                        t_new - t,
+                        &self.y[i],
+                        &basis[..used],
+                        &derivatives[..used],
+                    )
+                };
+                if let Some((index, t_event)) = recorder.step(&step, t_new, &self.y[i + 1]) {
+                    return Some(Status::Event { index, t: t_event });
+                }
+            } else {
+                recorder.push_step(t_new, &self.y[i + 1]);
+            }
+        }
+        self.failure.clone()
+    }
+}
+
+/// For interpolation nodes `nodes`, in floating point, the monomial coefficients in theta of
+/// `integral_0^theta L_j` and of `integral_0^theta (theta - s) L_j(s) ds` for each node's
+/// Lagrange basis polynomial `L_j`.
+pub(super) type Basis = [[f64; POLYNOMIAL_WIDTH]; MAX_ORDER];
+
+pub(super) fn twice_integrated_basis(nodes: &[i128]) -> (Basis, Basis) {
+    let raw = basis_polynomials(nodes);
+    let mut single = [[0.0; POLYNOMIAL_WIDTH]; MAX_ORDER];
+    let mut double = [[0.0; POLYNOMIAL_WIDTH]; MAX_ORDER];
+    for j in 0..nodes.len() {
+        for (m, &a) in raw[j].iter().enumerate().take(POLYNOMIAL_WIDTH - 2) {
+            let k = m as i128;
+            single[j][m + 1] = a.mul(Fraction::new(1, k + 1)).to_f64();
+            double[j][m + 2] = a.mul(Fraction::new(1, (k + 1) * (k + 2))).to_f64();
+        }
+    }
+    (single, double)
+}
+
+/// The step of length `h` from `y = [q, v]` as a polynomial in theta, from the accelerations
+/// (second halves of `derivatives`) at the nodes of [`twice_integrated_basis`]:
+/// `v + h sum_j a_j single_j(theta)` and `q + theta h v + h^2 sum_j a_j double_j(theta)`.
+pub(super) fn second_order_step<const N: usize>(
+    t: f64,
+    h: f64,
+    y: &[f64; N],
+    single: &[[f64; POLYNOMIAL_WIDTH]],
+    double: &[[f64; POLYNOMIAL_WIDTH]],
+    derivatives: &[&[f64; N]],
+) -> StepInterpolant<N, POLYNOMIAL_WIDTH> {
+    let half = N / 2;
+    let mut c = [[0.0; N]; POLYNOMIAL_WIDTH];
+    c[0] = *y;
+    for i in 0..half {
+        c[1][i] = h * y[half + i];
+    }
+    for ((once, twice), a) in single.iter().zip(double).zip(derivatives) {
+        for m in 1..POLYNOMIAL_WIDTH {
+            let (once, twice) = (h * once[m], h * h * twice[m]);
+            for i in 0..half {
+                c[m][half + i] += once * a[half + i];
+                c[m][i] += twice * a[half + i];
+            }
+        }
+    }
+    StepInterpolant {
+        kind: InterpolantKind::Polynomial,
+        t,
+        h,
+        coefficients: c,
+    }
+}
+
 impl<const N: usize> Integrator<N> for Adams {
     fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
         &self,
@@ -281,7 +493,7 @@ impl<const N: usize> Integrator<N> for Adams {
         };
         let order = self.order;
         let history_length = order - 1;
-        let coefficients = Coefficients::new(order);
+        let coefficients = Coefficients::of(order);
 
         let mut recorder = Recorder::new(
             output,
@@ -297,88 +509,21 @@ impl<const N: usize> Integrator<N> for Adams {
 
         // The start: the first `order - 1` steps by DOP853, kept whole so that their
         // interpolants can use `order` derivatives, as the method's own steps do.
-        let start_steps = history_length.min(steps as usize);
-        let mut start_y = [[0.0; N]; MAX_ORDER];
-        let mut start_f = [[0.0; N]; MAX_ORDER];
-        let mut start_t = [0.0; MAX_ORDER];
-        start_y[0] = y0;
-        start_f[0] = f0;
-        start_t[0] = t0;
-        let mut carry = [0.0; N];
-        let mut failure: Option<Status> = None;
-        let mut computed = 0;
-        'start: for i in 0..start_steps {
-            let t_new = grid(i + 1);
-            let (mut t, mut y, mut f) = (start_t[i], start_y[i], start_f[i]);
-            let y_before = y;
-            for sub in 0..START_SUBSTEPS {
-                let t_sub = if sub + 1 == START_SUBSTEPS {
-                    t_new
-                } else {
-                    start_t[i] + (t_new - start_t[i]) * ((sub + 1) as f64 / START_SUBSTEPS as f64)
-                };
-                let (y_next, carry_next, f_next) =
-                    eighth_order_step(system, t, &y, &f, t_sub - t, &carry);
-                stats.rhs_evaluations += 12;
-                if y_next.iter().chain(&f_next).any(|v| !v.is_finite()) {
-                    failure = Some(Status::Failed(Failure::NonFinite { t }));
-                    break 'start;
-                }
-                (t, y, f, carry) = (t_sub, y_next, f_next, carry_next);
-            }
-            if let Err(reason) = system.check_step(start_t[i], &y_before, t_new, &y) {
-                failure = Some(Status::Failed(Failure::InvalidState {
-                    t: start_t[i],
-                    reason,
-                }));
-                break;
-            }
-            start_t[i + 1] = t_new;
-            start_y[i + 1] = y;
-            start_f[i + 1] = f;
-            computed = i + 1;
-        }
-        // Record the start steps, each interpolated through all the start's derivatives.
-        let start_nodes = computed + 1;
-        for i in 0..computed {
-            if i >= self.max_steps {
-                return Ok(recorder.finish(
-                    Status::Failed(Failure::MaxSteps {
-                        t: start_t[i],
-                        steps: i,
-                    }),
-                    stats,
-                ));
-            }
-            stats.accepted_steps += 1;
-            let (t, t_new) = (start_t[i], start_t[i + 1]);
-            if recorder.needs_interpolant_for(t_new, &start_y[i + 1]) {
-                let nodes: [i128; MAX_ORDER] = std::array::from_fn(|j| j as i128 - i as i128);
-                let fractions = integrated_basis(&nodes[..start_nodes]);
-                let mut basis = [[0.0; POLYNOMIAL_WIDTH]; MAX_ORDER];
-                for (row, exact) in basis.iter_mut().zip(&fractions) {
-                    for (b, x) in row.iter_mut().zip(exact) {
-                        *b = x.to_f64();
-                    }
-                }
-                let derivatives: [&[f64; N]; MAX_ORDER] = std::array::from_fn(|j| &start_f[j]);
-                let step = polynomial_step(
-                    t,
-                    t_new - t,
-                    &start_y[i],
-                    &basis[..start_nodes],
-                    &derivatives[..start_nodes],
-                );
-                if let Some((index, t_event)) = recorder.step(&step, t_new, &start_y[i + 1]) {
-                    return Ok(recorder.finish(Status::Event { index, t: t_event }, stats));
-                }
-            } else {
-                recorder.push_step(t_new, &start_y[i + 1]);
-            }
-        }
-        if let Some(status) = failure {
+        let start = Start::compute(
+            system,
+            &grid,
+            history_length.min(steps as usize),
+            &y0,
+            &f0,
+            &mut stats,
+        );
+        if let Some(status) = start.record(&mut recorder, self.max_steps, &mut stats, false) {
             return Ok(recorder.finish(status, stats));
         }
+        let computed = start.computed;
+        let start_nodes = computed + 1;
+        let mut carry = start.carry;
+        let (start_t, start_y, start_f) = (&start.t, &start.y, &start.f);
 
         let mut history = History {
             slots: [[0.0; N]; MAX_ORDER],

@@ -3,7 +3,9 @@
 //!
 //! - [`Rk4`]: the classical fixed-step method; the last step lands exactly on the end.
 //! - [`Adams`]: Adams–Bashforth–Moulton of order 2 to 12 with a fixed step, two
-//!   evaluations per step at any order: the cheapest per unit of accuracy for smooth motions.
+//!   evaluations per step at any order.
+//! - [`Stormer`]: Störmer's method of order 2 to 12 with a fixed step for `q'' = a(t, q)`,
+//!   one evaluation per step: the cheapest per unit of accuracy for undamped oscillations.
 //! - [`Dopri5`]: Dormand–Prince 5(4), adaptive, with per-component tolerances, a PI
 //!   step-size controller, an automatic first step and its own dense output.
 //! - [`Dop853`]: Dormand–Prince 8(5,3) with the same options and a seventh-order dense
@@ -43,6 +45,7 @@ mod events;
 mod rk4;
 pub(crate) mod settings;
 mod solution;
+mod stormer;
 
 pub use adams::{Adams, MAX_ORDER as ADAMS_MAX_ORDER};
 pub use dop853::Dop853;
@@ -51,6 +54,7 @@ pub use events::{Direction, Event, EventFunction};
 pub use rk4::Rk4;
 pub use settings::{AdaptiveOptions, Output, PiController, Tolerance};
 pub use solution::{DenseSolution, EventHit, Failure, Solution, Stats, Status};
+pub use stormer::Stormer;
 
 use crate::error::Result;
 

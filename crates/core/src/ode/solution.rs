@@ -177,8 +177,8 @@ pub(crate) enum InterpolantKind {
     Polynomial,
 }
 
-/// Coefficient vectors of an [`InterpolantKind::Polynomial`] step: degree 12 at most.
-pub(crate) const POLYNOMIAL_WIDTH: usize = 13;
+/// Coefficient vectors of an [`InterpolantKind::Polynomial`] step: degree 13 at most.
+pub(crate) const POLYNOMIAL_WIDTH: usize = 14;
 
 impl InterpolantKind {
     /// How many vectors of coefficients one step keeps.

@@ -1,0 +1,240 @@
+//! Störmer's method: its order, exactness for polynomial accelerations, velocities, the
+//! interpolant between grid points, events, backward runs, and the systems it refuses.
+
+use springsat::ode::{
+    ADAMS_MAX_ORDER as MAX_ORDER, Direction, Event, Integrator, OdeSystem, Output, Status, Stormer,
+};
+
+/// x'' = -x as [x, v].
+struct Oscillator;
+
+impl OdeSystem<2> for Oscillator {
+    fn rhs(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+        *dydt = [y[1], -y[0]];
+    }
+}
+
+fn oscillator_error(t: &[f64], y: &[[f64; 2]]) -> f64 {
+    t.iter()
+        .zip(y)
+        .map(|(&t, y)| (y[0] - t.cos()).abs().max((y[1] + t.sin()).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_global_error_falls_at_the_methods_order() {
+    // Positions and velocities over 20 rad: halving h divides the error by 2^order. Steps
+    // inside each order's stability interval, errors between 1e-3 and 1e-12.
+    for (order, steps) in [
+        (2, [0.1, 0.05, 0.025]),
+        (4, [0.2, 0.1, 0.05]),
+        (8, [0.2, 0.1, 0.05]),
+        (10, [0.15, 0.1, 0.07]),
+        (11, [0.12, 0.09, 0.07]),
+    ] {
+        let errors: Vec<f64> = steps
+            .iter()
+            .map(|&dt| {
+                let s = Stormer::new(dt, order)
+                    .solve(&Oscillator, (0.0, 20.0), [1.0, 0.0], &Output::Steps, &[])
+                    .unwrap();
+                assert_eq!(s.status, Status::Finished);
+                oscillator_error(&s.t, &s.y)
+            })
+            .collect();
+        for pair in 0..2 {
+            let measured =
+                (errors[pair] / errors[pair + 1]).ln() / (steps[pair] / steps[pair + 1]).ln();
+            println!("order {order}: errors {errors:?}, measured order {measured:.2}");
+            assert!(
+                (measured - order as f64).abs() < 0.4,
+                "order {order}: {measured:.2}"
+            );
+        }
+    }
+}
+
+/// q'' = a polynomial in t of degree `degree`, q(0) = 0, q'(0) = 0.
+struct Polynomial {
+    degree: i32,
+}
+
+impl OdeSystem<2> for Polynomial {
+    fn rhs(&self, t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+        dydt[0] = y[1];
+        dydt[1] = (0..=self.degree)
+            .map(|m| f64::from((m + 1) * (m + 2)) * t.powi(m))
+            .sum();
+    }
+}
+
+#[test]
+fn polynomial_accelerations_below_the_order_are_integrated_exactly() {
+    // Exact solution q = sum t^(m+2), v = sum (m+2) t^(m+1): the start (DOP853) is exact for
+    // accelerations of degree 6, the method for degree order - 1, at and between grid points.
+    for order in 2..=MAX_ORDER {
+        let degree = (order as i32 - 1).min(6);
+        let system = Polynomial { degree };
+        let exact = |t: f64| {
+            (
+                (0..=degree).map(|m| t.powi(m + 2)).sum::<f64>(),
+                (0..=degree)
+                    .map(|m| f64::from(m + 2) * t.powi(m + 1))
+                    .sum::<f64>(),
+            )
+        };
+        let s = Stormer {
+            dense: true,
+            ..Stormer::new(0.11, order)
+        }
+        .solve(&system, (0.0, 2.0), [0.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+        let (q_scale, v_scale) = exact(2.0);
+        let check = |t: f64, y: &[f64; 2], what: &str| {
+            let (q, v) = exact(t);
+            assert!(
+                (y[0] - q).abs() <= 256.0 * f64::EPSILON * q_scale,
+                "order {order} {what} t = {t}: q {} vs {q}",
+                y[0]
+            );
+            assert!(
+                (y[1] - v).abs() <= 256.0 * f64::EPSILON * v_scale,
+                "order {order} {what} t = {t}: v {} vs {v}",
+                y[1]
+            );
+        };
+        for (&t, y) in s.t.iter().zip(&s.y) {
+            check(t, y, "grid");
+        }
+        let dense = s.dense.unwrap();
+        for i in 0..=200 {
+            let t = f64::from(i) * 0.01;
+            check(t, &dense.evaluate(t).unwrap(), "between");
+        }
+    }
+}
+
+#[test]
+fn one_evaluation_per_step_on_a_uniform_grid() {
+    let s = Stormer::new(0.3, 6)
+        .solve(&Oscillator, (1.0, 11.0), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    // ceil(10 / 0.3) = 34 steps of 10/34.
+    assert_eq!(s.t.len(), 35);
+    assert_eq!(*s.t.last().unwrap(), 11.0);
+    assert_eq!(s.stats.accepted_steps, 34);
+    // f(y0) and the form check, 5 start steps x 4 substeps x 12, then one per step.
+    assert_eq!(s.stats.rhs_evaluations, 2 + 5 * 4 * 12 + 29);
+}
+
+#[test]
+fn output_between_grid_points_is_as_accurate_as_at_them() {
+    for (order, dt) in [(4, 0.2), (8, 0.2), (10, 0.1)] {
+        let steps = Stormer::new(dt, order)
+            .solve(&Oscillator, (0.0, 20.0), [1.0, 0.0], &Output::Steps, &[])
+            .unwrap();
+        let times: Vec<f64> = (0..=997).map(|i| f64::from(i) * 20.0 / 997.0).collect();
+        let between = Stormer::new(dt, order)
+            .solve(
+                &Oscillator,
+                (0.0, 20.0),
+                [1.0, 0.0],
+                &Output::Times(times),
+                &[],
+            )
+            .unwrap();
+        let at = oscillator_error(&steps.t, &steps.y);
+        let inside = oscillator_error(&between.t, &between.y);
+        println!("order {order}: error at grid points {at:.2e}, between {inside:.2e}");
+        assert!(
+            inside <= 2.0 * at.max(1e-14),
+            "order {order}: {inside:e} vs {at:e}"
+        );
+        assert_eq!(between.stats, steps.stats);
+    }
+}
+
+#[test]
+fn events_are_located_on_the_interpolant() {
+    let event = Event::new("x = 0 rising", |_, y: &[f64; 2]| y[0]).direction(Direction::Rising);
+    let s = Stormer::new(0.05, 10)
+        .solve(
+            &Oscillator,
+            (0.0, 20.0),
+            [1.0, 0.0],
+            &Output::Steps,
+            &[event],
+        )
+        .unwrap();
+    let pi = std::f64::consts::PI;
+    assert_eq!(s.events.len(), 3);
+    for (hit, t) in s.events.iter().zip([1.5 * pi, 3.5 * pi, 5.5 * pi]) {
+        assert!((hit.t - t).abs() < 1e-11, "{} vs {t}", hit.t);
+    }
+    let stop = Event::new("x = 0.5", |_, y: &[f64; 2]| y[0] - 0.5).terminal();
+    let s = Stormer::new(0.1, 10)
+        .solve(
+            &Oscillator,
+            (0.0, 20.0),
+            [1.0, 0.0],
+            &Output::Steps,
+            &[stop],
+        )
+        .unwrap();
+    let Status::Event { t, .. } = s.status else {
+        panic!("{:?}", s.status)
+    };
+    assert!((t - std::f64::consts::FRAC_PI_3).abs() < 1e-9, "{t}");
+}
+
+#[test]
+fn backward_runs_retrace_the_forward_ones() {
+    let forward = Stormer::new(0.1, 10)
+        .solve(&Oscillator, (0.0, 10.0), [1.0, 0.0], &Output::Steps, &[])
+        .unwrap();
+    let end = *forward.y.last().unwrap();
+    let backward = Stormer::new(0.1, 10)
+        .solve(&Oscillator, (10.0, 0.0), end, &Output::Steps, &[])
+        .unwrap();
+    let start = backward.y.last().unwrap();
+    assert!(
+        (start[0] - 1.0).abs() < 1e-10 && start[1].abs() < 1e-10,
+        "{start:?}"
+    );
+}
+
+/// x'' = -x - 0.1 x': damped, so the acceleration depends on the velocity.
+struct Damped;
+
+impl OdeSystem<2> for Damped {
+    fn rhs(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+        *dydt = [y[1], -y[0] - 0.1 * y[1]];
+    }
+}
+
+/// x' = -x: not a second-order system.
+struct Decay;
+
+impl OdeSystem<2> for Decay {
+    fn rhs(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+        *dydt = [-y[0], -y[1]];
+    }
+}
+
+#[test]
+fn systems_not_of_the_form_are_refused() {
+    for error in [
+        Stormer::new(0.1, 8)
+            .solve(&Damped, (0.0, 1.0), [1.0, 0.0], &Output::Steps, &[])
+            .unwrap_err(),
+        Stormer::new(0.1, 8)
+            .solve(&Decay, (0.0, 1.0), [1.0, 1.0], &Output::Steps, &[])
+            .unwrap_err(),
+        Stormer::new(0.1, 1)
+            .solve(&Oscillator, (0.0, 1.0), [1.0, 0.0], &Output::Steps, &[])
+            .unwrap_err(),
+    ] {
+        let text = format!("{error}");
+        assert!(text.contains("method") || text.contains("order"), "{text}");
+    }
+}
