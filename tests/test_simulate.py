@@ -368,14 +368,14 @@ def test_stormer_matches_dop853_without_friction_and_refuses_friction() -> None:
     rate = math.sqrt(p.k / (p.m1 * p.m2 / (p.m1 + p.m2)))
     t_eval = np.linspace(0.0, period, 11)
     t_eval[-1] = period
-    ref = ss.simulate(p, start, (0.0, period), method="dop853", rtol=1e-13, t_eval=t_eval)
+    dop = ss.simulate(p, start, (0.0, period), method="dop853", rtol=1e-13, t_eval=t_eval)
     sol = ss.simulate(
         p, start, (0.0, period), method="stormer", dt=0.1 / rate, order=10, t_eval=t_eval
     )
-    assert sol.success and ref.success
+    assert sol.success and dop.success
     # Order 10 at w dt = 0.1: about 5e-11 of the 9 mm amplitude per spring period, over 110
     # periods: 5e-11 m at most (the Rust test measures 5e-12 m).
-    gap = np.abs(sol.relative[:, 3:6] - ref.relative[:, 3:6]).max()
+    gap = np.abs(sol.relative[:, 3:6] - dop.relative[:, 3:6]).max()
     assert gap < 1e-9, gap
     y0 = start.to_state(p)
     scipy = solve_ivp(
