@@ -94,11 +94,17 @@ RK4_STEPS_FULL = {
     "C": [4000, 8000, 16000, 32000, 64000],
 }
 RK4_STEPS_QUICK = {"A": [2000], "B": [2000], "C": [16000]}
+# stormer: w dt, the step times the spring's rate sqrt(k / m_red), at order STORMER_ORDER
+# (stable up to w dt = 0.2-0.24); not for B, whose friction it cannot integrate.
+STORMER_ORDER = 10
+STORMER_STEPS_FULL = [0.24, 0.22, 0.2, 0.18, 0.16, 0.14, 0.12, 0.1, 0.09, 0.08, 0.07]
+STORMER_STEPS_QUICK = [0.2, 0.1]
 
 METHOD_ORDER = [
     "springsat dopri5",
     "springsat dop853",
     "springsat rk4",
+    "springsat stormer",
     "springsat dop853 inertial",
     "scipy RK45",
     "scipy DOP853",
@@ -112,7 +118,7 @@ class Config:
     """One method at one setting on one variant, with its runner and its measurements."""
 
     method: str
-    setting: float  # tolerance, or the number of steps for rk4
+    setting: float  # tolerance, the number of steps for rk4, or w dt for stormer
     run: Callable[[], np.ndarray]  # returns the final state (12,): relative or absolute
     relative: bool  # whether run() returns [R, d, V, d'] rather than [r1, r2, v1, v2]
     info: dict[str, Any] = field(default_factory=dict)
@@ -134,6 +140,10 @@ def springsat_config(prob: Problem, method: str, setting: float, model: str = "r
         steps = int(setting)
         kwargs: dict[str, Any] = {"method": "rk4", "dt": prob.t_end / steps}
         kwargs["max_steps"] = steps + 10
+    elif method == "stormer":
+        dt = setting / math.sqrt(prob.k / M_RED)
+        kwargs = {"method": "stormer", "dt": dt, "order": STORMER_ORDER}
+        kwargs["max_steps"] = int(prob.t_end / dt) + 10
     else:
         kwargs = {"method": method, "rtol": setting, "max_steps": 10_000_000}
     kwargs["model"] = model
@@ -227,6 +237,9 @@ def configs_for(prob: Problem, quick: bool) -> list[Config]:
     out = [springsat_config(prob, "dopri5", t) for t in sweep["springsat dopri5"]]
     out += [springsat_config(prob, "dop853", t) for t in sweep["springsat dop853"]]
     out += [springsat_config(prob, "rk4", n) for n in rk4]
+    if prob.mu == 0.0:
+        stormer = STORMER_STEPS_QUICK if quick else STORMER_STEPS_FULL
+        out += [springsat_config(prob, "stormer", w_dt) for w_dt in stormer]
     out += [
         springsat_config(prob, "dop853", t, "inertial") for t in sweep["springsat dop853 inertial"]
     ]
@@ -444,7 +457,12 @@ def curves(results: dict[str, Any]) -> dict[str, list[tuple[float, float]]]:
     for row in results["rows"]:
         pts.setdefault(row["method"], []).append((row["separation_error"], row["time_s"]))
     # The best a springsat user gets from the default (relative) formulation, any method.
-    pts["springsat best"] = pts["springsat dopri5"] + pts["springsat dop853"] + pts["springsat rk4"]
+    pts["springsat best"] = (
+        pts["springsat dopri5"]
+        + pts["springsat dop853"]
+        + pts["springsat rk4"]
+        + pts.get("springsat stormer", [])
+    )
     return pts
 
 
@@ -510,7 +528,11 @@ def fmt_time(t: float | None) -> str:
 
 
 def setting_text(method: str, setting: float) -> str:
-    return f"{int(setting)} steps" if method.endswith("rk4") else f"{setting:.0e}"
+    if method.endswith("rk4"):
+        return f"{int(setting)} steps"
+    if method.endswith("stormer"):
+        return f"w dt = {setting:g}"
+    return f"{setting:.0e}"
 
 
 def markdown(results: dict[str, Any]) -> str:
@@ -664,6 +686,7 @@ STYLE = {
     "springsat dopri5": ("tab:blue", "o", "-"),
     "springsat dop853": ("tab:cyan", "s", "-"),
     "springsat rk4": ("tab:purple", "^", "-"),
+    "springsat stormer": ("tab:brown", "*", "-"),
     "springsat dop853 inertial": ("tab:gray", "s", "-."),
     "scipy RK45": ("tab:orange", "v", "--"),
     "scipy DOP853": ("tab:red", "D", "--"),

@@ -129,7 +129,8 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BuiltinEvent {
     /// Either point reaches the planet's surface (terminal): `min(|r1|, |r2|) - R` falls
-    /// through zero.
+    /// through zero (watched as `min(|r1|^2, |r2|^2) - R^2`, which crosses zero at the same
+    /// time, sparing two square roots per step).
     Impact,
 }
 
@@ -144,10 +145,11 @@ impl BuiltinEvent {
     fn event<M: Model + Copy + Send + Sync + 'static>(self, model: M) -> Event<12> {
         match self {
             BuiltinEvent::Impact => {
-                let surface = model.params().planet_radius;
+                let radius = model.params().planet_radius;
+                let surface = radius * radius;
+                // The squares cross zero where the radii do, in the same direction.
                 Event::new(self.name(), move |t, y: &FlatState| {
-                    let (r1, r2) = model.radii(t, y);
-                    r1.min(r2) - surface
+                    model.lowest_radius_squared(t, y) - surface
                 })
                 .direction(Direction::Falling)
                 .terminal()

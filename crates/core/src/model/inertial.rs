@@ -80,6 +80,13 @@ impl Model for Inertial {
         (vec3_at(y, 0).norm(), vec3_at(y, 3).norm())
     }
 
+    #[inline]
+    fn lowest_radius_squared(&self, _t: f64, y: &FlatState) -> f64 {
+        vec3_at(y, 0)
+            .norm_squared()
+            .min(vec3_at(y, 3).norm_squared())
+    }
+
     fn separation_vector(&self, _t: f64, y: &FlatState) -> Vector3<f64> {
         vec3_at(y, 0) - vec3_at(y, 3)
     }

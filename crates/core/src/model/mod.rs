@@ -44,6 +44,14 @@ pub trait Model: OdeSystem<12> {
     /// time `t` (s).
     fn radii(&self, t: f64, y: &FlatState) -> (f64, f64);
 
+    /// The square of the smaller of [`Model::radii`], m^2: what the impact event watches on
+    /// every step, without the square roots.
+    fn lowest_radius_squared(&self, t: f64, y: &FlatState) -> f64 {
+        let (r1, r2) = self.radii(t, y);
+        let lowest = r1.min(r2);
+        lowest * lowest
+    }
+
     /// Separation vector `d = r1 - r2`, m, in the model's frame, for the state `y` at time
     /// `t` (s).
     fn separation_vector(&self, t: f64, y: &FlatState) -> Vector3<f64>;

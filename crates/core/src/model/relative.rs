@@ -218,6 +218,16 @@ impl Model for Relative {
         ((com + c.f2 * d).norm(), (com - c.f1 * d).norm())
     }
 
+    #[inline]
+    fn lowest_radius_squared(&self, _t: f64, y: &FlatState) -> f64 {
+        let c = &self.coefficients;
+        let com = vec3_at(y, 0);
+        let d = vec3_at(y, 3);
+        (com + c.f2 * d)
+            .norm_squared()
+            .min((com - c.f1 * d).norm_squared())
+    }
+
     fn separation_vector(&self, _t: f64, y: &FlatState) -> Vector3<f64> {
         vec3_at(y, 3)
     }
