@@ -11,7 +11,7 @@ use std::cell::Cell;
 
 use nalgebra::Vector3;
 use springsat::model::Relative;
-use springsat::ode::{AdaptiveOptions, Dopri5, Event, Integrator, Output, Rk4};
+use springsat::ode::{Adams, AdaptiveOptions, Dopri5, Event, Integrator, Output, Rk4, Stormer};
 use springsat::{Params, State};
 
 struct Counting;
@@ -84,12 +84,29 @@ fn integrations_allocate_the_same_however_many_steps_they_take() {
                 .unwrap();
             assert!(s.status.is_success());
         });
-        (adaptive, fixed)
+        // The multistep methods (coefficients computed before, outside the count).
+        let multistep = [
+            allocations(|| {
+                let s = Adams::new(1.0, 10)
+                    .solve(&model, (0.0, t_end), y0, &output, &events)
+                    .unwrap();
+                assert!(s.status.is_success());
+            }),
+            allocations(|| {
+                let s = Stormer::new(1.0, 10)
+                    .solve(&model, (0.0, t_end), y0, &output, &events)
+                    .unwrap();
+                assert!(s.status.is_success());
+            }),
+        ];
+        (adaptive, fixed, multistep)
     };
+    // Once, so that the coefficient tables (computed on first use) exist before counting.
+    run(10.0, 1e-8);
     let short = run(100.0, 1e-8);
     let long = run(20_000.0, 1e-10);
     assert_eq!(
         short, long,
-        "allocations (Dopri5, Rk4): short run {short:?}, long run {long:?}"
+        "allocations (Dopri5, Rk4, [Adams, Stormer]): short run {short:?}, long run {long:?}"
     );
 }
