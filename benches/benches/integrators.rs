@@ -185,6 +185,31 @@ fn ten_orbits(c: &mut Criterion) {
                 );
             }
         }
+        if variant.mu == 0.0 {
+            // Störmer, order 10, at w dt = 0.24 / 0.16 / 0.1 for the spring's rate w: separation
+            // errors of about 1e-6 / 1e-8 / 1e-10 m (benches/python/results.md).
+            let rate = (problem.params.k / problem.params.reduced_mass()).sqrt();
+            for w_dt in [0.24, 0.16, 0.1] {
+                let options = SimulationOptions {
+                    method: Method::Stormer {
+                        dt: w_dt / rate,
+                        order: 10,
+                    },
+                    t_eval: Some(vec![problem.span]),
+                    ..SimulationOptions::default()
+                };
+                group.bench_with_input(
+                    BenchmarkId::new(format!("{}/stormer10-w-dt", variant.name), w_dt),
+                    &options,
+                    |b, options| {
+                        b.iter(|| {
+                            simulate(&problem.params, &initial, (0.0, problem.span), options)
+                                .unwrap()
+                        })
+                    },
+                );
+            }
+        }
     }
     group.finish();
 }
