@@ -238,3 +238,32 @@ fn systems_not_of_the_form_are_refused() {
         assert!(text.contains("method") || text.contains("order"), "{text}");
     }
 }
+
+/// q'' = 6 q^2 from q = 1, q' = 2: q = 1/(1 - t)^2, infinite at t = 1.
+struct Blowup;
+
+impl OdeSystem<2> for Blowup {
+    fn rhs(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+        *dydt = [y[1], 6.0 * y[0] * y[0]];
+    }
+}
+
+#[test]
+fn a_blow_up_fails_with_the_finite_states_before_it() {
+    let s = Stormer::new(0.001, 8)
+        .solve(&Blowup, (0.0, 2.0), [1.0, 2.0], &Output::Steps, &[])
+        .unwrap();
+    let Status::Failed(springsat::ode::Failure::NonFinite { t }) = s.status else {
+        panic!("{:?}", s.status)
+    };
+    assert!(t > 0.9 && t < 1.1, "{t}");
+    assert!(s.y.iter().flatten().all(|v| v.is_finite()));
+    // Where the solution is still moderate it is the exact one, 1/(1 - t)^2.
+    let (t_half, y_half) = s.t.iter().zip(&s.y).find(|(t, _)| **t >= 0.5).unwrap();
+    let exact = 1.0 / (1.0 - t_half).powi(2);
+    assert!(
+        (y_half[0] - exact).abs() < 1e-9 * exact,
+        "{} vs {exact}",
+        y_half[0]
+    );
+}

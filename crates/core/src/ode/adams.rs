@@ -4,7 +4,7 @@
 
 use std::sync::OnceLock;
 
-use super::adaptive::{INTERRUPT_INTERVAL, compensated_sum};
+use super::adaptive::{INTERRUPT_INTERVAL, all_finite, compensated_sum};
 use super::dop853::eighth_order_step;
 use super::events::{Event, Recorder};
 use super::settings::{Output, check_max_steps, validate_start};
@@ -582,7 +582,7 @@ impl<const N: usize> Integrator<N> for Adams {
             }
             system.rhs(t_new, &y_new, &mut f_new);
             stats.rhs_evaluations += 2;
-            if y_new.iter().chain(&f_new).any(|v| !v.is_finite()) {
+            if !(all_finite(&y_new) && all_finite(&f_new)) {
                 break Status::Failed(Failure::NonFinite { t });
             }
             if let Err(reason) = system.check_step(t, &y, t_new, &y_new) {

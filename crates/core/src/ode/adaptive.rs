@@ -119,6 +119,21 @@ pub(crate) fn compensated_sum(y: f64, increment: f64, carry: f64) -> (f64, f64) 
     (sum, corrected - (sum - y))
 }
 
+/// Whether every value is finite, without a branch or a dependent chain per value (a
+/// per-value test cost a tenth of a Störmer step). A double is infinite or NaN exactly when
+/// its exponent field is all ones, and adding one unit of the exponent to that field then
+/// carries into the sign bit; an OR over the values (associative, so it vectorises) keeps
+/// any such carry.
+#[inline(always)]
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    const ONE_UNIT: u64 = 1 << 52;
+    let carries = values
+        .iter()
+        .fold(0u64, |any, v| any | ((v.to_bits() & EXPONENT) + ONE_UNIT));
+    carries >> 63 == 0
+}
+
 /// The tolerances per component, from which each step's error weights are made.
 pub(crate) struct Weights<const N: usize> {
     pub(crate) rtol: [f64; N],

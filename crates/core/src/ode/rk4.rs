@@ -1,6 +1,6 @@
 //! The classical fourth-order Runge–Kutta method with a fixed step.
 
-use super::adaptive::{INTERRUPT_INTERVAL, compensated_sum};
+use super::adaptive::{INTERRUPT_INTERVAL, all_finite, compensated_sum};
 use super::events::{Event, Recorder};
 use super::settings::{Output, check_max_steps, validate_start};
 use super::solution::{Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant};
@@ -115,7 +115,7 @@ impl<const N: usize> Integrator<N> for Rk4 {
                 let increment = h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
                 (y_new[i], carry_new[i]) = compensated_sum(y[i], increment, carry[i]);
             }
-            if y_new.iter().any(|v| !v.is_finite()) {
+            if !all_finite(&y_new) {
                 break Status::Failed(Failure::NonFinite { t });
             }
             if let Err(reason) = system.check_step(t, &y, t_new, &y_new) {

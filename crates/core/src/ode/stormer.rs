@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 use super::adams::{
     Fraction, MAX_ORDER, Start, basis_polynomials, second_order_step, twice_integrated_basis,
 };
-use super::adaptive::{INTERRUPT_INTERVAL, compensated_sum};
+use super::adaptive::{INTERRUPT_INTERVAL, all_finite, compensated_sum};
 use super::events::{Event, Recorder};
 use super::settings::{Output, check_max_steps, validate_start};
 use super::solution::{Failure, InterpolantKind, POLYNOMIAL_WIDTH, Solution, Stats, Status};
@@ -310,7 +310,9 @@ impl<const N: usize> Integrator<N> for Stormer {
             }
             y_new[half..].copy_from_slice(&velocity[half..]);
             f_new[..half].copy_from_slice(&velocity[half..]);
-            if y_new.iter().chain(&f_new).any(|v| !v.is_finite()) {
+            // The new velocities include the new accelerations: a NaN or an infinity in
+            // either shows in y_new.
+            if !all_finite(&y_new) {
                 break Status::Failed(Failure::NonFinite { t });
             }
             if let Err(reason) = system.check_step(t, &y, t_new, &y_new) {
