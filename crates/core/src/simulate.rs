@@ -114,9 +114,11 @@ pub enum Method {
     /// ([`Stormer`]), for motions without friction (`mu = 0`) in the relative, inertial or
     /// deviation formulation (an error otherwise): one evaluation per step, the least work
     /// for a given separation error on the benchmark problem. It has no error control and is
-    /// stable only while `dt` times the fastest rate `w = sqrt(k/m_red)` stays below about 0.4
-    /// at order 8, 0.2 at order 10 and 0.1 at order 12; order 9 or 10 with `w dt` of 0.15 to
-    /// 0.25 are the useful settings.
+    /// stable only while `dt` times the fastest rate `w` of the motion stays below about 0.4
+    /// at order 8, 0.2 to 0.24 at order 10 and 0.1 at order 12; `w` is the extension's
+    /// `sqrt(k/m_red + 3 n^2)` (`n` the orbital rate), or `2 n` (the roll) for springs softer
+    /// than `k = m_red n^2`. Order 10 with `w dt` of 0.07 to 0.24 are the useful settings
+    /// (separation errors of 1e-12 to 1e-6 m on the benchmark problem).
     Stormer {
         /// The longest step, s.
         dt: f64,
@@ -130,7 +132,7 @@ pub enum Method {
 pub enum BuiltinEvent {
     /// Either point reaches the planet's surface (terminal): `min(|r1|, |r2|) - R` falls
     /// through zero (watched as `min(|r1|^2, |r2|^2) - R^2`, which crosses zero at the same
-    /// time, sparing two square roots per step).
+    /// time; the relative and inertial models spare two square roots per step with it).
     Impact,
 }
 
@@ -236,8 +238,9 @@ pub struct Trajectory {
     /// the formulation integrated: full precision of the separation for the relative one.
     pub relative: Vec<RelativeState>,
     /// The spring's extension `|d| - l` (m) at the same times, at the precision of the
-    /// formulation integrated: to an ulp of `|d|` for the relative one, to a fraction of it
-    /// from the deviation itself for [`Formulation::Deviation`].
+    /// formulation integrated: to an ulp of `|d|` for the relative one; from the deviation
+    /// itself, to about an ulp of `|d|` however small the extension, for
+    /// [`Formulation::Deviation`].
     pub extension: Vec<f64>,
     /// How the simulation ended.
     pub status: Status,
@@ -300,6 +303,7 @@ pub fn simulate_with_interrupt(
     };
     // The span first, since the start time enters the frame conversions.
     validate_problem(t_span, &[0.0; 12], &output)?;
+    check_method(params, options)?;
     let t0 = t_span.0;
     let start = StartState::new(params, initial, t0)?;
     match options.formulation {
@@ -485,6 +489,28 @@ fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> 
 }
 
 #[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
+/// Störmer's method integrates `q'' = a(t, q)`: friction and the rotating frame's Coriolis
+/// force make the accelerations depend on the velocities.
+fn check_method(params: &Params, options: &SimulationOptions) -> Result<()> {
+    if let Method::Stormer { .. } = options.method {
+        let reason = if params.mu != 0.0 {
+            "friction (mu > 0)"
+        } else if options.formulation == Formulation::Rotating {
+            "the rotating formulation's Coriolis force"
+        } else {
+            return Ok(());
+        };
+        return Err(Error::InvalidSetting {
+            name: "method",
+            rule: format!(
+                "Störmer's method needs accelerations that do not depend on the velocities, \
+                 and {reason} makes them; use Dop853 or Dopri5"
+            ),
+        });
+    }
+    Ok(())
+}
+
 fn run<M, F>(
     model: M,
     y0: FlatState,

@@ -216,7 +216,8 @@ fn on_a_stationary_motion_the_deviation_formulation_stays_to_a_few_ulps() {
         extension / eq.extension
     );
     // As the model's own test (tests/deviation.rs): a few ulps of |d|; the extension, 3.5e-9 m
-    // here, is known to a fraction of an ulp of |d|, where |d| - l would lose it to rounding.
+    // here, is known to about an ulp of |d| (measured: a quarter), where |d| - l would lose it
+    // to the rounding of |d| itself.
     assert!(separation <= 4.0 * ulp, "{:.1} ulps", separation / ulp);
     assert!(extension <= ulp, "{extension:e}");
 }
@@ -747,7 +748,7 @@ fn stormer_integrates_the_frictionless_motion_and_refuses_friction() {
         assert!(velocity_gap < 1e-9 * spring_rate * 10.0, "{velocity_gap:e}");
         assert_eq!(
             s.stats.rhs_evaluations,
-            2 + 9 * 4 * 12 + s.stats.accepted_steps - 9
+            3 + 9 * 4 * 12 + s.stats.accepted_steps - 9
         );
     }
     // With friction, or in the rotating frame (Coriolis), the accelerations depend on the
@@ -759,6 +760,22 @@ fn stormer_integrates_the_frictionless_motion_and_refuses_friction() {
     };
     let error = simulate(&damped, &Initial::Relative(start), (0.0, 10.0), &o).unwrap_err();
     assert!(format!("{error}").contains("method"), "{error}");
+    // Also from a stationary motion (the separation not stretching: friction vanishes
+    // there) and in the inertial formulation.
+    let damped_eq = springsat::radial(&damped, 7_000_002.0).unwrap();
+    let o = SimulationOptions {
+        method: stormer,
+        formulation: Formulation::Inertial,
+        ..SimulationOptions::default()
+    };
+    let error = simulate(
+        &damped,
+        &Initial::Relative(damped_eq.relative_state()),
+        (0.0, 10.0),
+        &o,
+    )
+    .unwrap_err();
+    assert!(format!("{error}").contains("friction"), "{error}");
     let o = SimulationOptions {
         method: stormer,
         formulation: Formulation::Rotating,
@@ -767,4 +784,49 @@ fn stormer_integrates_the_frictionless_motion_and_refuses_friction() {
     };
     let error = simulate(&p, &Initial::Relative(start), (0.0, 10.0), &o).unwrap_err();
     assert!(format!("{error}").contains("velocities"), "{error}");
+}
+
+#[test]
+fn a_reference_of_other_parameters_still_gives_the_same_motion() {
+    // The deviation is a change of variables: a stationary motion of other parameters (here
+    // another length, masses and stiffness) is a worse reference, never a wrong one.
+    let p = params();
+    let other = Params {
+        l: 2.5,
+        m1: 14.0,
+        k: 0.2,
+        ..p
+    };
+    let eq = springsat::radial(&other, 7_000_002.0).unwrap();
+    let start = Initial::State {
+        frame: Frame::Inertial,
+        state: perturbed_start(&p),
+    };
+    let times: Vec<f64> = (0..=10).map(|i| 200.0 * f64::from(i)).collect();
+    let run = |formulation| {
+        let o = SimulationOptions {
+            t_eval: Some(times.clone()),
+            ..options(formulation)
+        };
+        simulate(&p, &start, (0.0, 2000.0), &o).unwrap()
+    };
+    let relative = run(Formulation::Relative);
+    let deviation = run(Formulation::Deviation(eq));
+    assert_eq!(deviation.status, Status::Finished);
+    let gap = relative
+        .relative
+        .iter()
+        .zip(&deviation.relative)
+        .map(|(a, b)| (a.separation - b.separation).norm())
+        .fold(0.0, f64::max);
+    let com_gap = relative
+        .relative
+        .iter()
+        .zip(&deviation.relative)
+        .map(|(a, b)| (a.com - b.com).norm())
+        .fold(0.0, f64::max);
+    println!("mismatched reference: separation gap {gap:e} m, centre of mass {com_gap:e} m");
+    // The same bounds as for a matching reference (the relative run's own errors).
+    assert!(gap < 1e3 * 4e-12, "{gap:e}");
+    assert!(com_gap < 100.0 * 7e-6, "{com_gap:e}");
 }

@@ -123,8 +123,8 @@ fn one_evaluation_per_step_on_a_uniform_grid() {
     assert_eq!(s.t.len(), 35);
     assert_eq!(*s.t.last().unwrap(), 11.0);
     assert_eq!(s.stats.accepted_steps, 34);
-    // f(y0) and the form check, 5 start steps x 4 substeps x 12, then one per step.
-    assert_eq!(s.stats.rhs_evaluations, 2 + 5 * 4 * 12 + 29);
+    // f(y0) and the form check (two), 5 start steps x 4 substeps x 12, then one per step.
+    assert_eq!(s.stats.rhs_evaluations, 3 + 5 * 4 * 12 + 29);
 }
 
 #[test]

@@ -317,15 +317,17 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
 /// dt, s), or "stormer" (Stormer's multistep method of order `order`, 2 to 12, default 10,
 /// with a uniform step of at most dt, s: one evaluation per step, the least work for a
 /// given separation error; only without friction, mu = 0, and not with model="rotating";
-/// unstable when dt times the fastest rate sqrt(k/m_red) exceeds about 0.4 at order 8,
-/// 0.2 at order 10, 0.1 at order 12: use w dt of 0.15 to 0.25 with order 9 or 10). rtol: relative tolerance (default 1e-9); atol: absolute tolerance, a number or a
+/// unstable when dt times the fastest rate w of the motion (the extension's
+/// sqrt(k/m_red + 3 n^2) for the orbital rate n, or the roll's 2 n for very soft springs)
+/// exceeds about 0.4 at order 8, 0.2-0.24 at order 10, 0.1 at order 12: use order 10 with
+/// w dt from 0.07 to 0.24). rtol: relative tolerance (default 1e-9); atol: absolute tolerance, a number or a
 /// (12,) array in the units of the model's state (default rtol times the model's state
 /// scales). t_eval: times (s) at which to report the state (default: every step).
 /// model: the equations integrated: "relative" (centre of mass + separation, default: keeps
 /// the separation's digits), "inertial" (eq. 4), "rotating" (eq. 20 in axes turning at
 /// omega), "deviation" (centre of mass and separation as deviations from the stationary
 /// motion `reference`, for motions near it: keeps the separation to a few ulps and the
-/// extension to a fraction of an ulp of |d|; rtol then applies to the deviations and the
+/// extension to about an ulp of |d|; rtol then applies to the deviations and the
 /// default atol is a 64th of an ulp of the orbit and of the separation). reference: an
 /// Equilibrium, only with model="deviation". frame: "inertial" or "rotating" (axes turning at omega about Oz, coinciding with
 /// the inertial ones at t = 0): the frame of y0 and of the output y. omega: rate of the

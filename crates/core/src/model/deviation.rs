@@ -80,8 +80,21 @@ impl Deviation {
     /// Encke terms of the centre of mass's equation at the reference, which are small and
     /// carry no such rounding; the two values differ by a few `eps GM/|R|^3` (tested), so this
     /// changes the physics by no more than the rounding of the gravity itself.
+    ///
+    /// `eq` should be a stationary motion of `params`. Any other (of other parameters, or
+    /// built by hand) is still a valid reference, since the deviation is only a change of
+    /// variables, but not an exact one: when its extension does not match its separation's
+    /// length (to 4 ulps) the extension is taken from that length, and when the balanced
+    /// difference is not within 16 `eps GM/|R|^3` of the direct one the direct one is used.
     pub fn around(params: Params, eq: &Equilibrium) -> Self {
-        let mut model = Self::new(params, eq.omega, eq.com, eq.separation_vector, eq.extension);
+        let length = eq.separation_vector.norm();
+        let unit = f64::EPSILON * length;
+        let extension = if (length - (params.l + eq.extension)).abs() <= 4.0 * unit {
+            eq.extension
+        } else {
+            length - params.l
+        };
+        let mut model = Self::new(params, eq.omega, eq.com, eq.separation_vector, extension);
         // The stationary motion's own vector (its length is l + x0 to an ulp), so that its
         // relative state maps to a deviation of exactly zero.
         model.separation = eq.separation_vector;
@@ -93,7 +106,12 @@ impl Deviation {
         let r = model.com;
         let in_plane2 = r.x * r.x + r.y * r.y;
         if in_plane2 > 0.0 {
-            model.centripetal_excess = (pull.x * r.x + pull.y * r.y) / in_plane2;
+            let balanced = (pull.x * r.x + pull.y * r.y) / in_plane2;
+            if (balanced - model.centripetal_excess).abs()
+                <= 16.0 * f64::EPSILON * model.com_gravity
+            {
+                model.centripetal_excess = balanced;
+            }
         }
         model
     }

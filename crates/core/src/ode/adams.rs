@@ -18,9 +18,11 @@ use crate::error::{Error, Result};
 /// (more rounding) and smaller stability intervals.
 pub const MAX_ORDER: usize = 12;
 
-/// Substeps of the DOP853 steps that compute the first `order - 1` steps: their error,
-/// `(h w / 4)^9`, stays below the method's own, about `1e-2 (h w)^13`, for `h w` above 0.14,
-/// and far below the accuracy asked of it for smaller steps.
+/// Substeps of the DOP853 steps that compute the first `order - 1` steps: their error, of
+/// order `(h w / 4)^9` (2e-12 at `h w = 0.2`) times DOP853's small error constant, is made
+/// once per start step, far below what the method's own steps accumulate at the steps its
+/// stability allows (Störmer at order 10 and `h w = 0.2`: 6e-7 of the amplitude over 30
+/// periods of `x'' = -x`).
 const START_SUBSTEPS: usize = 4;
 
 /// The Adams–Bashforth–Moulton method of order `order` with the fixed step `dt`, PECE.
@@ -127,8 +129,10 @@ impl Fraction {
     }
 
     pub(super) fn to_f64(self) -> f64 {
-        // Both parts are below 2^53 for every order offered (tested), so each converts
-        // exactly and the quotient is correctly rounded.
+        // Both parts are below 2^53 for every table of every order offered (checked here in
+        // the tests, which build them all), so each converts exactly and the quotient is
+        // correctly rounded.
+        debug_assert!(self.numerator.abs() < 1 << 53 && self.denominator < 1 << 53);
         self.numerator as f64 / self.denominator as f64
     }
 }
@@ -293,6 +297,8 @@ pub(super) struct Start<const N: usize> {
     pub(super) f: [[f64; N]; MAX_ORDER + 1],
     /// The compensated sum's carry at the last state computed.
     pub(super) carry: [f64; N],
+    /// The carry at each state (zero at the first).
+    pub(super) carries: [[f64; N]; MAX_ORDER + 1],
     /// Steps computed (all asked for unless a failure stopped them).
     pub(super) computed: usize,
     /// Why the start stopped early.
@@ -314,6 +320,7 @@ impl<const N: usize> Start<N> {
             y: [[0.0; N]; MAX_ORDER + 1],
             f: [[0.0; N]; MAX_ORDER + 1],
             carry: [0.0; N],
+            carries: [[0.0; N]; MAX_ORDER + 1],
             computed: 0,
             failure: None,
         };
@@ -333,8 +340,8 @@ impl<const N: usize> Start<N> {
                 let (y_next, carry_next, f_next) =
                     eighth_order_step(system, t, &y, &f, t_sub - t, &carry);
                 stats.rhs_evaluations += 12;
-                if y_next.iter().chain(&f_next).any(|v| !v.is_finite()) {
-                    start.failure = Some(Status::Failed(Failure::NonFinite { t }));
+                if !(all_finite(&y_next) && all_finite(&f_next)) {
+                    start.failure = Some(Status::Failed(Failure::NonFinite { t: t_old }));
                     break 'steps;
                 }
                 (t, y, f, carry) = (t_sub, y_next, f_next, carry_next);
@@ -347,6 +354,7 @@ impl<const N: usize> Start<N> {
             start.y[i + 1] = y;
             start.f[i + 1] = f;
             start.carry = carry;
+            start.carries[i + 1] = carry;
             start.computed = i + 1;
         }
         start
@@ -415,11 +423,12 @@ impl<const N: usize> Start<N> {
     }
 }
 
+/// Monomial coefficients in theta, one row per interpolation node.
+pub(super) type Basis = [[f64; POLYNOMIAL_WIDTH]; MAX_ORDER];
+
 /// For interpolation nodes `nodes`, in floating point, the monomial coefficients in theta of
 /// `integral_0^theta L_j` and of `integral_0^theta (theta - s) L_j(s) ds` for each node's
 /// Lagrange basis polynomial `L_j`.
-pub(super) type Basis = [[f64; POLYNOMIAL_WIDTH]; MAX_ORDER];
-
 pub(super) fn twice_integrated_basis(nodes: &[i128]) -> (Basis, Basis) {
     let raw = basis_polynomials(nodes);
     let mut single = [[0.0; POLYNOMIAL_WIDTH]; MAX_ORDER];

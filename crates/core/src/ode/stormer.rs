@@ -204,7 +204,7 @@ impl<const N: usize> Integrator<N> for Stormer {
         let mut f0 = [0.0; N];
         system.rhs(t0, &y0, &mut f0);
         check_second_order(system, t0, &y0, &f0)?;
-        stats.rhs_evaluations += 2;
+        stats.rhs_evaluations += 3;
 
         let span = t_end - t0;
         let whole = (span.abs() / self.dt * (1.0 - 4.0 * f64::EPSILON)).ceil();
@@ -249,10 +249,12 @@ impl<const N: usize> Integrator<N> for Stormer {
         if computed >= 1 {
             let h = t - start.t[computed - 1];
             let previous = &start.y[computed - 1];
+            let previous_carry = &start.carries[computed - 1];
             for i in 0..half {
-                // An exact difference of the doubles (they are within a factor 2 of each
-                // other, or the step is tiny).
-                s[i] = (y[i] - previous[i]) / h;
+                // The difference of the compensated positions, their carries included: the
+                // rounding of q alone (an ulp of the orbit) over one step would be a velocity
+                // error that the summed form keeps for the whole integration.
+                s[i] = ((y[i] - previous[i]) + (carry[i] - previous_carry[i])) / h;
             }
         }
         let mut step_index = computed;
@@ -364,13 +366,21 @@ fn check_second_order<const N: usize, S: OdeSystem<N> + ?Sized>(
                 .into(),
         });
     }
-    let mut moved = *y;
-    for v in &mut moved[half..] {
-        *v = 2.0 * *v + 1.0;
-    }
-    let mut f_moved = [0.0; N];
-    system.rhs(t, &moved, &mut f_moved);
-    if f_moved[half..] != f[half..] {
+    // Two changes of the velocities in different directions (one alone can be orthogonal
+    // to what the force depends on, such as friction along a separation that is not
+    // stretching): the accelerations must not move under either.
+    let depends_on_velocity = [(2.0, [1.0, 2.0, 3.0]), (-3.0, [-2.0, 1.0, 0.5])]
+        .iter()
+        .any(|&(scale, shift)| {
+            let mut moved = *y;
+            for (i, v) in moved[half..].iter_mut().enumerate() {
+                *v = scale * *v + shift[i % 3] * (1.0 + i as f64);
+            }
+            let mut f_moved = [0.0; N];
+            system.rhs(t, &moved, &mut f_moved);
+            f_moved[half..] != f[half..]
+        });
+    if depends_on_velocity {
         return Err(Error::InvalidSetting {
             name: "method",
             rule: "Störmer's method needs accelerations that do not depend on the velocities \
