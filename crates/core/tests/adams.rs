@@ -2,24 +2,11 @@
 //! interpolant between grid points, events, backward runs and failures.
 
 use springsat::ode::{
-    ADAMS_MAX_ORDER, Adams, Direction, Event, Failure, Integrator, OdeSystem, Output, Status,
+    Adams, Direction, Event, Failure, Integrator, MAX_MULTISTEP_ORDER, OdeSystem, Output, Status,
 };
 
-/// x'' = -x.
-struct Oscillator;
-
-impl OdeSystem<2> for Oscillator {
-    fn rhs(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
-        *dydt = [y[1], -y[0]];
-    }
-}
-
-fn oscillator_error(t: &[f64], y: &[[f64; 2]]) -> f64 {
-    t.iter()
-        .zip(y)
-        .map(|(&t, y)| (y[0] - t.cos()).abs().max((y[1] + t.sin()).abs()))
-        .fold(0.0, f64::max)
-}
+mod common;
+use common::{Oscillator, oscillator_error};
 
 #[test]
 fn the_global_error_falls_at_the_methods_order() {
@@ -72,7 +59,7 @@ impl OdeSystem<1> for Polynomial {
 fn polynomials_of_degree_below_the_order_are_integrated_exactly() {
     // The start (DOP853, order 8) is exact to degree 7, the corrector to degree order - 1:
     // both at and between the grid points, to rounding.
-    for order in 2..=ADAMS_MAX_ORDER {
+    for order in 2..=MAX_MULTISTEP_ORDER {
         let degree = (order as i32 - 1).min(7);
         let system = Polynomial { degree };
         let exact = |t: f64| (1..=degree + 1).map(|m| t.powi(m)).sum::<f64>();
@@ -249,7 +236,7 @@ fn failures_keep_the_solution_before_them() {
 fn invalid_settings_are_named() {
     for (method, name) in [
         (Adams::new(0.1, 1), "order"),
-        (Adams::new(0.1, ADAMS_MAX_ORDER + 1), "order"),
+        (Adams::new(0.1, MAX_MULTISTEP_ORDER + 1), "order"),
         (Adams::new(0.0, 4), "dt"),
         (Adams::new(f64::NAN, 4), "dt"),
     ] {

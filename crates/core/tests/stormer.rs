@@ -2,24 +2,12 @@
 //! interpolant between grid points, events, backward runs, and the systems it refuses.
 
 use springsat::ode::{
-    ADAMS_MAX_ORDER as MAX_ORDER, Direction, Event, Integrator, OdeSystem, Output, Status, Stormer,
+    Direction, Event, Integrator, MAX_MULTISTEP_ORDER as MAX_ORDER, OdeSystem, Output, Status,
+    Stormer,
 };
 
-/// x'' = -x as [x, v].
-struct Oscillator;
-
-impl OdeSystem<2> for Oscillator {
-    fn rhs(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
-        *dydt = [y[1], -y[0]];
-    }
-}
-
-fn oscillator_error(t: &[f64], y: &[[f64; 2]]) -> f64 {
-    t.iter()
-        .zip(y)
-        .map(|(&t, y)| (y[0] - t.cos()).abs().max((y[1] + t.sin()).abs()))
-        .fold(0.0, f64::max)
-}
+mod common;
+use common::{Oscillator, oscillator_error};
 
 #[test]
 fn the_global_error_falls_at_the_methods_order() {

@@ -123,7 +123,7 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
         ("rk4", Some(dt)) => Ok(Method::Rk4 { dt }),
         ("stormer", Some(dt)) => {
             let order = order.unwrap_or(DEFAULT_STORMER_ORDER);
-            let max = springsat::ode::ADAMS_MAX_ORDER as i64;
+            let max = springsat::ode::MAX_MULTISTEP_ORDER as i64;
             if !(2..=max).contains(&order) {
                 return Err(invalid_setting(
                     "order",

@@ -69,24 +69,85 @@ impl Adams {
             dense: false,
         }
     }
+}
 
-    fn validate(&self) -> Result<()> {
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(Error::InvalidSetting {
-                name: "dt",
-                rule: format!("must be positive and finite; got {:e}", self.dt),
-            });
+/// The settings every fixed-step multistep method shares: a positive finite `dt`, an order
+/// from 2 to [`MAX_ORDER`], a positive step limit. `method` names the method in messages.
+pub(super) fn validate_multistep(
+    method: &str,
+    dt: f64,
+    order: usize,
+    max_steps: usize,
+) -> Result<()> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::InvalidSetting {
+            name: "dt",
+            rule: format!("must be positive and finite; got {dt:e}"),
+        });
+    }
+    if !(2..=MAX_ORDER).contains(&order) {
+        return Err(Error::InvalidSetting {
+            name: "order",
+            rule: format!("{method}'s order must be 2 to {MAX_ORDER}; got {order}"),
+        });
+    }
+    check_max_steps(max_steps)
+}
+
+/// A uniform grid over a span: `steps = ceil(span / dt)` equal steps of at most `dt`, step
+/// `i` ending at `t0 + i (t_end - t0) / steps` (computed from `t0`, so rounding does not
+/// accumulate) and the last exactly at `t_end`. A span a hair over a whole number of steps
+/// (by rounding) gets no sliver of an extra step.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Grid {
+    t0: f64,
+    t_end: f64,
+    steps: f64,
+}
+
+impl Grid {
+    pub(super) fn new((t0, t_end): (f64, f64), dt: f64) -> Self {
+        let whole = ((t_end - t0).abs() / dt * (1.0 - 4.0 * f64::EPSILON)).ceil();
+        Self {
+            t0,
+            t_end,
+            steps: if whole >= 1.0 { whole } else { 1.0 },
         }
-        if !(2..=MAX_ORDER).contains(&self.order) {
-            return Err(Error::InvalidSetting {
-                name: "order",
-                rule: format!(
-                    "the Adams method's order must be 2 to {MAX_ORDER}; got {}",
-                    self.order
-                ),
-            });
+    }
+
+    /// The number of steps.
+    pub(super) fn steps(&self) -> usize {
+        self.steps as usize
+    }
+
+    /// The end of step `i` (`time(0)` is the start).
+    pub(super) fn time(&self, i: usize) -> f64 {
+        if i as f64 >= self.steps {
+            self.t_end
+        } else {
+            self.t0 + (self.t_end - self.t0) * (i as f64 / self.steps)
         }
-        check_max_steps(self.max_steps)
+    }
+
+    /// Why the integration stops before step `index` (from `t`), if it does: the grid's end,
+    /// an interrupt (asked every [`INTERRUPT_INTERVAL`] steps) or the step limit.
+    pub(super) fn stop_before(
+        &self,
+        index: usize,
+        t: f64,
+        max_steps: usize,
+        interrupt: &mut dyn FnMut() -> bool,
+    ) -> Option<Status> {
+        if index as f64 >= self.steps {
+            return Some(Status::Finished);
+        }
+        if index.is_multiple_of(INTERRUPT_INTERVAL) && interrupt() {
+            return Some(Status::Failed(Failure::Interrupted { t }));
+        }
+        if index >= max_steps {
+            return Some(Status::Failed(Failure::MaxSteps { t, steps: index }));
+        }
+        None
     }
 }
 
@@ -242,22 +303,47 @@ impl Coefficients {
 }
 
 /// The last derivatives, newest first, in a ring.
-struct History<const N: usize> {
-    slots: [[f64; N]; MAX_ORDER],
+/// The last derivatives, newest first: a ring written twice (at `i` and `i + MAX_ORDER`), so
+/// that the newest `MAX_ORDER` are always one contiguous slice and no index wraps.
+pub(super) struct History<const N: usize> {
+    slots: [[f64; N]; 2 * MAX_ORDER],
     newest: usize,
 }
 
 impl<const N: usize> History<N> {
+    /// The history of `derivatives`, given oldest first.
+    pub(super) fn of(derivatives: &[[f64; N]]) -> Self {
+        let mut history = Self {
+            slots: [[0.0; N]; 2 * MAX_ORDER],
+            newest: 0,
+        };
+        for f in derivatives {
+            history.push(f);
+        }
+        history
+    }
+
+    /// The newest `count` derivatives, newest first.
+    #[inline(always)]
+    pub(super) fn latest(&self, count: usize) -> &[[f64; N]] {
+        &self.slots[self.newest..self.newest + count]
+    }
+
     /// The derivative `age` steps before the newest.
     #[inline(always)]
-    fn get(&self, age: usize) -> &[f64; N] {
-        &self.slots[(self.newest + MAX_ORDER - age) % MAX_ORDER]
+    pub(super) fn get(&self, age: usize) -> &[f64; N] {
+        &self.slots[self.newest + age]
     }
 
     #[inline(always)]
-    fn push(&mut self, f: [f64; N]) {
-        self.newest = (self.newest + 1) % MAX_ORDER;
-        self.slots[self.newest] = f;
+    pub(super) fn push(&mut self, f: &[f64; N]) {
+        self.newest = if self.newest == 0 {
+            MAX_ORDER - 1
+        } else {
+            self.newest - 1
+        };
+        self.slots[self.newest] = *f;
+        self.slots[self.newest + MAX_ORDER] = *f;
     }
 }
 
@@ -306,10 +392,11 @@ pub(super) struct Start<const N: usize> {
 }
 
 impl<const N: usize> Start<N> {
-    /// `count` (at most [`MAX_ORDER`]) steps from `(grid(0), y0)` with `f0 = f(grid(0), y0)`.
+    /// The first `count` steps of `grid` (at most [`MAX_ORDER`] and the grid's steps) from
+    /// `y0`, where `f0 = f(grid.time(0), y0)`.
     pub(super) fn compute<S: OdeSystem<N> + ?Sized>(
         system: &S,
-        grid: &dyn Fn(usize) -> f64,
+        grid: &Grid,
         count: usize,
         y0: &[f64; N],
         f0: &[f64; N],
@@ -324,12 +411,12 @@ impl<const N: usize> Start<N> {
             computed: 0,
             failure: None,
         };
-        start.t[0] = grid(0);
+        start.t[0] = grid.time(0);
         start.y[0] = *y0;
         start.f[0] = *f0;
         let mut carry = [0.0; N];
-        'steps: for i in 0..count.min(MAX_ORDER) {
-            let (t_old, t_new) = (start.t[i], grid(i + 1));
+        'steps: for i in 0..count.min(MAX_ORDER).min(grid.steps()) {
+            let (t_old, t_new) = (start.t[i], grid.time(i + 1));
             let (mut t, mut y, mut f) = (t_old, start.y[i], start.f[i]);
             for sub in 1..=START_SUBSTEPS {
                 let t_sub = if sub == START_SUBSTEPS {
@@ -488,18 +575,9 @@ impl<const N: usize> Integrator<N> for Adams {
         interrupt: &mut dyn FnMut() -> bool,
     ) -> Result<Solution<N>> {
         validate_start(system, t_span, &y0, output)?;
-        self.validate()?;
-        let (t0, t_end) = t_span;
-        let span = t_end - t0;
-        let whole = (span.abs() / self.dt * (1.0 - 4.0 * f64::EPSILON)).ceil();
-        let steps = if whole >= 1.0 { whole } else { 1.0 };
-        let grid = |i: usize| {
-            if i as f64 >= steps {
-                t_end
-            } else {
-                t0 + span * (i as f64 / steps)
-            }
-        };
+        validate_multistep("the Adams method", self.dt, self.order, self.max_steps)?;
+        let t0 = t_span.0;
+        let grid = Grid::new(t_span, self.dt);
         let order = self.order;
         let history_length = order - 1;
         let coefficients = Coefficients::of(order);
@@ -518,14 +596,7 @@ impl<const N: usize> Integrator<N> for Adams {
 
         // The start: the first `order - 1` steps by DOP853, kept whole so that their
         // interpolants can use `order` derivatives, as the method's own steps do.
-        let start = Start::compute(
-            system,
-            &grid,
-            history_length.min(steps as usize),
-            &y0,
-            &f0,
-            &mut stats,
-        );
+        let start = Start::compute(system, &grid, history_length, &y0, &f0, &mut stats);
         if let Some(status) = start.record(&mut recorder, self.max_steps, &mut stats, false) {
             return Ok(recorder.finish(status, stats));
         }
@@ -534,32 +605,17 @@ impl<const N: usize> Integrator<N> for Adams {
         let mut carry = start.carry;
         let (start_t, start_y, start_f) = (&start.t, &start.y, &start.f);
 
-        let mut history = History {
-            slots: [[0.0; N]; MAX_ORDER],
-            newest: MAX_ORDER - 1,
-        };
-        for f in &start_f[..start_nodes] {
-            history.push(*f);
-        }
+        let mut history = History::of(&start_f[..start_nodes]);
         let mut step_index = computed;
         let mut t = start_t[computed];
         let mut y = start_y[computed];
         let (mut predicted, mut f_predicted) = ([0.0; N], [0.0; N]);
         let (mut y_new, mut carry_new, mut f_new) = ([0.0; N], [0.0; N], [0.0; N]);
         let status = loop {
-            if step_index as f64 >= steps {
-                break Status::Finished;
+            if let Some(status) = grid.stop_before(step_index, t, self.max_steps, interrupt) {
+                break status;
             }
-            if step_index.is_multiple_of(INTERRUPT_INTERVAL) && interrupt() {
-                break Status::Failed(Failure::Interrupted { t });
-            }
-            if step_index >= self.max_steps {
-                break Status::Failed(Failure::MaxSteps {
-                    t,
-                    steps: step_index,
-                });
-            }
-            let t_new = grid(step_index + 1);
+            let t_new = grid.time(step_index + 1);
             let h = t_new - t;
             // Predict.
             let mut sum = [0.0; N];
@@ -617,7 +673,7 @@ impl<const N: usize> Integrator<N> for Adams {
             } else {
                 recorder.push_step(t_new, &y_new);
             }
-            history.push(f_new);
+            history.push(&f_new);
             t = t_new;
             y = y_new;
             carry = carry_new;

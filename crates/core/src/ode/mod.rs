@@ -47,7 +47,7 @@ pub(crate) mod settings;
 mod solution;
 mod stormer;
 
-pub use adams::{Adams, MAX_ORDER as ADAMS_MAX_ORDER};
+pub use adams::{Adams, MAX_ORDER as MAX_MULTISTEP_ORDER};
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 pub use events::{Direction, Event, EventFunction};

@@ -4,11 +4,12 @@
 use std::sync::OnceLock;
 
 use super::adams::{
-    Fraction, MAX_ORDER, Start, basis_polynomials, second_order_step, twice_integrated_basis,
+    Fraction, Grid, History, MAX_ORDER, Start, basis_polynomials, second_order_step,
+    twice_integrated_basis, validate_multistep,
 };
-use super::adaptive::{INTERRUPT_INTERVAL, all_finite, compensated_sum};
+use super::adaptive::{all_finite, compensated_sum};
 use super::events::{Event, Recorder};
-use super::settings::{Output, check_max_steps, validate_start};
+use super::settings::{Output, validate_start};
 use super::solution::{Failure, InterpolantKind, POLYNOMIAL_WIDTH, Solution, Stats, Status};
 use super::{Integrator, OdeSystem};
 use crate::error::{Error, Result};
@@ -61,21 +62,7 @@ impl Stormer {
     }
 
     fn validate<const N: usize>(&self) -> Result<()> {
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(Error::InvalidSetting {
-                name: "dt",
-                rule: format!("must be positive and finite; got {:e}", self.dt),
-            });
-        }
-        if !(2..=MAX_ORDER).contains(&self.order) {
-            return Err(Error::InvalidSetting {
-                name: "order",
-                rule: format!(
-                    "Störmer's method's order must be 2 to {MAX_ORDER}; got {}",
-                    self.order
-                ),
-            });
-        }
+        validate_multistep("Störmer's method", self.dt, self.order, self.max_steps)?;
         if !N.is_multiple_of(2) {
             return Err(Error::InvalidSetting {
                 name: "method",
@@ -85,7 +72,7 @@ impl Stormer {
                 ),
             });
         }
-        check_max_steps(self.max_steps)
+        Ok(())
     }
 }
 
@@ -148,44 +135,6 @@ impl Coefficients {
     }
 }
 
-/// The last derivatives, newest first: a ring written twice (at `i` and `i + MAX_ORDER`), so
-/// that the newest `MAX_ORDER` are always one contiguous slice.
-struct History<const N: usize> {
-    slots: [[f64; N]; 2 * MAX_ORDER],
-    newest: usize,
-}
-
-impl<const N: usize> History<N> {
-    fn new() -> Self {
-        Self {
-            slots: [[0.0; N]; 2 * MAX_ORDER],
-            newest: 0,
-        }
-    }
-
-    /// The newest `count` derivatives, newest first.
-    #[inline(always)]
-    fn latest(&self, count: usize) -> &[[f64; N]] {
-        &self.slots[self.newest..self.newest + count]
-    }
-
-    #[inline(always)]
-    fn get(&self, age: usize) -> &[f64; N] {
-        &self.slots[self.newest + age]
-    }
-
-    #[inline(always)]
-    fn push(&mut self, f: &[f64; N]) {
-        self.newest = if self.newest == 0 {
-            MAX_ORDER - 1
-        } else {
-            self.newest - 1
-        };
-        self.slots[self.newest] = *f;
-        self.slots[self.newest + MAX_ORDER] = *f;
-    }
-}
-
 impl<const N: usize> Integrator<N> for Stormer {
     fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
         &self,
@@ -199,23 +148,14 @@ impl<const N: usize> Integrator<N> for Stormer {
         validate_start(system, t_span, &y0, output)?;
         self.validate::<N>()?;
         let half = N / 2;
-        let (t0, t_end) = t_span;
+        let t0 = t_span.0;
         let mut stats = Stats::default();
         let mut f0 = [0.0; N];
         system.rhs(t0, &y0, &mut f0);
         check_second_order(system, t0, &y0, &f0)?;
         stats.rhs_evaluations += 3;
 
-        let span = t_end - t0;
-        let whole = (span.abs() / self.dt * (1.0 - 4.0 * f64::EPSILON)).ceil();
-        let steps = if whole >= 1.0 { whole } else { 1.0 };
-        let grid = |i: usize| {
-            if i as f64 >= steps {
-                t_end
-            } else {
-                t0 + span * (i as f64 / steps)
-            }
-        };
+        let grid = Grid::new(t_span, self.dt);
         let order = self.order;
         let coefficients = Coefficients::of(order);
         let mut recorder = Recorder::new(
@@ -225,22 +165,12 @@ impl<const N: usize> Integrator<N> for Stormer {
             &y0,
             self.dense.then_some(InterpolantKind::Polynomial),
         );
-        let start = Start::compute(
-            system,
-            &grid,
-            (order - 1).min(steps as usize),
-            &y0,
-            &f0,
-            &mut stats,
-        );
+        let start = Start::compute(system, &grid, order - 1, &y0, &f0, &mut stats);
         if let Some(status) = start.record(&mut recorder, self.max_steps, &mut stats, true) {
             return Ok(recorder.finish(status, stats));
         }
         let computed = start.computed;
-        let mut history = History::new();
-        for f in &start.f[..=computed] {
-            history.push(f);
-        }
+        let mut history = History::of(&start.f[..=computed]);
         let mut t = start.t[computed];
         let mut y = start.y[computed];
         // Positions and their carries; the summed first difference s and its carry.
@@ -260,19 +190,10 @@ impl<const N: usize> Integrator<N> for Stormer {
         let mut step_index = computed;
         let (mut y_new, mut carry_new, mut f_new) = ([0.0; N], [0.0; N], [0.0; N]);
         let status = loop {
-            if step_index as f64 >= steps {
-                break Status::Finished;
+            if let Some(status) = grid.stop_before(step_index, t, self.max_steps, interrupt) {
+                break status;
             }
-            if step_index.is_multiple_of(INTERRUPT_INTERVAL) && interrupt() {
-                break Status::Failed(Failure::Interrupted { t });
-            }
-            if step_index >= self.max_steps {
-                break Status::Failed(Failure::MaxSteps {
-                    t,
-                    steps: step_index,
-                });
-            }
-            let t_new = grid(step_index + 1);
+            let t_new = grid.time(step_index + 1);
             let h = t_new - t;
             // Oldest first: only the newest term waits for the last evaluation, so the rest
             // of the sum overlaps it (the step's latency is the method's cost here).
