@@ -6,42 +6,25 @@ use springsat::ode::{
 };
 
 mod common;
-use common::{Oscillator, oscillator_error};
+use common::{Oscillator, assert_interpolant_as_accurate, assert_orders};
 
 #[test]
 fn the_global_error_falls_at_the_methods_order() {
     // Over 20 rad the global error is C h^order; halving h divides it by 2^order. The
     // steps are chosen so that the errors lie between 1e-4 and 1e-12, above rounding
     // (about 1e-15 per step times a few thousand steps).
-    for (order, steps) in [
-        (2, [0.1, 0.05, 0.025]),
-        (4, [0.2, 0.1, 0.05]),
-        (8, [0.2, 0.1, 0.05]),
-        (10, [0.15, 0.1, 0.07]),
-        // Order 12 is stable only below h w = 0.05-0.1, where its error is already at
-        // rounding over this span: its order conditions are checked exactly instead.
-        (11, [0.1, 0.075, 0.06]),
-    ] {
-        let errors: Vec<f64> = steps
-            .iter()
-            .map(|&dt| {
-                let s = Adams::new(dt, order)
-                    .solve(&Oscillator, (0.0, 20.0), [1.0, 0.0], &Output::Steps, &[])
-                    .unwrap();
-                assert_eq!(s.status, Status::Finished);
-                oscillator_error(&s.t, &s.y)
-            })
-            .collect();
-        for pair in 0..2 {
-            let measured =
-                (errors[pair] / errors[pair + 1]).ln() / (steps[pair] / steps[pair + 1]).ln();
-            println!("order {order}: errors {errors:?}, measured order {measured:.2}");
-            assert!(
-                (measured - order as f64).abs() < 0.4,
-                "order {order}: {measured:.2}"
-            );
-        }
-    }
+    assert_orders(
+        Adams::new,
+        &[
+            (2, [0.1, 0.05, 0.025]),
+            (4, [0.2, 0.1, 0.05]),
+            (8, [0.2, 0.1, 0.05]),
+            (10, [0.15, 0.1, 0.07]),
+            // Order 12 is stable only below h w = 0.05-0.1, where its error is already at
+            // rounding over this span: its order conditions are checked exactly instead.
+            (11, [0.1, 0.075, 0.06]),
+        ],
+    );
 }
 
 /// y' = a polynomial in t of degree `degree`: the exact solution is its integral.
@@ -115,30 +98,7 @@ fn the_grid_is_uniform_and_ends_on_the_span() {
 
 #[test]
 fn output_between_grid_points_is_as_accurate_as_at_them() {
-    for (order, dt) in [(4, 0.2), (8, 0.2), (10, 0.1)] {
-        let steps = Adams::new(dt, order)
-            .solve(&Oscillator, (0.0, 20.0), [1.0, 0.0], &Output::Steps, &[])
-            .unwrap();
-        let times: Vec<f64> = (0..=997).map(|i| f64::from(i) * 20.0 / 997.0).collect();
-        let between = Adams::new(dt, order)
-            .solve(
-                &Oscillator,
-                (0.0, 20.0),
-                [1.0, 0.0],
-                &Output::Times(times),
-                &[],
-            )
-            .unwrap();
-        let at = oscillator_error(&steps.t, &steps.y);
-        let inside = oscillator_error(&between.t, &between.y);
-        println!("order {order}: error at grid points {at:.2e}, between {inside:.2e}");
-        assert!(
-            inside <= 2.0 * at.max(1e-14),
-            "order {order}: {inside:e} vs {at:e}"
-        );
-        // The output times change nothing about the steps.
-        assert_eq!(between.stats, steps.stats);
-    }
+    assert_interpolant_as_accurate(Adams::new, &[(4, 0.2), (8, 0.2), (10, 0.1)]);
 }
 
 #[test]

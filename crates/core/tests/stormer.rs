@@ -7,39 +7,22 @@ use springsat::ode::{
 };
 
 mod common;
-use common::{Oscillator, oscillator_error};
+use common::{Oscillator, assert_interpolant_as_accurate, assert_orders};
 
 #[test]
 fn the_global_error_falls_at_the_methods_order() {
     // Positions and velocities over 20 rad: halving h divides the error by 2^order. Steps
     // inside each order's stability interval, errors between 1e-3 and 1e-12.
-    for (order, steps) in [
-        (2, [0.1, 0.05, 0.025]),
-        (4, [0.2, 0.1, 0.05]),
-        (8, [0.2, 0.1, 0.05]),
-        (10, [0.15, 0.1, 0.07]),
-        (11, [0.12, 0.09, 0.07]),
-    ] {
-        let errors: Vec<f64> = steps
-            .iter()
-            .map(|&dt| {
-                let s = Stormer::new(dt, order)
-                    .solve(&Oscillator, (0.0, 20.0), [1.0, 0.0], &Output::Steps, &[])
-                    .unwrap();
-                assert_eq!(s.status, Status::Finished);
-                oscillator_error(&s.t, &s.y)
-            })
-            .collect();
-        for pair in 0..2 {
-            let measured =
-                (errors[pair] / errors[pair + 1]).ln() / (steps[pair] / steps[pair + 1]).ln();
-            println!("order {order}: errors {errors:?}, measured order {measured:.2}");
-            assert!(
-                (measured - order as f64).abs() < 0.4,
-                "order {order}: {measured:.2}"
-            );
-        }
-    }
+    assert_orders(
+        Stormer::new,
+        &[
+            (2, [0.1, 0.05, 0.025]),
+            (4, [0.2, 0.1, 0.05]),
+            (8, [0.2, 0.1, 0.05]),
+            (10, [0.15, 0.1, 0.07]),
+            (11, [0.12, 0.09, 0.07]),
+        ],
+    );
 }
 
 /// q'' = a polynomial in t of degree `degree`, q(0) = 0, q'(0) = 0.
@@ -117,29 +100,7 @@ fn one_evaluation_per_step_on_a_uniform_grid() {
 
 #[test]
 fn output_between_grid_points_is_as_accurate_as_at_them() {
-    for (order, dt) in [(4, 0.2), (8, 0.2), (10, 0.1)] {
-        let steps = Stormer::new(dt, order)
-            .solve(&Oscillator, (0.0, 20.0), [1.0, 0.0], &Output::Steps, &[])
-            .unwrap();
-        let times: Vec<f64> = (0..=997).map(|i| f64::from(i) * 20.0 / 997.0).collect();
-        let between = Stormer::new(dt, order)
-            .solve(
-                &Oscillator,
-                (0.0, 20.0),
-                [1.0, 0.0],
-                &Output::Times(times),
-                &[],
-            )
-            .unwrap();
-        let at = oscillator_error(&steps.t, &steps.y);
-        let inside = oscillator_error(&between.t, &between.y);
-        println!("order {order}: error at grid points {at:.2e}, between {inside:.2e}");
-        assert!(
-            inside <= 2.0 * at.max(1e-14),
-            "order {order}: {inside:e} vs {at:e}"
-        );
-        assert_eq!(between.stats, steps.stats);
-    }
+    assert_interpolant_as_accurate(Stormer::new, &[(4, 0.2), (8, 0.2), (10, 0.1)]);
 }
 
 #[test]
