@@ -4,7 +4,7 @@
 SHELL := /bin/bash
 CARGO ?= cargo
 
-.PHONY: demo demo-rust test rust-checks rust-tests python-tests
+.PHONY: demo demo-rust test test-fast rust-checks rust-tests python-tests
 
 # The main job: installs the Python package (with matplotlib) into target/venv-demo and runs
 # `python -m springsat`: the paper's table, the stationary motions and their stability, the
@@ -18,6 +18,14 @@ demo-rust:
 	$(CARGO) run --release -p springsat --example paper_table
 
 test: rust-checks rust-tests python-tests
+
+# The quick tier for the edit-test loop (a few minutes after the first build): rustfmt, the
+# core's unit tests, and the Python tests not marked slow against a reused venv
+# (target/venv-fast) with the extension built by `maturin develop --profile fast`.
+test-fast:
+	$(CARGO) fmt --all --check
+	$(CARGO) test -p springsat --lib
+	scripts/test-fast.sh
 
 rust-checks:
 	$(CARGO) fmt --all --check

@@ -18,8 +18,8 @@ rm -rf "$venv"
 py="$(cd "$venv" && pwd)/bin/python"
 export PIP_DISABLE_PIP_VERSION_CHECK=1
 
-echo "== pip install .[test,plot] (builds the wheel with maturin)"
-"$py" -m pip install --quiet ".[test,plot]" ruff mypy
+echo "== pip install .[test,plot] (builds the wheel with maturin), tools pinned by constraints.txt"
+"$py" -m pip install --quiet -c constraints.txt ".[test,plot]" ruff mypy
 
 echo "== ruff"
 "$py" -m ruff check python tests
