@@ -47,17 +47,16 @@ def test_a_stationary_motion_keeps_its_separation_to_a_few_ulps(k: float) -> Non
     if k >= 1.0:
         assert extension_error <= unit
     # The centre of mass stays within an ulp of the orbit's radius.
-    com = dev.relative[:, 0:3]
+    com = dev.relative[0:3]
     angle = eq.omega * dev.t
     turned = np.stack(
         [
             np.cos(angle) * eq.com[0] - np.sin(angle) * eq.com[1],
             np.sin(angle) * eq.com[0] + np.cos(angle) * eq.com[1],
             np.full_like(angle, eq.com[2]),
-        ],
-        axis=1,
+        ]
     )
-    assert np.linalg.norm(com - turned, axis=1).max() <= 4 * ulp(np.linalg.norm(eq.com))
+    assert np.linalg.norm(com - turned, axis=0).max() <= 4 * ulp(np.linalg.norm(eq.com))
 
 
 def test_a_perturbed_motion_is_the_relative_models_motion() -> None:
@@ -85,7 +84,7 @@ def test_a_perturbed_motion_is_the_relative_models_motion() -> None:
     assert dev.success and rel.success
     # The relative run keeps d to rtol (|d| + l) per step over ~3000 steps: 1e3 times that
     # bounds its error; the deviation run's is far smaller.
-    gap = np.abs(dev.relative[:, 3:6] - rel.relative[:, 3:6]).max()
+    gap = np.abs(dev.relative[3:6] - rel.relative[3:6]).max()
     assert gap < 1e3 * rtol * 4.0, gap
     # The motion is far from the reference: the separation moved by centimetres.
     assert np.abs(dev.separation - eq.separation).max() > 1e-3

@@ -146,7 +146,7 @@ def test_radial_equilibrium_stays_put_in_simulation() -> None:
     sol_rot = ss.simulate(
         p, eq.state, (0.0, period), rtol=1e-12, frame="rotating", omega=eq.omega, model="rotating"
     )
-    assert np.abs(sol_rot.y[:, :6] - eq.state[:6]).max() < 1e-3
+    assert np.abs(sol_rot.y[:6] - eq.state[:6, None]).max() < 1e-3
 
 
 @pytest.mark.parametrize(
@@ -188,8 +188,8 @@ def test_equilibrium_seen_from_its_rotating_frame() -> None:
     assert sol.success
     # rtol 1e-12 of the orbit's 7e6 m, over ~1e3 steps: 1e-2 m at most; the velocities
     # stay near zero by w times that.
-    assert np.abs(sol.y[:, :6] - eq.state[:6]).max() < 1e-2
-    assert np.abs(sol.y[:, 6:]).max() < 1e-2 * eq.omega * 10
+    assert np.abs(sol.y[:6] - eq.state[:6, None]).max() < 1e-2
+    assert np.abs(sol.y[6:]).max() < 1e-2 * eq.omega * 10
     assert np.abs(sol.pitch).max() < 1e-9
     assert repr(sol).startswith("Solution(status=0")
     assert repr(eq).startswith('Equilibrium(kind="radial"')

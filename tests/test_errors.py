@@ -57,8 +57,9 @@ def simulate(**kw: object) -> ss.Solution:
         ({"events": ("collision",)}, ss.InvalidSettingError, "events"),
         ({"events": (1,)}, TypeError, "events"),
         ({"events": 3}, TypeError, "events"),
-        ({"y0": np.zeros(11)}, ValueError, "y0"),
-        ({"y0": np.zeros((2, 12))}, ValueError, "y0"),
+        ({"y0": np.zeros(11)}, ss.InvalidStateError, r"`y0`: must have shape \(12,\) in"),
+        ({"y0": np.zeros((12, 2))}, ss.InvalidStateError, r"`y0`: must have shape \(12,\) in"),
+        ({"y0": np.zeros((2, 12))}, ss.InvalidStateError, "y0"),
         ({"y0": np.zeros(12, dtype=complex)}, TypeError, "y0"),
         ({"y0": np.full(12, math.nan)}, ss.InvalidStateError, None),
         ({"y0": np.zeros(12)}, ss.InvalidStateError, None),
@@ -82,16 +83,19 @@ def test_impossible_state_below_surface() -> None:
 
 
 def test_relative_state_errors() -> None:
-    with pytest.raises(ValueError, match="array"):
+    layout = r"must have shape \(12,\) in the layout \[R, d, V, d'\]; got shape"
+    with pytest.raises(ss.InvalidStateError, match="`array`: " + layout):
         ss.RelativeState(np.zeros(11))
-    with pytest.raises(ValueError, match="array"):
+    with pytest.raises(ss.InvalidStateError, match="`array`: " + layout):
         ss.RelativeState(np.zeros((2, 12)))
     with pytest.raises(TypeError, match="array"):
         ss.RelativeState(np.zeros(12, dtype=complex))
     rs = ss.RelativeState(np.arange(12.0))
-    with pytest.raises(ValueError, match="delta"):
+    with pytest.raises(ss.InvalidStateError, match="`delta`: " + layout):
         rs.perturbed(np.zeros(3))
-    with pytest.raises(ValueError, match="`y`"):
+    with pytest.raises(
+        ss.InvalidStateError, match=r"`y`: must have shape \(12,\) in the layout \[r1"
+    ):
         ss.RelativeState.from_state(P, np.zeros((1, 12)))
 
 

@@ -103,7 +103,7 @@ def test_frames_hostile(y: object, omega: float, t: object) -> None:
         out = call(f, y, omega, t)
         if out is not None:
             assert isinstance(out, np.ndarray)
-            assert out.shape[-1] == 12
+            assert out.shape[0] == 12
         call(f, y, omega)
 
 
@@ -143,8 +143,8 @@ def test_simulate_hostile(y0: object, t_span: object, kw: dict[str, object]) -> 
     sol = call(ss.simulate, p, y0, t_span, **kw)
     if sol is not None:
         n = len(sol.t)
-        assert sol.y.shape == (n, 12)
-        assert sol.relative.shape == (n, 12)
+        assert sol.y.shape == (12, n)
+        assert sol.relative.shape == (12, n)
         assert sol.separation.shape == (n,)
         assert sol.status in (-1, 0, 1)
         assert sol.success == (sol.status >= 0)
@@ -224,9 +224,9 @@ def test_formulations_agree_on_random_states(
     ]
     for sol in runs:
         assert sol.success, sol.message
-        assert sol.y.shape == (7, 12)
+        assert sol.y.shape == (12, 7)
     w_s = np.sqrt(k / p.reduced_mass)
-    bound = 1e3 * 1e-11 * np.array([r] * 6 + [max(w, w_s) * r] * 6)
+    bound = 1e3 * 1e-11 * np.array([r] * 6 + [max(w, w_s) * r] * 6)[:, None]
     for sol in runs[1:]:
         assert np.all(np.abs(sol.y - runs[0].y) < bound)
     e = ss.energy(p, runs[0].y)

@@ -42,7 +42,10 @@ PERIOD = 2 * math.pi / W
 
 
 def assert_close(actual: np.ndarray, expect: np.ndarray, bound: np.ndarray) -> None:
-    """|actual - expect| < bound elementwise (bound broadcast over rows)."""
+    """|actual - expect| < bound elementwise: states (12,) or (12, n), one bound per component."""
+    bound = np.asarray(bound)
+    if actual.ndim == 2:
+        bound = bound[:, None]
     ratio = np.abs(np.asarray(actual) - np.asarray(expect)) / np.broadcast_to(bound, actual.shape)
     worst = np.unravel_index(ratio.argmax(), ratio.shape)
     assert np.all(ratio < 1.0), f"worst error / bound = {ratio.max():.3g} at {worst}"
@@ -91,7 +94,7 @@ def scipy_inertial(y0: np.ndarray, t_eval: np.ndarray, p: ss.Params = P) -> np.n
         t_eval=t_eval,
     )
     assert sol.success
-    return np.asarray(sol.y.T)
+    return np.asarray(sol.y)
 
 
 @pytest.mark.parametrize("index", range(3))
@@ -115,10 +118,10 @@ def test_inertial_frame_against_scipy(index: int, method: str, model: str) -> No
     assert sol.success, sol.message
     assert sol.status == 0
     np.testing.assert_array_equal(sol.t, t_eval)
-    assert sol.y.shape == (25, 12)
+    assert sol.y.shape == (12, 25)
     assert sol.y.dtype == np.float64
-    # The first row is y0 itself, or (relative model) y0 through R, d and back: a few ulps.
-    assert_close(sol.y[0], y0, 4 * np.spacing(scales(y0)))
+    # The first column is y0 itself, or (relative model) y0 through R, d and back: a few ulps.
+    assert_close(sol.y[:, 0], y0, 4 * np.spacing(scales(y0)))
     assert_close(sol.y, expect, BOUND * error_scales(y0))
 
 
@@ -155,7 +158,7 @@ def test_rotating_frame_against_scipy(model: str) -> None:
     # velocity errors of tol * (orbital speed), and the frame's rotation moves position errors
     # into rotating-frame velocities by omega * dr; the rotating-frame speeds (1% of the
     # orbital speed here) are no measure of either.
-    assert_close(sol.y, sol_scipy.y.T, BOUND * error_scales(y_inertial))
+    assert_close(sol.y, sol_scipy.y, BOUND * error_scales(y_inertial))
     # The same motion seen from the inertial frame.
     back = ss.to_inertial(sol.y, w, sol.t)
     direct = scipy_inertial(y_inertial, t_eval)
@@ -191,15 +194,15 @@ def test_solution_shape_and_derived_arrays() -> None:
     assert sol.t[0] == 0.0
     assert sol.t[-1] == 600.0
     assert np.all(np.diff(sol.t) > 0)
-    assert sol.y.shape == (n, 12)
+    assert sol.y.shape == (12, n)
     for name in ("separation", "extension", "pitch", "roll"):
         arr = getattr(sol, name)
         assert arr.shape == (n,), name
         assert arr.dtype == np.float64
     rel = ss.to_relative(P, sol.y)
-    np.testing.assert_allclose(sol.separation, np.linalg.norm(rel[:, 3:6], axis=1), rtol=1e-8)
+    np.testing.assert_allclose(sol.separation, np.linalg.norm(rel[3:6], axis=0), rtol=1e-8)
     np.testing.assert_allclose(sol.extension, sol.separation - P.l, atol=1e-14)
-    assert sol.relative.shape == (n, 12)
+    assert sol.relative.shape == (12, n)
     assert sol.nfev > 0
     assert sol.naccepted > 0
     assert sol.nrejected >= 0
@@ -215,7 +218,8 @@ def test_energy_and_momentum() -> None:
     scale = abs(e[0])
     assert np.abs(e - e[0]).max() < 1e3 * 1e-12 * scale
     lz = ss.angular_momentum(p, sol.y)
-    assert np.abs(lz - lz[0]).max() < 1e3 * 1e-12 * np.abs(lz[0]).max()
+    assert lz.shape == (3, len(sol.t))
+    assert np.abs(lz - lz[:, [0]]).max() < 1e3 * 1e-12 * np.abs(lz[:, 0]).max()
     pd = ss.Params(k=0.07, mu=0.5)
     sol = ss.simulate(pd, y0, (0.0, 2000.0), rtol=1e-12)
     e = ss.energy(pd, sol.y)
@@ -294,8 +298,8 @@ def test_failures_keep_what_was_computed() -> None:
     assert not sol.success
     assert "step" in sol.message.lower()
     assert len(sol.t) >= 2
-    assert sol.y.shape == (len(sol.t), 12)
-    np.testing.assert_array_equal(sol.y[0], y0)
+    assert sol.y.shape == (12, len(sol.t))
+    np.testing.assert_array_equal(sol.y[:, 0], y0)
 
 
 def test_relative_initial_state_keeps_digits() -> None:
@@ -375,7 +379,7 @@ def test_stormer_matches_dop853_without_friction_and_refuses_friction() -> None:
     assert sol.success and dop.success
     # Order 10 at w dt = 0.1: about 5e-11 of the 9 mm amplitude per spring period, over 110
     # periods: 5e-11 m at most (the Rust test measures 5e-12 m).
-    gap = np.abs(sol.relative[:, 3:6] - dop.relative[:, 3:6]).max()
+    gap = np.abs(sol.relative[3:6] - dop.relative[3:6]).max()
     assert gap < 1e-9, gap
     y0 = start.to_state(p)
     scipy = solve_ivp(
@@ -388,7 +392,7 @@ def test_stormer_matches_dop853_without_friction_and_refuses_friction() -> None:
         t_eval=t_eval,
     )
     # scipy's absolute positions hold about 1e-13 of 7e6 m per step over ~1e4 steps.
-    assert np.abs(sol.y[:, 0:6] - scipy.y.T[:, 0:6]).max() < 1e3 * 1e-13 * 7e6
+    assert np.abs(sol.y[0:6] - scipy.y[0:6]).max() < 1e3 * 1e-13 * 7e6
     with pytest.raises(ss.InvalidSettingError, match="method"):
         ss.simulate(ss.Params(k=0.07, mu=0.01), start, (0.0, 10.0), method="stormer", dt=1.0)
     with pytest.raises(ss.InvalidSettingError, match="order"):

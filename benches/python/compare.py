@@ -156,7 +156,7 @@ def springsat_config(prob: Problem, method: str, setting: float, model: str = "r
         info["nfev"] = sol.nfev
         info["steps"] = sol.naccepted + sol.nrejected
         info["rejected"] = sol.nrejected
-        return np.array(sol.relative[-1] if relative else sol.y[-1])
+        return np.array(sol.relative[:, -1] if relative else sol.y[:, -1])
 
     label = f"springsat {method}" + ("" if relative else f" {model}")
     return Config(label, setting, run, relative, info)

@@ -6,15 +6,18 @@ natural length l) with viscous friction (coefficient mu) along the line between 
 Units are SI throughout: metres, seconds, kilograms, radians.
 
 States are float64 arrays of 12 numbers in the layout ``[r1, r2, v1, v2]`` (positions in m,
-velocities in m/s), one state as shape ``(12,)``, several as ``(n, 12)``. Every error raised
-for a bad input is a :class:`SpringsatError`, itself a :class:`ValueError`; a wrong dtype
-raises :class:`TypeError`.
+velocities in m/s), one state as shape ``(12,)``, several as ``(12, n)``, one state per column
+as in scipy's ``solve_ivp`` (``sol.y[:, i]`` is the state at ``sol.t[i]``; a ``(12, 12)``
+array is 12 states); per-state results (energy, separation, ...) have shape ``(n,)``. Every
+error raised for a bad input (a value, a shape) is a :class:`SpringsatError`, itself a
+:class:`ValueError`; a wrong type or dtype (complex, bool, text) raises :class:`TypeError`.
+Every class pickles and copies (results come back from ``multiprocessing`` and Dask).
 
 Example::
 
     import springsat as ss
     p = ss.Params(k=0.07)
-    ss.energy(p, y)   # y of shape (12,) or (n, 12)
+    ss.energy(p, y)   # y of shape (12,) or (12, n)
 """
 
 from springsat._springsat import (

@@ -1,19 +1,23 @@
 //! Numbers and arrays across the boundary: extraction with clear errors, conversion back.
 //!
 //! Inputs are anything `numpy.asarray` turns into an array of real numbers (float or integer
-//! dtypes, any byte order and any strides); other dtypes raise `TypeError`, other shapes
-//! `ValueError`, each naming the argument.
+//! dtypes, any byte order and any strides); other dtypes (complex, bool, ...) raise
+//! `TypeError`, other shapes a `SpringsatError` of the one error mapping, each naming the
+//! argument. Trajectories use scipy's layout: a state is a column of a `(12, n)` array.
 
 use numpy::ndarray::{Array1, Array2};
 use numpy::{
-    IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
+    IntoPyArray, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
     PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
 use springsat::state::{DIM, FlatState};
+
+use crate::errors::{CoreError, invalid_setting};
 
 /// `obj` as a float64 ndarray, converting real dtypes and refusing the others.
 pub fn float_array<'py>(
@@ -61,52 +65,98 @@ pub fn values(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<usize>, Vec<f
     Ok((view.shape().to_vec(), view.iter().copied().collect()))
 }
 
-/// States read from a `(12,)` or `(n, 12)` array.
+/// States read from a `(12,)` or `(12, n)` array (scipy's layout: one column per state).
 pub struct States {
-    /// One row per state, in the flat layout of the array.
+    /// One entry per state (per column of the array), in the flat layout of the array.
     pub rows: Vec<FlatState>,
-    /// Whether the input was a single `(12,)` state (results drop the leading axis).
+    /// Whether the input was a single `(12,)` state (results drop the second axis).
     pub single: bool,
 }
 
-/// Reads `obj` as one state of shape `(12,)` or a batch of shape `(n, 12)`.
-pub fn states(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<States> {
+/// What a `(12,)` or `(12, n)` array holds, for the messages of [`states`].
+#[derive(Clone, Copy)]
+pub enum Layout {
+    /// States [r1, r2, v1, v2].
+    Absolute,
+    /// Relative states [R, d, V, d'].
+    Relative,
+}
+
+impl Layout {
+    fn text(self) -> &'static str {
+        match self {
+            Layout::Absolute => "[r1, r2, v1, v2]",
+            Layout::Relative => "[R, d, V, d']",
+        }
+    }
+}
+
+/// A wrong shape of a state argument, as the state error of the one error mapping.
+pub fn state_shape_error(name: &str, expected: &str, shape: &[usize]) -> PyErr {
+    let hint = match shape {
+        [n, DIM] if *n != DIM => " (states as rows: pass the transpose, y.T)",
+        _ => "",
+    };
+    CoreError(springsat::Error::InvalidState {
+        name: name.to_string(),
+        rule: format!(
+            "must have shape {expected}; got shape {}{hint}",
+            shape_text(shape)
+        ),
+    })
+    .into()
+}
+
+/// Reads `obj` as one state of shape `(12,)` or `n` states of shape `(12, n)` (scipy's
+/// layout; a `(12, 12)` array is 12 states), in the layout `layout`.
+pub fn states(obj: &Bound<'_, PyAny>, name: &str, layout: Layout) -> PyResult<States> {
     let array = float_array(obj, name)?;
     let shape = array.shape().to_vec();
     let single = match shape.as_slice() {
         [DIM] => true,
-        [_, DIM] => false,
+        [DIM, _] => false,
         _ => {
-            return Err(PyValueError::new_err(format!(
-                "`{name}` must have shape (12,) or (n, 12) in the layout [r1, r2, v1, v2]; \
-                 got shape {}",
-                shape_text(&shape)
-            )));
+            return Err(state_shape_error(
+                name,
+                &format!("(12,) or (12, n) in the layout {}", layout.text()),
+                &shape,
+            ));
         }
     };
     let readonly = array
         .try_readonly()
         .map_err(|e| PyValueError::new_err(format!("`{name}` cannot be read: {e}")))?;
     let view = readonly.as_array();
-    let rows = if single {
+    let read = |values: &mut dyn Iterator<Item = f64>| {
         let mut row = [0.0; DIM];
-        for (slot, value) in row.iter_mut().zip(view.iter()) {
-            *slot = *value;
+        for (slot, value) in row.iter_mut().zip(values) {
+            *slot = value;
         }
-        vec![row]
+        row
+    };
+    let rows = if single {
+        vec![read(&mut view.iter().copied())]
     } else {
-        view.rows()
+        view.columns()
             .into_iter()
-            .map(|r| {
-                let mut row = [0.0; DIM];
-                for (slot, value) in row.iter_mut().zip(r.iter()) {
-                    *slot = *value;
-                }
-                row
-            })
+            .map(|c| read(&mut c.iter().copied()))
             .collect()
     };
     Ok(States { rows, single })
+}
+
+/// Reads `obj` as exactly one state of shape `(12,)` in the layout `layout`.
+pub fn one_state(obj: &Bound<'_, PyAny>, name: &str, layout: Layout) -> PyResult<FlatState> {
+    let array = float_array(obj, name)?;
+    if array.shape() != [DIM] {
+        return Err(state_shape_error(
+            name,
+            &format!("(12,) in the layout {}", layout.text()),
+            array.shape(),
+        ));
+    }
+    let states = states(array.as_any(), name, layout)?;
+    Ok(states.rows[0])
 }
 
 /// A scalar or one value per row: `obj` as a float or an array of shape `(n,)`.
@@ -135,8 +185,8 @@ impl PerRow {
     }
 }
 
-/// Reads `obj` as a scalar or as an array of shape `(rows,)` that pairs with a batch.
-pub fn per_row(obj: &Bound<'_, PyAny>, name: &str, states: &States) -> PyResult<PerRow> {
+/// Reads `obj` as a scalar or as an array of shape `(n,)`, one value per state of a batch.
+pub fn per_row(obj: &Bound<'_, PyAny>, name: &'static str, states: &States) -> PyResult<PerRow> {
     let array = float_array(obj, name)?;
     let readonly = array
         .try_readonly()
@@ -149,18 +199,21 @@ pub fn per_row(obj: &Bound<'_, PyAny>, name: &str, states: &States) -> PyResult<
         [n] if !states.single && *n == states.rows.len() => {
             Ok(PerRow::Each(view.iter().copied().collect()))
         }
-        shape => Err(PyValueError::new_err(format!(
-            "`{name}` must be a number{}; got shape {}",
-            if states.single {
-                String::new()
-            } else {
-                format!(
-                    " or an array of shape ({},), one per state",
-                    states.rows.len()
-                )
-            },
-            shape_text(shape)
-        ))),
+        shape => Err(invalid_setting(
+            name,
+            format!(
+                "must be a number{}; got shape {}",
+                if states.single {
+                    String::new()
+                } else {
+                    format!(
+                        " or an array of shape ({},), one per state",
+                        states.rows.len()
+                    )
+                },
+                shape_text(shape)
+            ),
+        )),
     }
 }
 
@@ -179,7 +232,8 @@ pub fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-/// States back into Python: `(12,)` for a single input, `(n, 12)` otherwise.
+/// States back into Python: `(12,)` for a single input, `(12, n)` otherwise (a view of
+/// the `(n, 12)` buffer: each state's 12 numbers are contiguous).
 pub fn states_out(
     py: Python<'_>,
     rows: Vec<FlatState>,
@@ -190,18 +244,28 @@ pub fn states_out(
             .into_pyarray(py)
             .into_any());
     }
-    Ok(matrix(py, rows)?.into_any())
+    Ok(columns(py, rows)?.into_any())
 }
 
 /// Rows of `M` numbers as a float64 array of shape `(n, M)`, moved into numpy without a copy.
 pub fn matrix<const M: usize>(
     py: Python<'_>,
     rows: Vec<[f64; M]>,
-) -> PyResult<Bound<'_, numpy::PyArray2<f64>>> {
+) -> PyResult<Bound<'_, PyArray2<f64>>> {
     let n = rows.len();
     let array = Array2::from_shape_vec((n, M), rows.into_flattened())
         .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))?;
     Ok(array.into_pyarray(py))
+}
+
+/// Rows of `M` numbers as a float64 array of shape `(M, n)`: the transposed view of the
+/// `(n, M)` buffer [`matrix`] makes, no copy (scipy's layout, as `solve_ivp`'s `y`).
+pub fn columns<const M: usize>(
+    py: Python<'_>,
+    rows: Vec<[f64; M]>,
+) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    let transposed = matrix(py, rows)?.getattr(intern!(py, "T"))?;
+    Ok(transposed.cast_into::<PyArray2<f64>>()?)
 }
 
 /// Numbers as a float64 array of shape `(n,)`, moved into numpy without a copy.
@@ -217,7 +281,8 @@ pub fn scalars_out(py: Python<'_>, values: Vec<f64>, single: bool) -> Bound<'_, 
     vector(py, values).into_any()
 }
 
-/// One 3-vector per state: `(3,)` for a single input, `(n, 3)` otherwise.
+/// One 3-vector per state: `(3,)` for a single input, `(3, n)` otherwise (a view, as
+/// [`columns`]).
 pub fn vectors_out(
     py: Python<'_>,
     rows: Vec<[f64; 3]>,
@@ -226,5 +291,5 @@ pub fn vectors_out(
     if single && rows.len() == 1 {
         return Ok(vector(py, rows[0].to_vec()).into_any());
     }
-    Ok(matrix(py, rows)?.into_any())
+    Ok(columns(py, rows)?.into_any())
 }

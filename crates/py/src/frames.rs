@@ -5,7 +5,7 @@ use springsat::State;
 use springsat::frames;
 use springsat::model::RelativeState;
 
-use crate::arrays::{self, PerRow, States};
+use crate::arrays::{self, Layout, PerRow, States};
 use crate::errors::invalid_setting;
 use crate::params::PyParams;
 
@@ -34,7 +34,7 @@ fn convert<'py>(
     t: &Bound<'py, PyAny>,
     map: fn(&State, f64, f64) -> State,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let states = arrays::states(y, "y")?;
+    let states = arrays::states(y, "y", Layout::Absolute)?;
     let times = rate_and_times(omega, t, &states)?;
     let rows = states
         .rows
@@ -48,9 +48,10 @@ fn convert<'py>(
 /// Inertial states expressed in the axes turning about Oz at the rate omega (paper eqs.
 /// 15-16; the frames coincide at t = 0).
 ///
-/// y: inertial states [r1, r2, v1, v2] (m, m/s), shape (12,) or (n, 12); omega: rate of the
-/// frame, rad/s; t: time, s, a number or an (n,) array with one time per state.
-/// Returns the rotating-frame states, same shape as y.
+/// y: inertial states [r1, r2, v1, v2] (m, m/s), shape (12,) for one state or (12, n) for n
+/// states, one per column (scipy's layout); omega: rate of the frame, rad/s; t: time, s, a
+/// number or an (n,) array with one time per state.
+/// Returns the rotating-frame states, same shape as y ((12, n): a view of an (n, 12) buffer).
 #[pyfunction]
 #[pyo3(signature = (y, omega, t = None), text_signature = "(y, omega, t=0.0)")]
 pub fn to_rotating<'py>(
@@ -72,8 +73,9 @@ pub fn to_rotating<'py>(
 /// States in the axes turning about Oz at the rate omega expressed in the inertial frame
 /// (the inverse of to_rotating).
 ///
-/// y: rotating-frame states [r1, r2, v1, v2] (m, m/s), shape (12,) or (n, 12); omega: rate
-/// of the frame, rad/s; t: time, s, a number or an (n,) array with one time per state.
+/// y: rotating-frame states [r1, r2, v1, v2] (m, m/s), shape (12,) or (12, n), one state per
+/// column; omega: rate of the frame, rad/s; t: time, s, a number or an (n,) array with one
+/// time per state.
 /// Returns the inertial states, same shape as y.
 #[pyfunction]
 #[pyo3(signature = (y, omega, t = None), text_signature = "(y, omega, t=0.0)")]
@@ -96,7 +98,8 @@ pub fn to_inertial<'py>(
 /// States [r1, r2, v1, v2] (m, m/s) in relative form [R, d, V, d']: centre of mass
 /// R = (m1 r1 + m2 r2)/(m1 + m2), separation d = r1 - r2 and their velocities.
 ///
-/// y: shape (12,) or (n, 12), any frame (the result is in the same frame).
+/// y: shape (12,) or (12, n), one state per column, any frame (the result is in the same
+/// frame).
 /// Returns the same shape. The separation is as rounded from the absolute positions; build
 /// a relative state directly when the separation is known better.
 #[pyfunction]
@@ -107,7 +110,7 @@ pub fn to_relative<'py>(
     y: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = params.inner;
-    let states = arrays::states(y, "y")?;
+    let states = arrays::states(y, "y", Layout::Absolute)?;
     let rows = states
         .rows
         .iter()
@@ -119,7 +122,8 @@ pub fn to_relative<'py>(
 /// Relative states [R, d, V, d'] (centre of mass, separation r1 - r2, their velocities; m,
 /// m/s) back to [r1, r2, v1, v2]: r1 = R + (m2/M) d, r2 = R - (m1/M) d.
 ///
-/// relative: shape (12,) or (n, 12). Returns the same shape, in the same frame.
+/// relative: shape (12,) or (12, n), one relative state per column. Returns the same shape,
+/// in the same frame.
 #[pyfunction]
 #[pyo3(signature = (params, relative))]
 pub fn from_relative<'py>(
@@ -128,7 +132,7 @@ pub fn from_relative<'py>(
     relative: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = params.inner;
-    let states = arrays::states(relative, "relative")?;
+    let states = arrays::states(relative, "relative", Layout::Relative)?;
     let rows = states
         .rows
         .iter()

@@ -4,7 +4,7 @@ use pyo3::prelude::*;
 use springsat::State;
 use springsat::model;
 
-use crate::arrays::{self, States};
+use crate::arrays::{self, Layout, States};
 use crate::errors::invalid_setting;
 use crate::params::PyParams;
 
@@ -19,7 +19,8 @@ fn each<T>(states: &States, f: impl Fn(&State) -> T) -> Vec<T> {
 /// Total energy of inertial states, J:
 /// E = m1|v1|^2/2 + m2|v2|^2/2 - GM m1/|r1| - GM m2/|r2| + k (|r1 - r2| - l)^2/2.
 ///
-/// y: inertial states [r1, r2, v1, v2] (m, m/s), shape (12,) or (n, 12).
+/// y: inertial states [r1, r2, v1, v2] (m, m/s), shape (12,) or (12, n)
+/// (one state per column, scipy's layout).
 /// Returns a float for one state, an (n,) float64 array for n states. Conserved for
 /// mu = 0; falls at dissipation_rate otherwise. Non-finite inputs give non-finite results.
 #[pyfunction]
@@ -30,7 +31,7 @@ pub fn energy<'py>(
     y: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = params.inner;
-    let states = arrays::states(y, "y")?;
+    let states = arrays::states(y, "y", Layout::Absolute)?;
     let values = each(&states, |s| model::energy(&p, s));
     Ok(arrays::scalars_out(py, values, states.single))
 }
@@ -38,8 +39,9 @@ pub fn energy<'py>(
 /// Angular momentum about the planet's centre of inertial states, kg m^2/s:
 /// L = m1 r1 x v1 + m2 r2 x v2 (conserved for every mu).
 ///
-/// y: inertial states [r1, r2, v1, v2] (m, m/s), shape (12,) or (n, 12).
-/// Returns a (3,) array for one state, an (n, 3) array for n states.
+/// y: inertial states [r1, r2, v1, v2] (m, m/s), shape (12,) or (12, n)
+/// (one state per column, scipy's layout).
+/// Returns a (3,) array for one state, a (3, n) array for n states (a view).
 #[pyfunction]
 #[pyo3(signature = (params, y))]
 pub fn angular_momentum<'py>(
@@ -48,7 +50,7 @@ pub fn angular_momentum<'py>(
     y: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = params.inner;
-    let states = arrays::states(y, "y")?;
+    let states = arrays::states(y, "y", Layout::Absolute)?;
     let values = each(&states, |s| {
         let l = model::angular_momentum(&p, s);
         [l.x, l.y, l.z]
@@ -59,7 +61,8 @@ pub fn angular_momentum<'py>(
 /// Jacobi integral C = E - omega L_z of inertial states for the frame turning at omega, J
 /// (conserved for mu = 0).
 ///
-/// y: inertial states [r1, r2, v1, v2] (m, m/s), shape (12,) or (n, 12); omega: the
+/// y: inertial states [r1, r2, v1, v2] (m, m/s), shape (12,) or (12, n)
+/// (one state per column, scipy's layout); omega: the
 /// frame's rate about Oz, rad/s (finite). Returns a float or an (n,) array.
 #[pyfunction]
 #[pyo3(signature = (params, y, omega))]
@@ -76,7 +79,7 @@ pub fn jacobi_integral<'py>(
         ));
     }
     let p = params.inner;
-    let states = arrays::states(y, "y")?;
+    let states = arrays::states(y, "y", Layout::Absolute)?;
     let values = each(&states, |s| model::jacobi_integral(&p, s, omega));
     Ok(arrays::scalars_out(py, values, states.single))
 }
@@ -84,7 +87,8 @@ pub fn jacobi_integral<'py>(
 /// Power dissipated by the friction, mu (e . (v1 - v2))^2 with e the unit vector along
 /// r1 - r2, W (J/s): the rate at which the energy falls. Zero at zero separation.
 ///
-/// y: states [r1, r2, v1, v2] (m, m/s) in any frame, shape (12,) or (n, 12).
+/// y: states [r1, r2, v1, v2] (m, m/s) in any frame, shape (12,) or (12, n)
+/// (one state per column, scipy's layout).
 /// Returns a float or an (n,) array.
 #[pyfunction]
 #[pyo3(signature = (params, y))]
@@ -94,7 +98,7 @@ pub fn dissipation_rate<'py>(
     y: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = params.inner;
-    let states = arrays::states(y, "y")?;
+    let states = arrays::states(y, "y", Layout::Absolute)?;
     let values = each(&states, |s| model::dissipation_rate(&p, s));
     Ok(arrays::scalars_out(py, values, states.single))
 }

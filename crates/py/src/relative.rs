@@ -4,7 +4,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use springsat::model::RelativeState;
 
-use crate::arrays;
+use crate::arrays::{self, Layout};
 use crate::params::PyParams;
 
 /// A relative state in the inertial frame: centre of mass R (m), separation d = r1 - r2 (m),
@@ -27,14 +27,9 @@ impl PyRelativeState {
     #[new]
     #[pyo3(signature = (array))]
     fn new(array: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let states = arrays::states(array, "array")?;
-        if !states.single {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "`array` must have shape (12,) in the layout [R, d, V, d']",
-            ));
-        }
+        let flat = arrays::one_state(array, "array", Layout::Relative)?;
         Ok(Self {
-            inner: RelativeState::from_flat(&states.rows[0]),
+            inner: RelativeState::from_flat(&flat),
         })
     }
 
@@ -43,13 +38,8 @@ impl PyRelativeState {
     #[staticmethod]
     #[pyo3(signature = (params, y))]
     fn from_state(params: PyRef<'_, PyParams>, y: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let states = arrays::states(y, "y")?;
-        if !states.single {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "`y` must have shape (12,) in the layout [r1, r2, v1, v2]",
-            ));
-        }
-        let state = springsat::State::from_flat(&states.rows[0]);
+        let flat = arrays::one_state(y, "y", Layout::Absolute)?;
+        let state = springsat::State::from_flat(&flat);
         Ok(Self {
             inner: RelativeState::from_state(&params.inner, &state),
         })
@@ -99,14 +89,9 @@ impl PyRelativeState {
     /// perturbation that keeps the separation's digits.
     #[pyo3(signature = (delta))]
     fn perturbed(&self, delta: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let states = arrays::states(delta, "delta")?;
-        if !states.single {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "`delta` must have shape (12,) in the layout [R, d, V, d']",
-            ));
-        }
+        let delta = arrays::one_state(delta, "delta", Layout::Relative)?;
         let mut flat = self.inner.to_flat();
-        for (value, change) in flat.iter_mut().zip(states.rows[0]) {
+        for (value, change) in flat.iter_mut().zip(delta) {
             *value += change;
         }
         Ok(Self {

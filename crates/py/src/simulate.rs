@@ -16,7 +16,7 @@ use springsat::{
     simulate_with_interrupt,
 };
 
-use crate::arrays;
+use crate::arrays::{self, Layout};
 use crate::equilibria::PyEquilibrium;
 use crate::errors::{CoreError, invalid_setting};
 use crate::params::PyParams;
@@ -51,13 +51,17 @@ impl PyEvent {
 
 /// The result of simulate, shaped like scipy's solve_ivp result.
 ///
-/// Attributes: t (n,) s; y (n, 12) states [r1, r2, v1, v2] in the output frame, m and m/s;
-/// relative (n, 12) relative states [R, d, V, d'] in the inertial frame; separation |d| (m),
+/// Attributes: t (n,) s; y (12, n) states [r1, r2, v1, v2] in the output frame, m and m/s,
+/// one state per column as in scipy (``y[:, i]`` is the state at ``t[i]``, ``y[0]`` the x of
+/// r1 over time); relative (12, n) relative states [R, d, V, d'] in the inertial frame (y and
+/// relative are views of (n, 12) C-ordered buffers, each state's numbers contiguous);
+/// separation |d| (m),
 /// extension |d| - l (m), pitch and roll of d in the orbital frame (rad), each (n,), from the
 /// relative state at full precision; status (0: reached the end, 1: a terminal event, -1:
 /// failed), message, success (status >= 0); nfev (right-hand-side evaluations), naccepted
 /// and nrejected (steps); events (the events that fired, in time order), t_events and
-/// y_events (per requested event, like scipy: arrays of times (k,) and states (k, 12)).
+/// y_events (per requested event, as scipy's: arrays of times (k,) and of states (k, 12), one
+/// state per row, in the output frame).
 #[pyclass(frozen, module = "springsat", name = "Solution")]
 pub struct PySolution {
     #[pyo3(get)]
@@ -295,15 +299,10 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
     if let Ok(relative) = y0.cast::<PyRelativeState>() {
         return Ok(Initial::Relative(relative.get().inner));
     }
-    let states = arrays::states(y0, "y0")?;
-    if !states.single {
-        return Err(PyValueError::new_err(
-            "`y0` must be one state of shape (12,) [r1, r2, v1, v2] or a RelativeState",
-        ));
-    }
+    let flat = arrays::one_state(y0, "y0", Layout::Absolute)?;
     Ok(Initial::State {
         frame,
-        state: State::from_flat(&states.rows[0]),
+        state: State::from_flat(&flat),
     })
 }
 
@@ -472,8 +471,8 @@ fn solution(
     let relative = trajectory.relative.iter().map(|r| r.to_flat()).collect();
     Ok(PySolution {
         t: arrays::vector(py, trajectory.t).unbind(),
-        y: arrays::matrix(py, trajectory.y)?.unbind(),
-        relative: arrays::matrix(py, relative)?.unbind(),
+        y: arrays::columns(py, trajectory.y)?.unbind(),
+        relative: arrays::columns(py, relative)?.unbind(),
         separation,
         extension,
         pitch,
