@@ -192,4 +192,4 @@ def test_equilibrium_seen_from_its_rotating_frame() -> None:
     assert np.abs(sol.y[6:]).max() < 1e-2 * eq.omega * 10
     assert np.abs(sol.pitch).max() < 1e-9
     assert repr(sol).startswith("Solution(status=0")
-    assert repr(eq).startswith('Equilibrium(kind="radial"')
+    assert repr(eq).startswith("Equilibrium(kind='radial'")

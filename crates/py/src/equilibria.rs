@@ -1,21 +1,42 @@
 //! The stationary motions, the radial family's roots and threshold, linear stability.
 
-use numpy::{Complex64, PyArray1};
+use nalgebra::Vector3;
+use numpy::{Complex64, PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use springsat::State;
 use springsat::equilibria::{Equilibrium, EquilibriumKind, RadialRoot, RootClass};
 use springsat::stability::{ModeClass, Verdict};
 
 use crate::arrays;
 use crate::errors::CoreError;
+use crate::numbers::{float_repr, str_repr};
 use crate::params::PyParams;
+use crate::pickling::{self, StateDict};
 use crate::relative::PyRelativeState;
+
+/// The families' names in Python, in the order of [`EquilibriumKind`].
+const KIND_NAMES: [&str; 3] = ["along_track", "orbit_normal", "radial"];
 
 fn kind_name(kind: EquilibriumKind) -> &'static str {
     match kind {
-        EquilibriumKind::AlongTrack => "along_track",
-        EquilibriumKind::OrbitNormal => "orbit_normal",
-        EquilibriumKind::Radial => "radial",
+        EquilibriumKind::AlongTrack => KIND_NAMES[0],
+        EquilibriumKind::OrbitNormal => KIND_NAMES[1],
+        EquilibriumKind::Radial => KIND_NAMES[2],
     }
+}
+
+/// The values of a float64 array already checked to have `N` elements.
+fn numbers<const N: usize>(array: &Bound<'_, numpy::PyArrayDyn<f64>>) -> PyResult<[f64; N]> {
+    let mut out = [0.0; N];
+    for (slot, value) in out.iter_mut().zip(array.try_readonly()?.as_array().iter()) {
+        *slot = *value;
+    }
+    Ok(out)
+}
+
+fn vector3(v: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(v[0], v[1], v[2])
 }
 
 /// A stationary motion: an equilibrium of the rotating-frame equations (20) for the frame
@@ -27,7 +48,7 @@ fn kind_name(kind: EquilibriumKind) -> &'static str {
 /// d = r1 - r2 (m, d at full precision); separation |d| and extension |d| - l (m, full
 /// precision); r1, r2, the points' distances from the planet's centre (m).
 /// ``relative_state()`` gives the inertial RelativeState at t = 0 to start simulate from.
-#[pyclass(frozen, module = "springsat", name = "Equilibrium")]
+#[pyclass(frozen, module = "springsat._springsat", name = "Equilibrium")]
 #[derive(Clone)]
 pub struct PyEquilibrium {
     /// The core equilibrium.
@@ -100,15 +121,71 @@ impl PyEquilibrium {
 
     fn __repr__(&self) -> String {
         format!(
-            "Equilibrium(kind={:?}, omega={:?}, r1={:?}, r2={:?}, separation={:?}, extension={:?})",
-            self.kind(),
-            self.inner.omega,
-            self.inner.r1,
-            self.inner.r2,
-            self.inner.separation,
-            self.inner.extension
+            "Equilibrium(kind={}, omega={}, r1={}, r2={}, separation={}, extension={})",
+            str_repr(self.kind()),
+            float_repr(self.inner.omega),
+            float_repr(self.inner.r1),
+            float_repr(self.inner.r2),
+            float_repr(self.inner.separation),
+            float_repr(self.inner.extension)
         )
     }
+
+    /// The equilibrium whose attributes are the entries of `state` (a dict keyed by the
+    /// attribute names, as ``__reduce__`` makes it), taken as they are: for pickling.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = StateDict::new(state, "Equilibrium", &Self::KEYS, &[])?;
+        let kind = match s.name("kind", KIND_NAMES)? {
+            "along_track" => EquilibriumKind::AlongTrack,
+            "orbit_normal" => EquilibriumKind::OrbitNormal,
+            _ => EquilibriumKind::Radial,
+        };
+        let flat = numbers::<12>(&s.array("state", &[Some(12)])?)?;
+        Ok(Self {
+            inner: Equilibrium {
+                kind,
+                omega: s.float("omega")?,
+                state: State::from_flat(&flat),
+                com: vector3(numbers(&s.array("com", &[Some(3)])?)?),
+                separation_vector: vector3(numbers(&s.array("separation_vector", &[Some(3)])?)?),
+                separation: s.float("separation")?,
+                extension: s.float("extension")?,
+                r1: s.float("r1")?,
+                r2: s.float("r2")?,
+            },
+        })
+    }
+
+    /// Pickling and copying: ``(Equilibrium._from_state, (attributes,))``.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyDict::new(py);
+        state.set_item("kind", self.kind())?;
+        state.set_item("omega", self.inner.omega)?;
+        state.set_item("state", self.state(py))?;
+        state.set_item("com", self.com(py))?;
+        state.set_item("separation_vector", self.separation_vector(py))?;
+        state.set_item("separation", self.inner.separation)?;
+        state.set_item("extension", self.inner.extension)?;
+        state.set_item("r1", self.inner.r1)?;
+        state.set_item("r2", self.inner.r2)?;
+        pickling::reduce::<Self>(state)
+    }
+}
+
+impl PyEquilibrium {
+    /// The keys of the state dict: the attribute names.
+    const KEYS: [&'static str; 9] = [
+        "kind",
+        "omega",
+        "state",
+        "com",
+        "separation_vector",
+        "separation",
+        "extension",
+        "r1",
+        "r2",
+    ];
 }
 
 /// A real root of the radial quartic (14).
@@ -116,7 +193,7 @@ impl PyEquilibrium {
 /// Attributes: r2, position of A2 on the axis (m); separation r1 - r2 and extension
 /// r1 - r2 - l (m, polished in that variable); kind ("physical", "below_surface" or
 /// "spurious"); reason, why, in words; omega from eq. (13), rad/s, or None when w^2 <= 0.
-#[pyclass(frozen, module = "springsat", name = "RadialRoot")]
+#[pyclass(frozen, module = "springsat._springsat", name = "RadialRoot")]
 pub struct PyRadialRoot {
     #[pyo3(get)]
     r2: f64,
@@ -136,11 +213,55 @@ pub struct PyRadialRoot {
 impl PyRadialRoot {
     fn __repr__(&self) -> String {
         format!(
-            "RadialRoot(r2={:?}, separation={:?}, extension={:?}, kind={:?}, omega={:?})",
-            self.r2, self.separation, self.extension, self.kind, self.omega
+            "RadialRoot(r2={}, separation={}, extension={}, kind={}, omega={})",
+            float_repr(self.r2),
+            float_repr(self.separation),
+            float_repr(self.extension),
+            str_repr(self.kind),
+            self.omega.map_or_else(|| "None".to_string(), float_repr)
         )
     }
+
+    /// The root whose attributes are the entries of `state` (a dict keyed by the attribute
+    /// names, as ``__reduce__`` makes it): for pickling.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = StateDict::new(
+            state,
+            "RadialRoot",
+            &["r2", "separation", "extension", "kind", "reason", "omega"],
+            &[],
+        )?;
+        let omega = s.get("omega")?;
+        Ok(Self {
+            r2: s.float("r2")?,
+            separation: s.float("separation")?,
+            extension: s.float("extension")?,
+            kind: s.name("kind", ROOT_KINDS)?,
+            reason: s.extract("reason", "a str")?,
+            omega: if omega.is_none() {
+                None
+            } else {
+                Some(s.float("omega")?)
+            },
+        })
+    }
+
+    /// Pickling and copying: ``(RadialRoot._from_state, (attributes,))``.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyDict::new(py);
+        state.set_item("r2", self.r2)?;
+        state.set_item("separation", self.separation)?;
+        state.set_item("extension", self.extension)?;
+        state.set_item("kind", self.kind)?;
+        state.set_item("reason", &self.reason)?;
+        state.set_item("omega", self.omega)?;
+        pickling::reduce::<Self>(state)
+    }
 }
+
+/// The classes of a radial root in Python, in the order of [`RootClass`].
+const ROOT_KINDS: [&str; 3] = ["physical", "below_surface", "spurious"];
 
 impl From<RadialRoot> for PyRadialRoot {
     fn from(root: RadialRoot) -> Self {
@@ -149,9 +270,9 @@ impl From<RadialRoot> for PyRadialRoot {
             separation: root.separation,
             extension: root.extension,
             kind: match root.class {
-                RootClass::Physical => "physical",
-                RootClass::BelowSurface => "below_surface",
-                RootClass::Spurious => "spurious",
+                RootClass::Physical => ROOT_KINDS[0],
+                RootClass::BelowSurface => ROOT_KINDS[1],
+                RootClass::Spurious => ROOT_KINDS[2],
             },
             reason: root.reason,
             omega: root.omega,
@@ -165,7 +286,7 @@ impl From<RadialRoot> for PyRadialRoot {
 /// r1 - r2 - l there (m); r2 (m); fold: True when two physical roots meet there (above it
 /// there are two radial equilibria), False when the threshold is where A2 reaches the
 /// planet's surface.
-#[pyclass(frozen, module = "springsat", name = "RadialThreshold")]
+#[pyclass(frozen, module = "springsat._springsat", name = "RadialThreshold")]
 pub struct PyRadialThreshold {
     #[pyo3(get)]
     k: f64,
@@ -183,13 +304,43 @@ pub struct PyRadialThreshold {
 impl PyRadialThreshold {
     fn __repr__(&self) -> String {
         format!(
-            "RadialThreshold(k={:?}, separation={:?}, extension={:?}, r2={:?}, fold={})",
-            self.k,
-            self.separation,
-            self.extension,
-            self.r2,
+            "RadialThreshold(k={}, separation={}, extension={}, r2={}, fold={})",
+            float_repr(self.k),
+            float_repr(self.separation),
+            float_repr(self.extension),
+            float_repr(self.r2),
             if self.fold { "True" } else { "False" }
         )
+    }
+
+    /// The threshold whose attributes are the entries of `state` (a dict keyed by the
+    /// attribute names, as ``__reduce__`` makes it): for pickling.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = StateDict::new(
+            state,
+            "RadialThreshold",
+            &["k", "separation", "extension", "r2", "fold"],
+            &[],
+        )?;
+        Ok(Self {
+            k: s.float("k")?,
+            separation: s.float("separation")?,
+            extension: s.float("extension")?,
+            r2: s.float("r2")?,
+            fold: s.boolean("fold")?,
+        })
+    }
+
+    /// Pickling and copying: ``(RadialThreshold._from_state, (attributes,))``.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyDict::new(py);
+        state.set_item("k", self.k)?;
+        state.set_item("separation", self.separation)?;
+        state.set_item("extension", self.extension)?;
+        state.set_item("r2", self.r2)?;
+        state.set_item("fold", self.fold)?;
+        pickling::reduce::<Self>(state)
     }
 }
 
@@ -200,7 +351,7 @@ impl PyRadialThreshold {
 /// mode_classes, "growing", "neutral" or "damped" for each; growth_rate, the largest real
 /// part of a mode, 1/s; tolerance on real parts, 1/s; stable (no growing mode); verdict,
 /// "unstable" or "spectrally stable".
-#[pyclass(frozen, module = "springsat", name = "Stability")]
+#[pyclass(frozen, module = "springsat._springsat", name = "Stability")]
 pub struct PyStability {
     #[pyo3(get)]
     eigenvalues: Py<PyArray1<Complex64>>,
@@ -222,11 +373,74 @@ pub struct PyStability {
 impl PyStability {
     fn __repr__(&self) -> String {
         format!(
-            "Stability(verdict={:?}, growth_rate={:?}, tolerance={:?})",
-            self.verdict, self.growth_rate, self.tolerance
+            "Stability(verdict={}, growth_rate={}, tolerance={})",
+            str_repr(self.verdict),
+            float_repr(self.growth_rate),
+            float_repr(self.tolerance)
         )
     }
+
+    /// The stability whose attributes are the entries of `state` (a dict keyed by the
+    /// attribute names, as ``__reduce__`` makes it): for pickling.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = StateDict::new(
+            state,
+            "Stability",
+            &[
+                "eigenvalues",
+                "modes",
+                "mode_classes",
+                "growth_rate",
+                "tolerance",
+                "stable",
+                "verdict",
+            ],
+            &[],
+        )?;
+        let complex = |key: &str| -> PyResult<Py<PyArray1<Complex64>>> {
+            let value = s.get(key)?;
+            let array = value.cast::<PyArray1<Complex64>>().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(format!(
+                    "`state['{key}']` of Stability._from_state must be a 1-d complex128 array"
+                ))
+            })?;
+            Ok(array.clone().unbind())
+        };
+        let classes: Vec<String> = s.extract("mode_classes", "a list of str")?;
+        let mode_classes = classes
+            .iter()
+            .map(|c| pickling::one_of("Stability", "mode_classes", c, MODE_CLASSES))
+            .collect::<PyResult<_>>()?;
+        Ok(Self {
+            eigenvalues: complex("eigenvalues")?,
+            modes: complex("modes")?,
+            mode_classes,
+            growth_rate: s.float("growth_rate")?,
+            tolerance: s.float("tolerance")?,
+            stable: s.boolean("stable")?,
+            verdict: s.name("verdict", VERDICTS)?,
+        })
+    }
+
+    /// Pickling and copying: ``(Stability._from_state, (attributes,))``.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyDict::new(py);
+        state.set_item("eigenvalues", self.eigenvalues.bind(py))?;
+        state.set_item("modes", self.modes.bind(py))?;
+        state.set_item("mode_classes", &self.mode_classes)?;
+        state.set_item("growth_rate", self.growth_rate)?;
+        state.set_item("tolerance", self.tolerance)?;
+        state.set_item("stable", self.stable)?;
+        state.set_item("verdict", self.verdict)?;
+        pickling::reduce::<Self>(state)
+    }
 }
+
+/// The classes of a mode in Python, in the order of [`ModeClass`].
+const MODE_CLASSES: [&str; 3] = ["growing", "neutral", "damped"];
+/// The verdicts in Python, in the order of [`Verdict`].
+const VERDICTS: [&str; 2] = ["unstable", "spectrally stable"];
 
 /// Wraps a core equilibrium, refusing one with non-finite numbers: a guard (seen with GM
 /// near the largest double, where the positions overflow), not a computation.
@@ -341,17 +555,17 @@ pub fn stability(
             .modes
             .iter()
             .map(|m| match m.class {
-                ModeClass::Growing => "growing",
-                ModeClass::Neutral => "neutral",
-                ModeClass::Damped => "damped",
+                ModeClass::Growing => MODE_CLASSES[0],
+                ModeClass::Neutral => MODE_CLASSES[1],
+                ModeClass::Damped => MODE_CLASSES[2],
             })
             .collect(),
         growth_rate: s.growth_rate,
         tolerance: s.tolerance,
         stable: s.stable,
         verdict: match s.verdict {
-            Verdict::Unstable => "unstable",
-            Verdict::SpectrallyStable => "spectrally stable",
+            Verdict::Unstable => VERDICTS[0],
+            Verdict::SpectrallyStable => VERDICTS[1],
         },
     })
 }

@@ -10,7 +10,9 @@ pub mod equilibria;
 pub mod errors;
 pub mod frames;
 pub mod invariants;
+pub mod numbers;
 pub mod params;
+pub mod pickling;
 pub mod relative;
 pub mod simulate;
 

@@ -22,7 +22,7 @@ const FIELDS: [&str; 7] = ["gm", "m1", "m2", "k", "l", "mu", "planet_radius"];
 ///
 /// Raises InvalidParameterError (a SpringsatError) naming the first field that is not
 /// finite or breaks its sign rule. ``p.replace(k=0.07)`` returns a modified copy.
-#[pyclass(frozen, eq, module = "springsat", name = "Params")]
+#[pyclass(frozen, eq, module = "springsat._springsat", name = "Params")]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PyParams {
     /// The core parameters, valid.

@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 use springsat::model::RelativeState;
 
 use crate::arrays::{self, Layout};
+use crate::numbers::float_repr;
 use crate::params::PyParams;
 
 /// A relative state in the inertial frame: centre of mass R (m), separation d = r1 - r2 (m),
@@ -15,7 +16,7 @@ use crate::params::PyParams;
 /// 7000 km keeps only about 9 digits in r1 - r2, all 16 in d): an equilibrium's
 /// ``relative_state()`` plus a perturbation, for example. ``numpy.asarray(state)`` and
 /// ``state.array`` give the 12 numbers back.
-#[pyclass(frozen, eq, module = "springsat", name = "RelativeState")]
+#[pyclass(frozen, eq, module = "springsat._springsat", name = "RelativeState")]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PyRelativeState {
     /// The core state.
@@ -115,12 +116,12 @@ impl PyRelativeState {
     }
 
     fn __repr__(&self) -> String {
-        let f = |v: &[f64]| {
-            v.iter()
-                .map(|x| format!("{x:?}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        format!("RelativeState([{}])", f(&self.inner.to_flat()))
+        let numbers: Vec<String> = self.inner.to_flat().into_iter().map(float_repr).collect();
+        format!("RelativeState([{}])", numbers.join(", "))
+    }
+
+    /// Pickling and copying: the constructor's argument, the 12 numbers (bit for bit).
+    fn __getnewargs__<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>,) {
+        (self.array(py),)
     }
 }

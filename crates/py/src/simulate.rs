@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyInt, PyList, PyString};
+use pyo3::types::{PyDict, PyInt, PyList, PyString, PyTuple};
 
 use springsat::State;
 use springsat::ode::Tolerance;
@@ -19,14 +19,16 @@ use springsat::{
 use crate::arrays::{self, Layout};
 use crate::equilibria::PyEquilibrium;
 use crate::errors::{CoreError, invalid_setting};
+use crate::numbers::{float_repr, str_repr};
 use crate::params::PyParams;
+use crate::pickling::{self, StateDict};
 use crate::relative::PyRelativeState;
 
 /// How often the integration, running without the GIL, asks Python about pending signals.
 const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
 /// An event that fired during a simulation.
-#[pyclass(frozen, module = "springsat", name = "SimulationEvent")]
+#[pyclass(frozen, module = "springsat._springsat", name = "SimulationEvent")]
 pub struct PyEvent {
     /// Name of the event (for example "impact").
     #[pyo3(get)]
@@ -45,7 +47,45 @@ pub struct PyEvent {
 #[pymethods]
 impl PyEvent {
     fn __repr__(&self) -> String {
-        format!("SimulationEvent(name={:?}, t={:?})", self.name, self.t)
+        format!(
+            "SimulationEvent(name={}, t={})",
+            str_repr(&self.name),
+            float_repr(self.t)
+        )
+    }
+
+    /// The event whose attributes are the entries of `state`, a dict with the keys "name"
+    /// (str), "t" (s), "y" and "relative" ((12,) arrays, m and m/s), taken as they are: for
+    /// pickling and for results assembled in Python.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = StateDict::new(
+            state,
+            "SimulationEvent",
+            &["name", "t", "y", "relative"],
+            &[],
+        )?;
+        let vector = |key: &str| -> PyResult<Py<PyArray1<f64>>> {
+            Ok(s.array(key, &[Some(DIM)])?
+                .cast_into::<PyArray1<f64>>()?
+                .unbind())
+        };
+        Ok(Self {
+            name: s.extract("name", "a str")?,
+            t: s.float("t")?,
+            y: vector("y")?,
+            relative: vector("relative")?,
+        })
+    }
+
+    /// Pickling and copying: ``(SimulationEvent._from_state, (attributes,))``.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyDict::new(py);
+        state.set_item("name", &self.name)?;
+        state.set_item("t", self.t)?;
+        state.set_item("y", self.y.bind(py))?;
+        state.set_item("relative", self.relative.bind(py))?;
+        pickling::reduce::<Self>(state)
     }
 }
 
@@ -62,7 +102,10 @@ impl PyEvent {
 /// and nrejected (steps); events (the events that fired, in time order), t_events and
 /// y_events (per requested event, as scipy's: arrays of times (k,) and of states (k, 12), one
 /// state per row, in the output frame).
-#[pyclass(frozen, module = "springsat", name = "Solution")]
+///
+/// ``Solution._from_state(state)`` builds one from a dict keyed by these attribute names
+/// (``success`` may be left out: it is ``status >= 0``); pickling and copying go through it.
+#[pyclass(frozen, module = "springsat._springsat", name = "Solution")]
 pub struct PySolution {
     #[pyo3(get)]
     t: Py<PyArray1<f64>>,
@@ -102,15 +145,146 @@ pub struct PySolution {
 impl PySolution {
     fn __repr__(&self, py: Python<'_>) -> String {
         format!(
-            "Solution(status={}, message={:?}, points={}, nfev={}, events={})",
+            "Solution(status={}, message={}, points={}, nfev={}, events={})",
             self.status,
-            self.message,
+            str_repr(&self.message),
             self.t.bind(py).len().unwrap_or(0),
             self.nfev,
             self.events.bind(py).len()
         )
     }
+
+    /// The solution whose attributes are the entries of `state`, a dict keyed by the
+    /// attribute names (``success`` optional): t (n,); y and relative (12, n); separation,
+    /// extension, pitch, roll (n,); status (-1, 0 or 1), message; nfev, naccepted, nrejected
+    /// (ints >= 0); events (a list of SimulationEvent); t_events and y_events (lists of as
+    /// many (k,) and (k, 12) arrays). Float64 arrays are kept as they are (views stay
+    /// views), other real dtypes converted. Used by pickling and by springsat.Ensemble.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = StateDict::new(state, "Solution", &SOLUTION_KEYS, &["success"])?;
+        let t = s.array("t", &[None])?;
+        let n = t.len()?;
+        let series = |key: &str| -> PyResult<Py<PyArray1<f64>>> {
+            Ok(s.array(key, &[Some(n)])?
+                .cast_into::<PyArray1<f64>>()?
+                .unbind())
+        };
+        let states = |key: &str| -> PyResult<Py<PyArray2<f64>>> {
+            Ok(s.array(key, &[Some(DIM), Some(n)])?
+                .cast_into::<PyArray2<f64>>()?
+                .unbind())
+        };
+        let status: i32 = s.extract("status", "an int")?;
+        if !(-1..=1).contains(&status) {
+            return Err(invalid_setting(
+                "state",
+                format!("key 'status' of Solution is {status}, must be -1, 0 or 1"),
+            ));
+        }
+        if let Some(success) = s.optional("success")?
+            && success.extract::<bool>().ok() != Some(status >= 0)
+        {
+            return Err(invalid_setting(
+                "state",
+                "key 'success' of Solution must be status >= 0".to_string(),
+            ));
+        }
+        let count = |key: &str| -> PyResult<usize> { s.extract(key, "an int >= 0") };
+        let events = s.list("events")?;
+        for event in events.iter() {
+            if !event.is_instance_of::<PyEvent>() {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "`state['events']` of Solution._from_state must hold SimulationEvent \
+                     objects; got {}",
+                    crate::numbers::type_name(&event)
+                )));
+            }
+        }
+        let t_events = s.list("t_events")?;
+        let y_events = s.list("y_events")?;
+        if t_events.len() != y_events.len() {
+            return Err(invalid_setting(
+                "state",
+                format!(
+                    "keys 't_events' and 'y_events' of Solution must be lists of the same \
+                     length; got {} and {}",
+                    t_events.len(),
+                    y_events.len()
+                ),
+            ));
+        }
+        let py = state.py();
+        let t_checked = PyList::empty(py);
+        let y_checked = PyList::empty(py);
+        for (times, ys) in t_events.iter().zip(y_events.iter()) {
+            let times = pickling::checked_array("Solution", "t_events", &times, &[None])?;
+            let k = times.len()?;
+            let ys = pickling::checked_array("Solution", "y_events", &ys, &[Some(k), Some(DIM)])?;
+            t_checked.append(times)?;
+            y_checked.append(ys)?;
+        }
+        Ok(Self {
+            y: states("y")?,
+            relative: states("relative")?,
+            separation: series("separation")?,
+            extension: series("extension")?,
+            pitch: series("pitch")?,
+            roll: series("roll")?,
+            t: t.cast_into::<PyArray1<f64>>()?.unbind(),
+            status,
+            message: s.extract("message", "a str")?,
+            success: status >= 0,
+            nfev: count("nfev")?,
+            naccepted: count("naccepted")?,
+            nrejected: count("nrejected")?,
+            events: events.unbind(),
+            t_events: t_checked.unbind(),
+            y_events: y_checked.unbind(),
+        })
+    }
+
+    /// Pickling and copying: ``(Solution._from_state, (attributes,))``.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyDict::new(py);
+        state.set_item("t", self.t.bind(py))?;
+        state.set_item("y", self.y.bind(py))?;
+        state.set_item("relative", self.relative.bind(py))?;
+        state.set_item("separation", self.separation.bind(py))?;
+        state.set_item("extension", self.extension.bind(py))?;
+        state.set_item("pitch", self.pitch.bind(py))?;
+        state.set_item("roll", self.roll.bind(py))?;
+        state.set_item("status", self.status)?;
+        state.set_item("message", &self.message)?;
+        state.set_item("success", self.success)?;
+        state.set_item("nfev", self.nfev)?;
+        state.set_item("naccepted", self.naccepted)?;
+        state.set_item("nrejected", self.nrejected)?;
+        state.set_item("events", self.events.bind(py))?;
+        state.set_item("t_events", self.t_events.bind(py))?;
+        state.set_item("y_events", self.y_events.bind(py))?;
+        pickling::reduce::<Self>(state)
+    }
 }
+
+/// The keys of a Solution's state dict that must be present: every attribute but `success`.
+const SOLUTION_KEYS: [&str; 15] = [
+    "t",
+    "y",
+    "relative",
+    "separation",
+    "extension",
+    "pitch",
+    "roll",
+    "status",
+    "message",
+    "nfev",
+    "naccepted",
+    "nrejected",
+    "events",
+    "t_events",
+    "y_events",
+];
 
 /// Störmer's order when none is given: the highest stable up to `w dt = 0.2`, which the
 /// benchmark problem's separation errors of 1e-7 to 1e-9 m need.
