@@ -1,12 +1,16 @@
 """Hostile inputs on every public function: a correct result or SpringsatError/TypeError.
 
 A crash (a Rust panic reaching Python as PanicException, a segfault) fails the test; so does
-any other exception type.
+any other exception type. Scalars include complex and bool numbers (numpy's and Python's),
+which must be refused with a TypeError, never truncated or read as 0/1.
 """
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -16,14 +20,26 @@ import springsat as ss
 ALLOWED = (ss.SpringsatError, TypeError, ValueError)
 
 floats_any = st.floats(allow_nan=True, allow_infinity=True, width=64)
+#: Numbers that are not real: complex and bool, Python's and numpy's (numpy's complex
+#: scalars convert to float with only a warning, bools to 0 and 1).
+not_real = st.one_of(
+    st.complex_numbers(),
+    st.booleans(),
+    st.complex_numbers(allow_nan=True).map(np.complex128),
+    st.complex_numbers(max_magnitude=1e30).map(np.complex64),
+    st.booleans().map(np.bool_),
+)
 hostile_float = st.one_of(
     floats_any,
     st.sampled_from([0.0, -0.0, 1e-308, 5e-324, 1e308, -1e308, 1e-300, 1e300]),
     st.integers(min_value=-(10**30), max_value=10**30),
+    st.integers(min_value=2**1024 - 2**970, max_value=2**1100),
+    not_real,
 )
 
 shapes = st.one_of(
     st.just((12,)),
+    st.tuples(st.just(12), st.integers(0, 4)),
     st.tuples(st.integers(0, 4), st.just(12)),
     hnp.array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=13),
 )
@@ -71,6 +87,32 @@ def call(f, *args, **kwargs):  # type: ignore[no-untyped-def]
         return f(*args, **kwargs)
     except ALLOWED:
         return None
+
+
+FIELDS = ("gm", "m1", "m2", "k", "l", "mu", "planet_radius")
+
+
+@SETTINGS
+@given(st.sampled_from(FIELDS), not_real)
+def test_complex_and_bool_are_refused_naming_the_argument(field: str, value: object) -> None:
+    p = ss.Params()
+    eq = ss.radial(p, 7000002.0)
+    y = eq.relative_state().to_state(p)
+    calls = [
+        (field, lambda: ss.Params(**{field: value})),  # type: ignore[arg-type]
+        (field, lambda: p.replace(**{field: value})),  # type: ignore[arg-type]
+        ("r1", lambda: ss.radial(p, value)),  # type: ignore[arg-type]
+        ("r", lambda: ss.along_track(p, value)),  # type: ignore[arg-type]
+        ("omega", lambda: ss.orbit_normal(p, value)),  # type: ignore[arg-type]
+        ("omega", lambda: ss.to_rotating(y, value)),  # type: ignore[arg-type]
+        ("rtol", lambda: ss.simulate(p, y, (0.0, 1.0), rtol=value)),  # type: ignore[arg-type]
+        ("t_span", lambda: ss.simulate(p, y, (0.0, value))),  # type: ignore[arg-type]
+    ]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for name, f in calls:
+            with pytest.raises(TypeError, match=f"`{name}` must be a real number"):
+                f()
 
 
 @SETTINGS

@@ -65,7 +65,7 @@ def test_replace_validates_and_copies() -> None:
         p.replace(kk=1.0)
     with pytest.raises(ss.InvalidParameterError, match="k"):
         p.replace(k=-1.0)
-    with pytest.raises(TypeError, match="'k' must be a real number"):
+    with pytest.raises(TypeError, match="`k` must be a real number"):
         p.replace(k="soft")
 
 

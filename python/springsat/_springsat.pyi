@@ -1,6 +1,6 @@
 """Typing stubs of the native module springsat._springsat (import springsat instead)."""
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, Literal, TypeVar, final
 
 import numpy as np
@@ -174,7 +174,7 @@ class Solution:
 def simulate(
     params: Params,
     y0: ArrayLike | RelativeState,
-    t_span: tuple[float, float],
+    t_span: Iterable[float],
     *,
     method: Literal["dopri5", "dop853", "rk4", "stormer"] = "dopri5",
     rtol: float = 1e-9,

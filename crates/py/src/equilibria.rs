@@ -10,7 +10,7 @@ use springsat::stability::{ModeClass, Verdict};
 
 use crate::arrays;
 use crate::errors::CoreError;
-use crate::numbers::{float_repr, str_repr};
+use crate::numbers::{Real, float_repr, str_repr};
 use crate::params::PyParams;
 use crate::pickling::{self, StateDict};
 use crate::relative::PyRelativeState;
@@ -473,8 +473,11 @@ fn checked(result: springsat::error::Result<Equilibrium>) -> PyResult<PyEquilibr
 /// for a bad r1.
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
-pub fn radial(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyEquilibrium> {
-    checked(springsat::equilibria::radial(&params.inner, r1))
+pub fn radial(params: PyRef<'_, PyParams>, r1: Real) -> PyResult<PyEquilibrium> {
+    checked(springsat::equilibria::radial(
+        &params.inner,
+        r1.parameter("r1")?,
+    ))
 }
 
 /// Every real root of the radial quartic (14) for A1 at r1 (m), classified and sorted by
@@ -482,7 +485,8 @@ pub fn radial(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyEquilibrium> {
 /// degenerates), InvalidParameterError for a bad r1.
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
-pub fn radial_roots(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<Vec<PyRadialRoot>> {
+pub fn radial_roots(params: PyRef<'_, PyParams>, r1: Real) -> PyResult<Vec<PyRadialRoot>> {
+    let r1 = r1.parameter("r1")?;
     let roots = springsat::equilibria::radial_roots(&params.inner, r1).map_err(CoreError)?;
     Ok(roots.into_iter().map(PyRadialRoot::from).collect())
 }
@@ -493,7 +497,8 @@ pub fn radial_roots(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<Vec<PyRadi
 /// Raises NoEquilibriumError when r1 - l is not above the surface or l = 0.
 #[pyfunction]
 #[pyo3(signature = (params, r1))]
-pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadialThreshold> {
+pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: Real) -> PyResult<PyRadialThreshold> {
+    let r1 = r1.parameter("r1")?;
     let t = springsat::equilibria::radial_threshold(&params.inner, r1).map_err(CoreError)?;
     if !(t.k.is_finite() && t.separation.is_finite() && t.r2.is_finite()) {
         // A guard, not a computation: the core should have said this itself (seen for r1
@@ -502,8 +507,10 @@ pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadi
             what: "radial_threshold",
             iterations: 0,
             reason: format!(
-                "no finite threshold for r1 = {r1:e} m (got k = {:e}, separation = {:e} m)",
-                t.k, t.separation
+                "no finite threshold for r1 = {} m (got k = {}, separation = {} m)",
+                float_repr(r1),
+                float_repr(t.k),
+                float_repr(t.separation)
             ),
         })
         .into());
@@ -523,8 +530,11 @@ pub fn radial_threshold(params: PyRef<'_, PyParams>, r1: f64) -> PyResult<PyRadi
 /// l >= 2r or r is not above the surface.
 #[pyfunction]
 #[pyo3(signature = (params, r))]
-pub fn along_track(params: PyRef<'_, PyParams>, r: f64) -> PyResult<PyEquilibrium> {
-    checked(springsat::equilibria::along_track(&params.inner, r))
+pub fn along_track(params: PyRef<'_, PyParams>, r: Real) -> PyResult<PyEquilibrium> {
+    checked(springsat::equilibria::along_track(
+        &params.inner,
+        r.parameter("r")?,
+    ))
 }
 
 /// The orbit-normal stationary motion S2 (paper eqs. 6-10, 22) for the orbital rate omega
@@ -534,8 +544,11 @@ pub fn along_track(params: PyRef<'_, PyParams>, r: f64) -> PyResult<PyEquilibriu
 /// when Newton's method fails.
 #[pyfunction]
 #[pyo3(signature = (params, omega))]
-pub fn orbit_normal(params: PyRef<'_, PyParams>, omega: f64) -> PyResult<PyEquilibrium> {
-    checked(springsat::equilibria::orbit_normal(&params.inner, omega))
+pub fn orbit_normal(params: PyRef<'_, PyParams>, omega: Real) -> PyResult<PyEquilibrium> {
+    checked(springsat::equilibria::orbit_normal(
+        &params.inner,
+        omega.parameter("omega")?,
+    ))
 }
 
 /// Linear stability of the stationary motion eq (an Equilibrium) for params: the

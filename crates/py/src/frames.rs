@@ -7,6 +7,7 @@ use springsat::model::RelativeState;
 
 use crate::arrays::{self, Layout, PerRow, States};
 use crate::errors::invalid_setting;
+use crate::numbers::{Real, float_repr};
 use crate::params::PyParams;
 
 /// Checks the rate and times of a frame conversion and pairs the times with the states.
@@ -14,14 +15,14 @@ fn rate_and_times(omega: f64, t: &Bound<'_, PyAny>, states: &States) -> PyResult
     if !omega.is_finite() {
         return Err(invalid_setting(
             "omega",
-            format!("{omega} rad/s, must be a finite number"),
+            format!("{} rad/s, must be a finite number", float_repr(omega)),
         ));
     }
     let times = arrays::per_row(t, "t", states)?;
     if let Some(bad) = times.values().iter().find(|v| !v.is_finite()) {
         return Err(invalid_setting(
             "t",
-            format!("{bad} s, every time must be a finite number"),
+            format!("{} s, every time must be a finite number", float_repr(*bad)),
         ));
     }
     Ok(times)
@@ -57,14 +58,14 @@ fn convert<'py>(
 pub fn to_rotating<'py>(
     py: Python<'py>,
     y: &Bound<'py, PyAny>,
-    omega: f64,
+    omega: Real,
     t: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let zero = pyo3::types::PyFloat::new(py, 0.0).into_any();
     convert(
         py,
         y,
-        omega,
+        omega.setting("omega")?,
         t.unwrap_or(&zero),
         frames::inertial_to_rotating,
     )
@@ -82,14 +83,14 @@ pub fn to_rotating<'py>(
 pub fn to_inertial<'py>(
     py: Python<'py>,
     y: &Bound<'py, PyAny>,
-    omega: f64,
+    omega: Real,
     t: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let zero = pyo3::types::PyFloat::new(py, 0.0).into_any();
     convert(
         py,
         y,
-        omega,
+        omega.setting("omega")?,
         t.unwrap_or(&zero),
         frames::rotating_to_inertial,
     )

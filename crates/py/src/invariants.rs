@@ -6,6 +6,7 @@ use springsat::model;
 
 use crate::arrays::{self, Layout, States};
 use crate::errors::invalid_setting;
+use crate::numbers::{Real, float_repr};
 use crate::params::PyParams;
 
 fn each<T>(states: &States, f: impl Fn(&State) -> T) -> Vec<T> {
@@ -70,12 +71,13 @@ pub fn jacobi_integral<'py>(
     py: Python<'py>,
     params: PyRef<'_, PyParams>,
     y: &Bound<'py, PyAny>,
-    omega: f64,
+    omega: Real,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let omega = omega.setting("omega")?;
     if !omega.is_finite() {
         return Err(invalid_setting(
             "omega",
-            format!("{omega} rad/s, must be a finite number"),
+            format!("{} rad/s, must be a finite number", float_repr(omega)),
         ));
     }
     let p = params.inner;

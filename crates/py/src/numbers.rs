@@ -116,27 +116,32 @@ fn read_real(obj: &Bound<'_, PyAny>) -> Result<f64, NotReal> {
         && let Ok(kind) = dtype.getattr(intern!(obj.py(), "kind"))
         && let Ok(kind) = kind.extract::<String>()
     {
-        let ndim = obj
-            .getattr(intern!(obj.py(), "ndim"))
-            .and_then(|n| n.extract::<usize>())
-            .unwrap_or(0);
-        let dtype_text = dtype
-            .str()
-            .map_or_else(|_| "?".to_string(), |s| s.to_string());
-        if ndim != 0 {
-            return Err(NotReal::Type(format!(
-                "{} of {ndim} dimensions (dtype {dtype_text})",
-                type_name(obj)
-            )));
+        let shape: Vec<usize> = obj
+            .getattr(intern!(obj.py(), "shape"))
+            .and_then(|s| s.extract())
+            .unwrap_or_default();
+        let what = || {
+            let dtype = dtype
+                .str()
+                .map_or_else(|_| "?".to_string(), |s| s.to_string());
+            if shape.is_empty() {
+                format!("{} of dtype {dtype}", type_name(obj))
+            } else {
+                format!(
+                    "{} of shape {} (dtype {dtype})",
+                    type_name(obj),
+                    crate::arrays::shape_text(&shape)
+                )
+            }
+        };
+        if !shape.is_empty() {
+            return Err(NotReal::Type(what()));
         }
         return match kind.as_str() {
-            "f" | "i" | "u" => obj
-                .extract::<f64>()
-                .map_err(|_| NotReal::Type(format!("{} of dtype {dtype_text}", type_name(obj)))),
-            _ => Err(NotReal::Type(format!(
-                "{} of dtype {dtype_text}",
-                type_name(obj)
-            ))),
+            "f" | "i" | "u" => obj.extract::<f64>().map_err(|_| NotReal::Type(what())),
+            // A numpy scalar's type names its dtype already (numpy.complex128, numpy.bool).
+            _ if obj.is_instance_of::<numpy::PyUntypedArray>() => Err(NotReal::Type(what())),
+            _ => Err(NotReal::Type(type_name(obj))),
         };
     }
     obj.extract::<f64>()

@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyTuple};
 
 use crate::errors::CoreError;
+use crate::numbers::Real;
 
 /// The field names, in the order of the constructor and the `repr`.
 const FIELDS: [&str; 7] = ["gm", "m1", "m2", "k", "l", "mu", "planet_radius"];
@@ -20,8 +21,10 @@ const FIELDS: [&str; 7] = ["gm", "m1", "m2", "k", "l", "mu", "planet_radius"];
 /// - mu: viscous friction coefficient along A1A2, kg/s (non-negative), 0
 /// - planet_radius: radius of the planet, m (non-negative), 6 371 000
 ///
-/// Raises InvalidParameterError (a SpringsatError) naming the first field that is not
-/// finite or breaks its sign rule. ``p.replace(k=0.07)`` returns a modified copy.
+/// Each field is a real number (a float or an int, numpy's too); a complex number or a bool
+/// raises TypeError naming the field. Raises InvalidParameterError (a SpringsatError) naming
+/// the first field that is not finite or breaks its sign rule. ``p.replace(k=0.07)`` returns
+/// a modified copy. Pickles and copies.
 #[pyclass(frozen, eq, module = "springsat._springsat", name = "Params")]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PyParams {
@@ -54,20 +57,29 @@ impl PyParams {
 impl PyParams {
     #[new]
     #[pyo3(
-        signature = (*, gm = 3.986005e14, m1 = 10.0, m2 = 10.0, k = 0.001, l = 2.0, mu = 0.0, planet_radius = 6_371_000.0),
+        signature = (
+            *, gm = Real::from(3.986005e14), m1 = Real::from(10.0), m2 = Real::from(10.0),
+            k = Real::from(0.001), l = Real::from(2.0), mu = Real::from(0.0),
+            planet_radius = Real::from(6_371_000.0)
+        ),
         text_signature = "(*, gm=398600500000000.0, m1=10.0, m2=10.0, k=0.001, l=2.0, mu=0.0, planet_radius=6371000.0)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        gm: f64,
-        m1: f64,
-        m2: f64,
-        k: f64,
-        l: f64,
-        mu: f64,
-        planet_radius: f64,
+        gm: Real,
+        m1: Real,
+        m2: Real,
+        k: Real,
+        l: Real,
+        mu: Real,
+        planet_radius: Real,
     ) -> PyResult<Self> {
-        Self::from_values([gm, m1, m2, k, l, mu, planet_radius])
+        let given = [gm, m1, m2, k, l, mu, planet_radius];
+        let mut values = [0.0; 7];
+        for ((value, real), name) in values.iter_mut().zip(&given).zip(FIELDS) {
+            *value = real.parameter(name)?;
+        }
+        Self::from_values(values)
     }
 
     /// Gravitational parameter GM of the planet, m^3/s^2.
@@ -138,9 +150,7 @@ impl PyParams {
                         FIELDS.join(", ")
                     )));
                 };
-                values[index] = value.extract::<f64>().map_err(|e| {
-                    PyTypeError::new_err(format!("Params field '{key}' must be a real number: {e}"))
-                })?;
+                values[index] = value.extract::<Real>()?.parameter(FIELDS[index])?;
             }
         }
         Self::from_values(values)

@@ -4,9 +4,9 @@
 use std::time::{Duration, Instant};
 
 use numpy::{PyArray1, PyArray2};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyInt, PyList, PyString, PyTuple};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use springsat::State;
 use springsat::ode::Tolerance;
@@ -19,7 +19,7 @@ use springsat::{
 use crate::arrays::{self, Layout};
 use crate::equilibria::PyEquilibrium;
 use crate::errors::{CoreError, invalid_setting};
-use crate::numbers::{float_repr, str_repr};
+use crate::numbers::{self, Real, float_repr, str_repr};
 use crate::params::PyParams;
 use crate::pickling::{self, StateDict};
 use crate::relative::PyRelativeState;
@@ -320,8 +320,9 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
         ("dopri5" | "dop853", Some(dt)) => Err(invalid_setting(
             "dt",
             format!(
-                "{dt} s given, but dt is the fixed step of methods \"rk4\" and \"stormer\"; \
-                 method \"{method}\" chooses its steps (use max_step to bound them)"
+                "{} s given, but dt is the fixed step of methods \"rk4\" and \"stormer\"; \
+                 method \"{method}\" chooses its steps (use max_step to bound them)",
+                float_repr(dt)
             ),
         )),
         ("dopri5", None) => Ok(Method::Dopri5),
@@ -401,40 +402,74 @@ fn tolerance_of(obj: &Bound<'_, PyAny>) -> PyResult<Tolerance<DIM>> {
             components.copy_from_slice(&values);
             Ok(Tolerance::PerComponent(components))
         }
-        _ => Err(PyValueError::new_err(format!(
-            "`atol` must be a number or an array of shape (12,), one per component of the \
-             model's state; got shape {}",
-            arrays::shape_text(&shape)
-        ))),
+        _ => Err(invalid_setting(
+            "atol",
+            format!(
+                "must be a number or an array of shape (12,), one per component of the \
+                 model's state; got shape {}",
+                arrays::shape_text(&shape)
+            ),
+        )),
     }
 }
 
 fn max_steps_of(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
-    if let Ok(n) = obj.extract::<usize>() {
-        return Ok(n);
+    let rule = format!(
+        "must be a positive integer that fits in {} bits",
+        usize::BITS
+    );
+    let n = numbers::integer(obj, "max_steps", &rule)?;
+    usize::try_from(n).map_err(|_| invalid_setting("max_steps", format!("{n}, {rule}")))
+}
+
+/// Störmer's order: an int (2 to [`springsat::ode::MAX_MULTISTEP_ORDER`], checked with the
+/// method).
+fn order_of(obj: &Bound<'_, PyAny>) -> PyResult<i64> {
+    let rule = format!("must be 2 to {}", springsat::ode::MAX_MULTISTEP_ORDER);
+    let n = numbers::integer(obj, "order", &rule)?;
+    i64::try_from(n).map_err(|_| invalid_setting("order", format!("{n}, {rule}")))
+}
+
+/// The time span: any sequence of two real numbers (a tuple, a list, an array), s.
+fn span_of(obj: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+    let rule = "must be a pair (t0, t1) of times, s";
+    let not_a_pair =
+        || PyTypeError::new_err(format!("`t_span` {rule}; got {}", numbers::type_name(obj)));
+    if obj.is_instance_of::<PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>() {
+        return Err(not_a_pair());
     }
-    if obj.is_instance_of::<PyInt>() {
-        return Err(invalid_setting(
-            "max_steps",
+    let items = obj.try_iter().map_err(|_| not_a_pair())?;
+    let mut values = Vec::with_capacity(2);
+    // At most one more than a pair: enough to refuse a longer sequence, bounded for any.
+    for item in items.take(3) {
+        values.push(item?.extract::<Real>()?);
+    }
+    match values.as_slice() {
+        [t0, t1] => Ok((t0.setting("t_span")?, t1.setting("t_span")?)),
+        _ => Err(invalid_setting(
+            "t_span",
             format!(
-                "{obj}, must be a positive integer that fits in {} bits",
-                usize::BITS
+                "{rule}; got {} values",
+                if values.len() > 2 {
+                    "3 or more".to_string()
+                } else {
+                    values.len().to_string()
+                }
             ),
-        ));
+        )),
     }
-    Err(PyTypeError::new_err(format!(
-        "`max_steps` must be an int; got {}",
-        obj.get_type().name()?
-    )))
 }
 
 fn times_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     let (shape, values) = arrays::values(obj, "t_eval")?;
     if shape.len() != 1 {
-        return Err(PyValueError::new_err(format!(
-            "`t_eval` must be a 1-D array of times, s; got shape {}",
-            arrays::shape_text(&shape)
-        )));
+        return Err(invalid_setting(
+            "t_eval",
+            format!(
+                "must be a 1-D array of times, s; got shape {}",
+                arrays::shape_text(&shape)
+            ),
+        ));
     }
     Ok(values)
 }
@@ -484,7 +519,8 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
 ///
 /// params: Params. y0: the initial state, either an array of shape (12,) [r1, r2, v1, v2]
 /// (m, m/s) in `frame`, or a RelativeState (inertial centre of mass and separation, which
-/// keeps the separation's digits). t_span: (t0, t1), s; t1 < t0 integrates backward.
+/// keeps the separation's digits). t_span: (t0, t1), s, any sequence of two real numbers (a
+/// tuple, a list, an array); t1 < t0 integrates backward.
 ///
 /// method: "dopri5" (Dormand-Prince 5(4), default), "dop853" (8(5,3)), "rk4" (fixed step
 /// dt, s), or "stormer" (Stormer's multistep method of order `order`, 2 to 12, default 10,
@@ -510,36 +546,51 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
 ///
 /// Returns a Solution. A failed integration (step limit, step too small, singular
 /// separation) still returns what it computed, with status -1 and a message. Invalid inputs
-/// raise SpringsatError (a ValueError) or TypeError naming the input. The GIL is released
+/// raise SpringsatError (a ValueError) or TypeError naming the input: numbers are real (a
+/// float or an int, numpy's too; a complex number or a bool is a TypeError). The GIL is released
 /// during the integration; Ctrl-C raises KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (
-    params, y0, t_span, *, method = "dopri5", rtol = 1e-9, atol = None, dt = None,
-    t_eval = None, model = "relative", frame = "inertial", omega = None, first_step = None,
-    max_step = None, max_steps = None, events = None, reference = None, order = None
-))]
+#[pyo3(
+    signature = (
+        params, y0, t_span, *, method = "dopri5", rtol = Real::from(1e-9), atol = None,
+        dt = None, t_eval = None, model = "relative", frame = "inertial", omega = None,
+        first_step = None, max_step = None, max_steps = None, events = None, reference = None,
+        order = None
+    ),
+    text_signature = "(params, y0, t_span, *, method='dopri5', rtol=1e-09, atol=None, \
+        dt=None, t_eval=None, model='relative', frame='inertial', omega=None, \
+        first_step=None, max_step=None, max_steps=None, events=None, reference=None, \
+        order=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     py: Python<'_>,
     params: PyRef<'_, PyParams>,
     y0: &Bound<'_, PyAny>,
-    t_span: (f64, f64),
+    t_span: &Bound<'_, PyAny>,
     method: &str,
-    rtol: f64,
+    rtol: Real,
     atol: Option<&Bound<'_, PyAny>>,
-    dt: Option<f64>,
+    dt: Option<Real>,
     t_eval: Option<&Bound<'_, PyAny>>,
     model: &str,
     frame: &str,
-    omega: Option<f64>,
-    first_step: Option<f64>,
-    max_step: Option<f64>,
+    omega: Option<Real>,
+    first_step: Option<Real>,
+    max_step: Option<Real>,
     max_steps: Option<&Bound<'_, PyAny>>,
     events: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
-    order: Option<i64>,
+    order: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySolution> {
     let p = params.inner;
+    let t_span = span_of(t_span)?;
+    let rtol = rtol.setting("rtol")?;
+    let dt = dt.map(|v| v.setting("dt")).transpose()?;
+    let omega = omega.map(|v| v.setting("omega")).transpose()?;
+    let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;
+    let max_step = max_step.map(|v| v.setting("max_step")).transpose()?;
+    let order = order.map(order_of).transpose()?;
     let formulation = formulation_of(model, reference)?;
     let output_frame = frame_of(frame, omega)?;
     if omega.is_some() && frame != "rotating" && model != "rotating" {
