@@ -203,6 +203,18 @@ def test_solution_from_state_keeps_views_and_checks_its_input() -> None:
         ss.Solution._from_state({**state, "status": -1, "success": True})
     with pytest.raises(TypeError, match=r"`state\['events'\]`.*SimulationEvent"):
         ss.Solution._from_state({**state, "events": [("impact", 1.0)]})
+    # Events as the ensemble's chunk runner reports them: (name, t, y, relative) tuples.
+    falling = falling_solution()
+    event = falling.events[0]
+    falling_state = {name: getattr(falling, name) for name in attributes(falling)}
+    as_tuples = [(e.name, e.t, e.y, e.relative) for e in falling.events]
+    assert_same(
+        ss.Solution._from_state({**falling_state, "events": as_tuples}), falling, "tuples"
+    )
+    with pytest.raises(ss.InvalidSettingError, match=r"key 'y' of SimulationEvent"):
+        ss.Solution._from_state(
+            {**falling_state, "events": [(event.name, event.t, event.y[:3], event.relative)]}
+        )
     with pytest.raises(TypeError, match=r"`state\['message'\]`.*must be a str"):
         ss.Solution._from_state({**state, "message": 3})
     with pytest.raises(TypeError, match="takes a dict"):

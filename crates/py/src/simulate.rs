@@ -157,7 +157,8 @@ impl PySolution {
     /// The solution whose attributes are the entries of `state`, a dict keyed by the
     /// attribute names (``success`` optional): t (n,); y and relative (12, n); separation,
     /// extension, pitch, roll (n,); status (-1, 0 or 1), message; nfev, naccepted, nrejected
-    /// (ints >= 0); events (a list of SimulationEvent); t_events and y_events (lists of as
+    /// (ints >= 0); events (a list of SimulationEvent, or of (name, t, y, relative) tuples);
+    /// t_events and y_events (lists of as
     /// many (k,) and (k, 12) arrays). Float64 arrays are kept as they are (views stay
     /// views), other real dtypes converted. Used by pickling and by springsat.Ensemble.
     #[staticmethod]
@@ -191,15 +192,30 @@ impl PySolution {
             ));
         }
         let count = |key: &str| -> PyResult<usize> { s.extract(key, "an int >= 0") };
-        let events = s.list("events")?;
-        for event in events.iter() {
-            if !event.is_instance_of::<PyEvent>() {
-                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                    "`state['events']` of Solution._from_state must hold SimulationEvent \
-                     objects; got {}",
-                    crate::numbers::type_name(&event)
-                )));
+        let py = state.py();
+        let events = PyList::empty(py);
+        for event in s.list("events")?.iter() {
+            if event.is_instance_of::<PyEvent>() {
+                events.append(event)?;
+                continue;
             }
+            // (name, t, y, relative), as the ensemble's chunk runner reports an event.
+            let fields = event
+                .cast::<PyTuple>()
+                .ok()
+                .filter(|f| f.len() == 4)
+                .ok_or_else(|| {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "`state['events']` of Solution._from_state must hold SimulationEvent \
+                         objects or (name, t, y, relative) tuples; got {}",
+                        crate::numbers::type_name(&event)
+                    ))
+                })?;
+            let entries = PyDict::new(py);
+            for (key, value) in ["name", "t", "y", "relative"].iter().zip(fields.iter()) {
+                entries.set_item(key, value)?;
+            }
+            events.append(Bound::new(py, PyEvent::_from_state(entries.as_any())?)?)?;
         }
         let t_events = s.list("t_events")?;
         let y_events = s.list("y_events")?;
@@ -214,7 +230,6 @@ impl PySolution {
                 ),
             ));
         }
-        let py = state.py();
         let t_checked = PyList::empty(py);
         let y_checked = PyList::empty(py);
         for (times, ys) in t_events.iter().zip(y_events.iter()) {
