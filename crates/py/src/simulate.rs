@@ -158,9 +158,9 @@ impl PySolution {
     /// attribute names (``success`` optional): t (n,); y and relative (12, n); separation,
     /// extension, pitch, roll (n,); status (-1, 0 or 1), message; nfev, naccepted, nrejected
     /// (ints >= 0); events (a list of SimulationEvent, or of (name, t, y, relative) tuples);
-    /// t_events and y_events (lists of as
-    /// many (k,) and (k, 12) arrays). Float64 arrays are kept as they are (views stay
-    /// views), other real dtypes converted. Used by pickling and by springsat.Ensemble.
+    /// t_events and y_events (lists of as many (k,) and (k, 12) arrays). Float64 arrays are
+    /// kept as they are (views stay views), other real dtypes converted. Used by pickling and
+    /// by springsat.Ensemble.
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
         let s = StateDict::new(state, "Solution", &SOLUTION_KEYS, &["success"])?;
