@@ -199,13 +199,13 @@ pub fn float_repr(value: f64) -> String {
     if value == 0.0 {
         return format!("{sign}0.0");
     }
-    // Rust's `{:e}` writes the shortest round-trip digits, as Python's repr does.
-    let scientific = format!("{:e}", value.abs());
-    let (mantissa, exponent) = scientific
-        .split_once('e')
-        .unwrap_or((scientific.as_str(), "0"));
-    let exponent: i32 = exponent.parse().unwrap_or(0);
+    let (mantissa, exponent) = shortest_digits(value.abs());
     let digits: String = mantissa.chars().filter(|c| *c != '.').collect();
+    let digits = match digits.trim_end_matches('0') {
+        "" => "0".to_string(),
+        trimmed => trimmed.to_string(),
+    };
+    let exponent: i32 = exponent.parse().unwrap_or(0);
     let body = if (-4..16).contains(&exponent) {
         if exponent >= 0 {
             let whole = exponent as usize + 1;
@@ -227,6 +227,27 @@ pub fn float_repr(value: f64) -> String {
         format!("{mantissa}e{exponent_sign}{:02}", exponent.abs())
     };
     format!("{sign}{body}")
+}
+
+/// The decimal mantissa and exponent of the shortest digits that read back to `value` (> 0),
+/// choosing among several of that length the nearest to `value`, ties to even, as CPython's
+/// repr does (Rust's shortest form may pick the other one of a tie).
+fn shortest_digits(value: f64) -> (String, String) {
+    let shortest = format!("{value:e}");
+    let count = shortest.split_once('e').map_or(shortest.len(), |(m, _)| {
+        m.chars().filter(char::is_ascii_digit).count()
+    });
+    // The correctly rounded `count`-digit form (exact arithmetic, ties to even) is the
+    // nearest; it reads back to `value` unless `value` is a power of two whose lower
+    // neighbour is closer, where the shortest form is the only one.
+    let nearest = format!("{value:.prec$e}", prec = count.saturating_sub(1));
+    let chosen = if nearest.parse::<f64>() == Ok(value) {
+        nearest
+    } else {
+        shortest
+    };
+    let (mantissa, exponent) = chosen.split_once('e').unwrap_or((chosen.as_str(), "0"));
+    (mantissa.to_string(), exponent.to_string())
 }
 
 /// `text` as Python's `repr(str)` writes a plain name or message: in single quotes (double
@@ -289,6 +310,8 @@ mod tests {
             (1.0 / 3.0, "0.3333333333333333"),
             (f64::NAN, "nan"),
             (f64::NEG_INFINITY, "-inf"),
+            // A tie between two 16-digit forms that both read back: Python takes the even.
+            (562949953421312.25, "562949953421312.2"),
         ];
         for (value, expected) in cases {
             assert_eq!(float_repr(value), expected, "{value:e}");
