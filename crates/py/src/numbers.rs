@@ -311,7 +311,7 @@ mod tests {
             (f64::NAN, "nan"),
             (f64::NEG_INFINITY, "-inf"),
             // A tie between two 16-digit forms that both read back: Python takes the even.
-            (562949953421312.25, "562949953421312.2"),
+            (2f64.powi(49) + 0.25, "562949953421312.2"),
         ];
         for (value, expected) in cases {
             assert_eq!(float_repr(value), expected, "{value:e}");
