@@ -92,11 +92,7 @@ impl Layout {
 }
 
 /// A wrong shape of a state argument, as the state error of the one error mapping.
-pub fn state_shape_error(name: &str, expected: &str, shape: &[usize]) -> PyErr {
-    let hint = match shape {
-        [n, DIM] if *n != DIM => " (states as rows: pass the transpose, y.T)",
-        _ => "",
-    };
+pub fn state_shape_error(name: &str, expected: &str, shape: &[usize], hint: &str) -> PyErr {
     CoreError(springsat::Error::InvalidState {
         name: name.to_string(),
         rule: format!(
@@ -116,10 +112,15 @@ pub fn states(obj: &Bound<'_, PyAny>, name: &str, layout: Layout) -> PyResult<St
         [DIM] => true,
         [DIM, _] => false,
         _ => {
+            let hint = match shape.as_slice() {
+                [_, DIM] => " (states as rows: pass the transpose, y.T)",
+                _ => "",
+            };
             return Err(state_shape_error(
                 name,
                 &format!("(12,) or (12, n) in the layout {}", layout.text()),
                 &shape,
+                hint,
             ));
         }
     };
@@ -153,6 +154,7 @@ pub fn one_state(obj: &Bound<'_, PyAny>, name: &str, layout: Layout) -> PyResult
             name,
             &format!("(12,) in the layout {}", layout.text()),
             array.shape(),
+            "",
         ));
     }
     let states = states(array.as_any(), name, layout)?;
