@@ -180,6 +180,12 @@ def test_real_dtypes_of_any_width_and_byte_order_are_the_float(
         (lambda: simulate(t_eval=np.zeros((2, 2))), ss.InvalidSettingError, "t_eval"),
         (lambda: ss.to_rotating(Y, 1e-3, np.complex128(1.0)), TypeError, "t"),
         (lambda: ss.to_rotating(Y, 1e-3, True), TypeError, "t"),
+        # A long string the user passed is quoted, cut to its first 24 characters.
+        (lambda: simulate(method="x" * 10**5), ss.InvalidSettingError, "method"),
+        (lambda: simulate(model="\n" * 10**5), ss.InvalidSettingError, "model"),
+        (lambda: simulate(frame="é" * 10**5), ss.InvalidSettingError, "frame"),
+        (lambda: simulate(events=("e" * 10**5,)), ss.InvalidSettingError, "events"),
+        (lambda: simulate(order=2, method="r" * 10**5), ss.InvalidSettingError, "order"),
         (lambda: ss.energy(P, np.zeros(11)), ss.InvalidStateError, "y"),
         (lambda: ss.energy(P, Y.astype(complex)), TypeError, "y"),
         (lambda: ss.energy(P, Y.astype(bool)), TypeError, "y"),
@@ -194,8 +200,9 @@ def test_every_error_names_the_argument(
         call()
     if issubclass(exc, ValueError):
         assert isinstance(info.value, ss.SpringsatError)
-    # The bindings' own messages are short: no 300-digit numbers, no echoed huge ints.
-    assert len(str(info.value)) < 150, str(info.value)
+    # The bindings' own messages are short: no 300-digit numbers, no echoed huge ints or
+    # strings (at most 24 characters of the user's text, each at most 4 once escaped).
+    assert len(str(info.value)) < 200, str(info.value)
 
 
 def test_any_two_sequence_of_reals_is_a_time_span() -> None:
@@ -203,6 +210,15 @@ def test_any_two_sequence_of_reals_is_a_time_span() -> None:
     for span in ([0, 10], np.array([0.0, 10.0]), np.array([0, 10], dtype=">i4"), range(0, 20, 10)):
         assert same(simulate(t_span=span), expected), span
     assert same(simulate(t_span=(x for x in (0.0, 10.0))), expected)
+
+
+def test_user_strings_in_messages_are_quoted_as_python_does() -> None:
+    with pytest.raises(ss.InvalidSettingError) as info:
+        simulate(method="euler")
+    assert "invalid setting `method`: 'euler', must be" in str(info.value)
+    with pytest.raises(ss.InvalidSettingError) as info:
+        simulate(model="a'b" * 20)
+    assert repr("a'b" * 8) + "..." in str(info.value)
 
 
 def test_binding_messages_print_floats_as_python_does() -> None:

@@ -208,9 +208,7 @@ def test_solution_from_state_keeps_views_and_checks_its_input() -> None:
     event = falling.events[0]
     falling_state = {name: getattr(falling, name) for name in attributes(falling)}
     as_tuples = [(e.name, e.t, e.y, e.relative) for e in falling.events]
-    assert_same(
-        ss.Solution._from_state({**falling_state, "events": as_tuples}), falling, "tuples"
-    )
+    assert_same(ss.Solution._from_state({**falling_state, "events": as_tuples}), falling, "tuples")
     with pytest.raises(ss.InvalidSettingError, match=r"key 'y' of SimulationEvent"):
         ss.Solution._from_state(
             {**falling_state, "events": [(event.name, event.t, event.y[:3], event.relative)]}

@@ -250,6 +250,16 @@ fn shortest_digits(value: f64) -> (String, String) {
     (mantissa.to_string(), exponent.to_string())
 }
 
+/// A string the user gave, quoted for a message as Python's repr does: at most its first 24
+/// characters (then `...`), so that a message stays short whatever was passed.
+pub fn quoted(text: &str) -> String {
+    const SHOWN: usize = 24;
+    match text.char_indices().nth(SHOWN) {
+        Some((cut, _)) => format!("{}...", str_repr(&text[..cut])),
+        None => str_repr(text),
+    }
+}
+
 /// `text` as Python's `repr(str)` writes a plain name or message: in single quotes (double
 /// quotes when it holds a single quote and no double quote), backslashes and the quote
 /// escaped, control characters as `\n`, `\t`, `\r` or `\xNN`.
@@ -324,5 +334,10 @@ mod tests {
         assert_eq!(str_repr("it's"), "\"it's\"");
         assert_eq!(str_repr("a'b\"c"), "'a\\'b\"c'");
         assert_eq!(str_repr("x\ny\\"), "'x\\ny\\\\'");
+        assert_eq!(
+            quoted(&"ab".repeat(30)),
+            format!("'{}'...", "ab".repeat(12))
+        );
+        assert_eq!(quoted("rk4"), "'rk4'");
     }
 }

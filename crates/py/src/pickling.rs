@@ -59,7 +59,10 @@ impl<'py> StateDict<'py> {
                     "state",
                     format!(
                         "unknown key {} for {class}; the keys are {}",
-                        key.repr()?,
+                        key.extract::<String>().map_or_else(
+                            |_| format!("of type {}", type_name(&key)),
+                            |k| crate::numbers::quoted(&k)
+                        ),
                         required.join(", ")
                     ),
                 ));

@@ -309,7 +309,10 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
     if order.is_some() && method != "stormer" {
         return Err(invalid_setting(
             "order",
-            format!("is the order of method \"stormer\"; method \"{method}\" has a fixed order"),
+            format!(
+                "is the order of method \"stormer\"; method {} has a fixed order",
+                numbers::quoted(method)
+            ),
         ));
     }
     match (method, dt) {
@@ -344,7 +347,10 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
         ("dop853", None) => Ok(Method::Dop853),
         (other, _) => Err(invalid_setting(
             "method",
-            format!("{other:?}, must be \"dopri5\", \"dop853\", \"rk4\" or \"stormer\""),
+            format!(
+                "{}, must be \"dopri5\", \"dop853\", \"rk4\" or \"stormer\"",
+                numbers::quoted(other)
+            ),
         )),
     }
 }
@@ -379,7 +385,8 @@ fn formulation_of(model: &str, reference: Option<&Bound<'_, PyAny>>) -> PyResult
             return Err(invalid_setting(
                 "model",
                 format!(
-                    "{other:?}, must be \"relative\", \"inertial\", \"rotating\" or \"deviation\""
+                    "{}, must be \"relative\", \"inertial\", \"rotating\" or \"deviation\"",
+                    numbers::quoted(other)
                 ),
             ));
         }
@@ -387,7 +394,10 @@ fn formulation_of(model: &str, reference: Option<&Bound<'_, PyAny>>) -> PyResult
     if reference.is_some() {
         return Err(invalid_setting(
             "reference",
-            format!("is used only with model=\"deviation\"; got model={model:?}"),
+            format!(
+                "is used only with model=\"deviation\"; got model={}",
+                numbers::quoted(model)
+            ),
         ));
     }
     Ok(formulation)
@@ -403,7 +413,10 @@ fn frame_of(frame: &str, omega: Option<f64>) -> PyResult<Frame> {
         )),
         (other, _) => Err(invalid_setting(
             "frame",
-            format!("{other:?}, must be \"inertial\" or \"rotating\""),
+            format!(
+                "{}, must be \"inertial\" or \"rotating\"",
+                numbers::quoted(other)
+            ),
         )),
     }
 }
@@ -512,7 +525,10 @@ fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>
             "impact" => Ok(BuiltinEvent::Impact),
             other => Err(invalid_setting(
                 "events",
-                format!("unknown event {other:?}; the built-in events are: \"impact\""),
+                format!(
+                    "unknown event {}; the built-in events are: \"impact\"",
+                    numbers::quoted(other)
+                ),
             )),
         })
         .collect::<PyResult<_>>()?;
