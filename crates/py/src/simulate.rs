@@ -23,7 +23,7 @@ use crate::params::PyParams;
 use crate::relative::PyRelativeState;
 
 /// How often the integration, running without the GIL, asks Python about pending signals.
-const SIGNAL_POLL: Duration = Duration::from_millis(20);
+pub(crate) const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
 /// An event that fired during a simulation.
 #[pyclass(frozen, module = "springsat", name = "SimulationEvent")]
@@ -155,7 +155,10 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
     }
 }
 
-fn formulation_of(model: &str, reference: Option<&Bound<'_, PyAny>>) -> PyResult<Formulation> {
+pub(crate) fn formulation_of(
+    model: &str,
+    reference: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Formulation> {
     let formulation = match model {
         "relative" => Formulation::Relative,
         "inertial" => Formulation::Inertial,
@@ -291,7 +294,7 @@ fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>
     Ok((events, names))
 }
 
-fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
+pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
     if let Ok(relative) = y0.cast::<PyRelativeState>() {
         return Ok(Initial::Relative(relative.get().inner));
     }
@@ -305,6 +308,61 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
         frame,
         state: State::from_flat(&states.rows[0]),
     })
+}
+
+/// The [`SimulationOptions`] of simulate's keywords (every keyword but `params`, `y0` and
+/// `t_span`), validated, and the names of the events asked for (in the order given). Shared
+/// by simulate and the ensemble's chunk runner.
+#[allow(clippy::too_many_arguments)] // simulate's keywords, one each
+pub(crate) fn options_of(
+    method: &str,
+    rtol: f64,
+    atol: Option<&Bound<'_, PyAny>>,
+    dt: Option<f64>,
+    t_eval: Option<&Bound<'_, PyAny>>,
+    model: &str,
+    frame: &str,
+    omega: Option<f64>,
+    first_step: Option<f64>,
+    max_step: Option<f64>,
+    max_steps: Option<&Bound<'_, PyAny>>,
+    events: Option<&Bound<'_, PyAny>>,
+    reference: Option<&Bound<'_, PyAny>>,
+    order: Option<i64>,
+) -> PyResult<(SimulationOptions, Vec<String>)> {
+    let formulation = formulation_of(model, reference)?;
+    let output_frame = frame_of(frame, omega)?;
+    if omega.is_some() && frame != "rotating" && model != "rotating" {
+        return Err(invalid_setting(
+            "omega",
+            "the rate of a rotating frame is used only with frame=\"rotating\" or \
+             model=\"rotating\""
+                .to_string(),
+        ));
+    }
+    let (builtin_events, event_names) = match events {
+        Some(obj) => events_of(obj)?,
+        None => (vec![BuiltinEvent::Impact], vec!["impact".to_string()]),
+    };
+    let mut options = SimulationOptions {
+        formulation,
+        method: method_of(method, dt, order)?,
+        rtol,
+        output_frame,
+        rotating_omega: if model == "rotating" { omega } else { None },
+        first_step,
+        max_step,
+        t_eval: t_eval.map(times_of).transpose()?,
+        events: builtin_events,
+        ..SimulationOptions::default()
+    };
+    if let Some(atol) = atol {
+        options.atol = Some(tolerance_of(atol)?);
+    }
+    if let Some(max_steps) = max_steps {
+        options.max_steps = max_steps_of(max_steps)?;
+    }
+    Ok((options, event_names))
 }
 
 /// Integrates the satellite's motion from y0 over t_span.
@@ -367,39 +425,11 @@ pub fn simulate(
     order: Option<i64>,
 ) -> PyResult<PySolution> {
     let p = params.inner;
-    let formulation = formulation_of(model, reference)?;
-    let output_frame = frame_of(frame, omega)?;
-    if omega.is_some() && frame != "rotating" && model != "rotating" {
-        return Err(invalid_setting(
-            "omega",
-            "the rate of a rotating frame is used only with frame=\"rotating\" or \
-             model=\"rotating\""
-                .to_string(),
-        ));
-    }
-    let (builtin_events, event_names) = match events {
-        Some(obj) => events_of(obj)?,
-        None => (vec![BuiltinEvent::Impact], vec!["impact".to_string()]),
-    };
-    let mut options = SimulationOptions {
-        formulation,
-        method: method_of(method, dt, order)?,
-        rtol,
-        output_frame,
-        rotating_omega: if model == "rotating" { omega } else { None },
-        first_step,
-        max_step,
-        t_eval: t_eval.map(times_of).transpose()?,
-        events: builtin_events,
-        ..SimulationOptions::default()
-    };
-    if let Some(atol) = atol {
-        options.atol = Some(tolerance_of(atol)?);
-    }
-    if let Some(max_steps) = max_steps {
-        options.max_steps = max_steps_of(max_steps)?;
-    }
-    let initial = initial_of(y0, output_frame)?;
+    let (options, event_names) = options_of(
+        method, rtol, atol, dt, t_eval, model, frame, omega, first_step, max_step, max_steps,
+        events, reference, order,
+    )?;
+    let initial = initial_of(y0, options.output_frame)?;
 
     let (result, interruption) = py.detach(|| {
         let mut interruption: Option<PyErr> = None;
