@@ -248,6 +248,16 @@ pub struct Trajectory {
     pub stats: Stats,
     /// Events that occurred, in time order.
     pub events: Vec<TrajectoryEvent>,
+    /// The time of the last state reached, s: the end of the span, a terminal event's time,
+    /// or where a failure or an interrupt stopped the integration (the start if no step was
+    /// taken), whether or not an output time fell there.
+    pub t_final: f64,
+    /// The last state reached, at [`Trajectory::t_final`], `[r1, r2, v1, v2]` (m, m/s) in the
+    /// output frame: a run stopped by the step limit can be restarted from it.
+    pub y_final: FlatState,
+    /// Centre of mass and separation (inertial frame) at [`Trajectory::t_final`], at the
+    /// precision of the formulation integrated.
+    pub relative_final: RelativeState,
 }
 
 impl Trajectory {
@@ -616,7 +626,11 @@ fn trajectory<M: Model>(
             relative: relative_of(hit.t, &hit.y),
         })
         .collect();
+    let (t_final, y_final) = (solution.t_final, solution.y_final);
     Trajectory {
+        t_final,
+        y_final: in_frame(t_final, &y_final),
+        relative_final: relative_of(t_final, &y_final),
         y: solution
             .t
             .iter()

@@ -4,8 +4,8 @@ use std::f64::consts::PI;
 
 use springsat::Error;
 use springsat::ode::{
-    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Failure, Integrator, OdeSystem, Output, Rk4,
-    Status, Tolerance,
+    Adams, AdaptiveOptions, Direction, Dop853, Dopri5, Event, Failure, Integrator, OdeSystem,
+    Output, Rk4, Solution, Status, Stormer, Tolerance,
 };
 
 /// x'' = -x: y = (cos t, -sin t) from (1, 0).
@@ -972,4 +972,84 @@ fn backward_integration_keeps_events_output_times_and_the_dense_solution() {
         .unwrap();
     assert_eq!(rk4.t, times);
     assert_eq!(rk4.events.len(), 3);
+}
+
+/// The step limit stops each method at the state of its step `limit`, exactly: the last state
+/// reached equals, bit for bit, that step's state in an uninterrupted run (the same steps),
+/// whatever the output grid, also one with no point reached yet.
+#[test]
+fn the_step_limit_exposes_the_last_state_reached() {
+    fn check<I: Integrator<2>>(name: &str, limited: I, unlimited: I, limit: usize) {
+        let span = (0.0, 20.0);
+        let full = unlimited
+            .solve(&Oscillator, span, [1.0, 0.0], &Output::Steps, &[])
+            .unwrap();
+        assert!(
+            full.status.is_success() && full.t.len() > limit + 1,
+            "{name}"
+        );
+        // The full run's own last state is its end.
+        assert_eq!(full.t_final, 20.0, "{name}");
+        assert_eq!(full.y_final, *full.y.last().unwrap(), "{name}");
+        let (t_step, y_step) = (full.t[limit], full.y[limit]);
+        let before = 0.5 * (full.t[1] + full.t[2]);
+        for output in [
+            Output::Steps,
+            Output::Times(vec![19.0, 20.0]),
+            Output::Times(vec![before, 19.0]),
+        ] {
+            let stopped: Solution<2> = limited
+                .solve(&Oscillator, span, [1.0, 0.0], &output, &[])
+                .unwrap();
+            assert!(
+                matches!(stopped.status, Status::Failed(Failure::MaxSteps { steps, .. }) if steps == limit),
+                "{name}: {:?}",
+                stopped.status
+            );
+            assert_eq!(
+                stopped.t_final.to_bits(),
+                t_step.to_bits(),
+                "{name} {output:?}"
+            );
+            assert_eq!(
+                stopped.y_final.map(f64::to_bits),
+                y_step.map(f64::to_bits),
+                "{name} {output:?}"
+            );
+        }
+    }
+    let adaptive = |max_steps| AdaptiveOptions {
+        max_steps,
+        ..AdaptiveOptions::with_tolerances(1e-9, 1e-9)
+    };
+    check(
+        "dopri5",
+        Dopri5::new(adaptive(5)),
+        Dopri5::new(adaptive(1000)),
+        5,
+    );
+    check(
+        "dop853",
+        Dop853::new(adaptive(5)),
+        Dop853::new(adaptive(1000)),
+        5,
+    );
+    let rk4 = |max_steps| Rk4 {
+        max_steps,
+        ..Rk4::new(0.1)
+    };
+    check("rk4", rk4(7), rk4(1000), 7);
+    for limit in [3, 20] {
+        // Inside the start steps (order 8: 7 of them) and after them.
+        let stormer = |max_steps| Stormer {
+            max_steps,
+            ..Stormer::new(0.05, 8)
+        };
+        check("stormer", stormer(limit), stormer(1000), limit);
+        let adams = |max_steps| Adams {
+            max_steps,
+            ..Adams::new(0.05, 8)
+        };
+        check("adams", adams(limit), adams(1000), limit);
+    }
 }

@@ -830,3 +830,54 @@ fn a_reference_of_other_parameters_still_gives_the_same_motion() {
     assert!(gap < 1e3 * 4e-12, "{gap:e}");
     assert!(com_gap < 100.0 * 7e-6, "{com_gap:e}");
 }
+
+/// A run stopped by the step limit between output times (here before the first one) returns
+/// the state it reached: the uninterrupted run's state at that step, bit for bit, in the
+/// output frame and in relative form.
+#[test]
+fn a_run_stopped_by_the_step_limit_exposes_its_last_state() {
+    let p = params();
+    let start = Initial::State {
+        frame: Frame::Inertial,
+        state: perturbed_start(&p),
+    };
+    let frame = Frame::Rotating {
+        omega: orbital_rate(&p),
+    };
+    for method in [Method::Dop853, Method::Rk4 { dt: 5.0 }] {
+        let every_step = SimulationOptions {
+            method,
+            output_frame: frame,
+            ..options(Formulation::Relative)
+        };
+        let full = simulate(&p, &start, (0.0, 600.0), &every_step).unwrap();
+        assert!(full.success() && full.t.len() > 12);
+        assert_eq!(full.t_final, 600.0);
+        assert_eq!(full.y_final, *full.y.last().unwrap());
+        let stopped = simulate(
+            &p,
+            &start,
+            (0.0, 600.0),
+            &SimulationOptions {
+                max_steps: 11,
+                t_eval: Some(vec![599.0, 600.0]),
+                ..every_step.clone()
+            },
+        )
+        .unwrap();
+        assert!(stopped.t.is_empty());
+        assert!(matches!(
+            stopped.status,
+            Status::Failed(Failure::MaxSteps { steps: 11, .. })
+        ));
+        assert_eq!(stopped.t_final.to_bits(), full.t[11].to_bits());
+        assert_eq!(
+            stopped.y_final.map(f64::to_bits),
+            full.y[11].map(f64::to_bits)
+        );
+        assert_eq!(
+            stopped.relative_final.to_flat().map(f64::to_bits),
+            full.relative[11].to_flat().map(f64::to_bits)
+        );
+    }
+}

@@ -165,6 +165,9 @@ pub(crate) struct Recorder<'a, const N: usize> {
     y: Vec<[f64; N]>,
     hits: Vec<EventHit<N>>,
     dense: Option<DenseSolution<N>>,
+    /// The time and state of the last accepted step's end (the start before any step).
+    last_t: f64,
+    last_y: [f64; N],
 }
 
 impl<'a, const N: usize> Recorder<'a, N> {
@@ -187,6 +190,8 @@ impl<'a, const N: usize> Recorder<'a, N> {
             y: Vec::new(),
             hits: Vec::new(),
             dense: dense.map(DenseSolution::new),
+            last_t: t0,
+            last_y: *y0,
         };
         match output {
             Output::Steps => recorder.push(t0, *y0),
@@ -241,6 +246,8 @@ impl<'a, const N: usize> Recorder<'a, N> {
         if !self.events.is_empty() {
             self.previous_values.copy_from_slice(&self.new_values);
         }
+        self.last_t = t_new;
+        self.last_y = *y_new;
         match self.output {
             Output::Steps => self.push(t_new, *y_new),
             Output::Times(times) => {
@@ -323,6 +330,8 @@ impl<'a, const N: usize> Recorder<'a, N> {
         } else {
             step.evaluate(end)
         };
+        self.last_t = end;
+        self.last_y = end_state;
         if let Some((index, t)) = terminal {
             self.hits.push(EventHit {
                 index,
@@ -363,6 +372,8 @@ impl<'a, const N: usize> Recorder<'a, N> {
             stats,
             events: self.hits,
             dense: self.dense,
+            t_final: self.last_t,
+            y_final: self.last_y,
         }
     }
 }

@@ -161,6 +161,12 @@ pub struct Solution<const N: usize> {
     pub events: Vec<EventHit<N>>,
     /// The continuous solution over the span integrated, when asked for.
     pub dense: Option<DenseSolution<N>>,
+    /// The time of the last state reached (time units): the end of the last accepted step,
+    /// a terminal event's time, or the start if no step was accepted, whatever the output.
+    pub t_final: f64,
+    /// The last state reached, at [`Solution::t_final`]: an integration that stopped
+    /// (the step limit, a failure, an interrupt) can be restarted from it.
+    pub y_final: [f64; N],
 }
 
 /// The interpolation formula of a step.
