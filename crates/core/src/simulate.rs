@@ -34,10 +34,11 @@ use crate::frames::{inertial_to_rotating, rotating_to_inertial};
 use crate::model::{
     Attitude, Deviation, Inertial, Model, Relative, RelativeState, Rotating, attitude,
 };
+use crate::ode::events::{NoObserver, StepObserver, StepView};
 use crate::ode::settings::validate_problem;
 use crate::ode::{
-    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Integrator, Output, Rk4, Solution, Stats,
-    Status, Stormer, Tolerance,
+    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Output, Rk4, Solution, Stats, Status,
+    Stormer, Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -302,6 +303,79 @@ pub fn simulate_with_interrupt(
     options: &SimulationOptions,
     interrupt: &mut dyn FnMut() -> bool,
 ) -> Result<Trajectory> {
+    simulate_observed(params, initial, t_span, options, interrupt, None)
+}
+
+/// The satellite along one accepted step of a simulation, as a [`RunObserver`] sees it.
+/// The step starts where the previous one ended (the first at the run's start).
+pub(crate) struct SatelliteStep<'s> {
+    /// The step's end, s (a terminal event's time when one cut the step).
+    pub(crate) t_new: f64,
+    state_at: &'s dyn Fn(f64) -> Option<(RelativeState, f64)>,
+}
+
+impl SatelliteStep<'_> {
+    /// Centre of mass and separation (inertial frame) and the extension (m) at time `t`
+    /// (s) of the step, at the formulation's precision: exact at the step's end, else on
+    /// the step's interpolant (`None` if the step has none).
+    pub(crate) fn at(&self, t: f64) -> Option<(RelativeState, f64)> {
+        (self.state_at)(t)
+    }
+}
+
+/// An observer of every accepted step of a simulation (the ensemble's extremes).
+pub(crate) trait RunObserver {
+    /// Whether [`RunObserver::step`] needs the state inside each step (the interpolant).
+    fn needs_interpolant(&self) -> bool;
+    /// The start of the run at `t` (s): its relative state and extension (m).
+    fn start(&mut self, t: f64, relative: &RelativeState, extension: f64);
+    /// One accepted step, in the order of integration.
+    fn step(&mut self, step: &SatelliteStep<'_>);
+}
+
+/// The [`crate::ode::StepObserver`] of a simulation's model state that shows its steps to a
+/// [`RunObserver`] in relative form.
+struct Mapped<'o, M, F> {
+    model: &'o M,
+    relative_of: &'o F,
+    observer: &'o mut dyn RunObserver,
+}
+
+impl<M, F> StepObserver<12> for Mapped<'_, M, F>
+where
+    M: Model,
+    F: Fn(f64, &FlatState) -> RelativeState,
+{
+    fn needs_interpolant(&self) -> bool {
+        self.observer.needs_interpolant()
+    }
+
+    fn step(&mut self, t_new: f64, y_new: &FlatState, interpolant: Option<&StepView<'_, 12>>) {
+        let (model, relative_of) = (self.model, self.relative_of);
+        let state_at = |t: f64| {
+            let y = if t == t_new {
+                *y_new
+            } else {
+                interpolant?.evaluate(t)
+            };
+            Some((relative_of(t, &y), model.extension(t, &y)))
+        };
+        self.observer.step(&SatelliteStep {
+            t_new,
+            state_at: &state_at,
+        });
+    }
+}
+
+/// [`simulate_with_interrupt`], showing every accepted step to `observer` if given.
+pub(crate) fn simulate_observed(
+    params: &Params,
+    initial: &Initial,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    interrupt: &mut dyn FnMut() -> bool,
+    mut observer: Option<&mut dyn RunObserver>,
+) -> Result<Trajectory> {
     params.validate()?;
     check_frame("output_frame", options.output_frame)?;
     if let Initial::State { frame, .. } = initial {
@@ -320,9 +394,16 @@ pub fn simulate_with_interrupt(
         Formulation::Relative => {
             let model = Relative::new(*params);
             let y0 = start.relative.to_flat();
-            run(model, y0, t_span, &output, options, interrupt, |_, y| {
-                RelativeState::from_flat(y)
-            })
+            run(
+                model,
+                y0,
+                t_span,
+                &output,
+                options,
+                interrupt,
+                observer.take(),
+                |_, y| RelativeState::from_flat(y),
+            )
         }
         Formulation::Inertial => {
             let model = Inertial::new(*params);
@@ -334,6 +415,7 @@ pub fn simulate_with_interrupt(
                 &output,
                 options,
                 interrupt,
+                observer.take(),
                 move |t, y| model.relative_state(t, y),
             )
         }
@@ -355,6 +437,7 @@ pub fn simulate_with_interrupt(
                 &output,
                 options,
                 interrupt,
+                observer.take(),
                 move |t, y| model.relative_state(t, y),
             )
         }
@@ -369,6 +452,7 @@ pub fn simulate_with_interrupt(
                 &output,
                 options,
                 interrupt,
+                observer.take(),
                 move |t, y| model.relative_state(t, y),
             )
         }
@@ -498,7 +582,6 @@ fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> 
     Ok(omega)
 }
 
-#[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
 /// Störmer's method integrates `q'' = a(t, q)`: friction and the rotating frame's Coriolis
 /// force make the accelerations depend on the velocities.
 fn check_method(params: &Params, options: &SimulationOptions) -> Result<()> {
@@ -521,6 +604,7 @@ fn check_method(params: &Params, options: &SimulationOptions) -> Result<()> {
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
 fn run<M, F>(
     model: M,
     y0: FlatState,
@@ -528,6 +612,7 @@ fn run<M, F>(
     output: &Output,
     options: &SimulationOptions,
     interrupt: &mut dyn FnMut() -> bool,
+    observer: Option<&mut dyn RunObserver>,
     relative_of: F,
 ) -> Result<Trajectory>
 where
@@ -535,7 +620,62 @@ where
     F: Fn(f64, &FlatState) -> RelativeState,
 {
     let events: Vec<Event<12>> = options.events.iter().map(|e| e.event(model)).collect();
-    let solution = match options.method {
+    let solution = match observer {
+        None => solve(
+            &model,
+            y0,
+            t_span,
+            output,
+            options,
+            &events,
+            interrupt,
+            &mut NoObserver,
+        )?,
+        Some(observer) => {
+            let t0 = t_span.0;
+            observer.start(t0, &relative_of(t0, &y0), model.extension(t0, &y0));
+            let mut mapped = Mapped {
+                model: &model,
+                relative_of: &relative_of,
+                observer,
+            };
+            solve(
+                &model,
+                y0,
+                t_span,
+                output,
+                options,
+                &events,
+                interrupt,
+                &mut mapped,
+            )?
+        }
+    };
+    Ok(trajectory(
+        &model,
+        solution,
+        options.output_frame,
+        &relative_of,
+    ))
+}
+
+/// Integrates `model` with the method of `options`, showing its steps to `observer`.
+#[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
+fn solve<M, O>(
+    model: &M,
+    y0: FlatState,
+    t_span: (f64, f64),
+    output: &Output,
+    options: &SimulationOptions,
+    events: &[Event<12>],
+    interrupt: &mut dyn FnMut() -> bool,
+    observer: &mut O,
+) -> Result<Solution<12>>
+where
+    M: Model,
+    O: StepObserver<12> + ?Sized,
+{
+    Ok(match options.method {
         Method::Dopri5 | Method::Dop853 => {
             let atol = options
                 .atol
@@ -551,10 +691,10 @@ where
             };
             if options.method == Method::Dopri5 {
                 Dopri5::new(adaptive)
-                    .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+                    .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
             } else {
                 Dop853::new(adaptive)
-                    .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+                    .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
             }
         }
         Method::Rk4 { dt } => {
@@ -564,7 +704,7 @@ where
                 max_steps: options.max_steps,
                 dense: false,
             }
-            .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+            .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
         }
         Method::Stormer { dt, order } => {
             check_fixed_step(options)?;
@@ -574,15 +714,9 @@ where
                 max_steps: options.max_steps,
                 dense: false,
             }
-            .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+            .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
         }
-    };
-    Ok(trajectory(
-        &model,
-        solution,
-        options.output_frame,
-        &relative_of,
-    ))
+    })
 }
 
 /// The adaptive methods' settings are errors with a fixed-step method, not silently ignored.

@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use super::adaptive::{INTERRUPT_INTERVAL, all_finite, compensated_sum};
 use super::dop853::eighth_order_step;
-use super::events::{Event, Recorder};
+use super::events::{Event, NoObserver, Recorder, StepObserver};
 use super::settings::{Output, check_max_steps, validate_start};
 use super::solution::{
     Failure, InterpolantKind, POLYNOMIAL_WIDTH, Solution, Stats, Status, StepInterpolant,
@@ -452,9 +452,9 @@ impl<const N: usize> Start<N> {
     /// accelerations integrated once for `v` and twice for `q`, one order higher in `q`.
     /// Returns the status that ends the integration here (a terminal event, the step limit,
     /// the start's failure), if any.
-    pub(super) fn record(
+    pub(super) fn record<O: StepObserver<N> + ?Sized>(
         &self,
-        recorder: &mut Recorder<'_, N>,
+        recorder: &mut Recorder<'_, N, O>,
         max_steps: usize,
         stats: &mut Stats,
         second_order: bool,
@@ -564,8 +564,10 @@ pub(super) fn second_order_step<const N: usize>(
     }
 }
 
-impl<const N: usize> Integrator<N> for Adams {
-    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
+impl Adams {
+    /// [`Integrator::solve_with_interrupt`], showing every accepted step to `observer`.
+    #[allow(clippy::too_many_arguments)] // the integration's inputs, and its observer
+    pub(crate) fn solve_observed<const N: usize, S, O>(
         &self,
         system: &S,
         t_span: (f64, f64),
@@ -573,7 +575,12 @@ impl<const N: usize> Integrator<N> for Adams {
         output: &Output,
         events: &[Event<N>],
         interrupt: &mut dyn FnMut() -> bool,
-    ) -> Result<Solution<N>> {
+        observer: &mut O,
+    ) -> Result<Solution<N>>
+    where
+        S: OdeSystem<N> + ?Sized,
+        O: StepObserver<N> + ?Sized,
+    {
         validate_start(system, t_span, &y0, output)?;
         validate_multistep("the Adams method", self.dt, self.order, self.max_steps)?;
         let t0 = t_span.0;
@@ -588,6 +595,7 @@ impl<const N: usize> Integrator<N> for Adams {
             t_span,
             &y0,
             self.dense.then_some(InterpolantKind::Polynomial),
+            observer,
         );
         let mut stats = Stats::default();
         let mut f0 = [0.0; N];
@@ -679,6 +687,28 @@ impl<const N: usize> Integrator<N> for Adams {
             carry = carry_new;
         };
         Ok(recorder.finish(status, stats))
+    }
+}
+
+impl<const N: usize> Integrator<N> for Adams {
+    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
+        &self,
+        system: &S,
+        t_span: (f64, f64),
+        y0: [f64; N],
+        output: &Output,
+        events: &[Event<N>],
+        interrupt: &mut dyn FnMut() -> bool,
+    ) -> Result<Solution<N>> {
+        self.solve_observed(
+            system,
+            t_span,
+            y0,
+            output,
+            events,
+            interrupt,
+            &mut NoObserver,
+        )
     }
 }
 

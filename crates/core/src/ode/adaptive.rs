@@ -2,7 +2,7 @@
 //! control, the first step, output, events and failures.
 
 use super::OdeSystem;
-use super::events::{Event, Recorder};
+use super::events::{Event, Recorder, StepObserver};
 use super::settings::{AdaptiveOptions, Output, PiController, validate_start};
 use super::solution::{Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant};
 use crate::error::Result;
@@ -26,6 +26,37 @@ macro_rules! adaptive_method {
             ) -> Self {
                 Self::new(AdaptiveOptions::with_tolerances(rtol, atol))
             }
+
+            /// [`Integrator::solve_with_interrupt`], showing every accepted step to
+            /// `observer`.
+            #[allow(clippy::too_many_arguments)] // the integration's inputs, and its observer
+            pub(crate) fn solve_observed<S, O>(
+                &self,
+                system: &S,
+                t_span: (f64, f64),
+                y0: [f64; N],
+                output: &Output,
+                events: &[Event<N>],
+                interrupt: &mut dyn FnMut() -> bool,
+                observer: &mut O,
+            ) -> Result<Solution<N>>
+            where
+                S: OdeSystem<N> + ?Sized,
+                O: super::events::StepObserver<N> + ?Sized,
+            {
+                let mut pair = $pair::<N>::new();
+                integrate(
+                    &mut pair,
+                    &self.options,
+                    system,
+                    t_span,
+                    y0,
+                    output,
+                    events,
+                    interrupt,
+                    observer,
+                )
+            }
         }
 
         impl<const N: usize> Integrator<N> for $method<N> {
@@ -38,16 +69,14 @@ macro_rules! adaptive_method {
                 events: &[Event<N>],
                 interrupt: &mut dyn FnMut() -> bool,
             ) -> Result<Solution<N>> {
-                let mut pair = $pair::<N>::new();
-                integrate(
-                    &mut pair,
-                    &self.options,
+                self.solve_observed(
                     system,
                     t_span,
                     y0,
                     output,
                     events,
                     interrupt,
+                    &mut super::events::NoObserver,
                 )
             }
         }
@@ -209,7 +238,7 @@ fn initial_step<const N: usize, S: OdeSystem<N> + ?Sized>(
 
 /// Integrates `system` over `t_span` from `y0` with the pair `pair`.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn integrate<const N: usize, const K: usize, P, S>(
+pub(crate) fn integrate<const N: usize, const K: usize, P, S, O>(
     pair: &mut P,
     options: &AdaptiveOptions<N>,
     system: &S,
@@ -218,10 +247,12 @@ pub(crate) fn integrate<const N: usize, const K: usize, P, S>(
     output: &Output,
     events: &[Event<N>],
     interrupt: &mut dyn FnMut() -> bool,
+    observer: &mut O,
 ) -> Result<Solution<N>>
 where
     P: EmbeddedPair<N, K>,
     S: OdeSystem<N> + ?Sized,
+    O: StepObserver<N> + ?Sized,
 {
     validate_start(system, t_span, &y0, output)?;
     let (t0, t_end) = t_span;
@@ -238,6 +269,7 @@ where
         t_span,
         &y0,
         options.dense.then_some(P::KIND),
+        observer,
     );
     let mut stats = Stats::default();
     let mut t = t0;

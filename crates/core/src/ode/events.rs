@@ -5,7 +5,7 @@ use std::fmt;
 
 use super::settings::Output;
 use super::solution::{
-    DenseSolution, EventHit, InterpolantKind, Solution, Stats, Status, StepInterpolant,
+    DenseSolution, EventHit, InterpolantKind, Solution, Stats, Status, StepInterpolant, evaluate,
 };
 
 /// Which sign changes of an event function count, as the integration proceeds.
@@ -108,7 +108,13 @@ impl<const N: usize> fmt::Debug for Event<N> {
 /// The time in `[a, b]` where `g` changes sign, given `g(a)` and `g(b)` of opposite signs
 /// (or `g(b) = 0`). Returns a point on `b`'s side of the zero, so that the event's state has
 /// the sign it changed to. Illinois' variant of regula falsi: superlinear and bracketing.
-fn locate_zero(g: impl Fn(f64) -> f64, mut a: f64, mut ga: f64, mut b: f64, mut gb: f64) -> f64 {
+pub(crate) fn locate_zero(
+    g: impl Fn(f64) -> f64,
+    mut a: f64,
+    mut ga: f64,
+    mut b: f64,
+    mut gb: f64,
+) -> f64 {
     if gb == 0.0 {
         return b;
     }
@@ -151,8 +157,67 @@ fn locate_zero(g: impl Fn(f64) -> f64, mut a: f64, mut ga: f64, mut b: f64, mut 
     b
 }
 
-/// Collects the output, the events and the dense solution of an integration, step by step.
-pub(crate) struct Recorder<'a, const N: usize> {
+/// One accepted step's interpolant, as a [`StepObserver`] sees it: the state anywhere in the
+/// step, at the integrator's dense-output accuracy.
+#[derive(Clone, Copy)]
+pub(crate) struct StepView<'s, const N: usize> {
+    kind: InterpolantKind,
+    t: f64,
+    h: f64,
+    coefficients: &'s [[f64; N]],
+}
+
+impl<'s, const N: usize> StepView<'s, N> {
+    fn of<const K: usize>(step: &'s StepInterpolant<N, K>) -> Self {
+        Self {
+            kind: step.kind,
+            t: step.t,
+            h: step.h,
+            coefficients: &step.coefficients,
+        }
+    }
+
+    /// The step's start time.
+    pub(crate) fn start(&self) -> f64 {
+        self.t
+    }
+
+    /// The state at time `t` inside the step.
+    pub(crate) fn evaluate(&self, t: f64) -> [f64; N] {
+        evaluate(self.kind, (t - self.t) / self.h, self.coefficients)
+    }
+}
+
+/// An observer of every accepted step of an integration (running reductions such as the
+/// extremes of a quantity), called by the [`Recorder`] of every integrator.
+pub(crate) trait StepObserver<const N: usize> {
+    /// Whether [`StepObserver::step`] needs each step's interpolant: `true` makes every step
+    /// build it (for Dop853, three more evaluations of the system per step).
+    fn needs_interpolant(&self) -> bool;
+
+    /// The accepted step that ends at `(t_new, y_new)` (a terminal event's time and state
+    /// when one cut the step) and starts where the previous one ended (the first at the
+    /// integration's start), with its interpolant when [`StepObserver::needs_interpolant`]
+    /// asked for it (or the recorder built it anyway).
+    fn step(&mut self, t_new: f64, y_new: &[f64; N], interpolant: Option<&StepView<'_, N>>);
+}
+
+/// The observer of an integration that nobody observes: it compiles to nothing.
+pub(crate) struct NoObserver;
+
+impl<const N: usize> StepObserver<N> for NoObserver {
+    #[inline(always)]
+    fn needs_interpolant(&self) -> bool {
+        false
+    }
+
+    #[inline(always)]
+    fn step(&mut self, _: f64, _: &[f64; N], _: Option<&StepView<'_, N>>) {}
+}
+
+/// Collects the output, the events and the dense solution of an integration, step by step,
+/// and shows every accepted step to its observer `O`.
+pub(crate) struct Recorder<'a, const N: usize, O: StepObserver<N> + ?Sized = NoObserver> {
     output: &'a Output,
     next_time: usize,
     forward: bool,
@@ -165,20 +230,26 @@ pub(crate) struct Recorder<'a, const N: usize> {
     y: Vec<[f64; N]>,
     hits: Vec<EventHit<N>>,
     dense: Option<DenseSolution<N>>,
-    /// The time and state of the last accepted step's end (the start before any step).
+    /// The time and state of the last accepted step's end (the start before any step), kept
+    /// for output times only: with every step recorded, it is the last point.
     last_t: f64,
     last_y: [f64; N],
+    observer: &'a mut O,
+    /// Whether every step builds its interpolant (a dense solution, or the observer's wish).
+    always_interpolate: bool,
 }
 
-impl<'a, const N: usize> Recorder<'a, N> {
+impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
     pub(crate) fn new(
         output: &'a Output,
         events: &'a [Event<N>],
         t_span: (f64, f64),
         y0: &[f64; N],
         dense: Option<InterpolantKind>,
+        observer: &'a mut O,
     ) -> Self {
         let (t0, _) = t_span;
+        let always_interpolate = dense.is_some() || observer.needs_interpolant();
         let mut recorder = Self {
             output,
             next_time: 0,
@@ -192,6 +263,8 @@ impl<'a, const N: usize> Recorder<'a, N> {
             dense: dense.map(DenseSolution::new),
             last_t: t0,
             last_y: *y0,
+            observer,
+            always_interpolate,
         };
         match output {
             Output::Steps => recorder.push(t0, *y0),
@@ -228,7 +301,7 @@ impl<'a, const N: usize> Recorder<'a, N> {
                 return true;
             }
         }
-        if self.dense.is_some() {
+        if self.always_interpolate {
             return true;
         }
         match self.output {
@@ -246,11 +319,12 @@ impl<'a, const N: usize> Recorder<'a, N> {
         if !self.events.is_empty() {
             self.previous_values.copy_from_slice(&self.new_values);
         }
-        self.last_t = t_new;
-        self.last_y = *y_new;
+        self.observer.step(t_new, y_new, None);
         match self.output {
             Output::Steps => self.push(t_new, *y_new),
             Output::Times(times) => {
+                self.last_t = t_new;
+                self.last_y = *y_new;
                 while times.get(self.next_time) == Some(&t_new) {
                     self.push(t_new, *y_new);
                     self.next_time += 1;
@@ -330,6 +404,8 @@ impl<'a, const N: usize> Recorder<'a, N> {
         } else {
             step.evaluate(end)
         };
+        self.observer
+            .step(end, &end_state, Some(&StepView::of(step)));
         self.last_t = end;
         self.last_y = end_state;
         if let Some((index, t)) = terminal {
@@ -365,6 +441,10 @@ impl<'a, const N: usize> Recorder<'a, N> {
 
     /// The solution, with everything recorded.
     pub(crate) fn finish(self, status: Status, stats: Stats) -> Solution<N> {
+        let (t_final, y_final) = match (self.output, self.t.last(), self.y.last()) {
+            (Output::Steps, Some(&t), Some(&y)) => (t, y),
+            _ => (self.last_t, self.last_y),
+        };
         Solution {
             t: self.t,
             y: self.y,
@@ -372,8 +452,8 @@ impl<'a, const N: usize> Recorder<'a, N> {
             stats,
             events: self.hits,
             dense: self.dense,
-            t_final: self.last_t,
-            y_final: self.last_y,
+            t_final,
+            y_final,
         }
     }
 }
@@ -381,6 +461,196 @@ impl<'a, const N: usize> Recorder<'a, N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ode::{Adams, AdaptiveOptions, Dop853, Dopri5, Integrator, OdeSystem, Rk4, Stormer};
+
+    /// x'' = -x.
+    struct Oscillator;
+
+    impl OdeSystem<2> for Oscillator {
+        fn rhs(&self, _t: f64, y: &[f64; 2], dydt: &mut [f64; 2]) {
+            *dydt = [y[1], -y[0]];
+        }
+    }
+
+    /// Every step it is shown, with the interpolant at three interior points.
+    struct Steps {
+        wants: bool,
+        ends: Vec<(f64, [f64; 2])>,
+        starts: Vec<f64>,
+        inside: Vec<[f64; 2]>,
+    }
+
+    impl StepObserver<2> for Steps {
+        fn needs_interpolant(&self) -> bool {
+            self.wants
+        }
+
+        fn step(&mut self, t_new: f64, y_new: &[f64; 2], interpolant: Option<&StepView<'_, 2>>) {
+            self.ends.push((t_new, *y_new));
+            assert_eq!(interpolant.is_some(), self.wants);
+            if let Some(step) = interpolant {
+                let t_old = step.start();
+                self.starts.push(t_old);
+                for theta in [0.25, 0.5, 0.75] {
+                    self.inside
+                        .push(step.evaluate(t_old + theta * (t_new - t_old)));
+                }
+            }
+        }
+    }
+
+    /// The observer sees every accepted step once, in order, with the states the output
+    /// records and (asked for) the interpolant the dense solution keeps, bit for bit; and
+    /// observing changes nothing in the solution.
+    #[test]
+    fn the_observer_sees_every_accepted_step() {
+        fn check<I: Integrator<2>>(
+            name: &str,
+            plain: I,
+            dense: I,
+            observed: impl Fn(&mut Steps) -> Solution<2>,
+        ) {
+            let span = (0.0, 7.0);
+            let reference = plain
+                .solve(&Oscillator, span, [1.0, 0.0], &Output::Steps, &[])
+                .unwrap();
+            let dense = dense
+                .solve(&Oscillator, span, [1.0, 0.0], &Output::Steps, &[])
+                .unwrap();
+            let dense = dense.dense.unwrap();
+            for wants in [false, true] {
+                let mut steps = Steps {
+                    wants,
+                    ends: Vec::new(),
+                    starts: Vec::new(),
+                    inside: Vec::new(),
+                };
+                let solution = observed(&mut steps);
+                // Only the cost differs: Dop853's interpolant takes three more evaluations.
+                let cost = |s: &Solution<2>| (s.stats.accepted_steps, s.stats.rejected_steps);
+                assert_eq!(cost(&solution), cost(&reference), "{name}");
+                if !wants {
+                    assert_eq!(solution.stats, reference.stats, "{name}");
+                }
+                let solution = Solution {
+                    stats: reference.stats,
+                    ..solution
+                };
+                assert_eq!(solution, reference, "{name}");
+                assert_eq!(steps.ends.len(), reference.stats.accepted_steps, "{name}");
+                assert_eq!(steps.ends.len() + 1, reference.t.len(), "{name}");
+                for (i, &(t_new, y_new)) in steps.ends.iter().enumerate() {
+                    let t_old = reference.t[i];
+                    assert_eq!(
+                        (t_new, y_new),
+                        (reference.t[i + 1], reference.y[i + 1]),
+                        "{name} {i}"
+                    );
+                    if !wants {
+                        continue;
+                    }
+                    assert_eq!(steps.starts[i], t_old, "{name} {i}");
+                    for (k, theta) in [0.25, 0.5, 0.75].into_iter().enumerate() {
+                        let t = t_old + theta * (t_new - t_old);
+                        assert_eq!(
+                            steps.inside[3 * i + k],
+                            dense.evaluate(t).unwrap(),
+                            "{name} {i}"
+                        );
+                    }
+                }
+            }
+        }
+        let adaptive = |dense| {
+            Dopri5::new(AdaptiveOptions {
+                dense,
+                ..AdaptiveOptions::with_tolerances(1e-8, 1e-8)
+            })
+        };
+        check("dopri5", adaptive(false), adaptive(true), |o| {
+            adaptive(false)
+                .solve_observed(
+                    &Oscillator,
+                    (0.0, 7.0),
+                    [1.0, 0.0],
+                    &Output::Steps,
+                    &[],
+                    &mut || false,
+                    o,
+                )
+                .unwrap()
+        });
+        let adaptive8 = |dense| {
+            Dop853::new(AdaptiveOptions {
+                dense,
+                ..AdaptiveOptions::with_tolerances(1e-8, 1e-8)
+            })
+        };
+        check("dop853", adaptive8(false), adaptive8(true), |o| {
+            adaptive8(false)
+                .solve_observed(
+                    &Oscillator,
+                    (0.0, 7.0),
+                    [1.0, 0.0],
+                    &Output::Steps,
+                    &[],
+                    &mut || false,
+                    o,
+                )
+                .unwrap()
+        });
+        let rk4 = |dense| Rk4 {
+            dense,
+            ..Rk4::new(0.3)
+        };
+        check("rk4", rk4(false), rk4(true), |o| {
+            rk4(false)
+                .solve_observed(
+                    &Oscillator,
+                    (0.0, 7.0),
+                    [1.0, 0.0],
+                    &Output::Steps,
+                    &[],
+                    &mut || false,
+                    o,
+                )
+                .unwrap()
+        });
+        let stormer = |dense| Stormer {
+            dense,
+            ..Stormer::new(0.1, 8)
+        };
+        check("stormer", stormer(false), stormer(true), |o| {
+            stormer(false)
+                .solve_observed(
+                    &Oscillator,
+                    (0.0, 7.0),
+                    [1.0, 0.0],
+                    &Output::Steps,
+                    &[],
+                    &mut || false,
+                    o,
+                )
+                .unwrap()
+        });
+        let adams = |dense| Adams {
+            dense,
+            ..Adams::new(0.1, 8)
+        };
+        check("adams", adams(false), adams(true), |o| {
+            adams(false)
+                .solve_observed(
+                    &Oscillator,
+                    (0.0, 7.0),
+                    [1.0, 0.0],
+                    &Output::Steps,
+                    &[],
+                    &mut || false,
+                    o,
+                )
+                .unwrap()
+        });
+    }
 
     #[test]
     fn the_zero_is_bracketed_to_rounding() {

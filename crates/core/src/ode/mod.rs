@@ -41,7 +41,7 @@ mod adams;
 mod adaptive;
 mod dop853;
 mod dopri5;
-mod events;
+pub(crate) mod events;
 mod rk4;
 pub(crate) mod settings;
 mod solution;

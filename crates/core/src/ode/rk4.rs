@@ -1,7 +1,7 @@
 //! The classical fourth-order Runge–Kutta method with a fixed step.
 
 use super::adaptive::{INTERRUPT_INTERVAL, all_finite, compensated_sum};
-use super::events::{Event, Recorder};
+use super::events::{Event, NoObserver, Recorder, StepObserver};
 use super::settings::{Output, check_max_steps, validate_start};
 use super::solution::{Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant};
 use super::{Integrator, OdeSystem};
@@ -36,8 +36,10 @@ impl Rk4 {
     }
 }
 
-impl<const N: usize> Integrator<N> for Rk4 {
-    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
+impl Rk4 {
+    /// [`Integrator::solve_with_interrupt`], showing every accepted step to `observer`.
+    #[allow(clippy::too_many_arguments)] // the integration's inputs, and its observer
+    pub(crate) fn solve_observed<const N: usize, S, O>(
         &self,
         system: &S,
         t_span: (f64, f64),
@@ -45,7 +47,12 @@ impl<const N: usize> Integrator<N> for Rk4 {
         output: &Output,
         events: &[Event<N>],
         interrupt: &mut dyn FnMut() -> bool,
-    ) -> Result<Solution<N>> {
+        observer: &mut O,
+    ) -> Result<Solution<N>>
+    where
+        S: OdeSystem<N> + ?Sized,
+        O: StepObserver<N> + ?Sized,
+    {
         validate_start(system, t_span, &y0, output)?;
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(Error::InvalidSetting {
@@ -67,6 +74,7 @@ impl<const N: usize> Integrator<N> for Rk4 {
             t_span,
             &y0,
             self.dense.then_some(InterpolantKind::Hermite),
+            observer,
         );
         let mut stats = Stats::default();
         let mut t = t0;
@@ -159,5 +167,27 @@ impl<const N: usize> Integrator<N> for Rk4 {
             }
         };
         Ok(recorder.finish(status, stats))
+    }
+}
+
+impl<const N: usize> Integrator<N> for Rk4 {
+    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
+        &self,
+        system: &S,
+        t_span: (f64, f64),
+        y0: [f64; N],
+        output: &Output,
+        events: &[Event<N>],
+        interrupt: &mut dyn FnMut() -> bool,
+    ) -> Result<Solution<N>> {
+        self.solve_observed(
+            system,
+            t_span,
+            y0,
+            output,
+            events,
+            interrupt,
+            &mut NoObserver,
+        )
     }
 }

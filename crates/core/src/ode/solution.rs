@@ -214,7 +214,11 @@ impl<const N: usize, const K: usize> StepInterpolant<N, K> {
     }
 }
 
-fn evaluate<const N: usize>(kind: InterpolantKind, theta: f64, c: &[[f64; N]]) -> [f64; N] {
+pub(crate) fn evaluate<const N: usize>(
+    kind: InterpolantKind,
+    theta: f64,
+    c: &[[f64; N]],
+) -> [f64; N] {
     let mut y = [0.0; N];
     let one_minus = 1.0 - theta;
     match kind {

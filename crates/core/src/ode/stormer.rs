@@ -8,7 +8,7 @@ use super::adams::{
     twice_integrated_basis, validate_multistep,
 };
 use super::adaptive::{all_finite, compensated_sum};
-use super::events::{Event, Recorder};
+use super::events::{Event, NoObserver, Recorder, StepObserver};
 use super::settings::{Output, validate_start};
 use super::solution::{Failure, InterpolantKind, POLYNOMIAL_WIDTH, Solution, Stats, Status};
 use super::{Integrator, OdeSystem};
@@ -135,8 +135,10 @@ impl Coefficients {
     }
 }
 
-impl<const N: usize> Integrator<N> for Stormer {
-    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
+impl Stormer {
+    /// [`Integrator::solve_with_interrupt`], showing every accepted step to `observer`.
+    #[allow(clippy::too_many_arguments)] // the integration's inputs, and its observer
+    pub(crate) fn solve_observed<const N: usize, S, O>(
         &self,
         system: &S,
         t_span: (f64, f64),
@@ -144,7 +146,12 @@ impl<const N: usize> Integrator<N> for Stormer {
         output: &Output,
         events: &[Event<N>],
         interrupt: &mut dyn FnMut() -> bool,
-    ) -> Result<Solution<N>> {
+        observer: &mut O,
+    ) -> Result<Solution<N>>
+    where
+        S: OdeSystem<N> + ?Sized,
+        O: StepObserver<N> + ?Sized,
+    {
         validate_start(system, t_span, &y0, output)?;
         self.validate::<N>()?;
         let half = N / 2;
@@ -164,6 +171,7 @@ impl<const N: usize> Integrator<N> for Stormer {
             t_span,
             &y0,
             self.dense.then_some(InterpolantKind::Polynomial),
+            observer,
         );
         let start = Start::compute(system, &grid, order - 1, &y0, &f0, &mut stats);
         if let Some(status) = start.record(&mut recorder, self.max_steps, &mut stats, true) {
@@ -267,6 +275,28 @@ impl<const N: usize> Integrator<N> for Stormer {
             carry = carry_new;
         };
         Ok(recorder.finish(status, stats))
+    }
+}
+
+impl<const N: usize> Integrator<N> for Stormer {
+    fn solve_with_interrupt<S: OdeSystem<N> + ?Sized>(
+        &self,
+        system: &S,
+        t_span: (f64, f64),
+        y0: [f64; N],
+        output: &Output,
+        events: &[Event<N>],
+        interrupt: &mut dyn FnMut() -> bool,
+    ) -> Result<Solution<N>> {
+        self.solve_observed(
+            system,
+            t_span,
+            y0,
+            output,
+            events,
+            interrupt,
+            &mut NoObserver,
+        )
     }
 }
 
