@@ -21,6 +21,7 @@
 //!   formulation by default.
 //! - [`error`]: the one error type of the crate.
 
+pub mod ensemble;
 pub mod equilibria;
 pub mod error;
 pub mod frames;

@@ -35,7 +35,8 @@ use crate::model::{
     Attitude, Deviation, Inertial, Model, Relative, RelativeState, Rotating, attitude,
 };
 use crate::ode::events::{NoObserver, StepObserver, StepView};
-use crate::ode::settings::validate_problem;
+use crate::ode::settings::{check_max_steps, validate_problem};
+use crate::ode::validate_multistep;
 use crate::ode::{
     AdaptiveOptions, Direction, Dop853, Dopri5, Event, Output, Rk4, Solution, Stats, Status,
     Stormer, Tolerance,
@@ -303,7 +304,15 @@ pub fn simulate_with_interrupt(
     options: &SimulationOptions,
     interrupt: &mut dyn FnMut() -> bool,
 ) -> Result<Trajectory> {
-    simulate_observed(params, initial, t_span, options, interrupt, None)
+    simulate_observed(
+        params,
+        initial,
+        t_span,
+        options,
+        options.formulation,
+        interrupt,
+        None,
+    )
 }
 
 /// The satellite along one accepted step of a simulation, as a [`RunObserver`] sees it.
@@ -367,12 +376,14 @@ where
     }
 }
 
-/// [`simulate_with_interrupt`], showing every accepted step to `observer` if given.
+/// [`simulate_with_interrupt`] of `formulation` (in place of `options.formulation`), showing
+/// every accepted step to `observer` if given.
 pub(crate) fn simulate_observed(
     params: &Params,
     initial: &Initial,
     t_span: (f64, f64),
     options: &SimulationOptions,
+    formulation: Formulation,
     interrupt: &mut dyn FnMut() -> bool,
     mut observer: Option<&mut dyn RunObserver>,
 ) -> Result<Trajectory> {
@@ -387,10 +398,10 @@ pub(crate) fn simulate_observed(
     };
     // The span first, since the start time enters the frame conversions.
     validate_problem(t_span, &[0.0; 12], &output)?;
-    check_method(params, options)?;
+    check_method(params, options.method, formulation)?;
     let t0 = t_span.0;
     let start = StartState::new(params, initial, t0)?;
-    match options.formulation {
+    match formulation {
         Formulation::Relative => {
             let model = Relative::new(*params);
             let y0 = start.relative.to_flat();
@@ -584,11 +595,11 @@ fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> 
 
 /// Störmer's method integrates `q'' = a(t, q)`: friction and the rotating frame's Coriolis
 /// force make the accelerations depend on the velocities.
-fn check_method(params: &Params, options: &SimulationOptions) -> Result<()> {
-    if let Method::Stormer { .. } = options.method {
+fn check_method(params: &Params, method: Method, formulation: Formulation) -> Result<()> {
+    if let Method::Stormer { .. } = method {
         let reason = if params.mu != 0.0 {
             "friction (mu > 0)"
-        } else if options.formulation == Formulation::Rotating {
+        } else if formulation == Formulation::Rotating {
             "the rotating formulation's Coriolis force"
         } else {
             return Ok(());
@@ -717,6 +728,48 @@ where
             .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
         }
     })
+}
+
+/// Refuses the settings of `options` that break a rule whatever the run (the span, the output
+/// times and frame, the method's settings), so that many runs sharing them can be refused
+/// once; what depends on a run's parameters, start or formulation is checked by its own
+/// simulation.
+pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOptions) -> Result<()> {
+    check_frame("output_frame", options.output_frame)?;
+    let output = match &options.t_eval {
+        Some(times) => Output::Times(times.clone()),
+        None => Output::Steps,
+    };
+    validate_problem(t_span, &[0.0; 12], &output)?;
+    match options.method {
+        Method::Dopri5 | Method::Dop853 => {
+            AdaptiveOptions {
+                rtol: Tolerance::Scalar(options.rtol),
+                atol: options.atol.unwrap_or(Tolerance::Scalar(0.0)),
+                first_step: options.first_step,
+                max_step: options.max_step,
+                max_steps: options.max_steps,
+                dense: false,
+                controller: None,
+            }
+            .validated(t_span.1 - t_span.0)?;
+        }
+        Method::Rk4 { dt } => {
+            check_fixed_step(options)?;
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(Error::InvalidSetting {
+                    name: "dt",
+                    rule: format!("must be positive and finite; got {dt:e}"),
+                });
+            }
+            check_max_steps(options.max_steps)?;
+        }
+        Method::Stormer { dt, order } => {
+            check_fixed_step(options)?;
+            validate_multistep("Störmer's method", dt, order, options.max_steps)?;
+        }
+    }
+    Ok(())
 }
 
 /// The adaptive methods' settings are errors with a fixed-step method, not silently ignored.

@@ -73,7 +73,7 @@ impl Adams {
 
 /// The settings every fixed-step multistep method shares: a positive finite `dt`, an order
 /// from 2 to [`MAX_ORDER`], a positive step limit. `method` names the method in messages.
-pub(super) fn validate_multistep(
+pub(crate) fn validate_multistep(
     method: &str,
     dt: f64,
     order: usize,

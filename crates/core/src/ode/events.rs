@@ -178,6 +178,7 @@ impl<'s, const N: usize> StepView<'s, N> {
     }
 
     /// The step's start time.
+    #[cfg(test)]
     pub(crate) fn start(&self) -> f64 {
         self.t
     }

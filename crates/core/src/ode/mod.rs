@@ -47,6 +47,7 @@ pub(crate) mod settings;
 mod solution;
 mod stormer;
 
+pub(crate) use adams::validate_multistep;
 pub use adams::{Adams, MAX_ORDER as MAX_MULTISTEP_ORDER};
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;

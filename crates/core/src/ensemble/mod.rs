@@ -1,0 +1,442 @@
+//! Many simulations at once: one span and one set of options, per-run parameters, starts and
+//! formulations, run on every core (with the default `parallel` feature) into preallocated
+//! run-major arrays, with one interrupt for all, a counter of runs done, and optionally each
+//! run's extremes reduced while it integrates.
+//!
+//! Every run is exactly [`simulate`](crate::simulate()) of its inputs: the results are the same
+//! bits whatever the number of threads.
+//!
+//! ```
+//! use springsat::ensemble::{Control, EnsembleOptions, Run, simulate_many};
+//! use springsat::{Initial, Params, SimulationOptions, radial};
+//!
+//! let p = Params { k: 0.07, mu: 0.01, ..Params::default() };
+//! let eq = radial(&p, 7_000_002.0)?;
+//! let runs: Vec<Run> = (0..4)
+//!     .map(|i| {
+//!         let mut start = eq.relative_state();
+//!         start.separation_velocity.z += 1e-4 * f64::from(i);
+//!         Run { params: p, initial: Initial::Relative(start), formulation: None }
+//!     })
+//!     .collect();
+//! let options = SimulationOptions { t_eval: Some(vec![0.0, 500.0, 1000.0]), ..Default::default() };
+//! let ensemble = EnsembleOptions { threads: Some(2), extremes: true };
+//! let result = simulate_many(&runs, (0.0, 1000.0), &options, &ensemble, &Control::new())?;
+//! let roll = result.extremes.as_ref().unwrap()[3].roll;
+//! println!("run 3: roll from {:.2e} to {:.2e} rad, ends at {} s", roll.min, roll.max, result.t_final[3]);
+//! assert_eq!(result.lengths, vec![3; 4]);
+//! # Ok::<(), springsat::Error>(())
+//! ```
+
+mod extremes;
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use extremes::ExtremesObserver;
+pub use extremes::{Extreme, Extremes};
+
+use crate::error::{Error, Result};
+use crate::model::RelativeState;
+use crate::ode::{Stats, Status};
+use crate::params::Params;
+use crate::simulate::{
+    Formulation, Initial, RunObserver, SimulationOptions, TrajectoryEvent, check_shared_settings,
+    simulate_observed,
+};
+use crate::state::FlatState;
+
+/// One run of an ensemble: its parameters, its start, and optionally its own formulation
+/// (for example a deviation from its own stationary motion), which replaces
+/// [`SimulationOptions::formulation`] for this run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Run {
+    /// The physical parameters.
+    pub params: Params,
+    /// The initial state, at the span's start.
+    pub initial: Initial,
+    /// The equations integrated; `None` takes the options' formulation.
+    pub formulation: Option<Formulation>,
+}
+
+/// How an ensemble runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct EnsembleOptions {
+    /// Threads of the pool that runs the ensemble; `None` takes rayon's global pool (every
+    /// core). Zero is an error. Without the `parallel` feature the runs go one after
+    /// another on the calling thread, whatever this says.
+    pub threads: Option<usize>,
+    /// Whether to compute each run's [`Extremes`] (which makes every step build its
+    /// interpolant: for Dop853, three more evaluations of the system per step, counted in
+    /// the run's [`Stats`]).
+    pub extremes: bool,
+}
+
+/// The shared control of a running ensemble, for other threads: an interrupt seen by every
+/// run (each asks about every 64 steps, and a run not yet started stops at its start), and
+/// a counter of runs done.
+#[derive(Debug, Default)]
+pub struct Control {
+    interrupted: AtomicBool,
+    done: AtomicUsize,
+}
+
+impl Control {
+    /// A control not interrupted, with no run done.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Asks every run to stop: each ends with [`crate::ode::Failure::Interrupted`] and what
+    /// it computed so far.
+    pub fn interrupt(&self) {
+        self.interrupted.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`Control::interrupt`] was called.
+    pub fn is_interrupted(&self) -> bool {
+        self.interrupted.load(Ordering::Relaxed)
+    }
+
+    /// The runs finished (whatever their status) by the ensembles this control was given.
+    pub fn done(&self) -> usize {
+        self.done.load(Ordering::Relaxed)
+    }
+}
+
+/// The results of an ensemble, run-major: run `i`'s output points are at
+/// `i * t.len() .. i * t.len() + lengths[i]` of `y`, `relative` and `extension`; the rest of
+/// its block (after an early stop) is NaN, the no-value marker.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ensemble {
+    /// The output times shared by every run, s (empty without `t_eval`: no trajectory kept).
+    pub t: Vec<f64>,
+    /// Output points each run reached.
+    pub lengths: Vec<usize>,
+    /// States `[r1, r2, v1, v2]` (m, m/s) in the output frame, `runs * t.len()`.
+    pub y: Vec<FlatState>,
+    /// Centre of mass and separation (inertial frame) at the formulation's precision,
+    /// `runs * t.len()`.
+    pub relative: Vec<RelativeState>,
+    /// The spring's extension `|d| - l` (m) at the formulation's precision, `runs * t.len()`.
+    pub extension: Vec<f64>,
+    /// The time each run's last state was reached, s (see [`crate::Trajectory::t_final`]);
+    /// NaN for a run whose input was refused.
+    pub t_final: Vec<f64>,
+    /// Each run's last state, `[r1, r2, v1, v2]` (m, m/s) in the output frame; NaN for a run
+    /// whose input was refused.
+    pub y_final: Vec<FlatState>,
+    /// Each run's last centre of mass and separation (inertial frame); NaN for a run whose
+    /// input was refused.
+    pub relative_final: Vec<RelativeState>,
+    /// How each run ended, or why its own input (parameters, start, formulation) was refused.
+    pub status: Vec<std::result::Result<Status, Error>>,
+    /// What each run cost (zero for a run whose input was refused).
+    pub stats: Vec<Stats>,
+    /// The events of each run, in time order.
+    pub events: Vec<Vec<TrajectoryEvent>>,
+    /// Each run's extremes, when asked for (NaN for a run whose input was refused).
+    pub extremes: Option<Vec<Extremes>>,
+}
+
+impl Ensemble {
+    /// The number of runs.
+    pub fn runs(&self) -> usize {
+        self.status.len()
+    }
+
+    /// The first time (s) at which each run met the event named `name`, `None` where it did
+    /// not.
+    pub fn first_event_times(&self, name: &str) -> Vec<Option<f64>> {
+        self.events
+            .iter()
+            .map(|events| events.iter().find(|e| e.name == name).map(|e| e.t))
+            .collect()
+    }
+}
+
+/// Simulates every run of `runs` over `t_span` (s) with `options` (a run's own formulation
+/// replacing the options'), as [`crate::simulate()`] would one by one, on `ensemble.threads`
+/// threads, stopping every run when `control` is interrupted.
+///
+/// Without `t_eval` no trajectory is kept, only each run's last state, statistics, events
+/// and extremes. Errors: settings that break a rule for every run (the span, the output
+/// times or frame, the method's settings, `threads = Some(0)`) and output arrays too large
+/// to allocate; a run whose own input breaks a rule has that error as its status, and the
+/// others run.
+pub fn simulate_many(
+    runs: &[Run],
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    ensemble: &EnsembleOptions,
+    control: &Control,
+) -> Result<Ensemble> {
+    if ensemble.threads == Some(0) {
+        return Err(Error::InvalidSetting {
+            name: "threads",
+            rule: "must be at least 1 (or None for every core)".into(),
+        });
+    }
+    check_shared_settings(t_span, options)?;
+    let t = options.t_eval.clone().unwrap_or_default();
+    let n = t.len();
+    // Without output times, none: the runs keep their last state only.
+    let run_options = SimulationOptions {
+        t_eval: Some(t.clone()),
+        ..options.clone()
+    };
+    let points = runs
+        .len()
+        .checked_mul(n)
+        .ok_or_else(|| too_large(runs.len(), n))?;
+    let mut y = filled(points, [f64::NAN; 12], runs.len(), n)?;
+    let mut relative = filled(points, nan_relative(), runs.len(), n)?;
+    let mut extension = filled(points, f64::NAN, runs.len(), n)?;
+    let mut slots: Vec<Slot<'_>> = Vec::new();
+    slots
+        .try_reserve_exact(runs.len())
+        .map_err(|_| too_large(runs.len(), n))?;
+    if n == 0 {
+        slots.extend(runs.iter().map(|_| Slot {
+            y: &mut [],
+            relative: &mut [],
+            extension: &mut [],
+        }));
+    } else {
+        slots.extend(
+            y.chunks_mut(n)
+                .zip(relative.chunks_mut(n))
+                .zip(extension.chunks_mut(n))
+                .map(|((y, relative), extension)| Slot {
+                    y,
+                    relative,
+                    extension,
+                }),
+        );
+    }
+    let work = |(slot, run): (Slot<'_>, &Run)| {
+        one_run(run, slot, t_span, &run_options, ensemble.extremes, control)
+    };
+    let outcomes: Vec<Outcome> = run_all(slots, runs, ensemble.threads, work)?;
+
+    let mut result = Ensemble {
+        t,
+        lengths: Vec::new(),
+        y: Vec::new(),
+        relative: Vec::new(),
+        extension: Vec::new(),
+        t_final: Vec::new(),
+        y_final: Vec::new(),
+        relative_final: Vec::new(),
+        status: Vec::new(),
+        stats: Vec::new(),
+        events: Vec::new(),
+        extremes: None,
+    };
+    let count = runs.len();
+    let reserve_error = |_| too_large(count, n);
+    result
+        .lengths
+        .try_reserve_exact(count)
+        .map_err(reserve_error)?;
+    result
+        .t_final
+        .try_reserve_exact(count)
+        .map_err(reserve_error)?;
+    result
+        .y_final
+        .try_reserve_exact(count)
+        .map_err(reserve_error)?;
+    result
+        .relative_final
+        .try_reserve_exact(count)
+        .map_err(reserve_error)?;
+    result
+        .status
+        .try_reserve_exact(count)
+        .map_err(reserve_error)?;
+    result
+        .stats
+        .try_reserve_exact(count)
+        .map_err(reserve_error)?;
+    result
+        .events
+        .try_reserve_exact(count)
+        .map_err(reserve_error)?;
+    let mut all_extremes = Vec::new();
+    if ensemble.extremes {
+        all_extremes
+            .try_reserve_exact(count)
+            .map_err(reserve_error)?;
+    }
+    for outcome in outcomes {
+        result.lengths.push(outcome.length);
+        result.t_final.push(outcome.t_final);
+        result.y_final.push(outcome.y_final);
+        result.relative_final.push(outcome.relative_final);
+        result.status.push(outcome.status);
+        result.stats.push(outcome.stats);
+        result.events.push(outcome.events);
+        if ensemble.extremes {
+            all_extremes.push(outcome.extremes.unwrap_or(NAN_EXTREMES));
+        }
+    }
+    if ensemble.extremes {
+        result.extremes = Some(all_extremes);
+    }
+    (result.y, result.relative, result.extension) = (y, relative, extension);
+    Ok(result)
+}
+
+/// One run's share of the output arrays.
+struct Slot<'a> {
+    y: &'a mut [FlatState],
+    relative: &'a mut [RelativeState],
+    extension: &'a mut [f64],
+}
+
+/// What one run returns besides its output points.
+struct Outcome {
+    length: usize,
+    t_final: f64,
+    y_final: FlatState,
+    relative_final: RelativeState,
+    status: std::result::Result<Status, Error>,
+    stats: Stats,
+    events: Vec<TrajectoryEvent>,
+    extremes: Option<Extremes>,
+}
+
+const NAN_EXTREME: Extreme = Extreme {
+    min: f64::NAN,
+    t_min: f64::NAN,
+    max: f64::NAN,
+    t_max: f64::NAN,
+};
+
+const NAN_EXTREMES: Extremes = Extremes {
+    separation: NAN_EXTREME,
+    extension: NAN_EXTREME,
+    pitch: NAN_EXTREME,
+    roll: NAN_EXTREME,
+};
+
+fn nan_relative() -> RelativeState {
+    RelativeState::from_flat(&[f64::NAN; 12])
+}
+
+fn too_large(runs: usize, n: usize) -> Error {
+    Error::InvalidSetting {
+        name: "t_eval",
+        rule: format!(
+            "{runs} runs of {n} output times each need more memory than can be allocated; \
+             run them in chunks"
+        ),
+    }
+}
+
+/// A vector of `len` copies of `value`, or an error if it cannot be allocated.
+fn filled<T: Clone>(len: usize, value: T, runs: usize, n: usize) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| too_large(runs, n))?;
+    v.resize(len, value);
+    Ok(v)
+}
+
+fn one_run(
+    run: &Run,
+    slot: Slot<'_>,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    extremes: bool,
+    control: &Control,
+) -> Outcome {
+    let mut interrupt = || control.is_interrupted();
+    let mut observer = extremes.then(|| ExtremesObserver::new(run.params));
+    let result = simulate_observed(
+        &run.params,
+        &run.initial,
+        t_span,
+        options,
+        run.formulation.unwrap_or(options.formulation),
+        &mut interrupt,
+        observer.as_mut().map(|o| o as &mut dyn RunObserver),
+    );
+    control.done.fetch_add(1, Ordering::Relaxed);
+    match result {
+        Ok(trajectory) => {
+            let length = trajectory.t.len();
+            slot.y[..length].copy_from_slice(&trajectory.y);
+            slot.relative[..length].copy_from_slice(&trajectory.relative);
+            slot.extension[..length].copy_from_slice(&trajectory.extension);
+            Outcome {
+                length,
+                t_final: trajectory.t_final,
+                y_final: trajectory.y_final,
+                relative_final: trajectory.relative_final,
+                status: Ok(trajectory.status),
+                stats: trajectory.stats,
+                events: trajectory.events,
+                extremes: observer.and_then(|o| o.extremes()),
+            }
+        }
+        Err(error) => Outcome {
+            length: 0,
+            t_final: f64::NAN,
+            y_final: [f64::NAN; 12],
+            relative_final: nan_relative(),
+            status: Err(error),
+            stats: Stats::default(),
+            events: Vec::new(),
+            extremes: None,
+        },
+    }
+}
+
+/// `work` on every (slot, run) pair, in run order, on a pool of `threads` threads (rayon's
+/// global pool for `None`).
+#[cfg(feature = "parallel")]
+fn run_all<'a, F>(
+    slots: Vec<Slot<'a>>,
+    runs: &[Run],
+    threads: Option<usize>,
+    work: F,
+) -> Result<Vec<Outcome>>
+where
+    F: Fn((Slot<'a>, &Run)) -> Outcome + Sync + Send,
+{
+    use rayon::prelude::*;
+    let all = || {
+        slots
+            .into_par_iter()
+            .zip(runs.par_iter())
+            .map(&work)
+            .collect()
+    };
+    match threads {
+        None => Ok(all()),
+        Some(threads) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| Error::InvalidSetting {
+                    name: "threads",
+                    rule: format!("a pool of {threads} threads could not be started: {e}"),
+                })?;
+            Ok(pool.install(all))
+        }
+    }
+}
+
+/// `work` on every (slot, run) pair, in run order, on the calling thread.
+#[cfg(not(feature = "parallel"))]
+fn run_all<'a, F>(
+    slots: Vec<Slot<'a>>,
+    runs: &[Run],
+    _threads: Option<usize>,
+    work: F,
+) -> Result<Vec<Outcome>>
+where
+    F: Fn((Slot<'a>, &Run)) -> Outcome,
+{
+    Ok(slots.into_iter().zip(runs).map(work).collect())
+}

@@ -1,0 +1,591 @@
+//! Ensembles: each run exactly its serial simulation (bit for bit, with 1 and 2 threads),
+//! per-run parameters, starts and formulations, early stops and refused inputs confined to
+//! their run, extremes against a dense sample of the same run, one interrupt for all.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use nalgebra::Vector3;
+use springsat::ensemble::{Control, Ensemble, EnsembleOptions, Extreme, Run, simulate_many};
+use springsat::model::RelativeState;
+use springsat::ode::{Failure, Status};
+use springsat::{
+    Error, Formulation, Initial, Method, Params, SimulationOptions, Trajectory, radial, simulate,
+};
+
+fn params(k: f64) -> Params {
+    Params {
+        k,
+        mu: 0.01,
+        ..Params::default()
+    }
+}
+
+/// Near a circular orbit at 7000 km, stretched, tilted and tumbling a little.
+fn start(kick: f64) -> RelativeState {
+    let r = 7.0e6;
+    let v = (Params::default().gm / r).sqrt();
+    RelativeState {
+        com: Vector3::new(r, 0.0, 0.0),
+        separation: Vector3::new(2.0, 0.3, -0.2),
+        com_velocity: Vector3::new(0.0, v, 1.0),
+        separation_velocity: Vector3::new(0.001, -0.002 + kick, 0.0005),
+    }
+}
+
+fn runs(count: usize) -> Vec<Run> {
+    (0..count)
+        .map(|i| Run {
+            params: params(0.02 + 0.01 * i as f64),
+            initial: Initial::Relative(start(1e-4 * i as f64)),
+            formulation: None,
+        })
+        .collect()
+}
+
+fn bits(values: &[f64]) -> Vec<u64> {
+    values.iter().map(|v| v.to_bits()).collect()
+}
+
+fn threads(count: usize, extremes: bool) -> EnsembleOptions {
+    EnsembleOptions {
+        threads: Some(count),
+        extremes,
+    }
+}
+
+/// Run `i` of `ensemble` is `serial`, bit for bit.
+fn assert_run_is(ensemble: &Ensemble, i: usize, serial: &Trajectory) {
+    let n = ensemble.t.len();
+    let length = ensemble.lengths[i];
+    let block = i * n..i * n + length;
+    if n > 0 {
+        assert_eq!(bits(&ensemble.t[..length]), bits(&serial.t), "run {i}");
+    } else {
+        assert_eq!(length, 0);
+    }
+    let flat: Vec<f64> = ensemble.y[block.clone()]
+        .iter()
+        .flatten()
+        .copied()
+        .collect();
+    let serial_flat: Vec<f64> = serial.y.iter().flatten().copied().collect();
+    if n > 0 {
+        assert_eq!(bits(&flat), bits(&serial_flat), "run {i}");
+        let relative: Vec<f64> = ensemble.relative[block.clone()]
+            .iter()
+            .flat_map(|r| r.to_flat())
+            .collect();
+        let serial_relative: Vec<f64> = serial.relative.iter().flat_map(|r| r.to_flat()).collect();
+        assert_eq!(bits(&relative), bits(&serial_relative), "run {i}");
+        assert_eq!(
+            bits(&ensemble.extension[block]),
+            bits(&serial.extension),
+            "run {i}"
+        );
+        // NaN after the run's last point.
+        let rest = i * n + length..(i + 1) * n;
+        assert!(
+            ensemble.y[rest.clone()]
+                .iter()
+                .flatten()
+                .all(|v| v.is_nan())
+        );
+        assert!(ensemble.extension[rest].iter().all(|v| v.is_nan()));
+    }
+    assert_eq!(
+        ensemble.t_final[i].to_bits(),
+        serial.t_final.to_bits(),
+        "run {i}"
+    );
+    assert_eq!(bits(&ensemble.y_final[i]), bits(&serial.y_final), "run {i}");
+    assert_eq!(
+        bits(&ensemble.relative_final[i].to_flat()),
+        bits(&serial.relative_final.to_flat()),
+        "run {i}"
+    );
+    assert_eq!(ensemble.status[i], Ok(serial.status.clone()), "run {i}");
+    assert_eq!(ensemble.stats[i], serial.stats, "run {i}");
+    assert_eq!(ensemble.events[i], serial.events, "run {i}");
+}
+
+fn serial(run: &Run, t_span: (f64, f64), options: &SimulationOptions) -> Trajectory {
+    let options = SimulationOptions {
+        formulation: run.formulation.unwrap_or(options.formulation),
+        ..options.clone()
+    };
+    simulate(&run.params, &run.initial, t_span, &options).unwrap()
+}
+
+#[test]
+fn every_run_is_its_serial_simulation_bit_for_bit_whatever_the_threads() {
+    let mut runs = runs(5);
+    // A run with its own formulation: the deviation from its own radial motion.
+    let p = params(0.05);
+    let eq = radial(&p, 7_000_002.0).unwrap();
+    let mut near = eq.relative_state();
+    near.separation_velocity.z += 1e-4;
+    runs.push(Run {
+        params: p,
+        initial: Initial::Relative(near),
+        formulation: Some(Formulation::Deviation(eq)),
+    });
+    let span = (0.0, 600.0);
+    for (method, t_eval) in [
+        (
+            Method::Dopri5,
+            Some((0..=12).map(|i| 50.0 * f64::from(i)).collect()),
+        ),
+        (Method::Dop853, None),
+        (Method::Rk4 { dt: 3.0 }, Some(vec![0.0, 1.5, 300.0, 599.0])),
+    ] {
+        let options = SimulationOptions {
+            method,
+            rtol: 1e-10,
+            t_eval,
+            ..SimulationOptions::default()
+        };
+        let serial: Vec<Trajectory> = runs.iter().map(|r| serial(r, span, &options)).collect();
+        for count in [1, 2] {
+            let control = Control::new();
+            let ensemble =
+                simulate_many(&runs, span, &options, &threads(count, false), &control).unwrap();
+            assert_eq!(ensemble.runs(), runs.len());
+            assert_eq!(control.done(), runs.len());
+            for (i, s) in serial.iter().enumerate() {
+                assert!(s.success());
+                assert_run_is(&ensemble, i, s);
+            }
+        }
+    }
+}
+
+#[test]
+fn an_impact_stops_its_run_only_and_keeps_its_partial_output() {
+    let mut runs = runs(3);
+    // Dropped from 1 km above the surface, at rest: it falls in about 15 s.
+    let low = 6_372_000.0;
+    runs.insert(
+        1,
+        Run {
+            params: params(0.05),
+            initial: Initial::Relative(RelativeState {
+                com: Vector3::new(low, 0.0, 0.0),
+                com_velocity: Vector3::zeros(),
+                ..start(0.0)
+            }),
+            formulation: None,
+        },
+    );
+    let span = (0.0, 100.0);
+    let options = SimulationOptions {
+        t_eval: Some((0..=20).map(|i| 5.0 * f64::from(i)).collect()),
+        ..SimulationOptions::default()
+    };
+    let ensemble =
+        simulate_many(&runs, span, &options, &threads(2, false), &Control::new()).unwrap();
+    for (i, run) in runs.iter().enumerate() {
+        let s = serial(run, span, &options);
+        assert_run_is(&ensemble, i, &s);
+        if i == 1 {
+            assert!(matches!(s.status, Status::Event { index: 0, .. }));
+            assert!(ensemble.lengths[1] > 1 && ensemble.lengths[1] < 21);
+            assert!(ensemble.t_final[1] > 5.0 && ensemble.t_final[1] < 30.0);
+        } else {
+            assert_eq!(s.status, Status::Finished);
+            assert_eq!(ensemble.lengths[i], 21);
+        }
+    }
+    let impacts = ensemble.first_event_times("impact");
+    assert_eq!(impacts[1], Some(ensemble.events[1][0].t));
+    assert_eq!(ensemble.events[1][0].t, ensemble.t_final[1]);
+    assert!(
+        impacts
+            .iter()
+            .enumerate()
+            .all(|(i, t)| t.is_some() == (i == 1))
+    );
+}
+
+#[test]
+fn a_refused_input_fails_its_run_only() {
+    let mut runs = runs(3);
+    runs[1].initial = Initial::Relative(RelativeState {
+        separation: Vector3::zeros(),
+        ..start(0.0)
+    });
+    runs[2].params.k = -1.0;
+    runs.push(runs[0]);
+    let span = (0.0, 200.0);
+    let options = SimulationOptions {
+        t_eval: Some(vec![0.0, 100.0, 200.0]),
+        ..SimulationOptions::default()
+    };
+    let ensemble =
+        simulate_many(&runs, span, &options, &threads(2, true), &Control::new()).unwrap();
+    assert!(
+        matches!(&ensemble.status[1], Err(Error::InvalidState { name, .. }) if name == "separation")
+    );
+    assert!(matches!(
+        &ensemble.status[2],
+        Err(Error::InvalidParameter { .. })
+    ));
+    for i in [1, 2] {
+        assert_eq!(ensemble.lengths[i], 0);
+        assert!(ensemble.t_final[i].is_nan() && ensemble.y_final[i].iter().all(|v| v.is_nan()));
+        assert!(ensemble.extremes.as_ref().unwrap()[i].roll.max.is_nan());
+    }
+    for i in [0, 3] {
+        assert_eq!(ensemble.status[i], Ok(Status::Finished));
+        assert_eq!(ensemble.lengths[i], 3);
+    }
+}
+
+#[test]
+fn shared_settings_that_break_a_rule_are_errors() {
+    let runs = runs(2);
+    let options = SimulationOptions::default();
+    let error = simulate_many(
+        &runs,
+        (0.0, 10.0),
+        &options,
+        &threads(0, false),
+        &Control::new(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            error,
+            Error::InvalidSetting {
+                name: "threads",
+                ..
+            }
+        ),
+        "{error}"
+    );
+    let outside = SimulationOptions {
+        t_eval: Some(vec![0.0, 20.0]),
+        ..SimulationOptions::default()
+    };
+    let error = simulate_many(
+        &runs,
+        (0.0, 10.0),
+        &outside,
+        &threads(1, false),
+        &Control::new(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(error, Error::InvalidSetting { name: "t_eval", .. }),
+        "{error}"
+    );
+    let loose = SimulationOptions {
+        rtol: 0.0,
+        ..SimulationOptions::default()
+    };
+    let error = simulate_many(
+        &runs,
+        (0.0, 10.0),
+        &loose,
+        &threads(1, false),
+        &Control::new(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(error, Error::InvalidSetting { name: "rtol", .. }),
+        "{error}"
+    );
+    let stormer = SimulationOptions {
+        method: Method::Stormer { dt: 1.0, order: 20 },
+        ..SimulationOptions::default()
+    };
+    let error = simulate_many(
+        &runs,
+        (0.0, 10.0),
+        &stormer,
+        &threads(1, false),
+        &Control::new(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(error, Error::InvalidSetting { name: "order", .. }),
+        "{error}"
+    );
+    // An output grid too large to allocate is an error, not an abort.
+    let many = vec![runs[0]; 1 << 16];
+    let huge = SimulationOptions {
+        t_eval: Some((0..1 << 20).map(|i| f64::from(i) * 1e-5).collect()),
+        ..SimulationOptions::default()
+    };
+    let error = simulate_many(
+        &many,
+        (0.0, 11.0),
+        &huge,
+        &threads(1, false),
+        &Control::new(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(error, Error::InvalidSetting { name: "t_eval", .. }),
+        "{error}"
+    );
+}
+
+#[test]
+fn one_interrupt_stops_every_run() {
+    // Runs of ten million steps each: far longer than the test waits.
+    let runs = runs(4);
+    let options = SimulationOptions {
+        method: Method::Rk4 { dt: 1.0 },
+        max_steps: 20_000_000,
+        t_eval: Some(vec![0.0, 1.0e7]),
+        events: Vec::new(),
+        ..SimulationOptions::default()
+    };
+    let control = Arc::new(Control::new());
+    let interrupter = {
+        let control = Arc::clone(&control);
+        std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(100));
+            control.interrupt();
+        })
+    };
+    let ensemble =
+        simulate_many(&runs, (0.0, 1.0e7), &options, &threads(2, false), &control).unwrap();
+    interrupter.join().unwrap();
+    assert!(control.is_interrupted());
+    assert_eq!(control.done(), runs.len());
+    for i in 0..runs.len() {
+        let t = ensemble.t_final[i];
+        assert_eq!(
+            ensemble.status[i],
+            Ok(Status::Failed(Failure::Interrupted { t })),
+            "run {i}"
+        );
+        assert!(t < 1.0e7 && ensemble.lengths[i] == 1, "run {i}: {t}");
+    }
+    // Interrupted before it starts: every run stops at its start.
+    let ensemble =
+        simulate_many(&runs, (0.0, 1.0e7), &options, &threads(1, true), &control).unwrap();
+    for i in 0..runs.len() {
+        assert_eq!(
+            ensemble.status[i],
+            Ok(Status::Failed(Failure::Interrupted { t: 0.0 }))
+        );
+        let roll = ensemble.extremes.as_ref().unwrap()[i].roll;
+        assert_eq!((roll.t_min, roll.t_max), (0.0, 0.0));
+    }
+}
+
+/// The values of one quantity over a sample, and its run's extreme.
+struct Quantity<'a> {
+    name: &'a str,
+    sample: Vec<f64>,
+    reference: Vec<f64>,
+    extreme: Extreme,
+}
+
+/// The extremes of a run against a dense sample of the same run (the same steps and
+/// interpolants, on a grid of spacing `delta`) and against a far more accurate run on the
+/// grid: no sample exceeds them by more than the interpolant's measured error, they exceed
+/// the samples by at most that plus what the grid can miss (an eighth of the largest second
+/// difference), and their times are within a spacing of samples as extreme. Returns whether
+/// the extension's extremes fall inside steps, beyond every step end.
+fn assert_extremes_match_a_dense_sample(
+    run: &Run,
+    span: (f64, f64),
+    options: &SimulationOptions,
+) -> bool {
+    let ensemble =
+        simulate_many(&[*run], span, options, &threads(1, true), &Control::new()).unwrap();
+    let extremes = ensemble.extremes.unwrap()[0];
+    let delta = 0.25;
+    let count = ((span.1 - span.0) / delta).round() as usize;
+    let times: Vec<f64> = (0..=count).map(|i| span.0 + delta * i as f64).collect();
+    let sampled = |options: &SimulationOptions| {
+        let o = SimulationOptions {
+            t_eval: Some(times.clone()),
+            ..options.clone()
+        };
+        let s = simulate(&run.params, &run.initial, span, &o).unwrap();
+        assert_eq!(s.t.len(), times.len());
+        s
+    };
+    let sample = sampled(options);
+    let reference = sampled(&SimulationOptions {
+        method: Method::Dop853,
+        rtol: 1e-13,
+        ..SimulationOptions::default()
+    });
+    let steps = simulate(
+        &run.params,
+        &run.initial,
+        span,
+        &SimulationOptions {
+            t_eval: None,
+            ..options.clone()
+        },
+    )
+    .unwrap();
+    let (a, b) = (
+        sample.attitudes(&run.params),
+        reference.attitudes(&run.params),
+    );
+    let quantities = [
+        Quantity {
+            name: "separation",
+            sample: a.iter().map(|x| x.separation).collect(),
+            reference: b.iter().map(|x| x.separation).collect(),
+            extreme: extremes.separation,
+        },
+        Quantity {
+            name: "extension",
+            sample: sample.extension.clone(),
+            reference: reference.extension.clone(),
+            extreme: extremes.extension,
+        },
+        Quantity {
+            name: "pitch",
+            sample: a.iter().map(|x| x.pitch).collect(),
+            reference: b.iter().map(|x| x.pitch).collect(),
+            extreme: extremes.pitch,
+        },
+        Quantity {
+            name: "roll",
+            sample: a.iter().map(|x| x.roll).collect(),
+            reference: b.iter().map(|x| x.roll).collect(),
+            extreme: extremes.roll,
+        },
+    ];
+    for q in &quantities {
+        let scale = q.sample.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let error = q
+            .sample
+            .iter()
+            .zip(&q.reference)
+            .fold(0.0f64, |m, (s, r)| m.max((s - r).abs()))
+            + 4.0 * f64::EPSILON * scale;
+        let missed = q
+            .sample
+            .windows(3)
+            .fold(0.0f64, |m, w| m.max((w[0] - 2.0 * w[1] + w[2]).abs()))
+            / 8.0;
+        let (lowest, highest) = q
+            .sample
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        let e = q.extreme;
+        let name = q.name;
+        assert!(
+            lowest >= e.min - error,
+            "{name}: sample {lowest} below min {}",
+            e.min
+        );
+        assert!(
+            highest <= e.max + error,
+            "{name}: sample {highest} above max {}",
+            e.max
+        );
+        assert!(
+            e.min >= lowest - missed - error,
+            "{name}: min {} vs {lowest} ({missed})",
+            e.min
+        );
+        assert!(
+            e.max <= highest + missed + error,
+            "{name}: max {} vs {highest} ({missed})",
+            e.max
+        );
+        // Near the extreme's time there is a sample as extreme as every other.
+        let near = |t: f64| {
+            q.sample
+                .iter()
+                .zip(&times)
+                .filter(move |(_, s)| (**s - t).abs() <= delta)
+                .map(|(v, _)| *v)
+        };
+        assert!(
+            near(e.t_min).fold(f64::INFINITY, f64::min) <= lowest + missed + 2.0 * error,
+            "{name}: t_min {}",
+            e.t_min
+        );
+        assert!(
+            near(e.t_max).fold(f64::NEG_INFINITY, f64::max) >= highest - missed - 2.0 * error,
+            "{name}: t_max {}",
+            e.t_max
+        );
+        assert!(e.t_min >= span.0 && e.t_min <= span.1 && e.t_max >= span.0 && e.t_max <= span.1);
+    }
+    // Whether an extension extreme lies strictly inside a step, beyond all step ends.
+    let e = extremes.extension;
+    let error = quantities[1]
+        .sample
+        .iter()
+        .zip(&quantities[1].reference)
+        .fold(0.0f64, |m, (s, r)| m.max((s - r).abs()));
+    let ends = &steps.extension;
+    let (end_lo, end_hi) = ends
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    (e.max > end_hi + error && !steps.t.contains(&e.t_max))
+        || (e.min < end_lo - error && !steps.t.contains(&e.t_min))
+}
+
+#[test]
+fn extremes_match_a_dense_sample_of_the_run() {
+    let run = runs(1)[0];
+    let span = (0.0, 1500.0);
+    // Steps of 2 s on an extension oscillating at about 0.09 rad/s: extrema inside steps.
+    let rk4 = SimulationOptions {
+        method: Method::Rk4 { dt: 2.0 },
+        ..SimulationOptions::default()
+    };
+    assert!(assert_extremes_match_a_dense_sample(&run, span, &rk4));
+    let dop853 = SimulationOptions {
+        method: Method::Dop853,
+        rtol: 1e-10,
+        ..SimulationOptions::default()
+    };
+    assert!(assert_extremes_match_a_dense_sample(&run, span, &dop853));
+    let undamped = Run {
+        params: Params {
+            mu: 0.0,
+            ..run.params
+        },
+        ..run
+    };
+    let stormer = SimulationOptions {
+        method: Method::Stormer { dt: 1.0, order: 10 },
+        ..SimulationOptions::default()
+    };
+    assert!(assert_extremes_match_a_dense_sample(
+        &undamped, span, &stormer
+    ));
+    // Librating about the radial motion: pitch and roll turn back inside the span.
+    let eq = radial(&run.params, 7_000_002.0).unwrap();
+    let mut librating = eq.relative_state();
+    librating.separation_velocity += Vector3::new(1e-4, 1e-3, 1e-3);
+    let librating = Run {
+        initial: Initial::Relative(librating),
+        ..run
+    };
+    assert_extremes_match_a_dense_sample(&librating, span, &dop853);
+    let extremes = simulate_many(
+        &[librating],
+        span,
+        &dop853,
+        &threads(1, true),
+        &Control::new(),
+    )
+    .unwrap()
+    .extremes
+    .unwrap()[0];
+    for (name, e) in [("pitch", extremes.pitch), ("roll", extremes.roll)] {
+        let inside = |t: f64| t > 100.0 && t < 1400.0;
+        assert!(inside(e.t_min) || inside(e.t_max), "{name}: {e:?}");
+    }
+}
