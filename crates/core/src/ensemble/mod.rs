@@ -184,126 +184,93 @@ pub fn simulate_many(
         t_eval: Some(t.clone()),
         ..options.clone()
     };
-    let points = runs
-        .len()
-        .checked_mul(n)
-        .ok_or_else(|| too_large(runs.len(), n))?;
-    let mut y = filled(points, [f64::NAN; 12], runs.len(), n)?;
-    let mut relative = filled(points, nan_relative(), runs.len(), n)?;
-    let mut extension = filled(points, f64::NAN, runs.len(), n)?;
+    let count = runs.len();
+    let points = count.checked_mul(n).ok_or_else(|| too_large(count, n))?;
+    let mut result = Ensemble {
+        y: filled(points, [f64::NAN; 12], count, n)?,
+        relative: filled(points, nan_relative(), count, n)?,
+        extension: filled(points, f64::NAN, count, n)?,
+        t,
+        lengths: filled(count, 0, count, n)?,
+        t_final: filled(count, f64::NAN, count, n)?,
+        y_final: filled(count, [f64::NAN; 12], count, n)?,
+        relative_final: filled(count, nan_relative(), count, n)?,
+        status: filled(count, Ok(Status::Finished), count, n)?,
+        stats: filled(count, Stats::default(), count, n)?,
+        events: filled(count, Vec::new(), count, n)?,
+        extremes: if ensemble.extremes {
+            Some(filled(count, NAN_EXTREMES, count, n)?)
+        } else {
+            None
+        },
+    };
     let mut slots: Vec<Slot<'_>> = Vec::new();
     slots
-        .try_reserve_exact(runs.len())
-        .map_err(|_| too_large(runs.len(), n))?;
-    if n == 0 {
-        slots.extend(runs.iter().map(|_| Slot {
-            y: &mut [],
-            relative: &mut [],
-            extension: &mut [],
-        }));
-    } else {
-        slots.extend(
-            y.chunks_mut(n)
-                .zip(relative.chunks_mut(n))
-                .zip(extension.chunks_mut(n))
-                .map(|((y, relative), extension)| Slot {
-                    y,
-                    relative,
-                    extension,
-                }),
-        );
+        .try_reserve_exact(count)
+        .map_err(|_| too_large(count, n))?;
+    let Ensemble {
+        y,
+        relative,
+        extension,
+        lengths,
+        t_final,
+        y_final,
+        relative_final,
+        status,
+        stats,
+        events,
+        extremes,
+        ..
+    } = &mut result;
+    let mut y = y.chunks_mut(n.max(1));
+    let mut relative = relative.chunks_mut(n.max(1));
+    let mut extension = extension.chunks_mut(n.max(1));
+    let mut extremes = extremes.as_mut().map(|e| e.iter_mut());
+    for (((((((length, t_final), y_final), relative_final), status), stats), events), run) in
+        lengths
+            .iter_mut()
+            .zip(t_final.iter_mut())
+            .zip(y_final.iter_mut())
+            .zip(relative_final.iter_mut())
+            .zip(status.iter_mut())
+            .zip(stats.iter_mut())
+            .zip(events.iter_mut())
+            .zip(runs)
+    {
+        slots.push(Slot {
+            run,
+            y: y.next().unwrap_or_default(),
+            relative: relative.next().unwrap_or_default(),
+            extension: extension.next().unwrap_or_default(),
+            length,
+            t_final,
+            y_final,
+            relative_final,
+            status,
+            stats,
+            events,
+            extremes: extremes.as_mut().and_then(Iterator::next),
+        });
     }
-    let work = |(slot, run): (Slot<'_>, &Run)| {
-        one_run(run, slot, t_span, &run_options, ensemble.extremes, control)
-    };
-    let outcomes: Vec<Outcome> = run_all(slots, runs, ensemble.threads, work)?;
-
-    let mut result = Ensemble {
-        t,
-        lengths: Vec::new(),
-        y: Vec::new(),
-        relative: Vec::new(),
-        extension: Vec::new(),
-        t_final: Vec::new(),
-        y_final: Vec::new(),
-        relative_final: Vec::new(),
-        status: Vec::new(),
-        stats: Vec::new(),
-        events: Vec::new(),
-        extremes: None,
-    };
-    let count = runs.len();
-    let reserve_error = |_| too_large(count, n);
-    result
-        .lengths
-        .try_reserve_exact(count)
-        .map_err(reserve_error)?;
-    result
-        .t_final
-        .try_reserve_exact(count)
-        .map_err(reserve_error)?;
-    result
-        .y_final
-        .try_reserve_exact(count)
-        .map_err(reserve_error)?;
-    result
-        .relative_final
-        .try_reserve_exact(count)
-        .map_err(reserve_error)?;
-    result
-        .status
-        .try_reserve_exact(count)
-        .map_err(reserve_error)?;
-    result
-        .stats
-        .try_reserve_exact(count)
-        .map_err(reserve_error)?;
-    result
-        .events
-        .try_reserve_exact(count)
-        .map_err(reserve_error)?;
-    let mut all_extremes = Vec::new();
-    if ensemble.extremes {
-        all_extremes
-            .try_reserve_exact(count)
-            .map_err(reserve_error)?;
-    }
-    for outcome in outcomes {
-        result.lengths.push(outcome.length);
-        result.t_final.push(outcome.t_final);
-        result.y_final.push(outcome.y_final);
-        result.relative_final.push(outcome.relative_final);
-        result.status.push(outcome.status);
-        result.stats.push(outcome.stats);
-        result.events.push(outcome.events);
-        if ensemble.extremes {
-            all_extremes.push(outcome.extremes.unwrap_or(NAN_EXTREMES));
-        }
-    }
-    if ensemble.extremes {
-        result.extremes = Some(all_extremes);
-    }
-    (result.y, result.relative, result.extension) = (y, relative, extension);
+    let work = |slot: Slot<'_>| one_run(slot, t_span, &run_options, control);
+    run_all(slots, ensemble.threads, work)?;
     Ok(result)
 }
 
-/// One run's share of the output arrays.
+/// One run and its share of the results, written in place.
 struct Slot<'a> {
+    run: &'a Run,
     y: &'a mut [FlatState],
     relative: &'a mut [RelativeState],
     extension: &'a mut [f64],
-}
-
-/// What one run returns besides its output points.
-struct Outcome {
-    length: usize,
-    t_final: f64,
-    y_final: FlatState,
-    relative_final: RelativeState,
-    status: std::result::Result<Status, Error>,
-    stats: Stats,
-    events: Vec<TrajectoryEvent>,
-    extremes: Option<Extremes>,
+    length: &'a mut usize,
+    t_final: &'a mut f64,
+    y_final: &'a mut FlatState,
+    relative_final: &'a mut RelativeState,
+    status: &'a mut std::result::Result<Status, Error>,
+    stats: &'a mut Stats,
+    events: &'a mut Vec<TrajectoryEvent>,
+    extremes: Option<&'a mut Extremes>,
 }
 
 const NAN_EXTREME: Extreme = Extreme {
@@ -334,7 +301,8 @@ fn too_large(runs: usize, n: usize) -> Error {
     }
 }
 
-/// A vector of `len` copies of `value`, or an error if it cannot be allocated.
+/// A vector of `len` copies of `value`, or an error (for `runs` runs of `n` output times)
+/// if it cannot be allocated.
 fn filled<T: Clone>(len: usize, value: T, runs: usize, n: usize) -> Result<Vec<T>> {
     let mut v = Vec::new();
     v.try_reserve_exact(len).map_err(|_| too_large(runs, n))?;
@@ -342,16 +310,15 @@ fn filled<T: Clone>(len: usize, value: T, runs: usize, n: usize) -> Result<Vec<T
     Ok(v)
 }
 
-fn one_run(
-    run: &Run,
-    slot: Slot<'_>,
-    t_span: (f64, f64),
-    options: &SimulationOptions,
-    extremes: bool,
-    control: &Control,
-) -> Outcome {
+/// Simulates the slot's run and writes its results into the slot; a run refused keeps the
+/// slot's no-value markers and gets its error as status.
+fn one_run(slot: Slot<'_>, t_span: (f64, f64), options: &SimulationOptions, control: &Control) {
+    let run = slot.run;
     let mut interrupt = || control.is_interrupted();
-    let mut observer = extremes.then(|| ExtremesObserver::new(run.params));
+    let mut observer = slot
+        .extremes
+        .is_some()
+        .then(|| ExtremesObserver::new(run.params));
     let result = simulate_observed(
         &run.params,
         &run.initial,
@@ -361,82 +328,58 @@ fn one_run(
         &mut interrupt,
         observer.as_mut().map(|o| o as &mut dyn RunObserver),
     );
-    control.done.fetch_add(1, Ordering::Relaxed);
     match result {
         Ok(trajectory) => {
             let length = trajectory.t.len();
             slot.y[..length].copy_from_slice(&trajectory.y);
             slot.relative[..length].copy_from_slice(&trajectory.relative);
             slot.extension[..length].copy_from_slice(&trajectory.extension);
-            Outcome {
-                length,
-                t_final: trajectory.t_final,
-                y_final: trajectory.y_final,
-                relative_final: trajectory.relative_final,
-                status: Ok(trajectory.status),
-                stats: trajectory.stats,
-                events: trajectory.events,
-                extremes: observer.and_then(|o| o.extremes()),
+            *slot.length = length;
+            *slot.t_final = trajectory.t_final;
+            *slot.y_final = trajectory.y_final;
+            *slot.relative_final = trajectory.relative_final;
+            *slot.status = Ok(trajectory.status);
+            *slot.stats = trajectory.stats;
+            *slot.events = trajectory.events;
+            if let (Some(slot), Some(extremes)) =
+                (slot.extremes, observer.and_then(|o| o.extremes()))
+            {
+                *slot = extremes;
             }
         }
-        Err(error) => Outcome {
-            length: 0,
-            t_final: f64::NAN,
-            y_final: [f64::NAN; 12],
-            relative_final: nan_relative(),
-            status: Err(error),
-            stats: Stats::default(),
-            events: Vec::new(),
-            extremes: None,
-        },
+        Err(error) => *slot.status = Err(error),
     }
+    control.done.fetch_add(1, Ordering::Relaxed);
 }
 
-/// `work` on every (slot, run) pair, in run order, on a pool of `threads` threads (rayon's
-/// global pool for `None`).
+/// `work` on every slot, on a pool of `threads` threads (rayon's global pool for `None`).
 #[cfg(feature = "parallel")]
-fn run_all<'a, F>(
-    slots: Vec<Slot<'a>>,
-    runs: &[Run],
-    threads: Option<usize>,
-    work: F,
-) -> Result<Vec<Outcome>>
+fn run_all<'a, F>(slots: Vec<Slot<'a>>, threads: Option<usize>, work: F) -> Result<()>
 where
-    F: Fn((Slot<'a>, &Run)) -> Outcome + Sync + Send,
+    F: Fn(Slot<'a>) + Sync + Send,
 {
     use rayon::prelude::*;
-    let all = || {
-        slots
-            .into_par_iter()
-            .zip(runs.par_iter())
-            .map(&work)
-            .collect()
-    };
+    let all = || slots.into_par_iter().for_each(&work);
     match threads {
-        None => Ok(all()),
-        Some(threads) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| Error::InvalidSetting {
-                    name: "threads",
-                    rule: format!("a pool of {threads} threads could not be started: {e}"),
-                })?;
-            Ok(pool.install(all))
-        }
+        None => all(),
+        Some(threads) => rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error::InvalidSetting {
+                name: "threads",
+                rule: format!("a pool of {threads} threads could not be started: {e}"),
+            })?
+            .install(all),
     }
+    Ok(())
 }
 
-/// `work` on every (slot, run) pair, in run order, on the calling thread.
+/// `work` on every slot, in run order, on the calling thread.
 #[cfg(not(feature = "parallel"))]
-fn run_all<'a, F>(
-    slots: Vec<Slot<'a>>,
-    runs: &[Run],
-    _threads: Option<usize>,
-    work: F,
-) -> Result<Vec<Outcome>>
+fn run_all<'a, F>(slots: Vec<Slot<'a>>, _threads: Option<usize>, work: F) -> Result<()>
 where
-    F: Fn((Slot<'a>, &Run)) -> Outcome,
+    F: Fn(Slot<'a>),
 {
-    Ok(slots.into_iter().zip(runs).map(work).collect())
+    slots.into_iter().for_each(work);
+    Ok(())
 }
