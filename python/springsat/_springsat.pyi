@@ -1,7 +1,7 @@
 """Typing stubs of the native module springsat._springsat (import springsat instead)."""
 
-from collections.abc import Sequence
-from typing import Literal, final
+from collections.abc import Callable, Sequence
+from typing import Any, Literal, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -22,6 +22,7 @@ __all__ = [
     "SpringsatError",
     "Stability",
     "__version__",
+    "_simulate_chunk",
     "along_track",
     "angular_momentum",
     "dissipation_rate",
@@ -95,7 +96,6 @@ def to_rotating(y: ArrayLike, omega: float, t: ArrayLike = 0.0) -> _FloatArray: 
 def to_inertial(y: ArrayLike, omega: float, t: ArrayLike = 0.0) -> _FloatArray: ...
 def to_relative(params: Params, y: ArrayLike) -> _FloatArray: ...
 def from_relative(params: Params, relative: ArrayLike) -> _FloatArray: ...
-
 @final
 class RelativeState:
     def __new__(cls, array: ArrayLike) -> RelativeState: ...
@@ -182,7 +182,79 @@ def simulate(
     reference: Equilibrium | None = None,
     order: int | None = None,
 ) -> Solution: ...
+def _simulate_chunk(
+    params: Sequence[Params],
+    y0: ArrayLike | Sequence[RelativeState],
+    t_span: tuple[float, float],
+    *,
+    t_eval: ArrayLike | None = None,
+    extremes: bool = False,
+    workers: int | None = None,
+    progress: Callable[[int, int], object] | None = None,
+    reference: Equilibrium | Sequence[Equilibrium] | None = None,
+    method: Literal["dopri5", "dop853", "rk4", "stormer"] = "dopri5",
+    rtol: float = 1e-9,
+    atol: float | ArrayLike | None = None,
+    dt: float | None = None,
+    model: Literal["relative", "inertial", "rotating", "deviation"] = "relative",
+    frame: Literal["inertial", "rotating"] = "inertial",
+    omega: float | None = None,
+    first_step: float | None = None,
+    max_step: float | None = None,
+    max_steps: int | None = None,
+    events: Sequence[str] | None = None,
+    order: int | None = None,
+) -> dict[str, Any]:
+    """Run one chunk of an ensemble: the engine of ``springsat.simulate_many``.
 
+    Parameters
+    ----------
+    params : sequence of Params
+        One parameter set for every run, or one per run (N).
+    y0 : array_like of shape (N, 12), or sequence of N RelativeState
+        The initial states [r1, r2, v1, v2] (m, m/s) in `frame`, or relative states.
+    t_span : (float, float)
+        The span shared by every run, s.
+    t_eval : array_like of shape (n,), optional
+        Output times shared by every run, s. None keeps no trajectory: only each run's
+        last state, statistics, events and extremes.
+    extremes : bool
+        Whether to return each run's least and greatest separation (m), extension (m),
+        pitch and roll (rad) over every step's interpolant, with their times (s).
+    workers : int, optional
+        Threads of the pool (at least 1); None uses every core.
+    progress : callable, optional
+        Called as ``progress(done, total)`` (runs) from the calling thread, at most every
+        0.1 s and once at the end.
+    reference : Equilibrium or sequence of N Equilibrium, optional
+        With ``model="deviation"``: the stationary motion of every run, or of each.
+    method, rtol, atol, dt, model, frame, omega, first_step, max_step, max_steps, events, order
+        As in ``simulate``, shared by every run.
+
+    Returns
+    -------
+    dict
+        ``"t"`` (n,); ``"y"``, ``"relative"`` (N, 12, n), NaN after a run's last point,
+        None without t_eval; ``"separation"``, ``"extension"``, ``"pitch"``, ``"roll"``
+        (N, n), NaN-padded, None without t_eval; ``"length"`` (N,) int64; ``"t_final"``
+        (N,) s, ``"y_final"`` (N, 12) in the output frame, ``"relative_final"`` (N, 12):
+        the last state each run reached (NaN for a refused run); ``"status"`` (N,) int64
+        (0 end reached, 1 terminal event, -1 failed or refused); ``"message"`` (list of
+        str); ``"nfev"``, ``"naccepted"``, ``"nrejected"`` (N,) int64; ``"events"`` (per
+        run, a list of (name, t, y (12,), relative (12,))); ``"first_event_t"`` (event name
+        -> (N,) s, NaN where it did not occur); ``"extremes"`` (quantity -> (N, 4) columns
+        min, t_min, max, t_max) or None.
+
+    Raises
+    ------
+    SpringsatError
+        Shared settings that break a rule, N that differs between params, y0 and
+        reference, workers < 1 (a run whose own input breaks a rule gets status -1).
+    TypeError
+        params, y0 or reference of the wrong type.
+    KeyboardInterrupt
+        On Ctrl-C, after every run has stopped.
+    """
 @final
 class Equilibrium:
     @property

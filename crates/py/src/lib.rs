@@ -6,6 +6,7 @@
 //! place, [`errors`]. No numerics live here.
 
 pub mod arrays;
+pub mod ensemble;
 pub mod equilibria;
 pub mod errors;
 pub mod frames;
@@ -22,6 +23,8 @@ use pyo3::prelude::*;
 pub mod _springsat {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::ensemble::simulate_chunk;
     #[pymodule_export]
     use crate::equilibria::{
         PyEquilibrium, PyRadialRoot, PyRadialThreshold, PyStability, along_track, orbit_normal,
