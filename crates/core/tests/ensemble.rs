@@ -105,7 +105,12 @@ fn assert_run_is(ensemble: &Ensemble, i: usize, serial: &Trajectory) {
         "run {i}"
     );
     assert_eq!(ensemble.status[i], Ok(serial.status.clone()), "run {i}");
-    assert_eq!(ensemble.stats[i], serial.stats, "run {i}");
+    // Extremes make every step build its interpolant: Dop853's costs three evaluations.
+    let cost = |s: &springsat::ode::Stats| (s.accepted_steps, s.rejected_steps);
+    assert_eq!(cost(&ensemble.stats[i]), cost(&serial.stats), "run {i}");
+    if ensemble.extremes.is_none() {
+        assert_eq!(ensemble.stats[i], serial.stats, "run {i}");
+    }
     assert_eq!(ensemble.events[i], serial.events, "run {i}");
 }
 
@@ -146,10 +151,10 @@ fn every_run_is_its_serial_simulation_bit_for_bit_whatever_the_threads() {
             ..SimulationOptions::default()
         };
         let serial: Vec<Trajectory> = runs.iter().map(|r| serial(r, span, &options)).collect();
-        for count in [1, 2] {
+        for (count, extremes) in [(1, false), (2, false), (2, true)] {
             let control = Control::new();
             let ensemble =
-                simulate_many(&runs, span, &options, &threads(count, false), &control).unwrap();
+                simulate_many(&runs, span, &options, &threads(count, extremes), &control).unwrap();
             assert_eq!(ensemble.runs(), runs.len());
             assert_eq!(control.done(), runs.len());
             for (i, s) in serial.iter().enumerate() {

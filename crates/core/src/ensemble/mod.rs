@@ -72,8 +72,8 @@ pub struct EnsembleOptions {
 }
 
 /// The shared control of a running ensemble, for other threads: an interrupt seen by every
-/// run (each asks about every 64 steps, and a run not yet started stops at its start), and
-/// a counter of runs done.
+/// run (each asks about every 64 steps, as [`crate::simulate_with_interrupt`] does), and a
+/// counter of runs done.
 #[derive(Debug, Default)]
 pub struct Control {
     interrupted: AtomicBool,
