@@ -243,6 +243,8 @@ def test_inputs_that_break_a_rule_are_named() -> None:
         native._simulate_chunk([P], y0[:, :6], (0.0, 10.0))
     with pytest.raises(ss.SpringsatError, match="t_eval"):
         native._simulate_chunk([P], y0, (0.0, 10.0), t_eval=[0.0, 20.0])
+    with pytest.raises(TypeError, match="progress"):
+        native._simulate_chunk([P], y0, (0.0, 10.0), progress=3)
     with pytest.raises(TypeError, match="params"):
         native._simulate_chunk([P, "not params", P], y0, (0.0, 10.0))
 

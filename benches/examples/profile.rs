@@ -2,11 +2,11 @@
 //! `valgrind --tool=callgrind target/release/examples/profile rk4 springsat` counts the
 //! instructions of 1000 steps, repeatably on a busy machine.
 //!
-//! Arguments: `rk4 | dopri5 | dop853`, then `springsat | ode_solvers`, then repetitions.
+//! Arguments: `rk4 | dopri5 | dop853 | stormer` (order 10, springsat only), then `springsat | ode_solvers`, then repetitions.
 
 use ode_solvers::{OutputType, SVector};
 use springsat::model::Inertial;
-use springsat::ode::{Dop853, Dopri5, Integrator, Output, Rk4};
+use springsat::ode::{Dop853, Dopri5, Integrator, Output, Rk4, Stormer};
 use springsat_benches::{ForOdeSolvers, Problem, VARIANTS};
 
 fn main() {
@@ -19,7 +19,7 @@ fn main() {
     let y0 = problem.inertial_start();
     let start = SVector::<f64, 12>::from_column_slice(&y0);
     let (rtol, atol) = (1e-10, 1e-6);
-    let span = if method == "rk4" {
+    let span = if method == "rk4" || method == "stormer" {
         1000.0
     } else {
         problem.span / 10.0
@@ -43,6 +43,13 @@ fn main() {
             }
             ("dop853", "springsat") => {
                 Dop853::with_tolerances(rtol, atol)
+                    .solve(&model, (0.0, span), y0, &Output::Steps, &[])
+                    .unwrap()
+                    .stats
+                    .accepted_steps
+            }
+            ("stormer", "springsat") => {
+                Stormer::new(1.0, 10)
                     .solve(&model, (0.0, span), y0, &Output::Steps, &[])
                     .unwrap()
                     .stats

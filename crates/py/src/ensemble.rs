@@ -142,6 +142,14 @@ pub fn simulate_chunk(
             formulation,
         })
         .collect();
+    if let Some(callback) = &progress
+        && !callback.is_callable()
+    {
+        return Err(PyTypeError::new_err(format!(
+            "`progress` must be a callable progress(done, total) or None; got {}",
+            callback.get_type().name()?
+        )));
+    }
     let ensemble_options = EnsembleOptions { threads, extremes };
     let progress = progress.map(Bound::unbind);
 
