@@ -164,6 +164,14 @@ pub struct Stability {
     pub orbit_eigenvalues: [Complex<f64>; 4],
     /// The largest real part among [`Stability::modes`], 1/s: the growth rate when unstable.
     pub growth_rate: f64,
+    /// The slowest decay rate among the damped modes, 1/s (positive): the least `-Re lambda`
+    /// over the modes of class [`ModeClass::Damped`], so a perturbation of the damped modes
+    /// dies out as `exp(-decay_rate t)` at the slowest; `0.0` when no mode is damped.
+    pub decay_rate: f64,
+    /// The number of modes that are neither growing nor damped ([`ModeClass::Neutral`],
+    /// eigenvalues counted one by one), the orbit's own neutral modes excluded: 8 for a
+    /// spectrally stable motion without friction.
+    pub n_neutral: usize,
     /// The largest of the modes' [`Mode::tolerance`], 1/s: a first-order bound on the
     /// rounding error of every mode's eigenvalue (module documentation).
     pub tolerance: f64,
@@ -602,6 +610,16 @@ pub fn stability(params: &Params, eq: &Equilibrium) -> Result<Stability> {
         .iter()
         .map(|m| m.eigenvalue.re)
         .fold(f64::NEG_INFINITY, f64::max);
+    let decay_rate = modes
+        .iter()
+        .filter(|m| m.class == ModeClass::Damped)
+        .map(|m| -m.eigenvalue.re)
+        .reduce(f64::min)
+        .unwrap_or(0.0);
+    let n_neutral = modes
+        .iter()
+        .filter(|m| m.class == ModeClass::Neutral)
+        .count();
     let tolerance = modes.iter().map(|m| m.tolerance).fold(0.0, f64::max);
     let stable = modes.iter().all(|m| m.class != ModeClass::Growing);
     Ok(Stability {
@@ -614,6 +632,8 @@ pub fn stability(params: &Params, eq: &Equilibrium) -> Result<Stability> {
             Complex::new(0.0, -w),
         ],
         growth_rate,
+        decay_rate,
+        n_neutral,
         tolerance,
         stable,
         verdict: if stable {

@@ -198,8 +198,10 @@ impl PyRadialThreshold {
 /// Attributes: eigenvalues, all 12, complex128 array, 1/s (the motion goes as exp(lambda t));
 /// modes, the 8 eigenvalues left without the orbit's neutral ones, largest real part first;
 /// mode_classes, "growing", "neutral" or "damped" for each; growth_rate, the largest real
-/// part of a mode, 1/s; tolerance on real parts, 1/s; stable (no growing mode); verdict,
-/// "unstable" or "spectrally stable".
+/// part of a mode, 1/s; decay_rate, the slowest decay rate among the damped modes (the least
+/// -Re lambda), 1/s, positive, 0.0 when no mode is damped; n_neutral, the number of modes
+/// neither growing nor damped (of the 8; 8 for a stable motion without friction); tolerance
+/// on real parts, 1/s; stable (no growing mode); verdict, "unstable" or "spectrally stable".
 #[pyclass(frozen, module = "springsat", name = "Stability")]
 pub struct PyStability {
     #[pyo3(get)]
@@ -210,6 +212,10 @@ pub struct PyStability {
     mode_classes: Vec<&'static str>,
     #[pyo3(get)]
     growth_rate: f64,
+    #[pyo3(get)]
+    decay_rate: f64,
+    #[pyo3(get)]
+    n_neutral: usize,
     #[pyo3(get)]
     tolerance: f64,
     #[pyo3(get)]
@@ -222,8 +228,8 @@ pub struct PyStability {
 impl PyStability {
     fn __repr__(&self) -> String {
         format!(
-            "Stability(verdict={:?}, growth_rate={:?}, tolerance={:?})",
-            self.verdict, self.growth_rate, self.tolerance
+            "Stability(verdict={:?}, growth_rate={:?}, decay_rate={:?}, tolerance={:?})",
+            self.verdict, self.growth_rate, self.decay_rate, self.tolerance
         )
     }
 }
@@ -347,6 +353,8 @@ pub fn stability(
             })
             .collect(),
         growth_rate: s.growth_rate,
+        decay_rate: s.decay_rate,
+        n_neutral: s.n_neutral,
         tolerance: s.tolerance,
         stable: s.stable,
         verdict: match s.verdict {
