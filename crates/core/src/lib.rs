@@ -17,6 +17,8 @@
 //!   real root of the radial quartic with its classification, the radial family's threshold.
 //! - [`stability`](mod@stability): the analytic Jacobian of the rotating-frame equations, its eigenvalues with
 //!   the orbit's own neutral modes removed, and a verdict.
+//! - [`maps`]: one family's equilibrium and stability over many cells (parameters and the
+//!   family's coordinate), in parallel.
 //! - [`simulate`](mod@simulate): one call from an initial state to a trajectory, in the relative
 //!   formulation by default.
 //! - [`error`]: the one error type of the crate.
@@ -24,6 +26,7 @@
 pub mod equilibria;
 pub mod error;
 pub mod frames;
+pub mod maps;
 pub mod model;
 pub mod ode;
 pub mod params;
