@@ -10,6 +10,7 @@ pub mod equilibria;
 pub mod errors;
 pub mod frames;
 pub mod invariants;
+pub mod maps;
 pub mod params;
 pub mod relative;
 pub mod simulate;
@@ -36,6 +37,8 @@ pub mod _springsat {
     use crate::frames::{from_relative, to_inertial, to_relative, to_rotating};
     #[pymodule_export]
     use crate::invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};
+    #[pymodule_export]
+    use crate::maps::stability_cells_py;
     #[pymodule_export]
     use crate::params::PyParams;
     #[pymodule_export]
