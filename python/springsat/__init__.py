@@ -49,6 +49,7 @@ from springsat._springsat import (
     to_relative,
     to_rotating,
 )
+from springsat._maps import StabilityMap, stability_map
 
 __all__ = [
     "Equilibrium",
@@ -65,6 +66,7 @@ __all__ = [
     "Solution",
     "SpringsatError",
     "Stability",
+    "StabilityMap",
     "__version__",
     "along_track",
     "angular_momentum",
@@ -78,6 +80,7 @@ __all__ = [
     "radial_threshold",
     "simulate",
     "stability",
+    "stability_map",
     "to_inertial",
     "to_relative",
     "to_rotating",
