@@ -36,6 +36,18 @@ def test_main_job_writes_the_plot(tmp_path: pathlib.Path) -> None:
     png = tmp_path / "springsat-motion.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert png.stat().st_size > 20_000
+    # The stability map's figure beside it, and its summary.
+    assert "Stability map of S3" in text
+    figure = tmp_path / main.MAP_PNG
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert figure.stat().st_size > 20_000
+
+
+def test_no_plot_writes_no_figure(tmp_path: pathlib.Path) -> None:
+    out = run("--no-plot", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert "Stability map of S3" in out.stdout
+    assert not list(tmp_path.iterdir())
 
 
 def test_table_json(tmp_path: pathlib.Path) -> None:

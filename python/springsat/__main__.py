@@ -1,11 +1,14 @@
 """``python -m springsat``: the main job on the paper's example.
 
 python -m springsat                 paper's table, the three stationary motions with
-                                    their stability, the radial threshold, and a
+                                    their stability, the radial threshold, a
                                     simulation from a perturbed radial equilibrium
-                                    plotted to springsat-motion.png
-python -m springsat --plot FILE     the same, the plot written to FILE (PNG)
-python -m springsat --no-plot       the same without the simulation's plot
+                                    plotted to springsat-motion.png, and a map of the
+                                    radial family's stability over k and r1 plotted to
+                                    springsat-stability-map.png beside it
+python -m springsat --plot FILE     the same, the simulation's plot written to FILE (PNG),
+                                    the map's beside it
+python -m springsat --no-plot       the same without the plots
 python -m springsat table [--json]  the paper's table only (text or JSON)
 """
 
@@ -14,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import pathlib
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -153,6 +157,49 @@ def simulation(p: ss.Params, eq: ss.Equilibrium, plot: str | None) -> None:
         print(f"  no plot: {error}")
 
 
+#: The stability map's file name, written beside the simulation's plot.
+MAP_PNG = "springsat-stability-map.png"
+#: The map's friction, kg/s: enough to damp every mode of the separation but the roll.
+MAP_MU = 1e-3
+
+
+def stability_map(p: ss.Params, plot: str | None) -> None:
+    """The radial family over k and r1 (12 x 6 cells) with friction, and its figure."""
+    k = np.logspace(-5.5, -1.0, 12)
+    r1 = np.linspace(6.6e6, 4.2e7, 6)
+    m = ss.stability_map(p.replace(mu=MAP_MU), "radial", k=k[:, None], at=r1)
+    rates = m.decay_rate[m.exists]
+    print(
+        f"\nStability map of S3 over k = {k[0]:.1e} .. {k[-1]:.1e} kg/s^2 and"
+        f" r1 = {r1[0]:.2e} .. {r1[-1]:.2e} m ({m.exists.size} cells), mu = {MAP_MU:g} kg/s:"
+    )
+    statuses = ", ".join(
+        f"{name} {count}" for name, count in zip(*np.unique(m.status, return_counts=True))
+    )
+    print(
+        f"  cells by status: {statuses}; {int(m.stable.sum())} spectrally stable;"
+        f" slowest decay rates {rates.min():.2e} .. {rates.max():.2e} 1/s"
+    )
+    if plot is None:
+        return
+    try:
+        from springsat import plot as ssplot
+
+        fig = ssplot.stability_map(
+            m,
+            "decay_rate",
+            title=(
+                f"Radial stationary motion S3 with friction mu = {MAP_MU:g} kg/s\n"
+                f"slowest decay rate of its damped modes (l = {p.l:g} m, m1 = m2 = {p.m1:g} kg)"
+            ),
+        )
+        path = pathlib.Path(plot).with_name(MAP_PNG)
+        fig.savefig(path, dpi=110)
+        print(f"  plot written to {path}")
+    except ImportError as error:
+        print(f"  no plot: {error}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m springsat", description="springsat's main job on the paper's example"
@@ -178,6 +225,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         radial = stationary_motions(p)
         threshold(p)
         simulation(p, radial, None if args.no_plot else args.plot)
+        stability_map(p, None if args.no_plot else args.plot)
     except ss.SpringsatError as error:
         print(f"springsat: {error}", file=sys.stderr)
         return 1

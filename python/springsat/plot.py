@@ -144,3 +144,210 @@ def _length_unit(values: NDArray[np.float64]) -> tuple[float, str]:
         if span >= scale:
             return scale, prefix
     return 1e-9, "n"
+
+
+# ---------------------------------------------------------------------------------------------
+# Stability maps
+# ---------------------------------------------------------------------------------------------
+
+__all__ += ["stability_map"]
+
+if TYPE_CHECKING:
+    from springsat._maps import StabilityMap
+
+
+def _cell_edges(centres: NDArray[np.float64], log: bool) -> NDArray[np.float64]:
+    """Edges between and around cell centres (midpoints; geometric on a log axis)."""
+    values = np.log10(centres) if log else np.asarray(centres, dtype=float)
+    if len(values) == 1:
+        half = 0.5 if log else max(abs(float(values[0])) * 0.05, 0.5)
+        edges = np.array([values[0] - half, values[0] + half])
+    else:
+        middle = 0.5 * (values[1:] + values[:-1])
+        edges = np.concatenate(
+            [[2 * values[0] - middle[0]], middle, [2 * values[-1] - middle[-1]]]
+        )
+    return np.asarray(10.0**edges if log else edges)
+
+
+def _is_log_axis(values: NDArray[np.float64]) -> bool:
+    """A positive, monotonic axis spanning more than a factor 30 is drawn logarithmic."""
+    v = np.asarray(values, dtype=float)
+    return bool(len(v) > 1 and np.all(v > 0) and v.max() / v.min() > 30.0)
+
+
+def stability_map(
+    m: StabilityMap,
+    quantity: str = "auto",
+    *,
+    title: str | None = None,
+    threshold: bool = True,
+    neutral: bool = True,
+    ax: Any = None,
+) -> Any:
+    """A heat map of a two-dimensional :class:`springsat.StabilityMap`.
+
+    Parameters
+    ----------
+    m : StabilityMap
+        A map whose two axes each have a coordinate varying along it alone (``at`` or a grid
+        key, :meth:`StabilityMap.dims`); an axis without one is drawn by cell index.
+    quantity : {"auto", "decay_rate", "growth_rate"}
+        The colour, on a logarithmic scale, 1/s: ``decay_rate`` (the slowest damping of a
+        mode; "auto" picks it when any cell has a damped mode) or ``growth_rate`` (where
+        positive). Cells where the rate is not positive are grey; cells where the motion
+        does not exist are light grey.
+    title : str, optional
+        The axes' title.
+    threshold : bool
+        For a radial map over ``k`` and ``at`` (r1) with no other key varying, draw the
+        family's existence threshold k*(r1) from :func:`springsat.radial_threshold`.
+    neutral : bool
+        Mark the cells whose number of neutral modes (``n_neutral``) differs from the map's
+        most common one, a marker per value.
+    ax : matplotlib Axes, optional
+        Where to draw; a new Figure otherwise.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on. The boundary between stable and unstable cells, when the map
+        has both, is a solid black contour.
+    """
+    plt = _pyplot()
+    from matplotlib.colors import LogNorm
+
+    import springsat as ss
+
+    if len(m.shape) != 2:
+        raise ss.InvalidSettingError(
+            f"invalid setting `m`: plot.stability_map draws a 2-d map; this one has shape {m.shape}"
+        )
+    if quantity == "auto":
+        quantity = "decay_rate" if np.nanmax(np.append(m.decay_rate, 0.0)) > 0 else "growth_rate"
+    if quantity not in ("decay_rate", "growth_rate"):
+        raise ss.InvalidSettingError(
+            f"invalid setting `quantity`: must be 'auto', 'decay_rate' or 'growth_rate';"
+            f" got {quantity!r}"
+        )
+    dims = m.dims()
+    axes_values: list[NDArray[np.float64]] = []
+    labels: list[str] = []
+    for axis, name in enumerate(dims):
+        if name in m.inputs:
+            axes_values.append(np.asarray(m.inputs[name]).reshape(-1))
+            if name == "at":
+                from springsat._maps import FAMILIES
+
+                coordinate, units, _ = FAMILIES[m.family]
+                labels.append(f"{coordinate} ({units})")
+            else:
+                from springsat._maps import PARAM_UNITS
+
+                labels.append(f"{name} ({PARAM_UNITS[name]})")
+        else:
+            axes_values.append(np.arange(m.shape[axis], dtype=float))
+            labels.append(f"cell index along axis {axis}")
+    # Rows of the map go up the y axis, its columns along the x axis.
+    y_values, x_values = axes_values
+    y_log, x_log = _is_log_axis(y_values), _is_log_axis(x_values)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8.0, 5.5), constrained_layout=True)
+    else:
+        fig = ax.figure
+    values = np.asarray(getattr(m, quantity), dtype=float)
+    positive = m.exists & (values > 0)
+    rate = np.ma.masked_where(~positive, values)
+    ax.set_facecolor("white")
+    x_edges, y_edges = _cell_edges(x_values, x_log), _cell_edges(y_values, y_log)
+    # Light grey where the motion does not exist; white where the rate is not positive.
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    handles: list[Any] = []
+    if not m.exists.all():
+        ax.pcolormesh(
+            x_edges,
+            y_edges,
+            np.ma.masked_where(m.exists, np.ones(m.shape)),
+            cmap=ListedColormap(["0.82"]),
+        )
+        handles.append(Patch(facecolor="0.82", label="no stationary motion"))
+    if (m.exists & ~positive).any():
+        handles.append(
+            Patch(facecolor="white", edgecolor="0.5", label=f"{quantity.replace('_', ' ')} <= 0")
+        )
+    if positive.any():
+        mesh = ax.pcolormesh(
+            x_edges,
+            y_edges,
+            rate,
+            cmap="viridis",
+            norm=LogNorm(vmin=float(rate.min()), vmax=float(rate.max())),
+        )
+        name = "slowest decay rate" if quantity == "decay_rate" else "growth rate"
+        fig.colorbar(mesh, ax=ax, label=f"{name} (1/s)")
+    existing = m.stable[m.exists]
+    if existing.any() and not existing.all():
+        ax.contour(
+            x_values,
+            y_values,
+            np.where(m.exists, m.stable, np.nan).astype(float),
+            levels=[0.5],
+            colors="black",
+            linewidths=1.5,
+        )
+    if (
+        threshold
+        and m.family == "radial"
+        and dims[0] == "k"
+        and dims[1] == "at"
+        and all(v.size == 1 for key, v in m.inputs.items() if key not in ("k", "at"))
+    ):
+        base = m.params.replace(
+            **{key: float(v.reshape(-1)[0]) for key, v in m.inputs.items() if key not in ("k", "at")}
+        )
+        r1 = (
+            np.geomspace(x_edges[0], x_edges[-1], 200)
+            if x_log
+            else np.linspace(x_edges[0], x_edges[-1], 200)
+        )
+        k_star = []
+        for r in r1:
+            try:
+                k_star.append(ss.radial_threshold(base, r1=float(r)).k)
+            except ss.SpringsatError:
+                k_star.append(np.nan)
+        (line,) = ax.plot(r1, k_star, color="tab:red", linewidth=2.0, label="threshold k*(r1)")
+        handles.append(line)
+    if neutral:
+        counts = m.n_neutral[m.exists]
+        if counts.size and len(np.unique(counts)) > 1:
+            usual = np.bincount(counts).argmax()
+            markers = iter(("x", "+", "o", "s", "^", "v", "D", "*", "."))
+            for value in np.unique(counts):
+                if value == usual:
+                    continue
+                rows, cols = np.nonzero(m.exists & (m.n_neutral == value))
+                (points,) = ax.plot(
+                    x_values[cols],
+                    y_values[rows],
+                    linestyle="none",
+                    marker=next(markers, "."),
+                    color="white",
+                    markeredgecolor="black",
+                    markersize=6,
+                    label=f"n_neutral = {value} (elsewhere {usual})",
+                )
+                handles.append(points)
+    if handles:
+        ax.legend(handles=handles, loc="upper right", fontsize="small", framealpha=0.9)
+    ax.set_xscale("log" if x_log else "linear")
+    ax.set_yscale("log" if y_log else "linear")
+    ax.set_xlim(x_edges[0], x_edges[-1])
+    ax.set_ylim(y_edges[0], y_edges[-1])
+    ax.set_xlabel(labels[1])
+    ax.set_ylabel(labels[0])
+    if title:
+        ax.set_title(title)
+    return fig
