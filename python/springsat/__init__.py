@@ -17,6 +17,7 @@ Example::
     ss.energy(p, y)   # y of shape (12,) or (n, 12)
 """
 
+from springsat._maps import StabilityMap, stability_map
 from springsat._springsat import (
     Equilibrium,
     InvalidParameterError,
@@ -49,7 +50,6 @@ from springsat._springsat import (
     to_relative,
     to_rotating,
 )
-from springsat._maps import StabilityMap, stability_map
 
 __all__ = [
     "Equilibrium",

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 
@@ -197,10 +197,10 @@ class StabilityMap:
             squeezed = aligned.reshape([aligned.shape[a] for a in axes])
             if key == "at":
                 name, units, meaning = FAMILIES[self.family]
-                attrs = {"units": units, "long_name": f"{name}: {meaning}"}
+                labels = {"units": units, "long_name": f"{name}: {meaning}"}
             else:
-                attrs = {"units": PARAM_UNITS[key], "long_name": f"Params.{key}"}
-            coords[key] = (tuple(dims[a] for a in axes), squeezed, attrs)
+                labels = {"units": PARAM_UNITS[key], "long_name": f"Params.{key}"}
+            coords[key] = (tuple(dims[a] for a in axes), squeezed, labels)
         data: dict[str, Any] = {}
         for name, (units, meaning) in QUANTITIES.items():
             data[name] = (dims, getattr(self, name), {"units": units, "long_name": meaning})
@@ -218,8 +218,8 @@ class StabilityMap:
             "family": self.family,
             "at": f"{self.coordinate} ({FAMILIES[self.family][1]}): {FAMILIES[self.family][2]}",
         }
-        for key, value in self.params.as_dict().items():
-            attrs[f"params_{key}"] = value
+        for field, number in self.params.as_dict().items():
+            attrs[f"params_{field}"] = number
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def __repr__(self) -> str:
@@ -321,22 +321,24 @@ def stability_map(
     for key, value in grid.items():
         inputs[key] = _real_array(value, key)
     shape: tuple[int, ...] = ()
+    seen: list[str] = []
     for key, value in inputs.items():
         try:
             shape = np.broadcast_shapes(shape, value.shape)
         except ValueError:
-            before = ", ".join(f"{k} {v.shape}" for k, v in inputs.items() if k != key)
+            before = ", ".join(f"{k} {inputs[k].shape}" for k in seen)
             raise InvalidSettingError(
                 f"invalid setting `{key}`: its shape {value.shape} does not broadcast with"
-                f" the other keys ({before})"
+                f" the keys before it ({before})"
             ) from None
+        seen.append(key)
     at_values = np.broadcast_to(inputs["at"], shape)
     bad = np.argwhere(~(np.isfinite(at_values) & (at_values > 0.0)))
     if len(bad):
         index = tuple(int(i) for i in bad[0])
         name = FAMILIES[family][0]
         raise InvalidParameterError(
-            f"invalid parameter `at` ({name}) = {at_values[index]!r} at index {index}:"
+            f"invalid parameter `at` ({name}) = {float(at_values[index])!r} at index {index}:"
             " must be a positive finite number"
         )
     # One Params per distinct cell of the grid's keys (without `at`), then broadcast.
@@ -352,7 +354,8 @@ def stability_map(
             full = (0,) * (len(shape) - len(grid_shape)) + index
             raise type(error)(f"{error} (grid key `{key}` at index {full})") from None
     params_list = np.broadcast_to(cell_params, shape).ravel().tolist()
-    cells = _stability_cells(params_list, family, at_values.ravel(), workers=workers)
+    name = cast('Literal["radial", "along_track", "orbit_normal"]', family)
+    cells = _stability_cells(params_list, name, at_values.ravel(), workers=workers)
     return StabilityMap(family, params, inputs, shape, cells)
 
 
@@ -362,4 +365,3 @@ def _valid(params: Params, key: str, value: float) -> bool:
     except SpringsatError:
         return False
     return True
-

@@ -22,6 +22,7 @@ __all__ = [
     "SpringsatError",
     "Stability",
     "__version__",
+    "_stability_cells",
     "along_track",
     "angular_momentum",
     "dissipation_rate",

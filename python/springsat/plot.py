@@ -164,9 +164,7 @@ def _cell_edges(centres: NDArray[np.float64], log: bool) -> NDArray[np.float64]:
         edges = np.array([values[0] - half, values[0] + half])
     else:
         middle = 0.5 * (values[1:] + values[:-1])
-        edges = np.concatenate(
-            [[2 * values[0] - middle[0]], middle, [2 * values[-1] - middle[-1]]]
-        )
+        edges = np.concatenate([[2 * values[0] - middle[0]], middle, [2 * values[-1] - middle[-1]]])
     return np.asarray(10.0**edges if log else edges)
 
 
@@ -193,9 +191,10 @@ def stability_map(
         A map whose two axes each have a coordinate varying along it alone (``at`` or a grid
         key, :meth:`StabilityMap.dims`); an axis without one is drawn by cell index.
     quantity : {"auto", "decay_rate", "growth_rate"}
-        The colour, on a logarithmic scale, 1/s: ``decay_rate`` (the slowest damping of a
-        mode; "auto" picks it when any cell has a damped mode) or ``growth_rate`` (where
-        positive). Cells where the rate is not positive are grey; cells where the motion
+        The colour, on a logarithmic scale, 1/s: ``growth_rate`` of the unstable cells
+        (the stable ones white), or ``decay_rate`` (the slowest damping among the damped
+        modes; the cells without one white). "auto" picks the growth rate when a cell is
+        unstable, else the decay rate when a cell has a damped mode. Cells where the motion
         does not exist are light grey.
     title : str, optional
         The axes' title.
@@ -224,7 +223,9 @@ def stability_map(
             f"invalid setting `m`: plot.stability_map draws a 2-d map; this one has shape {m.shape}"
         )
     if quantity == "auto":
-        quantity = "decay_rate" if np.nanmax(np.append(m.decay_rate, 0.0)) > 0 else "growth_rate"
+        unstable = (m.exists & ~m.stable).any()
+        damped = (m.exists & (np.nan_to_num(m.decay_rate) > 0)).any()
+        quantity = "decay_rate" if damped and not unstable else "growth_rate"
     if quantity not in ("decay_rate", "growth_rate"):
         raise ss.InvalidSettingError(
             f"invalid setting `quantity`: must be 'auto', 'decay_rate' or 'growth_rate';"
@@ -256,8 +257,9 @@ def stability_map(
     else:
         fig = ax.figure
     values = np.asarray(getattr(m, quantity), dtype=float)
-    positive = m.exists & (values > 0)
-    rate = np.ma.masked_where(~positive, values)
+    # Coloured: the unstable cells' growth rates, or the damped cells' decay rates.
+    positive = m.exists & (~m.stable if quantity == "growth_rate" else values > 0)
+    rate = np.where(positive, values, np.nan)  # NaN cells are not drawn
     ax.set_facecolor("white")
     x_edges, y_edges = _cell_edges(x_values, x_log), _cell_edges(y_values, y_log)
     # Light grey where the motion does not exist; white where the rate is not positive.
@@ -269,21 +271,20 @@ def stability_map(
         ax.pcolormesh(
             x_edges,
             y_edges,
-            np.ma.masked_where(m.exists, np.ones(m.shape)),
+            np.where(m.exists, np.nan, 1.0),
             cmap=ListedColormap(["0.82"]),
         )
         handles.append(Patch(facecolor="0.82", label="no stationary motion"))
     if (m.exists & ~positive).any():
-        handles.append(
-            Patch(facecolor="white", edgecolor="0.5", label=f"{quantity.replace('_', ' ')} <= 0")
-        )
+        blank = "stable (no growing mode)" if quantity == "growth_rate" else "no damped mode"
+        handles.append(Patch(facecolor="white", edgecolor="0.5", label=blank))
     if positive.any():
         mesh = ax.pcolormesh(
             x_edges,
             y_edges,
             rate,
             cmap="viridis",
-            norm=LogNorm(vmin=float(rate.min()), vmax=float(rate.max())),
+            norm=LogNorm(vmin=float(np.nanmin(rate)), vmax=float(np.nanmax(rate))),
         )
         name = "slowest decay rate" if quantity == "decay_rate" else "growth rate"
         fig.colorbar(mesh, ax=ax, label=f"{name} (1/s)")
@@ -305,7 +306,11 @@ def stability_map(
         and all(v.size == 1 for key, v in m.inputs.items() if key not in ("k", "at"))
     ):
         base = m.params.replace(
-            **{key: float(v.reshape(-1)[0]) for key, v in m.inputs.items() if key not in ("k", "at")}
+            **{
+                key: float(v.reshape(-1)[0])
+                for key, v in m.inputs.items()
+                if key not in ("k", "at")
+            }
         )
         r1 = (
             np.geomspace(x_edges[0], x_edges[-1], 200)

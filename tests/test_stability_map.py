@@ -1,0 +1,306 @@
+"""springsat.stability_map: each cell against ss.stability of the same parameters, existence
+against radial_threshold, broadcasting, the NaN marker, errors, pickling, xarray, friction, a
+simulation's decay against decay_rate, the figure, Ctrl-C."""
+
+from __future__ import annotations
+
+import _thread
+import copy
+import math
+import pickle
+import threading
+import time
+from typing import Any
+
+import numpy as np
+import pytest
+
+import springsat as ss
+
+R1 = 7_000_002.0
+FLOATS = ("omega", "separation", "extension", "growth_rate", "decay_rate")
+FAMILY_CALLS: dict[str, Any] = {
+    "radial": lambda p, at: ss.radial(p, r1=at),
+    "along_track": lambda p, at: ss.along_track(p, r=at),
+    "orbit_normal": lambda p, at: ss.orbit_normal(p, omega=at),
+}
+STATUS_OF_ERROR = {
+    ss.NoEquilibriumError: "no_member",
+    ss.NotConvergedError: "not_converged",
+    ss.InvalidParameterError: "invalid_parameter",
+}
+
+
+def assert_cells_equal_serial_calls(m: ss.StabilityMap) -> None:
+    """Every cell against the serial calls of its family and ss.stability, bit for bit."""
+    call = FAMILY_CALLS[m.family]
+    for index in np.ndindex(m.shape):
+        p = m.cell_params(index)
+        at = float(m.at[index])
+        try:
+            eq = call(p, at)
+            st = ss.stability(p, eq)
+        except ss.SpringsatError as error:
+            assert not m.exists[index], index
+            assert m.message[index] == str(error)
+            assert m.status[index] == STATUS_OF_ERROR[type(error)]
+            continue
+        assert m.exists[index], (index, m.message[index])
+        assert m.status[index] == "exists" and m.message[index] == ""
+        assert m.omega[index] == eq.omega
+        assert m.separation[index] == eq.separation
+        assert m.extension[index] == eq.extension
+        assert m.growth_rate[index] == st.growth_rate
+        assert m.decay_rate[index] == st.decay_rate
+        assert m.n_neutral[index] == st.n_neutral
+        assert m.stable[index] == st.stable
+
+
+def test_each_radial_cell_equals_stability_of_its_parameters() -> None:
+    m = ss.stability_map(
+        ss.Params(),
+        "radial",
+        k=np.logspace(-6, 2, 9)[:, None, None],
+        mu=np.array([0.0, 1e-3, 1.0])[:, None],
+        at=[6.6e6, R1, 4.2e7],
+        m2=3.0,
+    )
+    assert m.shape == (9, 3, 3)
+    assert {"exists", "no_member"} <= set(m.status.ravel())
+    assert_cells_equal_serial_calls(m)
+
+
+def test_each_along_track_and_orbit_normal_cell_equals_stability() -> None:
+    along = ss.stability_map(
+        ss.Params(mu=1e-2), "along_track", l=[0.5, 2.0, 2e7], at=[[6.0e6], [7.0e6], [4.2e7]]
+    )
+    assert along.shape == (3, 3)
+    assert not along.exists.all() and along.exists.any()
+    assert_cells_equal_serial_calls(along)
+    normal = ss.stability_map(
+        ss.Params(), "orbit_normal", m2=[10.0, 4.0], k=[[0.0], [1e-3]], at=[[1e-4], [1.078e-3]]
+    )
+    assert normal.shape == (2, 2)
+    assert not normal.exists[0].any() and normal.exists[1].all()
+    assert_cells_equal_serial_calls(normal)
+
+
+def test_exists_exactly_above_the_radial_threshold() -> None:
+    r1 = np.array([6.6e6, R1, 2.0e7, 4.2e7])
+    k_star = np.array([ss.radial_threshold(ss.Params(), r1=r).k for r in r1])
+    factors = np.array([0.5, 0.99, 0.999999, 1.0, 1.000001, 1.01, 3.0, 1e4])
+    m = ss.stability_map(ss.Params(), "radial", k=factors[:, None] * k_star, at=r1)
+    np.testing.assert_array_equal(m.exists, np.broadcast_to(factors[:, None] > 1.0, m.shape))
+    assert set(m.status[~m.exists]) == {"no_member"}
+    assert all("threshold" in text for text in m.message[~m.exists])
+
+
+def test_broadcasting_rules() -> None:
+    p = ss.Params(mu=1e-3)
+    m = ss.stability_map(p, "radial", k=[[1e-3], [1e-2], [1e-1]], at=[6.6e6, R1, 1e7, 4e7])
+    assert m.shape == (3, 4) and m.exists.shape == (3, 4)
+    assert m.dims() == ["k", "at"]
+    np.testing.assert_array_equal(m.at[2], [6.6e6, R1, 1e7, 4e7])
+    np.testing.assert_array_equal(m.grid["k"][:, 1], [1e-3, 1e-2, 1e-1])
+    # A third key adds a leading axis; a scalar at and no grid give one cell of shape ().
+    m3 = ss.stability_map(p, "radial", k=[[1e-3], [1e-2]], mu=[[[0.0]], [[1.0]]], at=[R1, 1e7])
+    assert m3.shape == (2, 2, 2)
+    assert m3.dims() == ["mu", "k", "at"]
+    assert m3.cell_params((1, 0, 1)) == p.replace(mu=1.0, k=1e-3) and m3.at[1, 0, 1] == 1e7
+    one = ss.stability_map(p, "radial", at=R1)
+    assert one.shape == () and bool(one.exists)
+    assert one.decay_rate == ss.stability(p, ss.radial(p, r1=R1)).decay_rate
+    # Integer arrays are numbers too; an empty axis gives an empty map.
+    assert ss.stability_map(p, "radial", at=[7_000_000, 8_000_000]).exists.all()
+    assert ss.stability_map(p, "radial", k=np.empty((0, 1)), at=[R1, 1e7]).shape == (0, 2)
+    with pytest.raises(ss.InvalidSettingError, match=r"`k`: its shape \(2,\).*at \(3,\)"):
+        ss.stability_map(p, "radial", k=[1e-3, 1e-2], at=[R1, 1e7, 2e7])
+    with pytest.raises(ss.InvalidSettingError, match=r"`mu`.*\(4,\).*at \(3,\), k \(2, 1\)"):
+        ss.stability_map(p, "radial", k=[[1e-3], [1e-2]], at=[R1, 1e7, 2e7], mu=[0, 1, 2, 3])
+
+
+def test_nan_only_where_the_motion_does_not_exist() -> None:
+    m = ss.stability_map(
+        ss.Params(mu=1e-3),
+        "radial",
+        k=np.logspace(-6, 1, 15)[:, None],
+        at=np.linspace(6.0e6, 4.2e7, 7),
+    )
+    assert m.exists.any() and not m.exists.all()
+    for name in FLOATS:
+        values = getattr(m, name)
+        assert values.dtype == np.float64
+        np.testing.assert_array_equal(np.isnan(values), ~m.exists, err_msg=name)
+        assert np.isfinite(values[m.exists]).all(), name
+    np.testing.assert_array_equal(m.n_neutral[~m.exists], -1)
+    assert (m.n_neutral[m.exists] >= 0).all() and (m.n_neutral[m.exists] <= 8).all()
+    assert not m.stable[~m.exists].any()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "exc", "pattern"),
+    [
+        ({"foo": [1.0]}, ss.InvalidParameterError, r"unknown grid key `foo`.*k, l, mu"),
+        ({"k": [1e-3, 1e-2, -1.0]}, ss.InvalidParameterError, r"`k`.*negative.*index \(2,\)"),
+        ({"m1": [[10.0, math.nan]]}, ss.InvalidParameterError, r"`m1`.*finite.*index \(0, 1\)"),
+        ({"at": [R1, 0.0]}, ss.InvalidParameterError, r"`at` \(r1\) = 0\.0 at index \(1,\)"),
+        ({"at": [[R1], [math.inf]]}, ss.InvalidParameterError, r"`at`.*index \(1, 0\)"),
+        ({"family": "spiral"}, ss.InvalidSettingError, r"`family`.*spiral"),
+        ({"workers": 0}, ss.InvalidSettingError, r"`workers`.*at least 1"),
+        ({"k": ["a", "b"]}, TypeError, r"`k`.*real numbers"),
+        ({"at": "far"}, TypeError, r"`at`.*real numbers"),
+        ({"params": {"k": 1.0}}, TypeError, r"`params` must be a Params"),
+    ],
+)
+def test_errors_name_the_key_and_the_index(
+    kwargs: dict[str, Any], exc: type[Exception], pattern: str
+) -> None:
+    arguments: dict[str, Any] = {"params": ss.Params(), "family": "radial", "at": R1, **kwargs}
+    params = arguments.pop("params")
+    family = arguments.pop("family")
+    with pytest.raises(exc, match=pattern):
+        ss.stability_map(params, family, **arguments)
+
+
+def test_native_cells_check_their_arguments() -> None:
+    cells = ss._springsat._stability_cells
+    with pytest.raises(ss.InvalidSettingError, match="`params`: has 2 entries"):
+        cells([ss.Params(), ss.Params()], "radial", [R1, R1, R1])
+    with pytest.raises(ss.InvalidSettingError, match="`at`"):
+        cells([ss.Params()], "radial", [[R1]])
+    with pytest.raises(TypeError, match=r"params\[1\]"):
+        cells([ss.Params(), "p"], "radial", [R1])
+    out = cells([ss.Params()], "radial", [R1, -1.0])
+    assert out["status"].tolist() == [0, 3]  # exists; invalid parameter (the core's rule)
+    assert "`r1`" in out["message"][1]
+
+
+def test_workers_give_identical_maps() -> None:
+    grid = {"k": np.logspace(-5, 0, 8)[:, None], "at": np.linspace(6.6e6, 4.2e7, 5)}
+    one = ss.stability_map(ss.Params(mu=0.1), "radial", workers=1, **grid)
+    two = ss.stability_map(ss.Params(mu=0.1), "radial", workers=2, **grid)
+    every = ss.stability_map(ss.Params(mu=0.1), "radial", **grid)
+    for other in (two, every):
+        for name in (*FLOATS, "n_neutral", "stable", "exists", "status_code", "message"):
+            np.testing.assert_array_equal(getattr(one, name), getattr(other, name), err_msg=name)
+
+
+def test_pickles_and_copies() -> None:
+    m = ss.stability_map(ss.Params(mu=1e-3), "radial", k=[[1e-5], [1e-3]], at=[R1, 2e7])
+    for clone in (pickle.loads(pickle.dumps(m)), copy.deepcopy(m), copy.copy(m)):
+        assert clone.family == m.family and clone.params == m.params and clone.shape == m.shape
+        for name in (*FLOATS, "n_neutral", "stable", "exists", "status", "message", "at"):
+            np.testing.assert_array_equal(getattr(clone, name), getattr(m, name), err_msg=name)
+    assert repr(m) == "StabilityMap(family='radial', shape=(2, 2), exists=3/4, stable=3)"
+
+
+def test_to_xarray() -> None:
+    pytest.importorskip("xarray")
+    k = np.logspace(-5, -1, 4)
+    r1 = np.array([6.6e6, R1, 2e7])
+    m = ss.stability_map(ss.Params(mu=1e-3), "radial", k=k[:, None], at=r1, l=2.5)
+    ds = m.to_xarray()
+    assert dict(ds.sizes) == {"k": 4, "at": 3}
+    np.testing.assert_array_equal(ds["k"].values, k)
+    np.testing.assert_array_equal(ds["at"].values, r1)
+    assert ds["l"].values == 2.5 and ds["l"].dims == ()
+    assert ds["at"].attrs["units"] == "m" and "r1" in ds["at"].attrs["long_name"]
+    assert ds["k"].attrs["units"] == "kg/s^2"
+    for name in FLOATS:
+        np.testing.assert_array_equal(ds[name].values, getattr(m, name))
+        assert ds[name].dims == ("k", "at")
+        assert ds[name].attrs["units"]
+    assert ds["decay_rate"].attrs["units"] == "1/s" and ds["omega"].attrs["units"] == "rad/s"
+    np.testing.assert_array_equal(ds["status"].values, m.status)
+    assert ds.attrs["family"] == "radial" and ds.attrs["params_mu"] == 1e-3
+    # Selecting by value works like any labelled array.
+    assert float(ds["omega"].sel(k=k[-1], at=R1)) == m.omega[-1, 1]
+    # A key varying along both axes becomes a 2-d coordinate; an axis no key names, dim_<i>.
+    both = ss.stability_map(ss.Params(), "radial", k=np.outer([1, 2], [1e-3, 1e-2, 1e-1]), at=R1)
+    ds2 = both.to_xarray()
+    assert ds2["k"].dims == ("dim_0", "dim_1") and ds2["at"].dims == ()
+
+
+def test_with_friction_the_decay_rate_is_positive_where_stable() -> None:
+    grid = {"k": np.logspace(-5, 0, 10)[:, None], "at": np.linspace(6.6e6, 4.2e7, 6)}
+    damped = ss.stability_map(ss.Params(mu=1e-2), "radial", **grid)
+    stable = damped.exists & damped.stable
+    assert stable.sum() > 40
+    assert (damped.decay_rate[stable] > 0).all()
+    # Without friction the stable radial motion has 8 neutral modes and none damped.
+    free = ss.stability_map(ss.Params(), "radial", **grid)
+    assert free.stable[free.exists].all()
+    np.testing.assert_array_equal(free.decay_rate[free.exists], 0.0)
+    np.testing.assert_array_equal(free.n_neutral[free.exists], 8)
+
+
+def test_decay_rate_matches_a_simulation() -> None:
+    # kappa = k / (m_red w^2) = 20 and mu / (m_red w) = 2: the pitch (1.54 w) decays at
+    # 3.54e-5 1/s, the stretch at 1.04e-3 1/s; the roll and the epicycle are neutral and a
+    # tilt of the separation in the orbit plane does not excite them (the epicycle only at
+    # size |d|/|R|). After 2 orbits the stretch is down by exp(-12) (relative 1e-5 in the
+    # pitch), and the pitch's peaks fall as exp(-decay_rate t).
+    p = ss.Params(k=1.1620995870047342e-04, mu=1.0780072295697902e-02)
+    eq = ss.radial(p, r1=R1)
+    st = ss.stability(p, eq)
+    assert st.n_neutral == 4 and st.mode_classes.count("damped") == 4
+    period = 2 * math.pi / eq.omega
+    theta = 1e-3  # rad: nonlinear terms of relative size theta^2 = 1e-6
+    delta = np.zeros(12)
+    delta[4] = eq.separation * theta  # d turned by theta along the track
+    t = np.linspace(0.0, 15 * period, 15 * 400 + 1)
+    sol = ss.simulate(p, eq.relative_state().perturbed(delta), (0.0, t[-1]), rtol=1e-10, t_eval=t)
+    assert sol.success
+    x = sol.pitch
+    i = np.nonzero((x[1:-1] > x[:-2]) & (x[1:-1] >= x[2:]))[0] + 1
+    # Each maximum from the parabola through its three samples.
+    a, b, c = x[i - 1], x[i], x[i + 1]
+    offset = 0.5 * (a - c) / (a - 2 * b + c)
+    peaks = b - 0.25 * (a - c) * offset
+    times = t[i] + offset * (t[1] - t[0])
+    late = times > 2 * period
+    assert late.sum() >= 15
+    slope, intercept = np.polyfit(times[late], np.log(peaks[late]), 1)
+    residual = np.abs(np.log(peaks[late]) - (slope * times[late] + intercept)).max()
+    # The fit's scatter (measured 1.2e-5 in log amplitude over a fall of 2.8) and the
+    # stretch's residue (1e-5) bound the slope's error by about 2e-5 relative (measured
+    # 1.9e-5); the integration error (rtol 1e-10) is below both.
+    assert residual < 5e-5
+    assert -slope == pytest.approx(st.decay_rate, rel=1e-4)
+
+
+def test_stability_map_figure() -> None:
+    pytest.importorskip("matplotlib")
+    from springsat import plot
+
+    m = ss.stability_map(
+        ss.Params(mu=1e-3), "radial", k=np.logspace(-5.5, -1, 6)[:, None], at=[6.6e6, 1e7, 2e7]
+    )
+    fig = plot.stability_map(m, title="map")
+    axes = fig.axes[0]
+    assert axes.get_yscale() == "log" and axes.get_xscale() == "linear"
+    assert axes.get_xlabel() == "r1 (m)" and axes.get_ylabel() == "k (kg/s^2)"
+    labels = [text.get_text() for text in axes.get_legend().get_texts()]
+    assert "threshold k*(r1)" in labels and "no stationary motion" in labels
+    assert len(fig.axes) == 2  # the colour bar
+    # Along-track maps are unstable everywhere: growth rate, no threshold line.
+    unstable = ss.stability_map(ss.Params(), "along_track", l=[1.0, 10.0], at=[[7e6], [1e7]])
+    fig = plot.stability_map(unstable)
+    assert "growth rate" in fig.axes[1].get_ylabel()
+    with pytest.raises(ss.SpringsatError, match="2-d"):
+        plot.stability_map(ss.stability_map(ss.Params(), "radial", at=[R1, 1e7]))
+
+
+def test_ctrl_c_stops_a_long_map() -> None:
+    # 200 000 cells on one worker take about a minute; Ctrl-C after 0.3 s must end it
+    # within the polling interval (20 ms) plus the cells under way.
+    at = np.linspace(6.6e6, 4.2e7, 200_000)
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            ss.stability_map(ss.Params(), "radial", at=at, workers=1)
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 10.0
