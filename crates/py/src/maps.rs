@@ -80,9 +80,9 @@ fn cells_of(params: &Bound<'_, PyAny>, at: &Bound<'_, PyAny>) -> PyResult<Vec<Ce
         .collect())
 }
 
-/// Stability-map cells: for each cell i, the family's equilibrium at at[i] with params[i]
-/// (radial: r1 in m; along_track: r in m; orbit_normal: omega in rad/s) and its stability,
-/// exactly as ``stability(params[i], radial(params[i], at[i]))`` (or along_track,
+/// Stability-map cells: for each cell `i`, the family's equilibrium at `at[i]` with
+/// `params[i]` (radial: r1 in m; along_track: r in m; orbit_normal: omega in rad/s) and its
+/// stability, exactly as `stability(params[i], radial(params[i], at[i]))` (or along_track,
 /// orbit_normal) computes them; `params` and `at` have 1 or N entries. Runs on `workers`
 /// threads (None: every core) without the GIL; Ctrl-C stops it and raises
 /// KeyboardInterrupt.
