@@ -167,6 +167,10 @@ pub struct Stability {
     /// The slowest decay rate among the damped modes, 1/s (positive): the least `-Re lambda`
     /// over the modes of class [`ModeClass::Damped`], so a perturbation of the damped modes
     /// dies out as `exp(-decay_rate t)` at the slowest; `0.0` when no mode is damped.
+    /// Friction also damps the centre of mass's epicycle (frequency `w`), through the tidal
+    /// coupling, at about `(|d|/|R|)^2 mu / m_red`: where that exceeds its tolerance (soft
+    /// springs, large separations) it is the slowest damped mode. Without friction, a
+    /// growing mode's mirror `-lambda` counts as damped.
     pub decay_rate: f64,
     /// The number of modes that are neither growing nor damped ([`ModeClass::Neutral`],
     /// eigenvalues counted one by one), the orbit's own neutral modes excluded: 8 for a
