@@ -283,6 +283,14 @@ def test_stability_map_figure() -> None:
     labels = [text.get_text() for text in axes.get_legend().get_texts()]
     assert "threshold k*(r1)" in labels and "no stationary motion" in labels
     assert len(fig.axes) == 2  # the colour bar
+    # A map with stable and unstable cells gets the boundary between them as a contour.
+    from matplotlib.contour import ContourSet
+
+    assert not any(isinstance(c, ContourSet) for c in axes.collections)
+    mixed = copy.deepcopy(m)
+    mixed.stable[:, 0] = False
+    fig = plot.stability_map(mixed, "decay_rate")
+    assert any(isinstance(c, ContourSet) for c in fig.axes[0].collections)
     # Along-track maps are unstable everywhere: growth rate, no threshold line.
     unstable = ss.stability_map(ss.Params(), "along_track", l=[1.0, 10.0], at=[[7e6], [1e7]])
     fig = plot.stability_map(unstable)
