@@ -17,6 +17,7 @@ Example::
     ss.energy(p, y)   # y of shape (12,) or (n, 12)
 """
 
+from springsat._maps import StabilityMap, stability_map
 from springsat._springsat import (
     Equilibrium,
     InvalidParameterError,
@@ -65,6 +66,7 @@ __all__ = [
     "Solution",
     "SpringsatError",
     "Stability",
+    "StabilityMap",
     "__version__",
     "along_track",
     "angular_momentum",
@@ -78,6 +80,7 @@ __all__ = [
     "radial_threshold",
     "simulate",
     "stability",
+    "stability_map",
     "to_inertial",
     "to_relative",
     "to_rotating",
