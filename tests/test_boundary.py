@@ -248,7 +248,7 @@ def test_reprs_use_pythons_words() -> None:
     )
     assert repr(EQ) == f"Equilibrium({fields(EQ, 'kind omega r1 r2 separation extension')})"
     st = ss.stability(P, EQ)
-    assert repr(st) == f"Stability({fields(st, 'verdict growth_rate tolerance')})"
+    assert repr(st) == f"Stability({fields(st, 'verdict growth_rate decay_rate tolerance')})"
     y0 = ref.circular_state(P, 7.0e6, sep=2.5)
     y0[6:12] *= 0.5
     event = ss.simulate(P, y0, (0.0, 6000.0)).events[0]

@@ -401,3 +401,22 @@ def test_stormer_matches_dop853_without_friction_and_refuses_friction() -> None:
         ss.simulate(p, start, (0.0, 10.0), method="stormer", dt=1.0, order=13)
     with pytest.raises(ss.InvalidSettingError, match="dt"):
         ss.simulate(p, start, (0.0, 10.0), method="stormer")
+
+
+def test_final_state_is_the_last_state_reached_whatever_the_grid() -> None:
+    # Without t_eval every step is kept: the last point is the final state, bit for bit.
+    y0 = inertial_states()[0]
+    every = ss.simulate(P, y0, (0.0, 600.0), rtol=1e-10)
+    assert every.t_final == every.t[-1] == 600.0
+    np.testing.assert_array_equal(every.y_final, every.y[:, -1])
+    np.testing.assert_array_equal(every.relative_final, every.relative[:, -1])
+    # An output grid that stops early does not move the end: the same steps are taken (the
+    # grid only samples their interpolants), so the final state is the same bits.
+    early = ss.simulate(P, y0, (0.0, 600.0), rtol=1e-10, t_eval=[0.0, 100.0])
+    assert early.t[-1] == 100.0 and early.t_final == 600.0
+    np.testing.assert_array_equal(early.y_final, every.y_final)
+    np.testing.assert_array_equal(early.relative_final, every.relative_final)
+    # A run stopped by the step limit restarts from its final state.
+    cut = ss.simulate(P, y0, (0.0, 600.0), rtol=1e-10, max_steps=5, t_eval=[0.0, 600.0])
+    assert cut.status == -1 and 0.0 < cut.t_final < 600.0
+    assert cut.y_final.shape == (12,) and cut.relative_final.shape == (12,)

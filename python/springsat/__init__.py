@@ -20,6 +20,7 @@ Example::
     ss.energy(p, y)   # y of shape (12,) or (12, n)
 """
 
+from springsat._maps import StabilityMap, stability_map
 from springsat._springsat import (
     Equilibrium,
     InvalidParameterError,
@@ -68,6 +69,7 @@ __all__ = [
     "Solution",
     "SpringsatError",
     "Stability",
+    "StabilityMap",
     "__version__",
     "along_track",
     "angular_momentum",
@@ -81,6 +83,7 @@ __all__ = [
     "radial_threshold",
     "simulate",
     "stability",
+    "stability_map",
     "to_inertial",
     "to_relative",
     "to_rotating",

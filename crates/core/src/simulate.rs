@@ -34,10 +34,12 @@ use crate::frames::{inertial_to_rotating, rotating_to_inertial};
 use crate::model::{
     Attitude, Deviation, Inertial, Model, Relative, RelativeState, Rotating, attitude,
 };
-use crate::ode::settings::validate_problem;
+use crate::ode::events::{NoObserver, StepObserver, StepView};
+use crate::ode::settings::{check_max_steps, validate_problem};
+use crate::ode::validate_multistep;
 use crate::ode::{
-    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Integrator, Output, Rk4, Solution, Stats,
-    Status, Stormer, Tolerance,
+    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Output, Rk4, Solution, Stats, Status,
+    Stormer, Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -248,6 +250,16 @@ pub struct Trajectory {
     pub stats: Stats,
     /// Events that occurred, in time order.
     pub events: Vec<TrajectoryEvent>,
+    /// The time of the last state reached, s: the end of the span, a terminal event's time,
+    /// or where a failure or an interrupt stopped the integration (the start if no step was
+    /// taken), whether or not an output time fell there.
+    pub t_final: f64,
+    /// The last state reached, at [`Trajectory::t_final`], `[r1, r2, v1, v2]` (m, m/s) in the
+    /// output frame: a run stopped by the step limit can be restarted from it.
+    pub y_final: FlatState,
+    /// Centre of mass and separation (inertial frame) at [`Trajectory::t_final`], at the
+    /// precision of the formulation integrated.
+    pub relative_final: RelativeState,
 }
 
 impl Trajectory {
@@ -292,6 +304,89 @@ pub fn simulate_with_interrupt(
     options: &SimulationOptions,
     interrupt: &mut dyn FnMut() -> bool,
 ) -> Result<Trajectory> {
+    simulate_observed(
+        params,
+        initial,
+        t_span,
+        options,
+        options.formulation,
+        interrupt,
+        None,
+    )
+}
+
+/// The satellite along one accepted step of a simulation, as a [`RunObserver`] sees it.
+/// The step starts where the previous one ended (the first at the run's start).
+pub(crate) struct SatelliteStep<'s> {
+    /// The step's end, s (a terminal event's time when one cut the step).
+    pub(crate) t_new: f64,
+    state_at: &'s dyn Fn(f64) -> Option<(RelativeState, f64)>,
+}
+
+impl SatelliteStep<'_> {
+    /// Centre of mass and separation (inertial frame) and the extension (m) at time `t`
+    /// (s) of the step, at the formulation's precision: exact at the step's end, else on
+    /// the step's interpolant (`None` if the step has none).
+    pub(crate) fn at(&self, t: f64) -> Option<(RelativeState, f64)> {
+        (self.state_at)(t)
+    }
+}
+
+/// An observer of every accepted step of a simulation (the ensemble's extremes).
+pub(crate) trait RunObserver {
+    /// Whether [`RunObserver::step`] needs the state inside each step (the interpolant).
+    fn needs_interpolant(&self) -> bool;
+    /// The start of the run at `t` (s): its relative state and extension (m).
+    fn start(&mut self, t: f64, relative: &RelativeState, extension: f64);
+    /// One accepted step, in the order of integration.
+    fn step(&mut self, step: &SatelliteStep<'_>);
+}
+
+/// The [`crate::ode::StepObserver`] of a simulation's model state that shows its steps to a
+/// [`RunObserver`] in relative form.
+struct Mapped<'o, M, F> {
+    model: &'o M,
+    relative_of: &'o F,
+    observer: &'o mut dyn RunObserver,
+}
+
+impl<M, F> StepObserver<12> for Mapped<'_, M, F>
+where
+    M: Model,
+    F: Fn(f64, &FlatState) -> RelativeState,
+{
+    fn needs_interpolant(&self) -> bool {
+        self.observer.needs_interpolant()
+    }
+
+    fn step(&mut self, t_new: f64, y_new: &FlatState, interpolant: Option<&StepView<'_, 12>>) {
+        let (model, relative_of) = (self.model, self.relative_of);
+        let state_at = |t: f64| {
+            let y = if t == t_new {
+                *y_new
+            } else {
+                interpolant?.evaluate(t)
+            };
+            Some((relative_of(t, &y), model.extension(t, &y)))
+        };
+        self.observer.step(&SatelliteStep {
+            t_new,
+            state_at: &state_at,
+        });
+    }
+}
+
+/// [`simulate_with_interrupt`] of `formulation` (in place of `options.formulation`), showing
+/// every accepted step to `observer` if given.
+pub(crate) fn simulate_observed(
+    params: &Params,
+    initial: &Initial,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    formulation: Formulation,
+    interrupt: &mut dyn FnMut() -> bool,
+    mut observer: Option<&mut dyn RunObserver>,
+) -> Result<Trajectory> {
     params.validate()?;
     check_frame("output_frame", options.output_frame)?;
     if let Initial::State { frame, .. } = initial {
@@ -303,16 +398,23 @@ pub fn simulate_with_interrupt(
     };
     // The span first, since the start time enters the frame conversions.
     validate_problem(t_span, &[0.0; 12], &output)?;
-    check_method(params, options)?;
+    check_method(params, options.method, formulation)?;
     let t0 = t_span.0;
     let start = StartState::new(params, initial, t0)?;
-    match options.formulation {
+    match formulation {
         Formulation::Relative => {
             let model = Relative::new(*params);
             let y0 = start.relative.to_flat();
-            run(model, y0, t_span, &output, options, interrupt, |_, y| {
-                RelativeState::from_flat(y)
-            })
+            run(
+                model,
+                y0,
+                t_span,
+                &output,
+                options,
+                interrupt,
+                observer.take(),
+                |_, y| RelativeState::from_flat(y),
+            )
         }
         Formulation::Inertial => {
             let model = Inertial::new(*params);
@@ -324,6 +426,7 @@ pub fn simulate_with_interrupt(
                 &output,
                 options,
                 interrupt,
+                observer.take(),
                 move |t, y| model.relative_state(t, y),
             )
         }
@@ -345,6 +448,7 @@ pub fn simulate_with_interrupt(
                 &output,
                 options,
                 interrupt,
+                observer.take(),
                 move |t, y| model.relative_state(t, y),
             )
         }
@@ -359,6 +463,7 @@ pub fn simulate_with_interrupt(
                 &output,
                 options,
                 interrupt,
+                observer.take(),
                 move |t, y| model.relative_state(t, y),
             )
         }
@@ -488,14 +593,13 @@ fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> 
     Ok(omega)
 }
 
-#[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
 /// Störmer's method integrates `q'' = a(t, q)`: friction and the rotating frame's Coriolis
 /// force make the accelerations depend on the velocities.
-fn check_method(params: &Params, options: &SimulationOptions) -> Result<()> {
-    if let Method::Stormer { .. } = options.method {
+fn check_method(params: &Params, method: Method, formulation: Formulation) -> Result<()> {
+    if let Method::Stormer { .. } = method {
         let reason = if params.mu != 0.0 {
             "friction (mu > 0)"
-        } else if options.formulation == Formulation::Rotating {
+        } else if formulation == Formulation::Rotating {
             "the rotating formulation's Coriolis force"
         } else {
             return Ok(());
@@ -511,6 +615,7 @@ fn check_method(params: &Params, options: &SimulationOptions) -> Result<()> {
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
 fn run<M, F>(
     model: M,
     y0: FlatState,
@@ -518,6 +623,7 @@ fn run<M, F>(
     output: &Output,
     options: &SimulationOptions,
     interrupt: &mut dyn FnMut() -> bool,
+    observer: Option<&mut dyn RunObserver>,
     relative_of: F,
 ) -> Result<Trajectory>
 where
@@ -525,7 +631,62 @@ where
     F: Fn(f64, &FlatState) -> RelativeState,
 {
     let events: Vec<Event<12>> = options.events.iter().map(|e| e.event(model)).collect();
-    let solution = match options.method {
+    let solution = match observer {
+        None => solve(
+            &model,
+            y0,
+            t_span,
+            output,
+            options,
+            &events,
+            interrupt,
+            &mut NoObserver,
+        )?,
+        Some(observer) => {
+            let t0 = t_span.0;
+            observer.start(t0, &relative_of(t0, &y0), model.extension(t0, &y0));
+            let mut mapped = Mapped {
+                model: &model,
+                relative_of: &relative_of,
+                observer,
+            };
+            solve(
+                &model,
+                y0,
+                t_span,
+                output,
+                options,
+                &events,
+                interrupt,
+                &mut mapped,
+            )?
+        }
+    };
+    Ok(trajectory(
+        &model,
+        solution,
+        options.output_frame,
+        &relative_of,
+    ))
+}
+
+/// Integrates `model` with the method of `options`, showing its steps to `observer`.
+#[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
+fn solve<M, O>(
+    model: &M,
+    y0: FlatState,
+    t_span: (f64, f64),
+    output: &Output,
+    options: &SimulationOptions,
+    events: &[Event<12>],
+    interrupt: &mut dyn FnMut() -> bool,
+    observer: &mut O,
+) -> Result<Solution<12>>
+where
+    M: Model,
+    O: StepObserver<12> + ?Sized,
+{
+    Ok(match options.method {
         Method::Dopri5 | Method::Dop853 => {
             let atol = options
                 .atol
@@ -541,10 +702,10 @@ where
             };
             if options.method == Method::Dopri5 {
                 Dopri5::new(adaptive)
-                    .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+                    .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
             } else {
                 Dop853::new(adaptive)
-                    .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+                    .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
             }
         }
         Method::Rk4 { dt } => {
@@ -554,7 +715,7 @@ where
                 max_steps: options.max_steps,
                 dense: false,
             }
-            .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+            .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
         }
         Method::Stormer { dt, order } => {
             check_fixed_step(options)?;
@@ -564,15 +725,51 @@ where
                 max_steps: options.max_steps,
                 dense: false,
             }
-            .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
+            .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
         }
+    })
+}
+
+/// Refuses the settings of `options` that break a rule whatever the run (the span, the output
+/// times and frame, the method's settings), so that many runs sharing them can be refused
+/// once; what depends on a run's parameters, start or formulation is checked by its own
+/// simulation.
+pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOptions) -> Result<()> {
+    check_frame("output_frame", options.output_frame)?;
+    let output = match &options.t_eval {
+        Some(times) => Output::Times(times.clone()),
+        None => Output::Steps,
     };
-    Ok(trajectory(
-        &model,
-        solution,
-        options.output_frame,
-        &relative_of,
-    ))
+    validate_problem(t_span, &[0.0; 12], &output)?;
+    match options.method {
+        Method::Dopri5 | Method::Dop853 => {
+            AdaptiveOptions {
+                rtol: Tolerance::Scalar(options.rtol),
+                atol: options.atol.unwrap_or(Tolerance::Scalar(0.0)),
+                first_step: options.first_step,
+                max_step: options.max_step,
+                max_steps: options.max_steps,
+                dense: false,
+                controller: None,
+            }
+            .validated(t_span.1 - t_span.0)?;
+        }
+        Method::Rk4 { dt } => {
+            check_fixed_step(options)?;
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(Error::InvalidSetting {
+                    name: "dt",
+                    rule: format!("must be positive and finite; got {dt:e}"),
+                });
+            }
+            check_max_steps(options.max_steps)?;
+        }
+        Method::Stormer { dt, order } => {
+            check_fixed_step(options)?;
+            validate_multistep("Störmer's method", dt, order, options.max_steps)?;
+        }
+    }
+    Ok(())
 }
 
 /// The adaptive methods' settings are errors with a fixed-step method, not silently ignored.
@@ -616,7 +813,11 @@ fn trajectory<M: Model>(
             relative: relative_of(hit.t, &hit.y),
         })
         .collect();
+    let (t_final, y_final) = (solution.t_final, solution.y_final);
     Trajectory {
+        t_final,
+        y_final: in_frame(t_final, &y_final),
+        relative_final: relative_of(t_final, &y_final),
         y: solution
             .t
             .iter()

@@ -349,8 +349,10 @@ impl PyRadialThreshold {
 /// Attributes: eigenvalues, all 12, complex128 array, 1/s (the motion goes as exp(lambda t));
 /// modes, the 8 eigenvalues left without the orbit's neutral ones, largest real part first;
 /// mode_classes, "growing", "neutral" or "damped" for each; growth_rate, the largest real
-/// part of a mode, 1/s; tolerance on real parts, 1/s; stable (no growing mode); verdict,
-/// "unstable" or "spectrally stable".
+/// part of a mode, 1/s; decay_rate, the slowest decay rate among the damped modes (the least
+/// -Re lambda), 1/s, positive, 0.0 when no mode is damped; n_neutral, the number of modes
+/// neither growing nor damped (of the 8; 8 for a stable motion without friction); tolerance
+/// on real parts, 1/s; stable (no growing mode); verdict, "unstable" or "spectrally stable".
 #[pyclass(frozen, module = "springsat._springsat", name = "Stability")]
 pub struct PyStability {
     #[pyo3(get)]
@@ -361,6 +363,10 @@ pub struct PyStability {
     mode_classes: Vec<&'static str>,
     #[pyo3(get)]
     growth_rate: f64,
+    #[pyo3(get)]
+    decay_rate: f64,
+    #[pyo3(get)]
+    n_neutral: usize,
     #[pyo3(get)]
     tolerance: f64,
     #[pyo3(get)]
@@ -373,9 +379,10 @@ pub struct PyStability {
 impl PyStability {
     fn __repr__(&self) -> String {
         format!(
-            "Stability(verdict={}, growth_rate={}, tolerance={})",
+            "Stability(verdict={}, growth_rate={}, decay_rate={}, tolerance={})",
             str_repr(self.verdict),
             float_repr(self.growth_rate),
+            float_repr(self.decay_rate),
             float_repr(self.tolerance)
         )
     }
@@ -392,6 +399,8 @@ impl PyStability {
                 "modes",
                 "mode_classes",
                 "growth_rate",
+                "decay_rate",
+                "n_neutral",
                 "tolerance",
                 "stable",
                 "verdict",
@@ -417,6 +426,8 @@ impl PyStability {
             modes: complex("modes")?,
             mode_classes,
             growth_rate: s.float("growth_rate")?,
+            decay_rate: s.float("decay_rate")?,
+            n_neutral: s.extract("n_neutral", "an int >= 0")?,
             tolerance: s.float("tolerance")?,
             stable: s.boolean("stable")?,
             verdict: s.name("verdict", VERDICTS)?,
@@ -430,6 +441,8 @@ impl PyStability {
         state.set_item("modes", self.modes.bind(py))?;
         state.set_item("mode_classes", &self.mode_classes)?;
         state.set_item("growth_rate", self.growth_rate)?;
+        state.set_item("decay_rate", self.decay_rate)?;
+        state.set_item("n_neutral", self.n_neutral)?;
         state.set_item("tolerance", self.tolerance)?;
         state.set_item("stable", self.stable)?;
         state.set_item("verdict", self.verdict)?;
@@ -574,6 +587,8 @@ pub fn stability(
             })
             .collect(),
         growth_rate: s.growth_rate,
+        decay_rate: s.decay_rate,
+        n_neutral: s.n_neutral,
         tolerance: s.tolerance,
         stable: s.stable,
         verdict: match s.verdict {

@@ -6,10 +6,12 @@
 //! place, [`errors`]. No numerics live here.
 
 pub mod arrays;
+pub mod ensemble;
 pub mod equilibria;
 pub mod errors;
 pub mod frames;
 pub mod invariants;
+pub mod maps;
 pub mod numbers;
 pub mod params;
 pub mod pickling;
@@ -25,6 +27,8 @@ pub mod _springsat {
     use pyo3::prelude::*;
 
     #[pymodule_export]
+    use crate::ensemble::simulate_chunk;
+    #[pymodule_export]
     use crate::equilibria::{
         PyEquilibrium, PyRadialRoot, PyRadialThreshold, PyStability, along_track, orbit_normal,
         radial, radial_roots, radial_threshold, stability,
@@ -38,6 +42,8 @@ pub mod _springsat {
     use crate::frames::{from_relative, to_inertial, to_relative, to_rotating};
     #[pymodule_export]
     use crate::invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};
+    #[pymodule_export]
+    use crate::maps::stability_cells_py;
     #[pymodule_export]
     use crate::params::PyParams;
     #[pymodule_export]

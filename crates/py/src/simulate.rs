@@ -25,7 +25,7 @@ use crate::pickling::{self, StateDict};
 use crate::relative::PyRelativeState;
 
 /// How often the integration, running without the GIL, asks Python about pending signals.
-const SIGNAL_POLL: Duration = Duration::from_millis(20);
+pub(crate) const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
 /// An event that fired during a simulation.
 #[pyclass(frozen, module = "springsat._springsat", name = "SimulationEvent")]
@@ -101,7 +101,10 @@ impl PyEvent {
 /// failed), message, success (status >= 0); nfev (right-hand-side evaluations), naccepted
 /// and nrejected (steps); events (the events that fired, in time order), t_events and
 /// y_events (per requested event, as scipy's: arrays of times (k,) and of states (k, 12), one
-/// state per row, in the output frame).
+/// state per row, in the output frame); t_final (s), y_final (12,) in the output frame and
+/// relative_final (12,) inertial: the last state reached (the end of the span, a terminal
+/// event, or where a failure stopped the run), whether or not an output time fell there (a
+/// run stopped by the step limit restarts from it).
 ///
 /// ``Solution._from_state(state)`` builds one from a dict keyed by these attribute names
 /// (``success`` may be left out: it is ``status >= 0``); pickling and copying go through it.
@@ -139,6 +142,12 @@ pub struct PySolution {
     t_events: Py<PyList>,
     #[pyo3(get)]
     y_events: Py<PyList>,
+    #[pyo3(get)]
+    t_final: f64,
+    #[pyo3(get)]
+    y_final: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    relative_final: Py<PyArray1<f64>>,
 }
 
 #[pymethods]
@@ -158,7 +167,8 @@ impl PySolution {
     /// attribute names (``success`` optional): t (n,); y and relative (12, n); separation,
     /// extension, pitch, roll (n,); status (-1, 0 or 1), message; nfev, naccepted, nrejected
     /// (ints >= 0); events (a list of SimulationEvent, or of (name, t, y, relative) tuples);
-    /// t_events and y_events (lists of as many (k,) and (k, 12) arrays). Float64 arrays are
+    /// t_events and y_events (lists of as many (k,) and (k, 12) arrays); t_final, y_final
+    /// and relative_final ((12,) arrays). Float64 arrays are
     /// kept as they are (views stay views), other real dtypes converted. Used by pickling and
     /// by springsat.Ensemble.
     #[staticmethod]
@@ -174,6 +184,11 @@ impl PySolution {
         let states = |key: &str| -> PyResult<Py<PyArray2<f64>>> {
             Ok(s.array(key, &[Some(DIM), Some(n)])?
                 .cast_into::<PyArray2<f64>>()?
+                .unbind())
+        };
+        let final_state = |key: &str| -> PyResult<Py<PyArray1<f64>>> {
+            Ok(s.array(key, &[Some(DIM)])?
+                .cast_into::<PyArray1<f64>>()?
                 .unbind())
         };
         let status: i32 = s.extract("status", "an int")?;
@@ -256,6 +271,9 @@ impl PySolution {
             events: events.unbind(),
             t_events: t_checked.unbind(),
             y_events: y_checked.unbind(),
+            t_final: s.float("t_final")?,
+            y_final: final_state("y_final")?,
+            relative_final: final_state("relative_final")?,
         })
     }
 
@@ -278,12 +296,15 @@ impl PySolution {
         state.set_item("events", self.events.bind(py))?;
         state.set_item("t_events", self.t_events.bind(py))?;
         state.set_item("y_events", self.y_events.bind(py))?;
+        state.set_item("t_final", self.t_final)?;
+        state.set_item("y_final", self.y_final.bind(py))?;
+        state.set_item("relative_final", self.relative_final.bind(py))?;
         pickling::reduce::<Self>(state)
     }
 }
 
 /// The keys of a Solution's state dict that must be present: every attribute but `success`.
-const SOLUTION_KEYS: [&str; 15] = [
+const SOLUTION_KEYS: [&str; 18] = [
     "t",
     "y",
     "relative",
@@ -299,6 +320,9 @@ const SOLUTION_KEYS: [&str; 15] = [
     "events",
     "t_events",
     "y_events",
+    "t_final",
+    "y_final",
+    "relative_final",
 ];
 
 /// Störmer's order when none is given: the highest stable up to `w dt = 0.2`, which the
@@ -355,7 +379,10 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
     }
 }
 
-fn formulation_of(model: &str, reference: Option<&Bound<'_, PyAny>>) -> PyResult<Formulation> {
+pub(crate) fn formulation_of(
+    model: &str,
+    reference: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Formulation> {
     let formulation = match model {
         "relative" => Formulation::Relative,
         "inertial" => Formulation::Inertial,
@@ -452,14 +479,14 @@ fn max_steps_of(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
 
 /// Störmer's order: an int (2 to [`springsat::ode::MAX_MULTISTEP_ORDER`], checked with the
 /// method).
-fn order_of(obj: &Bound<'_, PyAny>) -> PyResult<i64> {
+pub(crate) fn order_of(obj: &Bound<'_, PyAny>) -> PyResult<i64> {
     let rule = format!("must be 2 to {}", springsat::ode::MAX_MULTISTEP_ORDER);
     let n = numbers::integer(obj, "order", &rule)?;
     i64::try_from(n).map_err(|_| invalid_setting("order", format!("{n}, {rule}")))
 }
 
 /// The time span: any sequence of two real numbers (a tuple, a list, an array), s.
-fn span_of(obj: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+pub(crate) fn span_of(obj: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
     let rule = "must be a pair (t0, t1) of times, s";
     let not_a_pair =
         || PyTypeError::new_err(format!("`t_span` {rule}; got {}", numbers::type_name(obj)));
@@ -535,7 +562,7 @@ fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>
     Ok((events, names))
 }
 
-fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
+pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
     if let Ok(relative) = y0.cast::<PyRelativeState>() {
         return Ok(Initial::Relative(relative.get().inner));
     }
@@ -544,6 +571,61 @@ fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
         frame,
         state: State::from_flat(&flat),
     })
+}
+
+/// The [`SimulationOptions`] of simulate's keywords (every keyword but `params`, `y0` and
+/// `t_span`), validated, and the names of the events asked for (in the order given). Shared
+/// by simulate and the ensemble's chunk runner.
+#[allow(clippy::too_many_arguments)] // simulate's keywords, one each
+pub(crate) fn options_of(
+    method: &str,
+    rtol: f64,
+    atol: Option<&Bound<'_, PyAny>>,
+    dt: Option<f64>,
+    t_eval: Option<&Bound<'_, PyAny>>,
+    model: &str,
+    frame: &str,
+    omega: Option<f64>,
+    first_step: Option<f64>,
+    max_step: Option<f64>,
+    max_steps: Option<&Bound<'_, PyAny>>,
+    events: Option<&Bound<'_, PyAny>>,
+    reference: Option<&Bound<'_, PyAny>>,
+    order: Option<i64>,
+) -> PyResult<(SimulationOptions, Vec<String>)> {
+    let formulation = formulation_of(model, reference)?;
+    let output_frame = frame_of(frame, omega)?;
+    if omega.is_some() && frame != "rotating" && model != "rotating" {
+        return Err(invalid_setting(
+            "omega",
+            "the rate of a rotating frame is used only with frame=\"rotating\" or \
+             model=\"rotating\""
+                .to_string(),
+        ));
+    }
+    let (builtin_events, event_names) = match events {
+        Some(obj) => events_of(obj)?,
+        None => (vec![BuiltinEvent::Impact], vec!["impact".to_string()]),
+    };
+    let mut options = SimulationOptions {
+        formulation,
+        method: method_of(method, dt, order)?,
+        rtol,
+        output_frame,
+        rotating_omega: if model == "rotating" { omega } else { None },
+        first_step,
+        max_step,
+        t_eval: t_eval.map(times_of).transpose()?,
+        events: builtin_events,
+        ..SimulationOptions::default()
+    };
+    if let Some(atol) = atol {
+        options.atol = Some(tolerance_of(atol)?);
+    }
+    if let Some(max_steps) = max_steps {
+        options.max_steps = max_steps_of(max_steps)?;
+    }
+    Ok((options, event_names))
 }
 
 /// Integrates the satellite's motion from y0 over t_span.
@@ -622,39 +704,11 @@ pub fn simulate(
     let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;
     let max_step = max_step.map(|v| v.setting("max_step")).transpose()?;
     let order = order.map(order_of).transpose()?;
-    let formulation = formulation_of(model, reference)?;
-    let output_frame = frame_of(frame, omega)?;
-    if omega.is_some() && frame != "rotating" && model != "rotating" {
-        return Err(invalid_setting(
-            "omega",
-            "the rate of a rotating frame is used only with frame=\"rotating\" or \
-             model=\"rotating\""
-                .to_string(),
-        ));
-    }
-    let (builtin_events, event_names) = match events {
-        Some(obj) => events_of(obj)?,
-        None => (vec![BuiltinEvent::Impact], vec!["impact".to_string()]),
-    };
-    let mut options = SimulationOptions {
-        formulation,
-        method: method_of(method, dt, order)?,
-        rtol,
-        output_frame,
-        rotating_omega: if model == "rotating" { omega } else { None },
-        first_step,
-        max_step,
-        t_eval: t_eval.map(times_of).transpose()?,
-        events: builtin_events,
-        ..SimulationOptions::default()
-    };
-    if let Some(atol) = atol {
-        options.atol = Some(tolerance_of(atol)?);
-    }
-    if let Some(max_steps) = max_steps {
-        options.max_steps = max_steps_of(max_steps)?;
-    }
-    let initial = initial_of(y0, output_frame)?;
+    let (options, event_names) = options_of(
+        method, rtol, atol, dt, t_eval, model, frame, omega, first_step, max_step, max_steps,
+        events, reference, order,
+    )?;
+    let initial = initial_of(y0, options.output_frame)?;
 
     let (result, interruption) = py.detach(|| {
         let mut interruption: Option<PyErr> = None;
@@ -742,5 +796,8 @@ fn solution(
         events: events.unbind(),
         t_events: t_events.unbind(),
         y_events: y_events.unbind(),
+        t_final: trajectory.t_final,
+        y_final: arrays::vector(py, trajectory.y_final.to_vec()).unbind(),
+        relative_final: arrays::vector(py, trajectory.relative_final.to_flat().to_vec()).unbind(),
     })
 }
