@@ -51,6 +51,13 @@ def simulate(**kw: object) -> ss.Solution:
     return ss.simulate(P, START, t_span, **args)  # type: ignore[arg-type]
 
 
+def chunk(**kw: object) -> dict[str, object]:
+    args: dict[str, object] = {"t_span": (0.0, 10.0), "events": (), "t_eval": [0.0, 10.0]}
+    args.update(kw)
+    t_span = args.pop("t_span")
+    return ss._springsat._simulate_chunk([P], [START], t_span, **args)  # type: ignore[arg-type]
+
+
 #: Every scalar real argument: (its name, a call that passes value for it, a valid value).
 REAL_ARGUMENTS: list[tuple[str, Callable[[object], object], float]] = [
     *[
@@ -73,6 +80,10 @@ REAL_ARGUMENTS: list[tuple[str, Callable[[object], object], float]] = [
     ("max_step", lambda v: simulate(max_step=v), 3.0),
     ("t_span", lambda v: simulate(t_span=(0.0, v)), 10.0),
     ("t_span", lambda v: simulate(t_span=[v, 10.0]), 0.0),
+    # The ensemble's chunk runner reads simulate's numbers the same way.
+    ("rtol", lambda v: chunk(rtol=v), 1e-8),
+    ("t_span", lambda v: chunk(t_span=(0.0, v)), 10.0),
+    ("max_step", lambda v: chunk(max_step=v), 3.0),
 ]
 IDS = [f"{i}-{name}" for i, (name, _, _) in enumerate(REAL_ARGUMENTS)]
 
@@ -99,6 +110,9 @@ def same(a: object, b: object) -> bool:
         return isinstance(b, np.ndarray) and a.tobytes() == b.tobytes() and a.shape == b.shape
     if isinstance(a, list):
         return isinstance(b, list) and all(same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys()
+        return all(same(a[k], b[k]) for k in a)
     if isinstance(a, ss.Solution):
         assert isinstance(b, ss.Solution)
         return same(a.t, b.t) and same(a.y, b.y) and a.status == b.status
