@@ -203,6 +203,11 @@ def test_solution_shape_and_derived_arrays() -> None:
     np.testing.assert_allclose(sol.separation, np.linalg.norm(rel[3:6], axis=0), rtol=1e-8)
     np.testing.assert_allclose(sol.extension, sol.separation - P.l, atol=1e-14)
     assert sol.relative.shape == (12, n)
+    # scipy's layout as scipy builds it: the transposed view of an (n, 12) C-ordered buffer
+    # (each state's 12 numbers contiguous), not a copy.
+    for states in (sol.y, sol.relative):
+        assert states.base is not None and states.base.shape == (n, 12)
+        assert states.base.flags.c_contiguous and states.T.flags.c_contiguous
     assert sol.nfev > 0
     assert sol.naccepted > 0
     assert sol.nrejected >= 0
