@@ -54,7 +54,9 @@ pub struct Extremes {
     /// Spring extension `|d| - l`, m, at the formulation's precision (as
     /// [`crate::Trajectory::extension`]).
     pub extension: Extreme,
-    /// Pitch, rad, in `(-pi, pi]`: a motion that tumbles through `+-pi` has extremes there.
+    /// Pitch, rad, in `(-pi, pi]`. A motion that tumbles through `+-pi` jumps there without
+    /// a zero of its rate: its extremes are then the largest and least values at the points
+    /// each step samples (its ends and quarters), within a quarter step's turn of `+-pi`.
     pub pitch: Extreme,
     /// Roll, rad, in `[-pi/2, pi/2]`.
     pub roll: Extreme,
