@@ -231,8 +231,9 @@ pub(crate) struct Recorder<'a, const N: usize, O: StepObserver<N> + ?Sized = NoO
     y: Vec<[f64; N]>,
     hits: Vec<EventHit<N>>,
     dense: Option<DenseSolution<N>>,
-    /// The time and state of the last accepted step's end (the start before any step), kept
-    /// for output times only: with every step recorded, it is the last point.
+    /// The time and state of the last accepted step's end (the start before any step). Kept
+    /// by the steps without an interpolant only for output times: with every step recorded,
+    /// it is the last point.
     last_t: f64,
     last_y: [f64; N],
     observer: &'a mut O,
