@@ -312,3 +312,24 @@ def test_ctrl_c_stops_a_long_map() -> None:
     finally:
         timer.cancel()
     assert time.monotonic() - start < 10.0
+
+
+def test_the_gil_is_released() -> None:
+    # While a map of 1000 cells runs on one worker in a thread, the main thread keeps
+    # running Python: it could not if the native call held the GIL.
+    at = np.linspace(6.6e6, 4.2e7, 1000)
+    done = threading.Event()
+    result: list[ss.StabilityMap] = []
+
+    def work() -> None:
+        result.append(ss.stability_map(ss.Params(), "radial", at=at, workers=1))
+        done.set()
+
+    thread = threading.Thread(target=work)
+    spins = 0
+    thread.start()
+    while not done.is_set():
+        spins += 1
+    thread.join()
+    assert result[0].exists.all()
+    assert spins > 1000
