@@ -131,8 +131,9 @@ impl CellStatus {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct MapOptions {
     /// Threads of the pool: `None` for rayon's global pool (every core), `Some(n)` for a
-    /// pool of `n >= 1` threads; `Some(0)` is an error naming `threads`. Ignored without
-    /// the `parallel` feature (the cells then run on the calling thread).
+    /// pool of `n >= 2` threads, `Some(1)` for the calling thread alone; `Some(0)` is an
+    /// error naming `threads`. Ignored without the `parallel` feature (the cells then run on
+    /// the calling thread).
     pub threads: Option<usize>,
 }
 
@@ -212,6 +213,8 @@ where
     let all = || cells.par_iter().map(&one).collect();
     match options.threads {
         None => Ok(all()),
+        // One thread: the calling one, without a pool.
+        Some(1) => Ok(cells.iter().map(one).collect()),
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
