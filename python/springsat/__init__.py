@@ -17,6 +17,7 @@ Example::
     ss.energy(p, y)   # y of shape (12,) or (n, 12)
 """
 
+from springsat._ensemble import Ensemble, simulate_many
 from springsat._springsat import (
     Equilibrium,
     InvalidParameterError,
@@ -51,6 +52,7 @@ from springsat._springsat import (
 )
 
 __all__ = [
+    "Ensemble",
     "Equilibrium",
     "InvalidParameterError",
     "InvalidSettingError",
@@ -77,6 +79,7 @@ __all__ = [
     "radial_roots",
     "radial_threshold",
     "simulate",
+    "simulate_many",
     "stability",
     "to_inertial",
     "to_relative",
