@@ -1,0 +1,246 @@
+"""simulate_many on a real dask.distributed LocalCluster: 2 worker processes on 127.0.0.1.
+
+The cluster is started and closed by this module. Its results must be those of the
+in-process run bit for bit (each run is simulate's, wherever it ran), also when one of the
+workers is killed mid-run (Dask runs its chunks again elsewhere); a chunk that fails is
+named in the error; Ctrl-C cancels the submitted tasks.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import threading
+import time
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+import ensemble_reference
+import springsat as ss
+from springsat import _springsat as native
+
+distributed = pytest.importorskip("distributed")
+
+HAS_NATIVE = hasattr(native, "_simulate_chunk")
+P = ss.Params(k=0.001)
+EQ = ss.radial(P, 7_000_002.0)
+PERIOD = 2 * math.pi / EQ.omega
+OPTIONS: dict[str, Any] = {"method": "dop853", "rtol": 1e-9}
+#: Long-ish runs, about 20 ms each: 100 orbits at rtol 1e-12, only the finals kept.
+LONG_SPAN = (0.0, 100 * PERIOD)
+LONG: dict[str, Any] = {"method": "dop853", "rtol": 1e-12}
+#: Every array of an Ensemble that is compared between two runs of the same ensemble.
+KEYS = (
+    "t",
+    "y",
+    "relative",
+    "separation",
+    "extension",
+    "pitch",
+    "roll",
+    "length",
+    "t_final",
+    "y_final",
+    "relative_final",
+    "status",
+    "nfev",
+    "naccepted",
+    "nrejected",
+)
+
+pytestmark = pytest.mark.timeout(180)
+
+
+class ReferenceRunner(distributed.WorkerPlugin):  # type: ignore[misc]
+    """Puts the Python reference of the chunk runner on each worker (until it is native)."""
+
+    def setup(self, worker: Any) -> None:
+        import ensemble_reference
+        from springsat import _springsat
+
+        _springsat._simulate_chunk = ensemble_reference.simulate_chunk
+
+
+def starts(n: int, seed: int = 2) -> list[ss.RelativeState]:
+    """The equilibrium with v2 kicked by N(0, 1 mm/s) per axis (the benchmark's Monte Carlo)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        dv = rng.normal(0.0, 1e-3, 3)
+        delta = np.zeros(12)
+        delta[6:9] = 0.5 * dv
+        delta[9:12] = -dv
+        out.append(EQ.relative_state().perturbed(delta))
+    return out
+
+
+@pytest.fixture(scope="module")
+def client() -> Iterator[Any]:
+    cluster = distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=40,
+    )
+    client = distributed.Client(cluster)
+    try:
+        if not HAS_NATIVE:
+            client.register_plugin(ReferenceRunner(), name="springsat-reference")
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+@pytest.fixture(autouse=True)
+def local_runner(monkeypatch: pytest.MonkeyPatch) -> None:
+    if not HAS_NATIVE:
+        monkeypatch.setattr(
+            native, "_simulate_chunk", ensemble_reference.simulate_chunk, raising=False
+        )
+
+
+def assert_same(a: ss.Ensemble, b: ss.Ensemble) -> None:
+    for key in KEYS:
+        np.testing.assert_array_equal(getattr(a, key), getattr(b, key), err_msg=key)
+    assert a.message == b.message
+    assert [[(e.name, e.t) for e in run] for run in a.events] == [
+        [(e.name, e.t) for e in run] for run in b.events
+    ]
+    for name in a.first_event_t:
+        np.testing.assert_array_equal(a.first_event_t[name], b.first_event_t[name])
+    if a.extremes is not None or b.extremes is not None:
+        assert a.extremes is not None and b.extremes is not None and b.extremes_t is not None
+        for name, values in a.extremes.items():
+            np.testing.assert_array_equal(values, b.extremes[name])
+            np.testing.assert_array_equal(a.extremes_t[name], b.extremes_t[name])  # type: ignore[index]
+
+
+def test_the_cluster_gives_the_in_process_results(client: Any) -> None:
+    n = 20
+    params = [P.replace(k=0.001 * (1 + 0.05 * i)) for i in range(n)]
+    y0 = starts(n)
+    span = (0.0, 0.5 * PERIOD)
+    grid = np.linspace(0.0, span[1], 5)
+    common: dict[str, Any] = {"t_eval": grid, "extremes": HAS_NATIVE, **OPTIONS}
+    local = ss.simulate_many(params, y0, span, **common)
+    calls: list[tuple[int, int]] = []
+    remote = ss.simulate_many(
+        params,
+        y0,
+        span,
+        client=client,
+        chunk_size=3,
+        progress=lambda done, total: calls.append((done, total)),
+        **common,
+    )
+    assert_same(remote, local)
+    assert remote.params == params
+    # One report per chunk (7 of them), in runs, up to the total.
+    assert calls[-1] == (n, n) and len(calls) == 7
+    # The default chunk size: several chunks per worker, the same results.
+    assert_same(ss.simulate_many(params, y0, span, client=client, **common), local)
+
+
+def test_a_worker_killed_mid_run_loses_no_run(client: Any) -> None:
+    # 6 chunks of about 0.15 s each over the 2 workers; one worker is killed as soon as it
+    # computes a chunk. Its nanny starts a new worker, and Dask runs the chunk it held
+    # again: the results must be complete and those of the in-process run.
+    n = 48
+    y0 = starts(n, seed=4)
+    local = ss.simulate_many(P, y0, LONG_SPAN, workers=1, **LONG)
+    pids = client.run(os.getpid)
+    address, victim = sorted(pids.items())[0]
+    killed: list[float] = []
+    start = time.perf_counter()
+    running = threading.Event()
+
+    def kill() -> None:
+        deadline = time.monotonic() + 30.0
+        while not running.is_set() and time.monotonic() < deadline:
+            if client.processing().get(address):
+                os.kill(victim, signal.SIGKILL)
+                killed.append(time.perf_counter() - start)
+                return
+            time.sleep(0.02)
+
+    killer = threading.Thread(target=kill)
+    killer.start()
+    try:
+        remote = ss.simulate_many(P, y0, LONG_SPAN, client=client, chunk_size=8, **LONG)
+    finally:
+        running.set()
+        killer.join()
+    elapsed = time.perf_counter() - start
+    assert killed and killed[0] < elapsed, "the worker was not killed while the runs went on"
+    assert_same(remote, local)
+    client.wait_for_workers(2, timeout=60)
+    assert victim not in client.run(os.getpid).values()
+
+
+class FailOnMarker(distributed.WorkerPlugin):  # type: ignore[misc]
+    """Makes the chunk runner raise for a chunk holding a run of m1 = 10.125 kg."""
+
+    def setup(self, worker: Any) -> None:
+        from springsat import _springsat
+
+        real = _springsat._simulate_chunk
+
+        def failing(params: Any, *args: Any, **kwargs: Any) -> Any:
+            if any(p.m1 == 10.125 for p in params):
+                raise RuntimeError("injected failure")
+            return real(params, *args, **kwargs)
+
+        failing.real = real  # type: ignore[attr-defined]
+        _springsat._simulate_chunk = failing
+
+    def teardown(self, worker: Any) -> None:
+        from springsat import _springsat
+
+        _springsat._simulate_chunk = _springsat._simulate_chunk.real
+
+
+def test_a_failing_chunk_is_named(client: Any) -> None:
+    n = 12
+    params = [P] * n
+    params[7] = P.replace(m1=10.125)
+    client.register_plugin(FailOnMarker(), name="springsat-fail")
+    try:
+        with pytest.raises(RuntimeError, match=r"chunk 2 \(runs 6 to 8\).*injected failure"):
+            ss.simulate_many(params, starts(n), (0.0, 10.0), client=client, chunk_size=3)
+    finally:
+        client.unregister_worker_plugin("springsat-fail")
+    # A setting every run shares is refused with its own class, naming the chunk.
+    with pytest.raises(ss.InvalidSettingError, match=r"chunk \d+ \(runs .*`rtol`"):
+        ss.simulate_many(P, starts(4), (0.0, 10.0), client=client, chunk_size=2, rtol=-1.0)
+
+
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread(), reason="signals")
+def test_ctrl_c_cancels_the_submitted_tasks(client: Any) -> None:
+    # 30 chunks of about 0.1 s: 1.5 s of work on the 2 workers; Ctrl-C after 0.3 s.
+    n = 60
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            ss.simulate_many(P, starts(n, seed=6), LONG_SPAN, client=client, chunk_size=2, **LONG)
+    finally:
+        timer.cancel()
+    assert time.perf_counter() - start < 2.0
+
+    def tasks(dask_scheduler: Any) -> int:
+        return len(dask_scheduler.tasks)
+
+    # The scheduler forgets the cancelled tasks; those already running finish on their
+    # workers (Dask cannot interrupt a running task), the others never start.
+    deadline = time.monotonic() + 10.0
+    while client.run_on_scheduler(tasks) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert client.run_on_scheduler(tasks) == 0
