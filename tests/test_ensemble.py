@@ -523,3 +523,39 @@ def test_extremes_bound_a_dense_sample_of_the_same_runs() -> None:
             # The extreme happens where the sample says it does (within two samples).
             near = np.abs(dense - t_low) <= 2 * dt
             assert f[near].min() <= low + 2 * slack
+
+
+def test_plot_ensemble_draws_the_percentiles_over_the_runs() -> None:
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from springsat import plot
+
+    starts: list[Any] = [np.asarray(s.to_state(P)) for s in kicked(9)]
+    starts[2] = falling()  # stops early: left out of the percentiles after its impact
+    span = (0.0, PERIOD)
+    grid = np.linspace(0.0, PERIOD, 31)
+    ens = ss.simulate_many(P, np.array(starts), span, t_eval=grid, **OPTIONS)
+    assert ens.length[2] < len(grid)
+    fig = plot.ensemble(ens, percentiles=(10.0, 50.0, 90.0))
+    sep_ax, pitch_ax = fig.axes
+    assert ens.separation is not None and ens.pitch is not None
+    (median,) = sep_ax.get_lines()
+    expect = [np.median(column[~np.isnan(column)]) for column in ens.separation.T]
+    np.testing.assert_allclose(median.get_ydata(), expect, rtol=1e-15)
+    (pitch_median,) = pitch_ax.get_lines()
+    np.testing.assert_allclose(
+        pitch_median.get_ydata(), np.degrees(np.nanmedian(ens.pitch, axis=0)), rtol=1e-15
+    )
+    # One band (10-90 %) per panel, spanning the 10th and 90th percentiles of the runs.
+    (band,) = sep_ax.collections
+    low = np.nanpercentile(ens.separation, 10.0, axis=0)
+    high = np.nanpercentile(ens.separation, 90.0, axis=0)
+    vertices = band.get_paths()[0].vertices
+    assert vertices[:, 1].min() == pytest.approx(low.min(), rel=1e-12)
+    assert vertices[:, 1].max() == pytest.approx(high.max(), rel=1e-12)
+    with pytest.raises(ss.InvalidSettingError, match="`percentiles`"):
+        plot.ensemble(ens, percentiles=(10.0, 90.0))
+    with pytest.raises(ss.InvalidSettingError, match="`ens`"):
+        plot.ensemble(ss.simulate_many(P, kicked(2), SPAN, **OPTIONS))

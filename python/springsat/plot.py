@@ -1,7 +1,8 @@
 """Plots of springsat results (needs matplotlib: ``pip install springsat[plot]``).
 
-Every function takes a :class:`springsat.Solution` and returns the matplotlib Figure it drew,
-so that a notebook shows it and a script can ``fig.savefig("motion.png")``.
+Every function takes a result of springsat (a :class:`springsat.Solution`, an
+:class:`springsat.Ensemble`) and returns the matplotlib Figure it drew, so that a notebook
+shows it and a script can ``fig.savefig("motion.png")``.
 """
 
 from __future__ import annotations
@@ -13,9 +14,10 @@ import numpy as np
 if TYPE_CHECKING:
     from numpy.typing import NDArray
 
+    from springsat._ensemble import Ensemble
     from springsat._springsat import Solution
 
-__all__ = ["motion", "tilt_from_vertical", "time_axis"]
+__all__ = ["ensemble", "motion", "tilt_from_vertical", "time_axis"]
 
 
 def _pyplot() -> Any:
@@ -144,3 +146,90 @@ def _length_unit(values: NDArray[np.float64]) -> tuple[float, str]:
         if span >= scale:
             return scale, prefix
     return 1e-9, "n"
+
+
+# ---------------------------------------------------------------------------------------
+# Ensembles
+
+
+def ensemble(
+    ens: Ensemble,
+    percentiles: tuple[float, ...] = (5.0, 25.0, 50.0, 75.0, 95.0),
+    title: str | None = None,
+    period: float | None = None,
+) -> Any:
+    """Percentile bands over the runs of an ensemble: separation (m) and pitch (degrees)
+    against time, in two stacked panels.
+
+    ens: an Ensemble of springsat.simulate_many with an output grid (``t_eval``); at each
+    time the percentiles are taken over the runs that reached it (a run that stopped early
+    is NaN there and left out). percentiles: an odd number of values in [0, 100], in
+    increasing order: the middle one is drawn as a line, the pairs around it as nested
+    bands (by default 5-95 and 25-75 around the median). title: the figure's title;
+    period: the orbital period, s, for the time axis's label. Returns the matplotlib
+    Figure.
+    """
+    from springsat._springsat import InvalidSettingError
+
+    if ens.separation is None or ens.pitch is None:
+        raise InvalidSettingError(
+            "`ens` has no trajectories (simulate_many without t_eval): give t_eval to plot "
+            "them over time"
+        )
+    levels = [float(q) for q in percentiles]
+    if (
+        len(levels) % 2 == 0
+        or any(not 0.0 <= q <= 100.0 for q in levels)
+        or levels != sorted(levels)
+    ):
+        raise InvalidSettingError(
+            f"`percentiles` {tuple(percentiles)}: an odd number of values in [0, 100], increasing"
+        )
+    plt = _pyplot()
+    t, unit = time_axis(ens.t)
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(9.0, 6.5), constrained_layout=True)
+    reached = np.sum(~np.isnan(ens.separation), axis=0)
+    for ax, values, label in (
+        (axes[0], np.asarray(ens.separation), "separation |A1A2| (m)"),
+        (axes[1], np.degrees(np.asarray(ens.pitch)), "pitch (deg), + = A1 ahead"),
+    ):
+        bands = _percentiles(values, levels, reached)
+        middle = len(levels) // 2
+        for j in range(middle):
+            alpha = 0.15 + 0.25 * j / max(1, middle - 1)
+            ax.fill_between(
+                t,
+                bands[j],
+                bands[-1 - j],
+                color="tab:blue",
+                alpha=alpha,
+                linewidth=0.0,
+                label=f"{levels[j]:g}-{levels[-1 - j]:g} %",
+            )
+        ax.plot(t, bands[middle], color="tab:blue", label=f"{levels[middle]:g} % (median)")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        ax.legend(
+            loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, fontsize="small", frameon=False
+        )
+    axes[0].ticklabel_format(axis="y", useOffset=False)
+    xlabel = f"time ({unit}); {len(ens)} runs"
+    if period is not None:
+        xlabel += f"; one orbit = {period / _SECONDS[unit]:.3g} {unit}"
+    if np.any(reached < len(ens)):
+        xlabel += f"; {int(np.sum(ens.length < len(ens.t)))} stopped early"
+    axes[1].set_xlabel(xlabel)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def _percentiles(
+    values: NDArray[np.float64], levels: list[float], reached: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """Percentiles over the runs (axis 0) at each time, NaN where no run reached it."""
+    out = np.full((len(levels), values.shape[1]), np.nan)
+    some = reached > 0
+    if np.any(some):
+        out[:, some] = np.nanpercentile(values[:, some], levels, axis=0)
+    return out
