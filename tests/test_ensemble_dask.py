@@ -148,6 +148,19 @@ def test_the_cluster_gives_the_in_process_results(client: Any) -> None:
     assert_same(ss.simulate_many(params, y0, span, client=client, **common), local)
 
 
+def test_the_cluster_writes_a_store_the_process_resumes(client: Any, tmp_path: Any) -> None:
+    pytest.importorskip("zarr")
+    y0 = starts(6)
+    span = (0.0, 0.25 * PERIOD)
+    common: dict[str, Any] = {"t_eval": np.linspace(0.0, span[1], 4), "chunk_size": 2, **OPTIONS}
+    path = tmp_path / "cluster.zarr"
+    remote = ss.simulate_many(P, y0, span, client=client, store=path, **common)
+    # Every chunk came back from the cluster and was written: the process reads them all.
+    again = ss.simulate_many(P, y0, span, store=path, workers=1, **common)
+    assert_same(again, remote)
+    assert_same(remote, ss.simulate_many(P, y0, span, **common))
+
+
 def test_a_worker_killed_mid_run_loses_no_run(client: Any) -> None:
     # 6 chunks of about 0.15 s each over the 2 workers; one worker is killed as soon as it
     # computes a chunk. Its nanny starts a new worker, and Dask runs the chunk it held

@@ -11,6 +11,7 @@ threads, chunks or machines.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib
 import inspect
@@ -246,7 +247,7 @@ class Ensemble:
             f"stopped_by_event={counts[1]}, failed={counts[-1]})"
         )
 
-    @property
+    @functools.cached_property
     def t_events(self) -> list[list[FloatArray]]:
         """Per run, one array of times (s) per watched event (``event_names``' order)."""
         return [
@@ -254,7 +255,7 @@ class Ensemble:
             for run in self.events
         ]
 
-    @property
+    @functools.cached_property
     def y_events(self) -> list[list[FloatArray]]:
         """Per run, one (k, 12) array of states per watched event (``event_names``' order)."""
         return [
