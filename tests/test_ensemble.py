@@ -347,6 +347,8 @@ def test_ensemble_pickles_and_keeps_every_value() -> None:
     assert back.message == ens.message and back.params == ens.params
     assert back.first_event_t.keys() == ens.first_event_t.keys()
     assert repr(back) == repr(ens)
+    # The RelativeStates given keep every digit through the pickle.
+    assert back.initial_state(1) == ens.initial_state(1) == kicked(2)[1]
 
 
 def test_to_xarray_labels_runs_times_and_varying_params() -> None:

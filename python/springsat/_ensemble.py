@@ -18,7 +18,7 @@ import inspect
 import math
 import os
 from collections.abc import Callable, Iterator, Sequence
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,6 +42,8 @@ __all__ = ["Ensemble", "EnsembleEvent", "simulate_many"]
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 Chunk = dict[str, Any]
+#: Initial states: an (N, 12) array of states, or N RelativeStates.
+Starts = Union[FloatArray, list[RelativeState]]
 ProgressCallback = Callable[[int, int], object]
 
 #: The quantities whose extremes ``extremes=True`` computes, in the columns' order.
@@ -195,8 +197,7 @@ class Ensemble:
         chunk: Chunk,
         *,
         params: list[Params],
-        initial: FloatArray,
-        initial_relative: bool,
+        initial: Starts,
         t_span: tuple[float, float],
         options: dict[str, Any],
         references: list[Equilibrium | None],
@@ -234,8 +235,14 @@ class Ensemble:
         self.t_span = t_span
         self.options = options
         self.references = references
-        self._initial = initial
-        self._initial_relative = initial_relative
+        self._initial: Starts = initial
+        self._initial_relative = isinstance(initial, list)
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        # RelativeStates travel as their arrays [R, d, V, d'] (every digit kept).
+        state["_initial"] = _rows(self._initial)
+        return state
 
     def __len__(self) -> int:
         return len(self.status)
@@ -268,7 +275,10 @@ class Ensemble:
 
     def initial_state(self, i: int) -> FloatArray | RelativeState:
         """The initial state of run ``i``, as it was given (an array or a RelativeState)."""
-        row = self._initial[self._index(i)]
+        i = self._index(i)
+        if isinstance(self._initial, list):
+            return self._initial[i]
+        row = self._initial[i]
         return RelativeState(row) if self._initial_relative else row.copy()
 
     def _index(self, i: int) -> int:
@@ -445,27 +455,34 @@ def _float_rows(values: Any, name: str) -> FloatArray:
     return np.ascontiguousarray(array, dtype=np.float64)
 
 
-def _initial_states(y0: Any) -> tuple[FloatArray, bool, bool]:
-    """y0 as (rows (N, 12), relative, single): RelativeStates become their arrays."""
+def _initial_states(y0: Any) -> tuple[Starts, bool]:
+    """y0 as (an (N, 12) array or a list of N RelativeStates, whether one state was given)."""
     if isinstance(y0, RelativeState):
-        return np.asarray(y0.array, dtype=np.float64).reshape(1, 12), True, True
+        return [y0], True
     if isinstance(y0, Sequence) and len(y0) > 0 and isinstance(y0[0], RelativeState):
-        for i, state in enumerate(y0):
+        starts = list(y0)
+        for i, state in enumerate(starts):
             if not isinstance(state, RelativeState):
                 raise TypeError(
                     f"`y0[{i}]` must be a RelativeState like y0[0]; got {type(state).__name__}"
                 )
-        rows = np.array([np.asarray(s.array, dtype=np.float64) for s in y0]).reshape(-1, 12)
-        return rows, True, False
+        return starts, False
     array = _float_rows(y0, "y0")
     if array.shape == (12,):
-        return array.reshape(1, 12), False, True
+        return array.reshape(1, 12), True
     if array.ndim == 2 and array.shape[1] == 12 and array.shape[0] >= 1:
-        return array, False, False
+        return array, False
     raise InvalidSettingError(
         f"`y0` must be one state of shape (12,) [r1, r2, v1, v2], a RelativeState, an (N, 12) "
         f"array of N >= 1 states or a sequence of N RelativeStates; got shape {array.shape}"
     )
+
+
+def _rows(starts: Starts) -> FloatArray:
+    """Initial states as an (N, 12) array (RelativeStates as their [R, d, V, d'])."""
+    if isinstance(starts, list):
+        return np.array([s.array for s in starts], dtype=np.float64).reshape(-1, 12)
+    return starts
 
 
 def _positive_int(value: Any, name: str, rule: str) -> int | None:
@@ -545,34 +562,30 @@ class _Plan(NamedTuple):
     """Everything a chunk needs, in picklable form."""
 
     params: list[Params]  # 1 or N
-    initial: FloatArray  # (N, 12): states, or relative states' arrays
-    relative: bool
+    initial: Starts
     t_span: tuple[float, float]
     reference: Equilibrium | None
     references: list[Equilibrium] | None
     keywords: dict[str, Any]  # t_eval, extremes and the simulate options
 
 
-def _chunk_arguments(
-    plan: _Plan, start: int, stop: int
-) -> tuple[list[Params], FloatArray, bool, tuple[float, float], Any]:
+def _chunk_parts(plan: _Plan, start: int, stop: int) -> tuple[list[Params], Any]:
+    """The params and the reference(s) of the runs start..stop-1."""
     params = plan.params if len(plan.params) == 1 else plan.params[start:stop]
     reference: Any = plan.reference if plan.references is None else plan.references[start:stop]
-    return (params, plan.initial[start:stop], plan.relative, plan.t_span, reference)
+    return params, reference
 
 
 def _run_chunk(
     params: list[Params],
-    initial: FloatArray,
-    relative: bool,
+    starts: Starts,
     t_span: tuple[float, float],
     reference: Any,
     keywords: dict[str, Any],
     workers: int | None,
     progress: ProgressCallback | None = None,
 ) -> Chunk:
-    """One chunk through the native runner (the unit of work of a Dask task)."""
-    starts: Any = [RelativeState(row) for row in initial] if relative else initial
+    """One chunk through the native runner."""
     chunk: Chunk = _springsat._simulate_chunk(  # type: ignore[attr-defined]
         params,
         starts,
@@ -594,10 +607,15 @@ def _dask_task(
     keywords: dict[str, Any],
     workers: int | None,
 ) -> Chunk:
-    """A Dask task: one chunk on a worker, with `workers` threads (default: its share)."""
+    """A Dask task: one chunk on a worker, with `workers` threads (default: its share).
+
+    The initial states travel as an (n, 12) array, RelativeStates as their arrays
+    [R, d, V, d'] (`relative`), which keeps every digit.
+    """
     if workers is None:
         workers = _threads_per_task()
-    return _run_chunk(params, initial, relative, t_span, reference, keywords, workers)
+    starts: Starts = [RelativeState(row) for row in initial] if relative else initial
+    return _run_chunk(params, starts, t_span, reference, keywords, workers)
 
 
 def _threads_per_task() -> int:
@@ -693,8 +711,8 @@ def _fingerprint(plan: _Plan, runs: int, chunk_size: int) -> str:
     add("runs", runs)
     add("chunk_size", chunk_size)
     add("params", _params_table(plan.params))
-    add("initial", plan.initial)
-    add("relative", plan.relative)
+    add("initial", _rows(plan.initial))
+    add("relative", isinstance(plan.initial, list))
     add("t_span", [float(plan.t_span[0]), float(plan.t_span[1])])
     add("reference", plan.reference)
     add("references", plan.references)
@@ -893,7 +911,16 @@ def _run_in_process(
             def progress(done: int, _total: int, offset: int = offset) -> None:
                 report(offset + done)
 
-        chunk = _run_chunk(*_chunk_arguments(plan, start, stop), plan.keywords, workers, progress)
+        params, reference = _chunk_parts(plan, start, stop)
+        chunk = _run_chunk(
+            params,
+            plan.initial[start:stop],
+            plan.t_span,
+            reference,
+            plan.keywords,
+            workers,
+            progress,
+        )
         on_chunk(index, chunk)
         finished += stop - start
         if report is not None:
@@ -913,12 +940,19 @@ def _run_on_dask(
     as_completed: Any = importlib.import_module("distributed").as_completed
 
     futures = {}
+    rows = _rows(plan.initial)
+    relative = isinstance(plan.initial, list)
     try:
         for index in todo:
             start, stop = bounds[index]
+            params, reference = _chunk_parts(plan, start, stop)
             future = client.submit(
                 _dask_task,
-                *_chunk_arguments(plan, start, stop),
+                params,
+                rows[start:stop],
+                relative,
+                plan.t_span,
+                reference,
                 plan.keywords,
                 workers,
                 key=f"springsat-chunk-{index}-{os.urandom(4).hex()}",
@@ -1046,7 +1080,7 @@ def simulate_many(
             f"simulate: {', '.join(sorted(allowed))}"
         )
     params_list = _params_list(params)
-    initial, relative, single = _initial_states(y0)
+    initial, single = _initial_states(y0)
     runs = len(initial)
     if len(params_list) > 1 and not single and len(params_list) != runs:
         raise InvalidSettingError(
@@ -1055,7 +1089,7 @@ def simulate_many(
         )
     if single and len(params_list) > 1:
         runs = len(params_list)
-        initial = np.repeat(initial, runs, axis=0)
+        initial = initial * runs if isinstance(initial, list) else np.repeat(initial, runs, 0)
     workers = _positive_int(workers, "workers", "threads of the native pool")
     chunk_size = _positive_int(chunk_size, "chunk_size", "runs per chunk")
     if client is not None and not _is_client(client):
@@ -1069,7 +1103,7 @@ def simulate_many(
     reference, references = _references(options.pop("reference", None), runs)
     event_names = _event_names(options.get("events"))
     keywords = {"t_eval": t_eval, "extremes": bool(extremes), **options}
-    plan = _Plan(params_list, initial, relative, t_span, reference, references, keywords)
+    plan = _Plan(params_list, initial, t_span, reference, references, keywords)
     size = chunk_size or _default_chunk_size(runs, client, store)
     bounds = _bounds(runs, size)
 
@@ -1118,7 +1152,6 @@ def simulate_many(
         merged,
         params=all_params,
         initial=initial,
-        initial_relative=relative,
         t_span=(float(t_span[0]), float(t_span[1])),
         options=used,
         references=list(per_run),
