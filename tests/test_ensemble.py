@@ -434,6 +434,16 @@ def test_store_resumes_from_the_chunks_written(
     assert calls == []
     np.testing.assert_array_equal(again.y, once.y)  # type: ignore[arg-type]
 
+    # A chunk whose arrays were written but not its completion mark (a crash in between)
+    # is run again.
+    import zarr
+
+    zarr.open_group(path, path="chunk0000001", mode="r+").attrs["springsat_complete"] = False
+    calls.clear()
+    again = ss.simulate_many(P, y0, span, t_eval=grid, chunk_size=2, store=path, **OPTIONS)
+    assert calls == [2]
+    np.testing.assert_array_equal(again.y, once.y)  # type: ignore[arg-type]
+
     # Other arguments, the same store: refused, naming it.
     for changed in ({"rtol": 1e-10}, {"chunk_size": 3}):
         call = {**OPTIONS, "chunk_size": 2, **changed}

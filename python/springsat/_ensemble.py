@@ -21,7 +21,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any, NamedTuple, Union
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from springsat import _springsat
 from springsat._springsat import (
@@ -995,10 +995,10 @@ def _default_chunk_size(runs: int, client: Any, store: Any) -> int:
 
 def simulate_many(
     params: Params | Sequence[Params],
-    y0: Any,
+    y0: ArrayLike | RelativeState | Sequence[RelativeState],
     t_span: tuple[float, float],
     *,
-    t_eval: Any = None,
+    t_eval: ArrayLike | None = None,
     extremes: bool = False,
     workers: int | None = None,
     progress: bool | ProgressCallback = False,

@@ -161,13 +161,29 @@ def ensemble(
     """Percentile bands over the runs of an ensemble: separation (m) and pitch (degrees)
     against time, in two stacked panels.
 
-    ens: an Ensemble of springsat.simulate_many with an output grid (``t_eval``); at each
-    time the percentiles are taken over the runs that reached it (a run that stopped early
-    is NaN there and left out). percentiles: an odd number of values in [0, 100], in
-    increasing order: the middle one is drawn as a line, the pairs around it as nested
-    bands (by default 5-95 and 25-75 around the median). title: the figure's title;
-    period: the orbital period, s, for the time axis's label. Returns the matplotlib
-    Figure.
+    Parameters
+    ----------
+    ens : Ensemble
+        A result of ``springsat.simulate_many`` with an output grid (``t_eval``). At each
+        time the percentiles are taken over the runs that reached it: a run that stopped
+        early is NaN there and left out.
+    percentiles : tuple of float, optional
+        An odd number of percentages in [0, 100], increasing: the middle one is drawn as a
+        line, the pairs around it as nested bands (by default 5-95 and 25-75 around the
+        median).
+    title : str, optional
+        The figure's title.
+    period : float, optional
+        The orbital period, s, quoted on the time axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    InvalidSettingError
+        ``ens`` has no trajectories (no ``t_eval``), or ``percentiles`` breaks its rule.
     """
     from springsat._springsat import InvalidSettingError
 
