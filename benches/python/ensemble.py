@@ -278,6 +278,23 @@ def heyoka_cases(
     }
 
 
+def per_run_overhead(runs: int) -> dict[str, Any]:
+    """Wall time per run of simulate_many on runs of one rk4 step (about 1 us of work)."""
+    starts = [EQ.relative_state()] * runs
+    tiny: dict[str, Any] = {"method": "rk4", "dt": 1.0}
+    out: dict[str, Any] = {"runs": runs}
+    for workers in (1, 2):
+        ss.simulate_many(PARAMS, starts, (0.0, 1.0), workers=workers, **tiny)
+        total, _ = median_time(
+            lambda w=workers: ss.simulate_many(PARAMS, starts, (0.0, 1.0), workers=w, **tiny), 5
+        )
+        out[f"simulate_many_{workers}_worker_us_per_run"] = total / runs * 1e6
+    few = starts[: max(1, runs // 20)]
+    total, _ = median_time(lambda: [ss.simulate(PARAMS, s, (0.0, 1.0), **tiny) for s in few], 3)
+    out["python_loop_us_per_run"] = total / len(few) * 1e6
+    return out
+
+
 # ---------------------------------------------------------------------------------------
 # Dask
 
@@ -401,6 +418,13 @@ def markdown(results: dict[str, Any]) -> str:
                 f"{m['per_trajectory_us']:.1f} us | {m['per_trajectory_us'] / best:.2f}x |"
             )
         lines.append("")
+    o = results["per_run_overhead"]
+    lines.append(
+        f"Runs of one rk4 step (N = {o['runs']}, no output grid): simulate_many "
+        f"{o['simulate_many_1_worker_us_per_run']:.2f} us per run with 1 worker, "
+        f"{o['simulate_many_2_worker_us_per_run']:.2f} us with 2; the Python loop of "
+        f"simulate {o['python_loop_us_per_run']:.2f} us per run.\n"
+    )
     if results["heyoka"] is None:
         lines.append("heyoka is not installed here: its rows are skipped.\n")
     d = results["dask"]
@@ -450,6 +474,7 @@ def main() -> None:
         "load_average_start": os.getloadavg()[0],
     }
     results["monte_carlo"] = monte_carlo(runs, repeats)
+    results["per_run_overhead"] = per_run_overhead(10_000 if args.quick else 100_000)
     results["dask"] = dask_part(dask_runs, max(2, repeats - 2))
     results["load_average_end"] = os.getloadavg()[0]
     results["run_seconds"] = time.perf_counter() - started

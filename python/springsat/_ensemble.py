@@ -163,6 +163,8 @@ class Ensemble:
         The time span (t0, t1) of every run, s.
     options : dict
         The simulate options every run used (``reference`` per run in ``references``).
+    references : list of Equilibrium or None
+        The reference motion of each run (``model="deviation"``), None otherwise.
     """
 
     t: FloatArray
