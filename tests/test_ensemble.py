@@ -304,7 +304,7 @@ def test_progress_callable_counts_runs_up_to_the_total() -> None:
     assert calls[-1] == (6, 6)
     assert all(total == 6 for _, total in calls)
     done = [d for d, _ in calls]
-    assert done == sorted(done) and 0 <= done[0]
+    assert all(a < b for a, b in zip(done, done[1:])) and 0 <= done[0]
     # One report at least at the end of each chunk of 2 runs.
     assert {2, 4, 6} <= set(done)
 

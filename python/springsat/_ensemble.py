@@ -1127,9 +1127,14 @@ def simulate_many(
     report: Callable[[int], None] | None = None
     if callback is not None:
         report_to = callback
+        reported = [-1]
 
         def report(done: int) -> None:
-            report_to(done, runs)
+            # The count of runs done, once per change (the runner's last report and the
+            # end of its chunk coincide).
+            if done != reported[0]:
+                reported[0] = done
+                report_to(done, runs)
 
     try:
         if client is None:
