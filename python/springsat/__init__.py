@@ -18,6 +18,7 @@ Example::
 """
 
 from springsat._ensemble import Ensemble, simulate_many
+from springsat._maps import StabilityMap, stability_map
 from springsat._springsat import (
     Equilibrium,
     InvalidParameterError,
@@ -67,6 +68,7 @@ __all__ = [
     "Solution",
     "SpringsatError",
     "Stability",
+    "StabilityMap",
     "__version__",
     "along_track",
     "angular_momentum",
@@ -81,6 +83,7 @@ __all__ = [
     "simulate",
     "simulate_many",
     "stability",
+    "stability_map",
     "to_inertial",
     "to_relative",
     "to_rotating",

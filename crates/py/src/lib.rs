@@ -6,10 +6,12 @@
 //! place, [`errors`]. No numerics live here.
 
 pub mod arrays;
+pub mod ensemble;
 pub mod equilibria;
 pub mod errors;
 pub mod frames;
 pub mod invariants;
+pub mod maps;
 pub mod params;
 pub mod relative;
 pub mod simulate;
@@ -22,6 +24,8 @@ use pyo3::prelude::*;
 pub mod _springsat {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::ensemble::simulate_chunk;
     #[pymodule_export]
     use crate::equilibria::{
         PyEquilibrium, PyRadialRoot, PyRadialThreshold, PyStability, along_track, orbit_normal,
@@ -36,6 +40,8 @@ pub mod _springsat {
     use crate::frames::{from_relative, to_inertial, to_relative, to_rotating};
     #[pymodule_export]
     use crate::invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};
+    #[pymodule_export]
+    use crate::maps::stability_cells_py;
     #[pymodule_export]
     use crate::params::PyParams;
     #[pymodule_export]
