@@ -3,8 +3,8 @@
 It is a loop of :func:`springsat.simulate`, one call per run, that returns the contract's
 dict (PLAN.md, "Native chunk runner"): NaN-padded (N, 12, n) trajectories, per-run lengths,
 finals, statuses, statistics, events and the first time of each event. It is the test-side
-model of what the native runner promises, used to test the Python front end before the
-native function exists and as an independent loop to compare the native results with.
+model of what the native runner promises: an independent loop that the native results are
+compared with.
 
 What it does not do: the extremes over every step's interpolant (a dense sample of
 ``t_eval`` is a different quantity, so ``"extremes"`` is None), threads (``workers`` is

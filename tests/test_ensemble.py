@@ -5,10 +5,8 @@ comparisons are exact (``assert_array_equal``), not within a tolerance. The extr
 checked against a dense sample of the same runs (a second method: the extremes over every
 step's interpolant must lie within the sample's spread of it, bounded by the curvature).
 
-Until the native chunk runner is built, the ``chunk_runner`` fixture puts the pure-Python
-reference of its contract (ensemble_reference.py) in its place; the tests that need the
-native runner itself (bitwise equality of its threads with the loop, extremes) are skipped
-then.
+ensemble_reference.py, a pure-Python loop of ``simulate`` producing the chunk runner's dict,
+is the second method the native runner's whole dict is compared with.
 """
 
 from __future__ import annotations
@@ -30,9 +28,6 @@ import springsat as ss
 from springsat import _ensemble
 from springsat import _springsat as native
 
-HAS_NATIVE = hasattr(native, "_simulate_chunk")
-needs_native = pytest.mark.skipif(not HAS_NATIVE, reason="the native chunk runner is not built")
-
 #: Variant A of benches/python/compare.py: k = 0.001, mu = 0, the radial equilibrium r1 = 7000002.
 P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0)
 EQ = ss.radial(P, 7_000_002.0)
@@ -40,16 +35,6 @@ PERIOD = 2 * math.pi / EQ.omega
 SPAN = (0.0, 0.25 * PERIOD)
 GRID = np.linspace(0.0, SPAN[1], 9)
 OPTIONS: dict[str, Any] = {"method": "dop853", "rtol": 1e-9}
-
-
-@pytest.fixture(autouse=True)
-def chunk_runner(monkeypatch: pytest.MonkeyPatch) -> bool:
-    """The native runner when built, else the reference (True when native)."""
-    if not HAS_NATIVE:
-        monkeypatch.setattr(
-            native, "_simulate_chunk", ensemble_reference.simulate_chunk, raising=False
-        )
-    return HAS_NATIVE
 
 
 def kicked(n: int, seed: int = 1, scale: float = 1e-3) -> list[ss.RelativeState]:
@@ -124,9 +109,7 @@ def loop(
 
 
 @pytest.mark.parametrize(("workers", "chunk_size"), [(1, None), (2, None), (2, 2)])
-def test_equals_the_python_loop_bit_for_bit(
-    chunk_runner: bool, workers: int, chunk_size: int | None
-) -> None:
+def test_equals_the_python_loop_bit_for_bit(workers: int, chunk_size: int | None) -> None:
     # Per-run params (k varies) and starts; 7 runs so that chunks of 2 leave a short last one.
     n = 7
     params = [P.replace(k=0.001 * (1 + 0.1 * i)) for i in range(n)]
@@ -338,7 +321,7 @@ def test_ctrl_c_stops_every_run_promptly() -> None:
 
 def test_ensemble_pickles_and_keeps_every_value() -> None:
     ens = ss.simulate_many(
-        [P, P.replace(k=0.002)], kicked(2), SPAN, t_eval=GRID, extremes=HAS_NATIVE, **OPTIONS
+        [P, P.replace(k=0.002)], kicked(2), SPAN, t_eval=GRID, extremes=True, **OPTIONS
     )
     back = pickle.loads(pickle.dumps(ens))
     assert isinstance(back, ss.Ensemble)
@@ -461,17 +444,16 @@ def test_store_resumes_from_the_chunks_written(
 def test_store_without_grid_and_with_extremes(tmp_path: Any) -> None:
     pytest.importorskip("zarr")
     starts = kicked(5)
-    once = ss.simulate_many(P, starts, SPAN, extremes=HAS_NATIVE, **OPTIONS)
-    stored = ss.simulate_many(
-        P, starts, SPAN, extremes=HAS_NATIVE, store=tmp_path / "s.zarr", **OPTIONS
-    )
+    once = ss.simulate_many(P, starts, SPAN, extremes=True, **OPTIONS)
+    stored = ss.simulate_many(P, starts, SPAN, extremes=True, store=tmp_path / "s.zarr", **OPTIONS)
     assert stored.y is None
     np.testing.assert_array_equal(stored.y_final, once.y_final)
     np.testing.assert_array_equal(stored.nfev, once.nfev)
-    if HAS_NATIVE:
-        assert stored.extremes is not None and once.extremes is not None
-        for name in _ensemble.EXTREME_QUANTITIES:
-            np.testing.assert_array_equal(stored.extremes[name], once.extremes[name])
+    assert stored.extremes is not None and once.extremes is not None
+    assert stored.extremes_t is not None and once.extremes_t is not None
+    for name in _ensemble.EXTREME_QUANTITIES:
+        np.testing.assert_array_equal(stored.extremes[name], once.extremes[name])
+        np.testing.assert_array_equal(stored.extremes_t[name], once.extremes_t[name])
 
 
 @pytest.mark.skipif(not hasattr(ss.Solution, "_from_state"), reason="Solution._from_state")
@@ -491,21 +473,43 @@ def test_a_run_of_the_ensemble_is_its_solution() -> None:
         ens[1.0]  # type: ignore[index]
 
 
-@needs_native
 @pytest.mark.parametrize("workers", [1, 2])
-def test_native_threads_give_the_python_loop(workers: int) -> None:
-    # The native runner on its own pool, against the loop of simulate (the reference).
-    n = 12
+def test_the_native_chunk_runner_gives_the_reference_loop_dict(workers: int) -> None:
+    # The native runner's whole dict, on its own pool, against the reference loop's: per-run
+    # params (mu varies), an impact (run 2), a refused start (run 5: the points coincide).
+    n = 9
     params = [P.replace(mu=0.001 * (i % 3)) for i in range(n)]
-    starts = kicked(n, seed=3)
-    ens = ss.simulate_many(params, starts, SPAN, t_eval=GRID, workers=workers, **OPTIONS)
-    expect = ensemble_reference.simulate_chunk(params, starts, SPAN, t_eval=GRID, **OPTIONS)
-    for key in ("y", "relative", "separation", "length", "t_final", "y_final", "nfev"):
-        np.testing.assert_array_equal(getattr(ens, key), expect[key], err_msg=key)
-    assert ens.message == expect["message"]
+    y0 = np.array([np.asarray(s.to_state(P)) for s in kicked(n, seed=3)])
+    y0[2] = falling()
+    y0[5, 3:6] = y0[5, 0:3]
+    span = (0.0, PERIOD)
+    grid = np.linspace(0.0, PERIOD, 13)
+    got = native._simulate_chunk(params, y0, span, t_eval=grid, workers=workers, **OPTIONS)
+    expect = ensemble_reference.simulate_chunk(params, y0, span, t_eval=grid, **OPTIONS)
+    assert set(got) == set(expect)
+    for key, value in expect.items():
+        if key == "events":
+            assert [[(e[0], e[1]) for e in run] for run in got[key]] == [
+                [(e[0], e[1]) for e in run] for run in value
+            ]
+            flat = [(mine, theirs) for a, b in zip(got[key], value) for mine, theirs in zip(a, b)]
+            for mine, theirs in flat:
+                np.testing.assert_array_equal(mine[2], theirs[2])
+                np.testing.assert_array_equal(mine[3], theirs[3])
+        elif key == "first_event_t":
+            assert set(got[key]) == set(value)
+            for name in value:
+                np.testing.assert_array_equal(got[key][name], value[name])
+        elif key == "message":
+            assert got[key][:5] + got[key][6:] == value[:5] + value[6:]
+            assert "coincide" in got[key][5] and "coincide" in value[5]
+        elif value is None:
+            assert got[key] is None, key
+        else:
+            np.testing.assert_array_equal(got[key], value, err_msg=key)
+    assert list(got["status"][[2, 5]]) == [1, -1]
 
 
-@needs_native
 def test_extremes_bound_a_dense_sample_of_the_same_runs() -> None:
     # Over every step's interpolant the minimum is at least the dense sample's minimum minus
     # the sample's blind spot: between two samples dt apart a smooth f dips below both by at

@@ -19,13 +19,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-import ensemble_reference
 import springsat as ss
-from springsat import _springsat as native
 
 distributed = pytest.importorskip("distributed")
 
-HAS_NATIVE = hasattr(native, "_simulate_chunk")
 P = ss.Params(k=0.001)
 EQ = ss.radial(P, 7_000_002.0)
 PERIOD = 2 * math.pi / EQ.omega
@@ -55,16 +52,6 @@ KEYS = (
 pytestmark = pytest.mark.timeout(180)
 
 
-class ReferenceRunner(distributed.WorkerPlugin):  # type: ignore[misc]
-    """Puts the Python reference of the chunk runner on each worker (until it is native)."""
-
-    def setup(self, worker: Any) -> None:
-        import ensemble_reference
-        from springsat import _springsat
-
-        _springsat._simulate_chunk = ensemble_reference.simulate_chunk
-
-
 def starts(n: int, seed: int = 2) -> list[ss.RelativeState]:
     """The equilibrium with v2 kicked by N(0, 1 mm/s) per axis (the benchmark's Monte Carlo)."""
     rng = np.random.default_rng(seed)
@@ -90,20 +77,10 @@ def client() -> Iterator[Any]:
     )
     client = distributed.Client(cluster)
     try:
-        if not HAS_NATIVE:
-            client.register_plugin(ReferenceRunner(), name="springsat-reference")
         yield client
     finally:
         client.close()
         cluster.close()
-
-
-@pytest.fixture(autouse=True)
-def local_runner(monkeypatch: pytest.MonkeyPatch) -> None:
-    if not HAS_NATIVE:
-        monkeypatch.setattr(
-            native, "_simulate_chunk", ensemble_reference.simulate_chunk, raising=False
-        )
 
 
 def assert_same(a: ss.Ensemble, b: ss.Ensemble) -> None:
@@ -128,7 +105,7 @@ def test_the_cluster_gives_the_in_process_results(client: Any) -> None:
     y0 = starts(n)
     span = (0.0, 0.5 * PERIOD)
     grid = np.linspace(0.0, span[1], 5)
-    common: dict[str, Any] = {"t_eval": grid, "extremes": HAS_NATIVE, **OPTIONS}
+    common: dict[str, Any] = {"t_eval": grid, "extremes": True, **OPTIONS}
     local = ss.simulate_many(params, y0, span, **common)
     calls: list[tuple[int, int]] = []
     remote = ss.simulate_many(

@@ -588,7 +588,7 @@ def _run_chunk(
     progress: ProgressCallback | None = None,
 ) -> Chunk:
     """One chunk through the native runner."""
-    chunk: Chunk = _springsat._simulate_chunk(  # type: ignore[attr-defined]
+    chunk: Chunk = _springsat._simulate_chunk(
         params,
         starts,
         t_span,
