@@ -184,7 +184,6 @@ class Ensemble:
     nfev: IntArray
     naccepted: IntArray
     nrejected: IntArray
-    events: list[list[EnsembleEvent]]
     event_names: list[str]
     first_event_t: dict[str, FloatArray]
     extremes: dict[str, FloatArray] | None
@@ -218,10 +217,7 @@ class Ensemble:
         self.nfev = np.asarray(chunk["nfev"], dtype=np.int64)
         self.naccepted = np.asarray(chunk["naccepted"], dtype=np.int64)
         self.nrejected = np.asarray(chunk["nrejected"], dtype=np.int64)
-        self.events = [
-            [EnsembleEvent(str(e[0]), float(e[1]), np.asarray(e[2]), np.asarray(e[3])) for e in run]
-            for run in chunk["events"]
-        ]
+        self._raw_events: list[list[tuple[Any, ...]]] = chunk["events"]
         self.event_names = list(event_names)
         self.first_event_t = dict(chunk["first_event_t"])
         for name in self.event_names:
@@ -255,6 +251,16 @@ class Ensemble:
             f"Ensemble(runs={len(self)}, points={len(self.t)}, reached_end={counts[0]}, "
             f"stopped_by_event={counts[1]}, failed={counts[-1]})"
         )
+
+    @functools.cached_property
+    def events(self) -> list[list[EnsembleEvent]]:
+        """The events that fired in each run, in time order."""
+        return [
+            [EnsembleEvent(str(e[0]), float(e[1]), np.asarray(e[2]), np.asarray(e[3])) for e in run]
+            if run
+            else []
+            for run in self._raw_events
+        ]
 
     @functools.cached_property
     def t_events(self) -> list[list[FloatArray]]:
@@ -463,11 +469,12 @@ def _initial_states(y0: Any) -> tuple[Starts, bool]:
         return [y0], True
     if isinstance(y0, Sequence) and len(y0) > 0 and isinstance(y0[0], RelativeState):
         starts = list(y0)
-        for i, state in enumerate(starts):
-            if not isinstance(state, RelativeState):
-                raise TypeError(
-                    f"`y0[{i}]` must be a RelativeState like y0[0]; got {type(state).__name__}"
-                )
+        if set(map(type, starts)) != {RelativeState}:
+            for i, state in enumerate(starts):
+                if not isinstance(state, RelativeState):
+                    raise TypeError(
+                        f"`y0[{i}]` must be a RelativeState like y0[0]; got {type(state).__name__}"
+                    )
         return starts, False
     array = _float_rows(y0, "y0")
     if array.shape == (12,):
