@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 import springsat as ss
+from springsat import _springsat
 
 try:
     import heyoka as hy
@@ -376,11 +377,30 @@ def task_overhead(client: Any) -> dict[str, Any]:
 
     many_tasks()
     total, _ = median_time(many_tasks, 3)
+
+    # Dask alone: the same round trips with a trivial task (abs of a number).
+    def raw_one() -> None:
+        client.submit(abs, -1.0, pure=False).result()
+
+    def raw_many() -> None:
+        client.gather([client.submit(abs, -float(i), pure=False) for i in range(tasks)])
+
+    raw_one()
+    raw_latency, _ = median_time(raw_one, 30)
+    raw_many()
+    raw_total, _ = median_time(raw_many, 3)
+    # The chunk runner alone, in process, on the same one-run chunk.
+    call, _ = median_time(
+        lambda: _springsat._simulate_chunk([PARAMS], [start], (0.0, 1.0), workers=1, **tiny), 30
+    )
     return {
         "latency_one_task_ms": latency * 1e3,
         "tasks_in_flight": tasks,
         "wall_per_task_in_flight_ms": total / tasks * 1e3,
         "tasks_per_second": tasks / total,
+        "dask_alone_latency_ms": raw_latency * 1e3,
+        "dask_alone_wall_per_task_in_flight_ms": raw_total / tasks * 1e3,
+        "chunk_runner_call_one_run_in_process_ms": call * 1e3,
     }
 
 
@@ -445,7 +465,11 @@ def markdown(results: dict[str, Any]) -> str:
             f"equal bit for bit: {d['dask_equals_threads']}. Per-task overhead: "
             f"{o['latency_one_task_ms']:.2f} ms for one task alone (submit to result), "
             f"{o['wall_per_task_in_flight_ms']:.2f} ms of wall time per task with "
-            f"{o['tasks_in_flight']} in flight ({o['tasks_per_second']:.0f} tasks/s)."
+            f"{o['tasks_in_flight']} in flight ({o['tasks_per_second']:.0f} tasks/s). Of "
+            f"which Dask alone (a trivial task): {o['dask_alone_latency_ms']:.2f} ms alone, "
+            f"{o['dask_alone_wall_per_task_in_flight_ms']:.2f} ms per task in flight; the "
+            f"chunk runner's own call on a one-run chunk, in process: "
+            f"{o['chunk_runner_call_one_run_in_process_ms']:.2f} ms."
         )
     return "\n".join(lines) + "\n"
 
