@@ -995,7 +995,7 @@ def _is_client(client: Any) -> bool:
 
 def _default_chunk_size(runs: int, client: Any, store: Any) -> int:
     if client is not None:
-        workers = max(1, len(client.scheduler_info().get("workers", {})))
+        workers = max(1, len(client.nthreads()))
         return max(1, math.ceil(runs / (_CHUNKS_PER_DASK_WORKER * workers)))
     if store is not None:
         return max(1, math.ceil(runs / _STORE_CHUNKS))
