@@ -17,9 +17,10 @@ use springsat::{Formulation, Frame, Initial, Params, State};
 
 use crate::arrays;
 use crate::errors::{CoreError, invalid_setting};
+use crate::numbers::Real;
 use crate::params::PyParams;
 use crate::relative::PyRelativeState;
-use crate::simulate::{SIGNAL_POLL, formulation_of, options_of};
+use crate::simulate::{SIGNAL_POLL, formulation_of, options_of, order_of, span_of};
 
 /// The least interval between two calls of `progress`.
 const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
@@ -54,36 +55,51 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 /// Ctrl-C stops every run and raises KeyboardInterrupt, as does an exception raised by
 /// progress (which is then raised).
 #[pyfunction]
-#[pyo3(name = "_simulate_chunk", signature = (
-    params, y0, t_span, *, t_eval = None, extremes = false, workers = None, progress = None,
-    reference = None, method = "dopri5", rtol = 1e-9, atol = None, dt = None,
-    model = "relative", frame = "inertial", omega = None, first_step = None, max_step = None,
-    max_steps = None, events = None, order = None
-))]
+#[pyo3(
+    name = "_simulate_chunk",
+    signature = (
+        params, y0, t_span, *, t_eval = None, extremes = false, workers = None,
+        progress = None, reference = None, method = "dopri5", rtol = Real::from(1e-9),
+        atol = None, dt = None, model = "relative", frame = "inertial", omega = None,
+        first_step = None, max_step = None, max_steps = None, events = None, order = None
+    ),
+    text_signature = "(params, y0, t_span, *, t_eval=None, extremes=False, workers=None, \
+        progress=None, reference=None, method='dopri5', rtol=1e-09, atol=None, dt=None, \
+        model='relative', frame='inertial', omega=None, first_step=None, max_step=None, \
+        max_steps=None, events=None, order=None)"
+)]
 #[allow(clippy::too_many_arguments)] // simulate's keywords and the chunk's own
 pub fn simulate_chunk(
     py: Python<'_>,
     params: &Bound<'_, PyAny>,
     y0: &Bound<'_, PyAny>,
-    t_span: (f64, f64),
+    t_span: &Bound<'_, PyAny>,
     t_eval: Option<&Bound<'_, PyAny>>,
     extremes: bool,
     workers: Option<i64>,
     progress: Option<Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     method: &str,
-    rtol: f64,
+    rtol: Real,
     atol: Option<&Bound<'_, PyAny>>,
-    dt: Option<f64>,
+    dt: Option<Real>,
     model: &str,
     frame: &str,
-    omega: Option<f64>,
-    first_step: Option<f64>,
-    max_step: Option<f64>,
+    omega: Option<Real>,
+    first_step: Option<Real>,
+    max_step: Option<Real>,
     max_steps: Option<&Bound<'_, PyAny>>,
     events: Option<&Bound<'_, PyAny>>,
-    order: Option<i64>,
+    order: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Py<PyDict>> {
+    // Real numbers and ints as simulate reads them (complex and bool refused, names given).
+    let t_span = span_of(t_span)?;
+    let rtol = rtol.setting("rtol")?;
+    let dt = dt.map(|v| v.setting("dt")).transpose()?;
+    let omega = omega.map(|v| v.setting("omega")).transpose()?;
+    let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;
+    let max_step = max_step.map(|v| v.setting("max_step")).transpose()?;
+    let order = order.map(order_of).transpose()?;
     // A sequence of references gives each run its own; one reference is every run's.
     let references = reference.map(references_of).transpose()?.flatten();
     let first_reference = references.as_ref().and_then(|r| r.first());

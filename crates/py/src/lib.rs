@@ -12,7 +12,9 @@ pub mod errors;
 pub mod frames;
 pub mod invariants;
 pub mod maps;
+pub mod numbers;
 pub mod params;
+pub mod pickling;
 pub mod relative;
 pub mod simulate;
 
