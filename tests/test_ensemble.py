@@ -332,6 +332,15 @@ def test_ensemble_pickles_and_keeps_every_value() -> None:
     assert repr(back) == repr(ens)
     # The RelativeStates given keep every digit through the pickle.
     assert back.initial_state(1) == ens.initial_state(1) == kicked(2)[1]
+    # With a reference motion per run (model="deviation"), which pickles too.
+    refs = [ss.radial(P, r) for r in (7_000_002.0, 7_100_002.0)]
+    starts = [eq.relative_state() for eq in refs]
+    deviation = ss.simulate_many(
+        P, starts, SPAN, t_eval=GRID, model="deviation", reference=refs, **OPTIONS
+    )
+    back = pickle.loads(pickle.dumps(deviation))
+    np.testing.assert_array_equal(back.y, deviation.y)  # type: ignore[arg-type]
+    assert [r.r1 for r in back.references] == [r.r1 for r in refs]  # type: ignore[union-attr]
 
 
 def test_to_xarray_labels_runs_times_and_varying_params() -> None:
@@ -456,19 +465,65 @@ def test_store_without_grid_and_with_extremes(tmp_path: Any) -> None:
         np.testing.assert_array_equal(stored.extremes_t[name], once.extremes_t[name])
 
 
-@pytest.mark.skipif(not hasattr(ss.Solution, "_from_state"), reason="Solution._from_state")
+SOLUTION_ARRAYS = (
+    "t",
+    "y",
+    "relative",
+    "separation",
+    "extension",
+    "pitch",
+    "roll",
+    "y_final",
+    "relative_final",
+)
+SOLUTION_VALUES = ("status", "message", "success", "nfev", "naccepted", "nrejected", "t_final")
+
+
+def assert_solutions_equal(run: ss.Solution, sol: ss.Solution) -> None:
+    assert isinstance(run, ss.Solution)
+    for key in SOLUTION_ARRAYS:
+        np.testing.assert_array_equal(getattr(run, key), getattr(sol, key), err_msg=key)
+        assert getattr(run, key).shape == getattr(sol, key).shape, key
+    for key in SOLUTION_VALUES:
+        assert getattr(run, key) == getattr(sol, key), key
+    assert [(e.name, e.t) for e in run.events] == [(e.name, e.t) for e in sol.events]
+    for mine, theirs in zip(run.events, sol.events):
+        np.testing.assert_array_equal(mine.y, theirs.y)
+    assert len(run.t_events) == len(sol.t_events)
+    for mine, theirs in zip(run.t_events, sol.t_events):
+        np.testing.assert_array_equal(mine, theirs)
+    for mine, theirs in zip(run.y_events, sol.y_events):
+        np.testing.assert_array_equal(mine, theirs)
+
+
 def test_a_run_of_the_ensemble_is_its_solution() -> None:
-    starts = kicked(3)
-    ens = ss.simulate_many(P, starts, SPAN, t_eval=GRID, **OPTIONS)
-    for i in (0, 2, -1):
-        sol = ss.simulate(P, starts[i], SPAN, t_eval=GRID, **OPTIONS)
-        run = ens[i]
-        assert isinstance(run, ss.Solution)
-        for key in ("t", "y", "relative", "separation", "extension", "pitch", "roll"):
-            np.testing.assert_array_equal(getattr(run, key), getattr(sol, key))
-        assert (run.status, run.message, run.nfev) == (sol.status, sol.message, sol.nfev)
+    # Run 1 falls to the surface: its Solution stops at the impact, with the event.
+    starts: list[Any] = [np.asarray(s.to_state(P)) for s in kicked(3)]
+    starts[1] = falling()
+    span = (0.0, PERIOD)
+    grid = np.linspace(0.0, PERIOD, 21)
+    ens = ss.simulate_many(P, np.array(starts), span, t_eval=grid, **OPTIONS)
+    for i in (0, 1, 2, -1):
+        sol = ss.simulate(P, starts[i], span, t_eval=grid, **OPTIONS)
+        assert_solutions_equal(ens[i], sol)
+    assert ens[1].status == 1 and len(ens[1].t) < len(grid)
+    assert [run.status for run in ens] == [0, 1, 0]
+    # Without an output grid a run's Solution has no points, and the rest of simulate's.
+    bare = ss.simulate_many(P, np.array(starts), span, **OPTIONS)
+    sol = ss.simulate(P, starts[1], span, **OPTIONS)
+    run = bare[1]
+    assert run.t.shape == (0,) and run.y.shape == (12, 0)
+    assert (run.status, run.message, run.nfev, run.t_final) == (
+        sol.status,
+        sol.message,
+        sol.nfev,
+        sol.t_final,
+    )
+    np.testing.assert_array_equal(run.y_final, sol.y_final)
     with pytest.raises(IndexError):
         ens[3]
+    with pytest.raises(IndexError):
+        ens[-4]
     with pytest.raises(TypeError):
         ens[1.0]  # type: ignore[index]
 

@@ -123,6 +123,14 @@ def test_the_cluster_gives_the_in_process_results(client: Any) -> None:
     assert calls[-1] == (n, n) and len(calls) == 7
     # The default chunk size: several chunks per worker, the same results.
     assert_same(ss.simulate_many(params, y0, span, client=client, **common), local)
+    # Each run's own reference motion (model="deviation") travels with its chunk.
+    refs = [ss.radial(P, 7_000_002.0 + 50_000.0 * i) for i in range(5)]
+    dev = {"model": "deviation", "reference": refs, **common}
+    ref_starts = [eq.relative_state() for eq in refs]
+    assert_same(
+        ss.simulate_many(P, ref_starts, span, client=client, chunk_size=2, **dev),
+        ss.simulate_many(P, ref_starts, span, **dev),
+    )
 
 
 def test_the_cluster_writes_a_store_the_process_resumes(client: Any, tmp_path: Any) -> None:

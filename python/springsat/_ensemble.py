@@ -299,11 +299,7 @@ class Ensemble:
 
     def __getitem__(self, i: int) -> Solution:
         """Run ``i`` as a :class:`~springsat.Solution` (its points on the grid, if any)."""
-        i = self._index(i)
-        from_state = getattr(Solution, "_from_state", None)
-        if from_state is None:
-            raise NotImplementedError("Ensemble[i] needs Solution._from_state")
-        return from_state(self._state_of(i))  # type: ignore[no-any-return]
+        return Solution._from_state(self._state_of(self._index(i)))
 
     def _state_of(self, i: int) -> dict[str, Any]:
         """Run ``i``'s values under Solution's attribute names."""
