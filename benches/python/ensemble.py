@@ -499,7 +499,7 @@ def main() -> None:
     }
     results["monte_carlo"] = monte_carlo(runs, repeats)
     results["per_run_overhead"] = per_run_overhead(10_000 if args.quick else 100_000)
-    results["dask"] = dask_part(dask_runs, max(2, repeats - 2))
+    results["dask"] = dask_part(dask_runs, max(2, repeats - 3))
     results["load_average_end"] = os.getloadavg()[0]
     results["run_seconds"] = time.perf_counter() - started
     output.mkdir(parents=True, exist_ok=True)
