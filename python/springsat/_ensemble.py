@@ -1074,8 +1074,14 @@ def simulate_many(
         ``message`` says why.
     TypeError
         An argument of the wrong type.
+    ImportError
+        ``progress=True`` without tqdm, ``store`` without xarray and zarr (the extras
+        ``progress`` and ``xarray``).
+    RuntimeError
+        With ``client``: a chunk that failed otherwise (its worker lost more often than Dask
+        allows, an error on the worker), naming the chunk and its runs.
     KeyboardInterrupt
-        On Ctrl-C, which stops every run.
+        On Ctrl-C, which stops every run (and cancels the Dask tasks not yet finished).
     """
     allowed = _simulate_options()
     unknown = sorted(set(simulate_options) - allowed)
