@@ -22,6 +22,7 @@ import pytest
 import springsat as ss
 
 distributed = pytest.importorskip("distributed")
+dask = pytest.importorskip("dask")
 
 P = ss.Params(k=0.001)
 EQ = ss.radial(P, 7_000_002.0)
@@ -67,14 +68,16 @@ def starts(n: int, seed: int = 2) -> list[ss.RelativeState]:
 
 @pytest.fixture(scope="module")
 def client() -> Iterator[Any]:
-    cluster = distributed.LocalCluster(
-        n_workers=2,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        silence_logs=40,
-    )
+    # A task whose worker dies is run again once; a second loss of the same task fails it.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        cluster = distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=40,
+        )
     client = distributed.Client(cluster)
     try:
         yield client
@@ -183,7 +186,8 @@ def test_a_worker_killed_mid_run_loses_no_run(client: Any) -> None:
 
 
 class FailOnMarker(distributed.WorkerPlugin):  # type: ignore[misc]
-    """Makes the chunk runner raise for a chunk holding a run of m1 = 10.125 kg."""
+    """Makes the chunk runner raise for a chunk holding a run of m1 = 10.125 kg, and end its
+    worker's process for one holding a run of m1 = 10.25 kg."""
 
     def setup(self, worker: Any) -> None:
         from springsat import _springsat
@@ -193,6 +197,8 @@ class FailOnMarker(distributed.WorkerPlugin):  # type: ignore[misc]
         def failing(params: Any, *args: Any, **kwargs: Any) -> Any:
             if any(p.m1 == 10.125 for p in params):
                 raise RuntimeError("injected failure")
+            if any(p.m1 == 10.25 for p in params):
+                os._exit(1)
             return real(params, *args, **kwargs)
 
         failing.real = real  # type: ignore[attr-defined]
@@ -214,6 +220,17 @@ def test_a_failing_chunk_is_named(client: Any) -> None:
             ss.simulate_many(params, starts(n), (0.0, 10.0), client=client, chunk_size=3)
     finally:
         client.unregister_worker_plugin("springsat-fail")
+    # A chunk that takes its worker down each time it runs (here twice: on both workers)
+    # is reported, naming it, instead of being retried forever or dropped.
+    params = [P] * 4
+    params[3] = P.replace(m1=10.25)
+    client.register_plugin(FailOnMarker(), name="springsat-fail")
+    try:
+        with pytest.raises(RuntimeError, match=r"chunk 1 \(runs 2 to 3\).*KilledWorker"):
+            ss.simulate_many(params, starts(4), (0.0, 10.0), client=client, chunk_size=2)
+    finally:
+        client.unregister_worker_plugin("springsat-fail")
+    client.wait_for_workers(2, timeout=60)
     # A setting every run shares is refused with its own class, naming the chunk.
     with pytest.raises(ss.InvalidSettingError, match=r"chunk \d+ \(runs .*`rtol`"):
         ss.simulate_many(P, starts(4), (0.0, 10.0), client=client, chunk_size=2, rtol=-1.0)
