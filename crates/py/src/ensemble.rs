@@ -2,6 +2,7 @@
 //! `simulate_many` without the GIL, returned as a dict of numpy arrays, lists, strings and
 //! floats (everything in it pickles, so a Dask task can return it).
 
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 
 use numpy::ndarray::{Array1, Array2, Array3};
@@ -172,12 +173,20 @@ pub fn simulate_chunk(
     let control = Control::new();
     let (result, interruption) = py.detach(|| {
         std::thread::scope(|scope| {
-            let worker =
-                scope.spawn(|| simulate_many(&runs, t_span, &options, &ensemble_options, &control));
+            // The worker says when it is done, so a short chunk returns at once instead of
+            // after a whole polling interval.
+            let (done, finished) = std::sync::mpsc::channel::<()>();
+            let (runs, options, ensemble_options, control) =
+                (&runs, &options, &ensemble_options, &control);
+            let worker = scope.spawn(move || {
+                let result = simulate_many(runs, t_span, options, ensemble_options, control);
+                // The receiver outlives the worker: the loop below waits for this message.
+                let _ = done.send(());
+                result
+            });
             let mut interruption: Option<PyErr> = None;
             let mut last_progress = Instant::now();
-            while !worker.is_finished() {
-                std::thread::sleep(SIGNAL_POLL);
+            while let Err(RecvTimeoutError::Timeout) = finished.recv_timeout(SIGNAL_POLL) {
                 if interruption.is_some() {
                     continue;
                 }
