@@ -249,7 +249,7 @@ pub fn along_track(params: &Params, r: f64) -> Result<Equilibrium> {
                 return Err(no_equilibrium(
                     kind,
                     format!(
-                        "the orbit radius r = {r} m is not above the planet's surface (radius {} m)",
+                        "the orbit radius r = {r:?} m is not above the planet's surface (radius {:?} m)",
                         params.planet_radius
                     ),
                 ));
@@ -265,7 +265,7 @@ pub fn along_track(params: &Params, r: f64) -> Result<Equilibrium> {
                 return Err(no_equilibrium(
                     kind,
                     format!(
-                        "the natural length l = {l} m does not fit as a chord of the orbit of radius r = {r} m (needs l < 2r)"
+                        "the natural length l = {l:?} m does not fit as a chord of the orbit of radius r = {r:?} m (needs l < 2r)"
                     ),
                 ));
             }
@@ -393,7 +393,10 @@ fn normal_newton(
             return Err(Error::NotConverged {
                 what: "orbit-normal Newton iteration",
                 iterations: iteration,
-                reason: format!("left the domain at [X, Z, e, theta] = {x:?}"),
+                reason: format!(
+                    "left the domain at X = {:?} m, Z = {:?} m, extension {:?} m, angle {:?} rad",
+                    x[0], x[1], x[2], x[3]
+                ),
             });
         }
         f = normal_residual(p, omega, &x);
@@ -439,7 +442,7 @@ pub fn orbit_normal(params: &Params, omega: f64) -> Result<Equilibrium> {
                 return Err(no_equilibrium(
                     kind,
                     format!(
-                        "with k = {} and l = {} the spring cannot hold the points apart (they coincide)",
+                        "with k = {:?} and l = {:?} the spring cannot hold the points apart (they coincide)",
                         p.k, p.l
                     ),
                 ));
@@ -471,7 +474,7 @@ pub fn orbit_normal(params: &Params, omega: f64) -> Result<Equilibrium> {
                     return Err(no_equilibrium(
                         kind,
                         format!(
-                            "{name} would be at {r} m from the centre, not above the planet's surface (radius {} m)",
+                            "{name} would be at {r:?} m from the centre, not above the planet's surface (radius {:?} m)",
                             p.planet_radius
                         ),
                     ));
@@ -721,7 +724,7 @@ fn check_radial_input(params: &Params, r1: f64) -> Result<()> {
         return Err(no_equilibrium(
             EquilibriumKind::Radial,
             format!(
-                "r1 - l = {} m is not above the planet's surface (radius {} m), so A2 cannot be",
+                "r1 - l = {:?} m is not above the planet's surface (radius {:?} m), so A2 cannot be",
                 r1 - params.l,
                 params.planet_radius
             ),
@@ -822,8 +825,8 @@ pub fn radial(params: &Params, r1: f64) -> Result<Equilibrium> {
                 return Err(no_equilibrium(
                     kind,
                     format!(
-                        "k = {:e} kg/s^2 is not above the threshold k* = {:e} kg/s^2 for r1 = {r1} m \
-                     ({what}; separation {} m there)",
+                        "k = {:e} kg/s^2 is not above the threshold k* = {:e} kg/s^2 for r1 = {r1:?} m \
+                     ({what}; separation {:?} m there)",
                         p.k, threshold.k, threshold.separation
                     ),
                 ));
@@ -840,7 +843,7 @@ pub fn radial(params: &Params, r1: f64) -> Result<Equilibrium> {
             if e <= 0.0 {
                 return Err(no_equilibrium(
                     kind,
-                    format!("the extension underflowed to zero for k = {:e}", p.k),
+                    format!("the extension underflowed to zero for k = {:?}", p.k),
                 ));
             }
             let s = p.l + e;
@@ -882,7 +885,8 @@ pub struct RadialRoot {
     pub class: RootClass,
     /// Why the root has its class, in words.
     pub reason: String,
-    /// `w` from eq. (13), rad/s, when it is real (`w^2 > 0`); `None` otherwise.
+    /// `w` from eq. (13), rad/s, when it is real and finite (`0 < w^2 < inf`); `None`
+    /// otherwise (`w^2 <= 0`, or a spurious root where eq. (13)'s denominator vanishes).
     pub omega: Option<f64>,
 }
 
@@ -954,10 +958,8 @@ pub fn radial_roots(params: &Params, r1: f64) -> Result<Vec<RadialRoot>> {
     // companion matrix cannot separate.
     let mut roots: Vec<RadialRoot> = Vec::new();
     let bal = RadialBalance::new(p, r1);
-    if l > 0.0
-        && let Some(e_fold) = radial_fold(&bal)
-        && bal.balance(k, e_fold) > 0.0
-    {
+    let e_top = (r1 - l) - r1 * 1e-12;
+    if l > 0.0 && e_top > 0.0 {
         let balance = |e: f64| {
             if e == 0.0 {
                 -bal.b(l)
@@ -965,15 +967,22 @@ pub fn radial_roots(params: &Params, r1: f64) -> Result<Vec<RadialRoot>> {
                 bal.balance(k, e)
             }
         };
-        roots.push(classify_root(
-            p,
-            r1,
-            l + bracketed_root(0.0, e_fold, balance),
-        ));
-        let e_top = (r1 - l) - r1 * 1e-12;
-        if balance(e_top) < 0.0 {
-            let e = bracketed_root(e_fold, e_top, balance);
-            roots.push(classify_root(p, r1, l + e));
+        // Each root is solved for in the extension itself, as `radial` does, and classified
+        // from it: `s - l` would round a stiff spring's extension (1e-17 m at k = 1e12) away.
+        match radial_fold(&bal) {
+            Some(e_fold) if balance(e_fold) > 0.0 => {
+                let e = bracketed_root(0.0, e_fold, balance);
+                roots.push(classify_root(p, r1, l + e, e));
+                if balance(e_top) < 0.0 {
+                    let e = bracketed_root(e_fold, e_top, balance);
+                    roots.push(classify_root(p, r1, l + e, e));
+                }
+            }
+            None if balance(e_top) > 0.0 => {
+                let e = bracketed_root(0.0, e_top, balance);
+                roots.push(classify_root(p, r1, l + e, e));
+            }
+            _ => {}
         }
     }
     for z in eigen.iter() {
@@ -1002,37 +1011,38 @@ pub fn radial_roots(params: &Params, r1: f64) -> Result<Vec<RadialRoot>> {
         {
             continue;
         }
-        roots.push(classify_root(p, r1, s));
+        roots.push(classify_root(p, r1, s, s - l));
     }
     roots.sort_by(|x, y| x.r2.total_cmp(&y.r2));
-    Ok(roots)
+    finite_roots(roots)
 }
 
-/// The classification of the root with separation `s` of the radial quartic.
-fn classify_root(p: &Params, r1: f64, s: f64) -> RadialRoot {
+/// The classification of the root with separation `s` and extension `e` (computed in its
+/// own variable where it is small, so that its sign and digits are kept) of the radial
+/// quartic.
+fn classify_root(p: &Params, r1: f64, s: f64, e: f64) -> RadialRoot {
     let r2 = r1 - s;
-    let e = s - p.l;
     let bal = RadialBalance::new(p, r1);
     let w2 = bal.omega2(r2);
     let (class, reason) = if r2 <= 0.0 {
         (
             RootClass::Spurious,
             format!(
-                "r2 = {r2} m <= 0: A2 is on the far side of the centre, where eq. (12)'s gravity term GM m2/r2^2 points the wrong way"
+                "r2 = {r2:?} m <= 0: A2 is on the far side of the centre, where eq. (12)'s gravity term GM m2/r2^2 points the wrong way"
             ),
         )
     } else if r2 >= r1 {
         (
             RootClass::Spurious,
             format!(
-                "r2 = {r2} m >= r1 = {r1} m: A2 is outside A1, where k (r1 - r2 - l) is not the spring's force"
+                "r2 = {r2:?} m >= r1 = {r1:?} m: A2 is outside A1, where k (r1 - r2 - l) is not the spring's force"
             ),
         )
     } else if e <= 0.0 {
         (
             RootClass::Spurious,
             format!(
-                "r1 - r2 = {s} m <= l = {} m: the spring is not stretched",
+                "r1 - r2 = {s:?} m <= l = {:?} m: the spring is not stretched",
                 p.l
             ),
         )
@@ -1040,7 +1050,7 @@ fn classify_root(p: &Params, r1: f64, s: f64) -> RadialRoot {
         (
             RootClass::BelowSurface,
             format!(
-                "r2 = {r2} m is inside the planet (radius {} m)",
+                "r2 = {r2:?} m is inside the planet (radius {:?} m)",
                 p.planet_radius
             ),
         )
@@ -1056,13 +1066,15 @@ fn classify_root(p: &Params, r1: f64, s: f64) -> RadialRoot {
         extension: e,
         class,
         reason,
-        omega: (w2 > 0.0).then(|| w2.sqrt()),
+        omega: (w2 > 0.0 && w2.is_finite()).then(|| w2.sqrt()),
     }
 }
 
-/// Refuses an equilibrium with a non-finite number in it: inputs at the edge of the doubles'
-/// range (a radius of 1e29 m, GM of 1e307) can overflow in the formulas, and the result must
-/// then be an error, never a NaN or an infinity.
+/// The one check of every equilibrium a family function returns: a non-finite number in it
+/// (inputs at the edge of the doubles' range, a radius of 1e29 m, GM of 1e307, can overflow
+/// in the formulas), or a stationary motion that is not one because a quantity underflowed
+/// (an orbital rate of zero for a radius of 1e308 m, a separation of zero for a stiffness of
+/// 5e-324), is `NoEquilibrium` saying which, never a NaN, an infinity or a degenerate result.
 fn finite_equilibrium(family: &'static str, result: Result<Equilibrium>) -> Result<Equilibrium> {
     let eq = result?;
     let numbers = eq.state.to_flat();
@@ -1075,35 +1087,72 @@ fn finite_equilibrium(family: &'static str, result: Result<Equilibrium>) -> Resu
             .iter()
             .chain(eq.separation_vector.iter())
             .all(|v| v.is_finite());
-    if finite {
-        Ok(eq)
+    let reason = if !finite {
+        "the computation overflowed the range of doubles for these inputs".to_string()
+    } else if eq.omega <= 0.0 {
+        format!(
+            "the orbital rate underflowed to {:?} rad/s: the orbit is too wide for doubles to \
+             hold its rate",
+            eq.omega
+        )
+    } else if !(eq.separation > 0.0) || eq.separation_vector.norm_squared() == 0.0 {
+        format!(
+            "the separation underflowed to zero (extension {:?} m): the spring cannot hold the \
+             points apart at a representable distance",
+            eq.extension
+        )
+    } else if !(eq.r1 > 0.0 && eq.r2 > 0.0) || eq.com.norm_squared() == 0.0 {
+        "a point or the centre of mass is at the planet's centre".to_string()
     } else {
-        Err(Error::NoEquilibrium {
-            family,
-            reason: "the computation overflowed the range of doubles for these inputs".into(),
-        })
-    }
+        return Ok(eq);
+    };
+    Err(Error::NoEquilibrium { family, reason })
 }
 
-/// Refuses a threshold with a non-finite number in it (see [`finite_equilibrium`]).
+/// Refuses a threshold with a non-finite or degenerate number in it (see
+/// [`finite_equilibrium`]): the stiffness and the separation must be finite and positive.
 fn finite_threshold(
     family: &'static str,
     result: Result<RadialThreshold>,
 ) -> Result<RadialThreshold> {
     let t = result?;
-    if [t.k, t.separation, t.extension, t.r2]
+    let finite = [t.k, t.separation, t.extension, t.r2]
         .iter()
-        .all(|v| v.is_finite())
-    {
-        Ok(t)
+        .all(|v| v.is_finite());
+    let reason = if !finite {
+        format!(
+            "no finite threshold: the computation overflowed the range of doubles (k = {:?})",
+            t.k
+        )
+    } else if !(t.k > 0.0 && t.separation > 0.0) {
+        format!(
+            "the threshold is degenerate: stiffness {:?} kg/s^2, separation {:?} m (a quantity \
+             underflowed)",
+            t.k, t.separation
+        )
     } else {
-        Err(Error::NoEquilibrium {
-            family,
+        return Ok(t);
+    };
+    Err(Error::NoEquilibrium { family, reason })
+}
+
+/// Refuses a list of radial roots with a non-finite number in it (see [`finite_equilibrium`]).
+fn finite_roots(roots: Vec<RadialRoot>) -> Result<Vec<RadialRoot>> {
+    let bad = roots.iter().find(|r| {
+        ![r.r2, r.separation, r.extension]
+            .iter()
+            .all(|v| v.is_finite())
+            || r.omega.is_some_and(|w| !(w.is_finite() && w > 0.0))
+    });
+    match bad {
+        None => Ok(roots),
+        Some(r) => Err(Error::NoEquilibrium {
+            family: "radial",
             reason: format!(
-                "no finite threshold: the computation overflowed the range of doubles (k = {:e})",
-                t.k
+                "a root of the quartic (14) overflowed the range of doubles (r2 = {:?} m)",
+                r.r2
             ),
-        })
+        }),
     }
 }
 

@@ -42,6 +42,14 @@ pub enum Error {
         /// Why none exists.
         reason: String,
     },
+    /// Memory for a result could not be allocated.
+    #[error("out of memory: {what} ({bytes} bytes) could not be allocated")]
+    OutOfMemory {
+        /// What was being allocated.
+        what: &'static str,
+        /// Its size, bytes.
+        bytes: usize,
+    },
     /// An iterative solver did not converge.
     #[error("{what} did not converge after {iterations} iterations: {reason}")]
     NotConverged {

@@ -39,10 +39,11 @@ pub use equilibria::{
 pub use error::Error;
 pub use params::Params;
 pub use simulate::{
-    BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
-    TrajectoryEvent, simulate, simulate_with_interrupt,
+    BuiltinEvent, DEFAULT_MAX_OUTPUT_POINTS, Formulation, Frame, Initial, Method,
+    OUTPUT_POINT_BYTES, SimulationOptions, Trajectory, TrajectoryEvent, simulate,
+    simulate_with_interrupt,
 };
-pub use stability::{Mode, ModeClass, Stability, Verdict, stability};
+pub use stability::{EQUILIBRIUM_RESIDUAL_LIMIT, Mode, ModeClass, Stability, Verdict, stability};
 pub use state::State;
 
 /// The version of this crate.

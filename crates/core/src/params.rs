@@ -39,18 +39,34 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Total mass `m1 + m2`, kg.
+    /// Total mass `m1 + m2`, kg (infinite when the sum overflows, which
+    /// [`Params::validate`] refuses).
     pub fn total_mass(&self) -> f64 {
         self.m1 + self.m2
     }
 
-    /// Reduced mass `m1 m2 / (m1 + m2)`, kg.
+    /// Reduced mass `m1 m2 / (m1 + m2)`, kg. Where the product or the sum would overflow
+    /// (or the product underflow) it is computed as `small / (1 + small/large)` instead,
+    /// which cannot: `5e159` for two masses of `1e160`.
     pub fn reduced_mass(&self) -> f64 {
-        self.m1 * self.m2 / (self.m1 + self.m2)
+        let product = self.m1 * self.m2;
+        let sum = self.m1 + self.m2;
+        if product.is_finite() && product >= f64::MIN_POSITIVE && sum.is_finite() {
+            return product / sum;
+        }
+        let (small, large) = if self.m1 <= self.m2 {
+            (self.m1, self.m2)
+        } else {
+            (self.m2, self.m1)
+        };
+        small / (1.0 + small / large)
     }
 
     /// Checks every rule: all values finite; `gm`, `m1`, `m2` positive; `k`, `l`, `mu`,
-    /// `planet_radius` non-negative. The error names the first parameter that breaks one.
+    /// `planet_radius` non-negative; and the derived quantities that the models divide by
+    /// finite and positive: the total mass `m1 + m2`, the reduced mass and the inverses
+    /// `1/m1`, `1/m2`, `1/m_red` (masses near `1e308` or near the smallest subnormal break
+    /// these). The error names the first parameter that breaks one.
     pub fn validate(&self) -> Result<()> {
         let fields: [(&'static str, f64, bool); 7] = [
             ("gm", self.gm, true),
@@ -83,6 +99,33 @@ impl Params {
                     rule: "must not be negative",
                 });
             }
+        }
+        // The derived quantities: a mass whose sum, reduced mass or inverse leaves the range
+        // of doubles would give infinities (and NaN) in every model.
+        let larger = if self.m1 >= self.m2 {
+            ("m1", self.m1)
+        } else {
+            ("m2", self.m2)
+        };
+        let smaller = if self.m1 >= self.m2 {
+            ("m2", self.m2)
+        } else {
+            ("m1", self.m1)
+        };
+        if !self.total_mass().is_finite() {
+            return Err(Error::InvalidParameter {
+                name: larger.0,
+                value: larger.1,
+                rule: "the total mass m1 + m2 overflows the range of doubles",
+            });
+        }
+        let reduced = self.reduced_mass();
+        if !(reduced > 0.0 && (1.0 / reduced).is_finite() && (1.0 / smaller.1).is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: smaller.0,
+                value: smaller.1,
+                rule: "the mass is so small that its inverse or the reduced mass's overflows the range of doubles",
+            });
         }
         Ok(())
     }

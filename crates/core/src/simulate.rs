@@ -31,13 +31,14 @@
 use crate::equilibria::Equilibrium;
 use crate::error::{Error, Result};
 use crate::frames::{inertial_to_rotating, rotating_to_inertial};
+use crate::model::norm3;
 use crate::model::{
     Attitude, Deviation, Inertial, Model, Relative, RelativeState, Rotating, attitude,
 };
 use crate::ode::settings::validate_problem;
 use crate::ode::{
-    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Integrator, Output, Rk4, Solution, Stats,
-    Status, Stormer, Tolerance,
+    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Failure, Integrator, Output, Rk4, Solution,
+    Stats, Status, Stormer, Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -192,11 +193,29 @@ pub struct SimulationOptions {
     pub rotating_omega: Option<f64>,
     /// Events to watch.
     pub events: Vec<BuiltinEvent>,
+    /// The most output points a simulation may return ([`DEFAULT_MAX_OUTPUT_POINTS`] by
+    /// default; each takes [`OUTPUT_POINT_BYTES`] bytes in a [`Trajectory`]). The output's
+    /// size is estimated before integrating, `t_eval`'s length or, with output at every
+    /// step, `max_steps + 1`, and a simulation above the limit is refused with an error
+    /// naming `t_eval` or `max_steps`; raise this to allow it.
+    pub max_output_points: usize,
 }
+
+/// The default of [`SimulationOptions::max_output_points`]: ten million points, about 2.1 GB
+/// of trajectory.
+pub const DEFAULT_MAX_OUTPUT_POINTS: usize = 10_000_000;
+
+/// The bytes one output point takes in a [`Trajectory`]: the time, the state in the output
+/// frame, the relative state and the extension (`8 + 96 + 96 + 8`).
+pub const OUTPUT_POINT_BYTES: usize = std::mem::size_of::<f64>()
+    + std::mem::size_of::<FlatState>()
+    + std::mem::size_of::<RelativeState>()
+    + std::mem::size_of::<f64>();
 
 impl Default for SimulationOptions {
     /// The relative formulation with Dopri5 at `rtol = 1e-9`, default `atol`, a million
-    /// steps, output at every step in the inertial frame, and the impact event.
+    /// steps, output at every step in the inertial frame, the impact event, and at most
+    /// [`DEFAULT_MAX_OUTPUT_POINTS`] output points.
     fn default() -> Self {
         Self {
             formulation: Formulation::Relative,
@@ -210,6 +229,7 @@ impl Default for SimulationOptions {
             output_frame: Frame::Inertial,
             rotating_omega: None,
             events: vec![BuiltinEvent::Impact],
+            max_output_points: DEFAULT_MAX_OUTPUT_POINTS,
         }
     }
 }
@@ -304,9 +324,10 @@ pub fn simulate_with_interrupt(
     // The span first, since the start time enters the frame conversions.
     validate_problem(t_span, &[0.0; 12], &output)?;
     check_method(params, options)?;
+    check_output_size(options)?;
     let t0 = t_span.0;
     let start = StartState::new(params, initial, t0)?;
-    match options.formulation {
+    let mut trajectory = match options.formulation {
         Formulation::Relative => {
             let model = Relative::new(*params);
             let y0 = start.relative.to_flat();
@@ -362,6 +383,97 @@ pub fn simulate_with_interrupt(
                 move |t, y| model.relative_state(t, y),
             )
         }
+    }?;
+    diagnose_fixed_step(params, &start.relative, options, &mut trajectory.status);
+    Ok(trajectory)
+}
+
+/// Refuses a simulation whose output would exceed [`SimulationOptions::max_output_points`]:
+/// `t_eval`'s length, or `max_steps + 1` with output at every step.
+fn check_output_size(options: &SimulationOptions) -> Result<()> {
+    let limit = options.max_output_points;
+    let (name, points) = match &options.t_eval {
+        Some(times) => ("t_eval", times.len()),
+        None => ("max_steps", options.max_steps.saturating_add(1)),
+    };
+    if points <= limit {
+        return Ok(());
+    }
+    let bytes = points as f64 * OUTPUT_POINT_BYTES as f64;
+    let rule = if name == "t_eval" {
+        format!(
+            "has {points} times, whose output would take {bytes:.3e} bytes ({OUTPUT_POINT_BYTES} \
+             per point), above max_output_points = {limit}: ask for fewer output times, or raise \
+             max_output_points"
+        )
+    } else {
+        format!(
+            "= {} with output at every step could return up to {points} points ({bytes:.3e} \
+             bytes, {OUTPUT_POINT_BYTES} per point), above max_output_points = {limit}: lower \
+             max_steps, give t_eval, or raise max_output_points",
+            options.max_steps
+        )
+    };
+    Err(Error::InvalidSetting { name, rule })
+}
+
+/// The stability limits of `w dt` of the fixed-step methods on an undamped oscillation of
+/// rate `w` (the imaginary axis): RK4's is `2 sqrt(2)` (2.8 here, a hair inside), Störmer's
+/// from its documentation where it is known.
+fn stability_limit(method: Method) -> Option<(&'static str, f64, f64)> {
+    match method {
+        Method::Rk4 { dt } => Some(("RK4", dt, 2.8)),
+        Method::Stormer { dt, order } => {
+            let limit = match order {
+                2 => 2.0,
+                8 => 0.4,
+                10 => 0.2,
+                12 => 0.1,
+                _ => return None,
+            };
+            Some(("Störmer's method", dt, limit))
+        }
+        Method::Dopri5 | Method::Dop853 => None,
+    }
+}
+
+/// The motion's fastest rate, rad/s: the extension's `sqrt(k/m_red + 3 n^2)` (`n` the orbital
+/// rate at the start), the roll's `2 n`, or the friction's `mu/m_red` if larger.
+fn fastest_rate(params: &Params, start: &RelativeState) -> f64 {
+    let r = start.com.norm();
+    let n2 = params.gm / (r * r * r);
+    let m_red = params.reduced_mass();
+    (params.k / m_red + 3.0 * n2)
+        .sqrt()
+        .max(2.0 * n2.sqrt())
+        .max(params.mu / m_red)
+}
+
+/// A fixed-step run that failed (non-finite state, or the separation collapsed) with a step
+/// beyond its method's stability limit for the motion's fastest rate: the real cause is the
+/// step, and the status says so, with a step that would do.
+fn diagnose_fixed_step(
+    params: &Params,
+    start: &RelativeState,
+    options: &SimulationOptions,
+    status: &mut Status,
+) {
+    let Some((method, dt, limit)) = stability_limit(options.method) else {
+        return;
+    };
+    let t = match status {
+        Status::Failed(Failure::NonFinite { t } | Failure::InvalidState { t, .. }) => *t,
+        _ => return,
+    };
+    let rate = fastest_rate(params, start);
+    if rate.is_finite() && rate * dt > limit {
+        *status = Status::Failed(Failure::UnstableStep {
+            t,
+            method,
+            dt,
+            rate,
+            stable_dt: limit / rate,
+        });
     }
 }
 
@@ -391,7 +503,7 @@ impl StartState {
                 if let Some(i) = y.iter().position(|v| !v.is_finite()) {
                     return Err(Error::InvalidState {
                         name: names[i / 3].to_string(),
-                        rule: format!("component {} is {}, must be a finite number", i % 3, y[i]),
+                        rule: format!("component {} is {:?}, must be a finite number", i % 3, y[i]),
                     });
                 }
                 let inertial = relative.to_state(params);
@@ -410,7 +522,7 @@ impl StartState {
                         return Err(Error::InvalidState {
                             name: name.into(),
                             rule: format!(
-                                "|{name}| = {radius} m is not above the planet's surface (radius {} m)",
+                                "|{name}| = {radius:?} m is not above the planet's surface (radius {:?} m)",
                                 params.planet_radius
                             ),
                         });
@@ -452,7 +564,7 @@ fn check_frame(name: &'static str, frame: Frame) -> Result<()> {
     match frame {
         Frame::Rotating { omega } if !omega.is_finite() => Err(Error::InvalidSetting {
             name,
-            rule: format!("the frame's rate omega must be finite; got {omega}"),
+            rule: format!("the frame's rate omega must be finite; got {omega:?}"),
         }),
         _ => Ok(()),
     }
@@ -482,7 +594,7 @@ fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> 
     if !omega.is_finite() {
         return Err(Error::InvalidSetting {
             name: "rotating_omega",
-            rule: format!("must be finite; got {omega}"),
+            rule: format!("must be finite; got {omega:?}"),
         });
     }
     Ok(omega)
@@ -527,9 +639,14 @@ where
     let events: Vec<Event<12>> = options.events.iter().map(|e| e.event(model)).collect();
     let solution = match options.method {
         Method::Dopri5 | Method::Dop853 => {
-            let atol = options
-                .atol
-                .unwrap_or_else(|| model.default_atol(options.rtol, &y0));
+            let atol = match options.atol {
+                Some(atol) => atol,
+                None => {
+                    let atol = model.default_atol(options.rtol, &y0);
+                    check_default_atol(&model, options, &atol, &y0)?;
+                    atol
+                }
+            };
             let adaptive = AdaptiveOptions {
                 rtol: Tolerance::Scalar(options.rtol),
                 atol,
@@ -567,12 +684,83 @@ where
             .solve_with_interrupt(&model, t_span, y0, output, &events, interrupt)?
         }
     };
-    Ok(trajectory(
-        &model,
-        solution,
-        options.output_frame,
-        &relative_of,
-    ))
+    trajectory(&model, solution, options.output_frame, &relative_of)
+}
+
+/// A default absolute tolerance that is not finite is not a bad setting (the user set none):
+/// it is the state's scale, from which it comes, that overflows. Names the input that makes
+/// it overflow: a block of the start whose square overflows, a centre of mass at the
+/// planet's centre (where the orbital rate is infinite), or a rate of the spring or the
+/// friction that overflows (masses too small for `k` or `mu`).
+fn check_default_atol<M: Model>(
+    model: &M,
+    options: &SimulationOptions,
+    atol: &Tolerance<12>,
+    y0: &FlatState,
+) -> Result<()> {
+    let rtol = options.rtol;
+    // A bad rtol is reported as such by the integrator.
+    if !(rtol.is_finite() && rtol >= f64::EPSILON)
+        || atol.components().iter().all(|a| a.is_finite())
+    {
+        return Ok(());
+    }
+    let blocks = match options.formulation {
+        Formulation::Relative | Formulation::Deviation(_) => {
+            ["com", "separation", "com_velocity", "separation_velocity"]
+        }
+        Formulation::Inertial | Formulation::Rotating => ["r1", "r2", "v1", "v2"],
+    };
+    let scales = model.state_scales(y0);
+    let advice = "the default atol is rtol times the state's scale; give `atol` explicitly";
+    if let Some(b) = (0..4).find(|&b| !norm3(y0, 3 * b).is_finite()) {
+        let largest = y0[3 * b..3 * b + 3]
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        return Err(Error::InvalidState {
+            name: blocks[b].to_string(),
+            rule: format!(
+                "its size overflows the range of doubles when squared (a component of \
+                 {largest:?}), so the state's scale is not finite ({advice}, and use units \
+                 in which the state's squares are finite)"
+            ),
+        });
+    }
+    let p = model.params();
+    let m_red = p.reduced_mass();
+    if blocks[0] == "com" && norm3(y0, 0) == 0.0 {
+        return Err(Error::InvalidState {
+            name: blocks[0].to_string(),
+            rule: format!(
+                "is at the planet's centre, where the orbital rate sqrt(GM/r^3) and with it the \
+                 state's scale (velocities) are infinite ({advice})"
+            ),
+        });
+    }
+    let (name, value, rule) = if !(p.k / m_red).sqrt().is_finite() {
+        (
+            "k",
+            p.k,
+            "the spring's rate sqrt(k/m_red) overflows the range of doubles (the masses are too \
+             small for this stiffness), and with it the state's scale from which the default \
+             atol comes",
+        )
+    } else if !(p.mu / m_red).is_finite() {
+        (
+            "mu",
+            p.mu,
+            "the friction's rate mu/m_red overflows the range of doubles (the masses are too \
+             small for this friction), and with it the state's scale from which the default \
+             atol comes",
+        )
+    } else {
+        let i = scales.iter().position(|s| !s.is_finite()).unwrap_or(0);
+        return Err(Error::InvalidState {
+            name: blocks[i / 3].to_string(),
+            rule: format!("its scale is {:?}, not finite ({advice})", scales[i]),
+        });
+    };
+    Err(Error::InvalidParameter { name, value, rule })
 }
 
 /// The adaptive methods' settings are errors with a fixed-step method, not silently ignored.
@@ -593,12 +781,17 @@ fn check_fixed_step(options: &SimulationOptions) -> Result<()> {
     Ok(())
 }
 
+/// The trajectory from the solution, converted in place: the states become the output
+/// frame's in the solution's own buffer after the relative states and extensions are taken
+/// from them, so that no second copy of the states is ever held (peak memory is the
+/// returned trajectory's, [`OUTPUT_POINT_BYTES`] per point). The derived quantities'
+/// buffers are reserved fallibly: an allocation failure is an error, not an abort.
 fn trajectory<M: Model>(
     model: &M,
     solution: Solution<12>,
     frame: Frame,
     relative_of: &dyn Fn(f64, &FlatState) -> RelativeState,
-) -> Trajectory {
+) -> Result<Trajectory> {
     let in_frame = |t: f64, y: &FlatState| {
         let inertial = model.to_inertial(t, y);
         match frame {
@@ -606,8 +799,15 @@ fn trajectory<M: Model>(
             Frame::Rotating { omega } => inertial_to_rotating(&inertial, omega, t).to_flat(),
         }
     };
-    let events = solution
-        .events
+    let Solution {
+        mut t,
+        mut y,
+        status,
+        stats,
+        events: hits,
+        ..
+    } = solution;
+    let events = hits
         .iter()
         .map(|hit| TrajectoryEvent {
             name: hit.name.clone(),
@@ -616,28 +816,30 @@ fn trajectory<M: Model>(
             relative: relative_of(hit.t, &hit.y),
         })
         .collect();
-    Trajectory {
-        y: solution
-            .t
-            .iter()
-            .zip(&solution.y)
-            .map(|(&t, y)| in_frame(t, y))
-            .collect(),
-        relative: solution
-            .t
-            .iter()
-            .zip(&solution.y)
-            .map(|(&t, y)| relative_of(t, y))
-            .collect(),
-        extension: solution
-            .t
-            .iter()
-            .zip(&solution.y)
-            .map(|(&t, y)| model.extension(t, y))
-            .collect(),
-        t: solution.t,
-        status: solution.status,
-        stats: solution.stats,
-        events,
+    // Output at every step grows by doubling: give back the slack first.
+    t.shrink_to_fit();
+    y.shrink_to_fit();
+    let n = t.len();
+    let mut relative: Vec<RelativeState> = Vec::new();
+    let mut extension: Vec<f64> = Vec::new();
+    if relative.try_reserve_exact(n).is_err() || extension.try_reserve_exact(n).is_err() {
+        return Err(Error::OutOfMemory {
+            what: "the trajectory's relative states and extensions",
+            bytes: n.saturating_mul(std::mem::size_of::<RelativeState>() + 8),
+        });
     }
+    for (&time, state) in t.iter().zip(y.iter_mut()) {
+        relative.push(relative_of(time, state));
+        extension.push(model.extension(time, state));
+        *state = in_frame(time, state);
+    }
+    Ok(Trajectory {
+        t,
+        y,
+        relative,
+        extension,
+        status,
+        stats,
+        events,
+    })
 }

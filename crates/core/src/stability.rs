@@ -212,9 +212,14 @@ fn start_values(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
 /// Diagonal balancing (the Parlett-Reinsch iteration in radix 2): scales row `i` by `1/s_i`
 /// and column `i` by `s_i`, powers of two (exact), until every row and column have comparable
 /// off-diagonal 1-norms. Returns the balanced matrix `S^-1 A S`; the eigenvalues are unchanged.
+///
+/// Every loop is bounded whatever the entries: at most [`BALANCE_SWEEPS`] sweeps, and the
+/// scaling of one row by at most [`BALANCE_DOUBLINGS`] factors of two (the whole exponent
+/// range of doubles); a row or column whose norm is zero or not finite is left as it is (the
+/// caller refuses a matrix with a non-finite entry before it gets here).
 fn balance(mut a: DMatrix<f64>) -> DMatrix<f64> {
     let n = a.nrows();
-    for _sweep in 0..200 {
+    for _sweep in 0..BALANCE_SWEEPS {
         let mut converged = true;
         for i in 0..n {
             let mut c = 0.0;
@@ -223,20 +228,23 @@ fn balance(mut a: DMatrix<f64>) -> DMatrix<f64> {
                 c += a[(j, i)].abs();
                 r += a[(i, j)].abs();
             }
-            if c == 0.0 || r == 0.0 {
+            if !(c > 0.0 && r > 0.0 && c.is_finite() && r.is_finite()) {
                 continue;
             }
             let total = c + r;
             let mut f = 1.0;
-            while c < r / 2.0 {
+            let mut doublings = 0;
+            while c < r / 2.0 && doublings < BALANCE_DOUBLINGS {
                 f *= 2.0;
                 c *= 4.0;
+                doublings += 1;
             }
-            while c >= 2.0 * r {
+            while c >= 2.0 * r && doublings < BALANCE_DOUBLINGS {
                 f /= 2.0;
                 c /= 4.0;
+                doublings += 1;
             }
-            if (c + r) / f < 0.95 * total {
+            if (c + r) / f < 0.95 * total && f.is_finite() && f > 0.0 {
                 converged = false;
                 for j in 0..n {
                     a[(i, j)] /= f;
@@ -250,6 +258,13 @@ fn balance(mut a: DMatrix<f64>) -> DMatrix<f64> {
     }
     a
 }
+
+/// The most sweeps of [`balance`].
+const BALANCE_SWEEPS: usize = 200;
+
+/// The most factors of two by which [`balance`] scales one row in one sweep: the exponent
+/// range of doubles, subnormals included, is 2098 binades.
+const BALANCE_DOUBLINGS: usize = 2100;
 
 /// `(A - z I) x` for a real matrix and complex `z`, `x`, by plain dot products: the
 /// rounding of entry `i` is at most `(n + 1) eps ((|A| + |z| I)|x|)_i`.
@@ -542,13 +557,94 @@ fn reduce(lin: &Linearisation) -> DMatrix<f64> {
     })
 }
 
+/// The largest residual of eq. (20) that [`stability`] accepts for its equilibrium, relative
+/// to the largest term of the equation ([`crate::equilibria::Residuals`]'s `com` and
+/// `separation` figures): a hundred times the bound that the three families' own
+/// equilibria are tested against (1e-12, about 4500 eps: the rounding of the residual's own
+/// terms). An equilibrium of other parameters misses by the relative change of the forces
+/// that the change of parameters brings.
+pub const EQUILIBRIUM_RESIDUAL_LIMIT: f64 = 1e-10;
+
+/// Refuses an `eq` that is not a stationary motion of `params` (for example one computed
+/// with other parameters): its residuals must be within [`EQUILIBRIUM_RESIDUAL_LIMIT`].
+fn check_equilibrium(params: &Params, eq: &Equilibrium) -> Result<()> {
+    let finite = eq
+        .com
+        .iter()
+        .chain(eq.separation_vector.iter())
+        .chain([eq.separation, eq.extension].iter())
+        .all(|v| v.is_finite());
+    if !finite || eq.separation_vector.norm_squared() == 0.0 || eq.com.norm_squared() == 0.0 {
+        return Err(Error::InvalidState {
+            name: "eq".into(),
+            rule: "its centre of mass and separation must be finite and not zero".into(),
+        });
+    }
+    let residuals = eq.residuals(params);
+    let worst = residuals.com.max(residuals.separation);
+    // NaN fails the test as well.
+    if residuals.com <= EQUILIBRIUM_RESIDUAL_LIMIT
+        && residuals.separation <= EQUILIBRIUM_RESIDUAL_LIMIT
+    {
+        return Ok(());
+    }
+    let worst = if residuals.com.is_nan() || residuals.separation.is_nan() {
+        f64::NAN
+    } else {
+        worst
+    };
+    Err(Error::InvalidState {
+        name: "eq".into(),
+        rule: format!(
+            "is not a stationary motion of these parameters: its residual in eq. (20) is {worst:?} \
+             of the largest force (at most {EQUILIBRIUM_RESIDUAL_LIMIT:?} for one computed with \
+             them); compute it with the same parameters"
+        ),
+    })
+}
+
+/// Refuses a linearisation with a non-finite entry, naming the input whose scale overflows:
+/// the spring's rate `k/m_red` or the friction's `mu/m_red` over `w^2`, or gravity's.
+fn check_linearisation(params: &Params, eq: &Equilibrium, lin: &Linearisation) -> Result<()> {
+    if lin.a.iter().chain(lin.g.iter()).all(|v| v.is_finite()) {
+        return Ok(());
+    }
+    let w2 = eq.omega * eq.omega;
+    let m_red = params.reduced_mass();
+    let (name, value, rule) = if !(params.k / m_red / w2).is_finite() {
+        (
+            "k",
+            params.k,
+            "the spring's rate k/m_red over the orbital rate squared overflows the range of \
+             doubles: this motion's linearisation cannot be computed",
+        )
+    } else if !(params.mu / m_red / eq.omega).is_finite() {
+        (
+            "mu",
+            params.mu,
+            "the friction's rate mu/m_red over the orbital rate overflows the range of doubles: \
+             this motion's linearisation cannot be computed",
+        )
+    } else {
+        (
+            "gm",
+            params.gm,
+            "the gravity gradient over the orbital rate squared overflows the range of doubles: \
+             this motion's linearisation cannot be computed",
+        )
+    };
+    Err(Error::InvalidParameter { name, value, rule })
+}
+
 /// The linear stability of the stationary motion `eq` (computed with `params`): the
 /// linearisation of eq. (20) at it in centre-of-mass and separation coordinates, the
 /// eigenvalues of the map it induces once the orbit's neutral modes are removed, each refined
 /// and given an error bound (module documentation), and the verdict.
 ///
-/// Errors: `InvalidParameter` for invalid `params`; `NotConverged` if an eigenvalue
-/// computation fails.
+/// Errors: `InvalidParameter` for invalid `params`, or naming the parameter whose rate
+/// overflows the linearisation (`k` near `1e308`); `InvalidState` naming `eq` when it is not a
+/// stationary motion of `params` (residuals above [`EQUILIBRIUM_RESIDUAL_LIMIT`]: an
+/// equilibrium of other parameters); `NotConverged` if an eigenvalue computation fails.
 pub fn stability(params: &Params, eq: &Equilibrium) -> Result<Stability> {
     params.validate()?;
     let p = params;
@@ -560,8 +656,17 @@ pub fn stability(params: &Params, eq: &Equilibrium) -> Result<Stability> {
             rule: "must be a positive finite number",
         });
     }
+    check_equilibrium(p, eq)?;
     let lin = linearise(p, eq);
+    check_linearisation(p, eq, &lin)?;
     let reduced = balance(reduce(&lin));
+    if !reduced.iter().all(|v| v.is_finite()) {
+        return Err(Error::NotConverged {
+            what: "elimination of the orbit's neutral modes",
+            iterations: 1,
+            reason: "the reduced matrix has a non-finite entry".into(),
+        });
+    }
     let mut full: Vec<Complex<f64>> = schur_eigenvalues(balance(lin.a.clone()))?
         .into_iter()
         .map(|z| z * w)

@@ -84,7 +84,7 @@ impl State {
             if let Some(i) = v.iter().position(|c| !c.is_finite()) {
                 return Err(Error::InvalidState {
                     name: name.to_string(),
-                    rule: format!("component {i} is {}, must be a finite number", v[i]),
+                    rule: format!("component {i} is {:?}, must be a finite number", v[i]),
                 });
             }
         }
@@ -101,7 +101,7 @@ impl State {
                 return Err(Error::InvalidState {
                     name: name.to_string(),
                     rule: format!(
-                        "|{name}| = {radius} m is not above the planet's surface (radius {} m)",
+                        "|{name}| = {radius:?} m is not above the planet's surface (radius {:?} m)",
                         params.planet_radius
                     ),
                 });

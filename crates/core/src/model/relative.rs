@@ -50,10 +50,19 @@ impl RelativeState {
     /// where the separation is known better than that.
     pub fn from_state(params: &Params, s: &State) -> Self {
         let total = params.total_mass();
+        let mut com = (params.m1 * s.r1 + params.m2 * s.r2) / total;
+        let mut com_velocity = (params.m1 * s.v1 + params.m2 * s.v2) / total;
+        if !(com.iter().chain(com_velocity.iter()).all(|v| v.is_finite())) {
+            // A mass times a position overflowed (masses near 1e308): the same weighted
+            // means by the mass fractions, which cannot.
+            let (f1, f2) = mass_fractions(params);
+            com = f1 * s.r1 + f2 * s.r2;
+            com_velocity = f1 * s.v1 + f2 * s.v2;
+        }
         Self {
-            com: (params.m1 * s.r1 + params.m2 * s.r2) / total,
+            com,
             separation: s.r1 - s.r2,
-            com_velocity: (params.m1 * s.v1 + params.m2 * s.v2) / total,
+            com_velocity,
             separation_velocity: s.v1 - s.v2,
         }
     }

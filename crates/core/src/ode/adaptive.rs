@@ -141,15 +141,30 @@ pub(crate) struct Weights<const N: usize> {
 }
 
 impl<const N: usize> Weights<N> {
-    /// The RMS norm of `error` weighted by `atol + rtol max(|y|, |y_new|)`.
+    /// The RMS norm of `error` weighted by `atol + rtol max(|y|, |y_new|)` (see [`weighted`]
+    /// for a zero weight).
     pub(crate) fn norm(&self, error: &[f64; N], y: &[f64; N], y_new: &[f64; N]) -> f64 {
         let mut sum = 0.0;
         for i in 0..N {
             let scale = self.atol[i] + self.rtol[i] * y[i].abs().max(y_new[i].abs());
-            let e = error[i] / scale;
+            let e = weighted(error[i], scale);
             sum += e * e;
         }
         (sum / N as f64).sqrt()
+    }
+}
+
+/// `error / scale`, with a zero scale (`atol = 0` and a component that is exactly zero)
+/// defined: an error of zero there counts as zero (the component is exact), any other as
+/// infinite (no step meets a zero tolerance, so the step is rejected and shortened).
+#[inline(always)]
+pub(crate) fn weighted(error: f64, scale: f64) -> f64 {
+    if scale > 0.0 {
+        error / scale
+    } else if error == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
     }
 }
 
@@ -172,17 +187,20 @@ fn initial_step<const N: usize, S: OdeSystem<N> + ?Sized>(
         let mut sum = 0.0;
         for i in 0..N {
             let scale = weights.atol[i] + weights.rtol[i] * y0[i].abs();
-            let e = v[i] / scale;
+            let e = weighted(v[i], scale);
             sum += e * e;
         }
         (sum / N as f64).sqrt()
     };
     let size = weighted_rms(y0);
     let slope = weighted_rms(f0);
-    let mut h0 = if size < 1e-5 || slope < 1e-5 || !(size / slope).is_finite() {
+    // A zero weight (atol = 0 on a zero component with a nonzero slope) makes the slope
+    // infinite and the ratio zero: no estimate then, the fallback step.
+    let ratio = size / slope;
+    let mut h0 = if size < 1e-5 || slope < 1e-5 || !(ratio.is_finite() && ratio > 0.0) {
         1e-6
     } else {
-        0.01 * size / slope
+        0.01 * ratio
     };
     h0 = h0.min(max_step);
     let mut y1 = [0.0; N];
@@ -278,6 +296,9 @@ where
         if attempts.is_multiple_of(INTERRUPT_INTERVAL) && interrupt() {
             break Status::Failed(Failure::Interrupted { t });
         }
+        if let Some(points) = recorder.out_of_memory() {
+            break Status::Failed(Failure::OutOfMemory { t, points });
+        }
         if stats.accepted_steps >= options.max_steps {
             break Status::Failed(Failure::MaxSteps {
                 t,
@@ -347,7 +368,10 @@ where
         } else {
             stats.rejected_steps += 1;
             after_rejection = true;
-            last_error_finite = error.is_finite();
+            // What the failure will say if the step cannot shrink further: the state or its
+            // derivative not finite, or (finite, with an error beyond any step, such as a
+            // zero tolerance's) a step too small.
+            last_error_finite = all_finite(&y_new) && all_finite(&f_new);
             h *= controller.rejected_factor(error);
         }
     };

@@ -3,7 +3,9 @@
 //! stages, an error estimate that blends a fifth- and a third-order one, and a seventh-order
 //! continuous extension that costs three more stages per step when it is used.
 
-use super::adaptive::{EmbeddedPair, Weights, adaptive_method, compensated_sum, integrate};
+use super::adaptive::{
+    EmbeddedPair, Weights, adaptive_method, compensated_sum, integrate, weighted,
+};
 use super::events::Event;
 use super::settings::{AdaptiveOptions, Output, PiController, Tolerance};
 use super::solution::{InterpolantKind, Solution, StepInterpolant};
@@ -338,12 +340,17 @@ impl<const N: usize> EmbeddedPair<N, 8> for Stages<N> {
         let (mut fifth, mut third) = (0.0, 0.0);
         for i in 0..N {
             let scale = weights.atol[i] + weights.rtol[i] * y[i].abs().max(y_new[i].abs());
-            let e5 = estimate5[i] / scale;
-            let e3 =
-                (high[i] - BHH[0] * self.k[0][i] - BHH[1] * self.k[8][i] - BHH[2] * self.k[11][i])
-                    / scale;
+            let e5 = weighted(estimate5[i], scale);
+            let e3 = weighted(
+                high[i] - BHH[0] * self.k[0][i] - BHH[1] * self.k[8][i] - BHH[2] * self.k[11][i],
+                scale,
+            );
             fifth += e5 * e5;
             third += e3 * e3;
+        }
+        if fifth.is_infinite() || third.is_infinite() {
+            // A zero tolerance with a nonzero error (or an overflow): reject the step.
+            return f64::INFINITY;
         }
         let mut denominator = fifth + 0.01 * third;
         if denominator <= 0.0 {

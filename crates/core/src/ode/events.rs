@@ -5,7 +5,7 @@ use std::fmt;
 
 use super::settings::Output;
 use super::solution::{
-    DenseSolution, EventHit, InterpolantKind, Solution, Stats, Status, StepInterpolant,
+    DenseSolution, EventHit, Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant,
 };
 
 /// Which sign changes of an event function count, as the integration proceeds.
@@ -165,6 +165,11 @@ pub(crate) struct Recorder<'a, const N: usize> {
     y: Vec<[f64; N]>,
     hits: Vec<EventHit<N>>,
     dense: Option<DenseSolution<N>>,
+    /// Set when the output could not grow (an allocation failed): nothing more is recorded
+    /// and the solution's status says so.
+    out_of_memory: bool,
+    /// The start of the span.
+    start: f64,
 }
 
 impl<'a, const N: usize> Recorder<'a, N> {
@@ -187,7 +192,14 @@ impl<'a, const N: usize> Recorder<'a, N> {
             y: Vec::new(),
             hits: Vec::new(),
             dense: dense.map(DenseSolution::new),
+            out_of_memory: false,
+            start: t0,
         };
+        if let Output::Times(times) = output {
+            // The whole output at once, exactly: its size is known.
+            recorder.out_of_memory = recorder.t.try_reserve_exact(times.len()).is_err()
+                || recorder.y.try_reserve_exact(times.len()).is_err();
+        }
         match output {
             Output::Steps => recorder.push(t0, *y0),
             Output::Times(times) => {
@@ -200,9 +212,26 @@ impl<'a, const N: usize> Recorder<'a, N> {
         recorder
     }
 
+    /// Records one output point; the buffers grow by `try_reserve` (amortised doubling), so
+    /// that an allocation failure stops the recording instead of aborting the process.
     fn push(&mut self, t: f64, y: [f64; N]) {
+        if self.out_of_memory {
+            return;
+        }
+        if self.t.len() == self.t.capacity() && self.t.try_reserve(1).is_err()
+            || self.y.len() == self.y.capacity() && self.y.try_reserve(1).is_err()
+        {
+            self.out_of_memory = true;
+            return;
+        }
         self.t.push(t);
         self.y.push(y);
+    }
+
+    /// The points recorded, when the output could not grow (see [`Recorder::push`]).
+    #[inline]
+    pub(crate) fn out_of_memory(&self) -> Option<usize> {
+        self.out_of_memory.then_some(self.t.len())
     }
 
     /// Evaluates the events at the end `(t_new, y_new)` of an accepted step and says whether
@@ -356,6 +385,16 @@ impl<'a, const N: usize> Recorder<'a, N> {
 
     /// The solution, with everything recorded.
     pub(crate) fn finish(self, status: Status, stats: Stats) -> Solution<N> {
+        let status = match (self.out_of_memory(), status) {
+            (Some(points), Status::Failed(Failure::OutOfMemory { t, .. })) => {
+                Status::Failed(Failure::OutOfMemory { t, points })
+            }
+            (Some(points), _) => Status::Failed(Failure::OutOfMemory {
+                t: self.t.last().copied().unwrap_or(self.start),
+                points,
+            }),
+            (None, status) => status,
+        };
         Solution {
             t: self.t,
             y: self.y,

@@ -84,6 +84,9 @@ impl<const N: usize> Integrator<N> for Rk4 {
             if step_index.is_multiple_of(INTERRUPT_INTERVAL) && interrupt() {
                 break Status::Failed(Failure::Interrupted { t });
             }
+            if let Some(points) = recorder.out_of_memory() {
+                break Status::Failed(Failure::OutOfMemory { t, points });
+            }
             if step_index >= self.max_steps {
                 break Status::Failed(Failure::MaxSteps {
                     t,

@@ -284,7 +284,10 @@ pub(crate) fn validate_problem<const N: usize>(
     if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
         return Err(Error::InvalidState {
             name: "y0".into(),
-            rule: format!("every component must be finite; component {i} is {}", y0[i]),
+            rule: format!(
+                "every component must be finite; component {i} is {:?}",
+                y0[i]
+            ),
         });
     }
     if let Output::Times(times) = output {

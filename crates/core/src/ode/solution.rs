@@ -48,6 +48,30 @@ pub enum Failure {
         /// Time reached.
         t: f64,
     },
+    /// The output could not grow: the memory for more points could not be allocated. The
+    /// solution holds the points recorded before.
+    OutOfMemory {
+        /// Time reached.
+        t: f64,
+        /// Points recorded.
+        points: usize,
+    },
+    /// A fixed step beyond the method's stability limit for the motion's fastest rate: the
+    /// numerical solution grew without bound (reported in place of what the blow-up led
+    /// to, a non-finite state or a collapse of the separation).
+    UnstableStep {
+        /// Time of the last state computed.
+        t: f64,
+        /// The method.
+        method: &'static str,
+        /// The step, s.
+        dt: f64,
+        /// The motion's fastest rate `w`, rad/s.
+        rate: f64,
+        /// A step that the method's stability allows for that rate, s: its stability
+        /// limit of `w dt` over `w`.
+        stable_dt: f64,
+    },
 }
 
 impl Failure {
@@ -58,7 +82,9 @@ impl Failure {
             | Failure::MaxSteps { t, .. }
             | Failure::NonFinite { t }
             | Failure::InvalidState { t, .. }
-            | Failure::Interrupted { t } => t,
+            | Failure::Interrupted { t }
+            | Failure::OutOfMemory { t, .. }
+            | Failure::UnstableStep { t, .. } => t,
         }
     }
 }
@@ -85,6 +111,25 @@ impl fmt::Display for Failure {
                 )
             }
             Failure::Interrupted { t } => write!(f, "interrupted at t = {t:e}"),
+            Failure::OutOfMemory { t, points } => write!(
+                f,
+                "out of memory at t = {t:e}: the output could not grow beyond {points} points; \
+                 ask for fewer output times (t_eval) or a shorter span"
+            ),
+            Failure::UnstableStep {
+                t,
+                method,
+                dt,
+                rate,
+                stable_dt,
+            } => write!(
+                f,
+                "the fixed step dt = {dt:e} s of {method} is unstable for the motion's fastest \
+                 rate w = {rate:e} rad/s (w dt = {:.3e}, beyond the method's stability limit), \
+                 and the solution blew up after t = {t:e}: use dt below {stable_dt:e} s, or an \
+                 adaptive method",
+                rate * dt
+            ),
         }
     }
 }

@@ -193,6 +193,9 @@ impl<const N: usize> Integrator<N> for Stormer {
             if let Some(status) = grid.stop_before(step_index, t, self.max_steps, interrupt) {
                 break status;
             }
+            if let Some(points) = recorder.out_of_memory() {
+                break Status::Failed(Failure::OutOfMemory { t, points });
+            }
             let t_new = grid.time(step_index + 1);
             let h = t_new - t;
             // Oldest first: only the newest term waits for the last evaluation, so the rest
