@@ -485,6 +485,46 @@ struct StartState {
 
 impl StartState {
     fn new(params: &Params, initial: &Initial, t0: f64) -> Result<Self> {
+        let start = Self::converted(params, initial, t0)?;
+        start.check_magnitudes()?;
+        Ok(start)
+    }
+
+    /// Refuses a start with a position or velocity whose square overflows the range of
+    /// doubles (a component near `1.3e154` or more, or a rotating frame's transport velocity
+    /// that overflows): neither the equations of motion, nor the state's scale, nor the
+    /// trajectory's derived quantities are finite there.
+    fn check_magnitudes(&self) -> Result<()> {
+        let s = &self.inertial;
+        let r = &self.relative;
+        let blocks = [
+            ("r1", s.r1),
+            ("r2", s.r2),
+            ("v1", s.v1),
+            ("v2", s.v2),
+            ("com", r.com),
+            ("separation", r.separation),
+            ("com_velocity", r.com_velocity),
+            ("separation_velocity", r.separation_velocity),
+        ];
+        for (name, v) in blocks {
+            if !v.norm_squared().is_finite() {
+                let largest = v.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
+                return Err(Error::InvalidState {
+                    name: name.into(),
+                    rule: format!(
+                        "its magnitude (a component of {largest:?} in the inertial frame) \
+                         overflows the range of doubles when squared, so neither the equations \
+                         of motion nor the state's scale (from which the default atol comes) \
+                         are finite; use units in which the state's squares are finite"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn converted(params: &Params, initial: &Initial, t0: f64) -> Result<Self> {
         match initial {
             Initial::State { frame, state } => {
                 state.validate(params)?;
@@ -781,6 +821,10 @@ fn check_fixed_step(options: &SimulationOptions) -> Result<()> {
     Ok(())
 }
 
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().all(|v| v.is_finite())
+}
+
 /// The trajectory from the solution, converted in place: the states become the output
 /// frame's in the solution's own buffer after the relative states and extensions are taken
 /// from them, so that no second copy of the states is ever held (peak memory is the
@@ -802,20 +846,11 @@ fn trajectory<M: Model>(
     let Solution {
         mut t,
         mut y,
-        status,
+        mut status,
         stats,
         events: hits,
         ..
     } = solution;
-    let events = hits
-        .iter()
-        .map(|hit| TrajectoryEvent {
-            name: hit.name.clone(),
-            t: hit.t,
-            y: in_frame(hit.t, &hit.y),
-            relative: relative_of(hit.t, &hit.y),
-        })
-        .collect();
     // Output at every step grows by doubling: give back the slack first.
     t.shrink_to_fit();
     y.shrink_to_fit();
@@ -828,11 +863,55 @@ fn trajectory<M: Model>(
             bytes: n.saturating_mul(std::mem::size_of::<RelativeState>() + 8),
         });
     }
-    for (&time, state) in t.iter().zip(y.iter_mut()) {
-        relative.push(relative_of(time, state));
-        extension.push(model.extension(time, state));
-        *state = in_frame(time, state);
+    // A finite state can still be too large for its derived quantities (a blow-up to 1e284
+    // m, whose square overflows): the trajectory ends at the last state whose every number
+    // is finite, and the status says why.
+    let mut cut = None;
+    for (i, (&time, state)) in t.iter().zip(y.iter_mut()).enumerate() {
+        let r = relative_of(time, state);
+        let e = model.extension(time, state);
+        let converted = in_frame(time, state);
+        if !(all_finite(&r.to_flat()) && e.is_finite() && all_finite(&converted)) {
+            cut = Some(i);
+            break;
+        }
+        relative.push(r);
+        extension.push(e);
+        *state = converted;
     }
+    // Events at or after the cut did not happen on the trajectory returned.
+    let mut before_cut: Box<dyn Fn(f64) -> bool> = Box::new(|_| true);
+    if let Some(i) = cut {
+        let (start, end) = (t[0], t[i]);
+        before_cut = if i == 0 {
+            Box::new(|_| false)
+        } else if end > start {
+            Box::new(move |time| time < end)
+        } else {
+            Box::new(move |time| time > end)
+        };
+        t.truncate(i);
+        y.truncate(i);
+        if !matches!(status, Status::Failed(Failure::UnstableStep { .. })) {
+            status = Status::Failed(Failure::InvalidState {
+                t: end,
+                reason: "the state's magnitudes left the range of doubles (their squares \
+                         overflow), so its derived quantities are not finite"
+                    .into(),
+            });
+        }
+    }
+    let events = hits
+        .iter()
+        .filter(|hit| before_cut(hit.t))
+        .map(|hit| TrajectoryEvent {
+            name: hit.name.clone(),
+            t: hit.t,
+            y: in_frame(hit.t, &hit.y),
+            relative: relative_of(hit.t, &hit.y),
+        })
+        .filter(|event| all_finite(&event.y) && all_finite(&event.relative.to_flat()))
+        .collect();
     Ok(Trajectory {
         t,
         y,
