@@ -1095,7 +1095,7 @@ fn finite_equilibrium(family: &'static str, result: Result<Equilibrium>) -> Resu
              hold its rate",
             eq.omega
         )
-    } else if !(eq.separation > 0.0) || eq.separation_vector.norm_squared() == 0.0 {
+    } else if eq.separation <= 0.0 || eq.separation_vector.norm_squared() == 0.0 {
         format!(
             "the separation underflowed to zero (extension {:?} m): the spring cannot hold the \
              points apart at a representable distance",

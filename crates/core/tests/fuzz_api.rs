@@ -320,7 +320,7 @@ fn exercise(case: &Case, tally: &mut Tally) -> Result<(), TestCaseError> {
     // A short simulation from a hostile start, or from an equilibrium.
     let initial = match (case.use_equilibrium, equilibria.first()) {
         (true, Some(eq)) => Initial::Relative(eq.relative_state()),
-        _ if case.formulation % 2 == 0 => Initial::Relative(case.start),
+        _ if case.formulation.is_multiple_of(2) => Initial::Relative(case.start),
         _ => Initial::State {
             frame: if case.formulation == 3 {
                 Frame::Rotating {

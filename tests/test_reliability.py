@@ -1,0 +1,94 @@
+"""Issue 10's Python reproducers (items 1-8, the core's defects) as regression tests.
+
+No hang (pytest-timeout turns one into a failure), no abort, no verdict on an equilibrium of
+other parameters, no message that blames the wrong thing, no overflowing derived parameter,
+no degenerate result.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import springsat as ss
+
+R1 = 7000002.0
+P = ss.Params()
+
+
+@pytest.mark.timeout(60)
+def test_stability_of_an_overflowing_spring_is_an_error_not_a_hang() -> None:
+    p = ss.Params(k=1e308)
+    for eq in (ss.radial(p, R1), ss.along_track(p, 7e6)):
+        with pytest.raises(ss.InvalidParameterError, match="`k`"):
+            ss.stability(p, eq)
+
+
+def test_a_too_large_output_is_refused_naming_max_steps() -> None:
+    eq = ss.radial(ss.Params(k=1e12), R1)
+    with pytest.raises(ss.InvalidSettingError, match="max_steps") as info:
+        ss.simulate(ss.Params(k=1e12), eq.relative_state(), (0.0, 1e6), max_steps=10**12)
+    assert "max_output_points" in str(info.value)
+
+
+def test_the_physical_root_of_a_stiff_spring_is_radials() -> None:
+    for k in (1e9, 1e10, 1e11, 1e12, 1e13):
+        p = ss.Params(k=k)
+        eq = ss.radial(p, R1)
+        physical = [r for r in ss.radial_roots(p, R1) if r.kind == "physical"]
+        assert any(r.extension == pytest.approx(eq.extension, rel=1e-15) for r in physical), (
+            k,
+            physical,
+        )
+
+
+def test_stability_refuses_an_equilibrium_of_other_parameters() -> None:
+    with pytest.raises(ss.InvalidStateError, match="`eq`"):
+        ss.stability(P.replace(k=10.0), ss.radial(P, R1))
+
+
+def test_zero_atol_with_zero_components_finishes() -> None:
+    eq = ss.radial(P, R1)
+    period = 2 * math.pi / eq.omega
+    sol = ss.simulate(P, eq.relative_state(), (0.0, 0.1 * period), atol=0.0, rtol=1e-10)
+    assert sol.success, sol.message
+    assert np.isfinite(sol.y).all()
+
+
+def test_an_overflowing_default_atol_names_the_state() -> None:
+    p = P.replace(planet_radius=0.0)
+    start = ss.RelativeState(np.array([0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 0], dtype=float))
+    with pytest.raises(ss.SpringsatError) as info:
+        ss.simulate(p, start, (0.0, 10.0))
+    message = str(info.value)
+    assert "`com`" in message and "setting `atol`" not in message, message
+
+
+def test_an_unstable_fixed_step_is_reported_as_such() -> None:
+    p = ss.Params(k=1e12)
+    eq = ss.radial(p, R1)
+    sol = ss.simulate(p, eq.relative_state(), (0.0, 1.0), method="rk4", dt=1e-4)
+    assert not sol.success
+    assert "unstable" in sol.message and "collapsed" not in sol.message, sol.message
+
+
+def test_derived_parameters_do_not_overflow() -> None:
+    assert ss.Params(m1=1e160, m2=1e160).reduced_mass == 5e159
+    with pytest.raises(ss.InvalidParameterError, match="total mass"):
+        ss.Params(m1=1e308, m2=1e308)
+
+
+def test_degenerate_stationary_motions_are_errors() -> None:
+    with pytest.raises(ss.NoEquilibriumError):
+        ss.along_track(P, 1e308)
+    w = ss.radial(P, R1).omega
+    with pytest.raises(ss.NoEquilibriumError):
+        ss.orbit_normal(P.replace(k=5e-324), w)
+
+
+def test_messages_print_floats_in_their_shortest_form() -> None:
+    with pytest.raises(ss.SpringsatError) as info:
+        ss.radial(P.replace(l=1e308), R1)
+    assert len(str(info.value)) < 200, str(info.value)
