@@ -872,6 +872,24 @@ pub enum RootClass {
     Spurious,
 }
 
+impl RootClass {
+    /// The class in words, as in messages and in Python: `physical`, `below_surface`,
+    /// `spurious`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Physical => "physical",
+            Self::BelowSurface => "below_surface",
+            Self::Spurious => "spurious",
+        }
+    }
+}
+
+impl std::fmt::Display for RootClass {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// A real root of the radial quartic (14) for given `r1`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RadialRoot {

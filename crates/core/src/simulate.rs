@@ -486,7 +486,7 @@ struct StartState {
 impl StartState {
     fn new(params: &Params, initial: &Initial, t0: f64) -> Result<Self> {
         let start = Self::converted(params, initial, t0)?;
-        start.check_magnitudes()?;
+        start.check_magnitudes(matches!(initial, Initial::Relative(_)))?;
         Ok(start)
     }
 
@@ -494,20 +494,23 @@ impl StartState {
     /// doubles (a component near `1.3e154` or more, or a rotating frame's transport velocity
     /// that overflows): neither the equations of motion, nor the state's scale, nor the
     /// trajectory's derived quantities are finite there.
-    fn check_magnitudes(&self) -> Result<()> {
+    /// The blocks of the form given are checked first, so that the error names one of them.
+    fn check_magnitudes(&self, relative_first: bool) -> Result<()> {
         let s = &self.inertial;
         let r = &self.relative;
-        let blocks = [
-            ("r1", s.r1),
-            ("r2", s.r2),
-            ("v1", s.v1),
-            ("v2", s.v2),
+        let inertial = [("r1", s.r1), ("r2", s.r2), ("v1", s.v1), ("v2", s.v2)];
+        let relative = [
             ("com", r.com),
             ("separation", r.separation),
             ("com_velocity", r.com_velocity),
             ("separation_velocity", r.separation_velocity),
         ];
-        for (name, v) in blocks {
+        let (first, second) = if relative_first {
+            (relative, inertial)
+        } else {
+            (inertial, relative)
+        };
+        for (name, v) in first.into_iter().chain(second) {
             if !v.norm_squared().is_finite() {
                 let largest = v.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
                 return Err(Error::InvalidState {

@@ -128,6 +128,22 @@ pub enum Verdict {
     SpectrallyStable,
 }
 
+impl Verdict {
+    /// The verdict in words, as in messages and in Python: `unstable`, `spectrally stable`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Unstable => "unstable",
+            Self::SpectrallyStable => "spectrally stable",
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// What one mode does, by the real part of its eigenvalue compared with the tolerance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ModeClass {
@@ -137,6 +153,23 @@ pub enum ModeClass {
     Neutral,
     /// Real part below `-tolerance`: decays (the friction `mu` damps it).
     Damped,
+}
+
+impl ModeClass {
+    /// The class in words, as in messages and in Python: `growing`, `neutral`, `damped`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Growing => "growing",
+            Self::Neutral => "neutral",
+            Self::Damped => "damped",
+        }
+    }
+}
+
+impl std::fmt::Display for ModeClass {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// One mode of the linearised motion (the orbit's own neutral modes excluded).

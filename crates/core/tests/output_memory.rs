@@ -152,6 +152,10 @@ fn peak_memory_is_within_twice_the_returned_trajectory() {
         let returned = returned_bytes(&run);
         assert!(run.t.len() >= 100_000, "{} points", run.t.len());
         let ratio = peak as f64 / returned as f64;
+        eprintln!(
+            "{} points: peak {peak} bytes, returned {returned} bytes, {ratio:.3} x",
+            run.t.len()
+        );
         assert!(
             ratio <= bound,
             "peak {peak} bytes for {returned} bytes returned ({} points): {ratio:.3} x > {bound}",
