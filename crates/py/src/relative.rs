@@ -4,7 +4,8 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use springsat::model::RelativeState;
 
-use crate::arrays;
+use crate::arrays::{self, Layout};
+use crate::numbers::float_repr;
 use crate::params::PyParams;
 
 /// A relative state in the inertial frame: centre of mass R (m), separation d = r1 - r2 (m),
@@ -15,7 +16,7 @@ use crate::params::PyParams;
 /// 7000 km keeps only about 9 digits in r1 - r2, all 16 in d): an equilibrium's
 /// ``relative_state()`` plus a perturbation, for example. ``numpy.asarray(state)`` and
 /// ``state.array`` give the 12 numbers back.
-#[pyclass(frozen, eq, module = "springsat", name = "RelativeState")]
+#[pyclass(frozen, eq, module = "springsat._springsat", name = "RelativeState")]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PyRelativeState {
     /// The core state.
@@ -27,14 +28,9 @@ impl PyRelativeState {
     #[new]
     #[pyo3(signature = (array))]
     fn new(array: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let states = arrays::states(array, "array")?;
-        if !states.single {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "`array` must have shape (12,) in the layout [R, d, V, d']",
-            ));
-        }
+        let flat = arrays::one_state(array, "array", Layout::Relative)?;
         Ok(Self {
-            inner: RelativeState::from_flat(&states.rows[0]),
+            inner: RelativeState::from_flat(&flat),
         })
     }
 
@@ -43,13 +39,8 @@ impl PyRelativeState {
     #[staticmethod]
     #[pyo3(signature = (params, y))]
     fn from_state(params: PyRef<'_, PyParams>, y: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let states = arrays::states(y, "y")?;
-        if !states.single {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "`y` must have shape (12,) in the layout [r1, r2, v1, v2]",
-            ));
-        }
-        let state = springsat::State::from_flat(&states.rows[0]);
+        let flat = arrays::one_state(y, "y", Layout::Absolute)?;
+        let state = springsat::State::from_flat(&flat);
         Ok(Self {
             inner: RelativeState::from_state(&params.inner, &state),
         })
@@ -99,14 +90,9 @@ impl PyRelativeState {
     /// perturbation that keeps the separation's digits.
     #[pyo3(signature = (delta))]
     fn perturbed(&self, delta: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let states = arrays::states(delta, "delta")?;
-        if !states.single {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "`delta` must have shape (12,) in the layout [R, d, V, d']",
-            ));
-        }
+        let delta = arrays::one_state(delta, "delta", Layout::Relative)?;
         let mut flat = self.inner.to_flat();
-        for (value, change) in flat.iter_mut().zip(states.rows[0]) {
+        for (value, change) in flat.iter_mut().zip(delta) {
             *value += change;
         }
         Ok(Self {
@@ -130,12 +116,12 @@ impl PyRelativeState {
     }
 
     fn __repr__(&self) -> String {
-        let f = |v: &[f64]| {
-            v.iter()
-                .map(|x| format!("{x:?}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        format!("RelativeState([{}])", f(&self.inner.to_flat()))
+        let numbers: Vec<String> = self.inner.to_flat().into_iter().map(float_repr).collect();
+        format!("RelativeState([{}])", numbers.join(", "))
+    }
+
+    /// Pickling and copying: the constructor's argument, the 12 numbers (bit for bit).
+    fn __getnewargs__<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>,) {
+        (self.array(py),)
     }
 }

@@ -4,9 +4,9 @@
 use std::time::{Duration, Instant};
 
 use numpy::{PyArray1, PyArray2};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyInt, PyList, PyString};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use springsat::State;
 use springsat::ode::Tolerance;
@@ -16,17 +16,19 @@ use springsat::{
     simulate_with_interrupt,
 };
 
-use crate::arrays;
+use crate::arrays::{self, Layout};
 use crate::equilibria::PyEquilibrium;
 use crate::errors::{CoreError, invalid_setting};
+use crate::numbers::{self, Real, float_repr, str_repr};
 use crate::params::PyParams;
+use crate::pickling::{self, StateDict};
 use crate::relative::PyRelativeState;
 
 /// How often the integration, running without the GIL, asks Python about pending signals.
-const SIGNAL_POLL: Duration = Duration::from_millis(20);
+pub(crate) const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
 /// An event that fired during a simulation.
-#[pyclass(frozen, module = "springsat", name = "SimulationEvent")]
+#[pyclass(frozen, module = "springsat._springsat", name = "SimulationEvent")]
 pub struct PyEvent {
     /// Name of the event (for example "impact").
     #[pyo3(get)]
@@ -45,20 +47,68 @@ pub struct PyEvent {
 #[pymethods]
 impl PyEvent {
     fn __repr__(&self) -> String {
-        format!("SimulationEvent(name={:?}, t={:?})", self.name, self.t)
+        format!(
+            "SimulationEvent(name={}, t={})",
+            str_repr(&self.name),
+            float_repr(self.t)
+        )
+    }
+
+    /// The event whose attributes are the entries of `state`, a dict with the keys "name"
+    /// (str), "t" (s), "y" and "relative" ((12,) arrays, m and m/s), taken as they are: for
+    /// pickling and for results assembled in Python.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = StateDict::new(
+            state,
+            "SimulationEvent",
+            &["name", "t", "y", "relative"],
+            &[],
+        )?;
+        let vector = |key: &str| -> PyResult<Py<PyArray1<f64>>> {
+            Ok(s.array(key, &[Some(DIM)])?
+                .cast_into::<PyArray1<f64>>()?
+                .unbind())
+        };
+        Ok(Self {
+            name: s.extract("name", "a str")?,
+            t: s.float("t")?,
+            y: vector("y")?,
+            relative: vector("relative")?,
+        })
+    }
+
+    /// Pickling and copying: ``(SimulationEvent._from_state, (attributes,))``.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyDict::new(py);
+        state.set_item("name", &self.name)?;
+        state.set_item("t", self.t)?;
+        state.set_item("y", self.y.bind(py))?;
+        state.set_item("relative", self.relative.bind(py))?;
+        pickling::reduce::<Self>(state)
     }
 }
 
 /// The result of simulate, shaped like scipy's solve_ivp result.
 ///
-/// Attributes: t (n,) s; y (n, 12) states [r1, r2, v1, v2] in the output frame, m and m/s;
-/// relative (n, 12) relative states [R, d, V, d'] in the inertial frame; separation |d| (m),
+/// Attributes: t (n,) s; y (12, n) states [r1, r2, v1, v2] in the output frame, m and m/s,
+/// one state per column as in scipy (``y[:, i]`` is the state at ``t[i]``, ``y[0]`` the x of
+/// r1 over time); relative (12, n) relative states [R, d, V, d'] in the inertial frame (y and
+/// relative are views of (n, 12) C-ordered buffers, each state's numbers contiguous);
+/// separation |d| (m),
 /// extension |d| - l (m), pitch and roll of d in the orbital frame (rad), each (n,), from the
 /// relative state at full precision; status (0: reached the end, 1: a terminal event, -1:
 /// failed), message, success (status >= 0); nfev (right-hand-side evaluations), naccepted
 /// and nrejected (steps); events (the events that fired, in time order), t_events and
-/// y_events (per requested event, like scipy: arrays of times (k,) and states (k, 12)).
-#[pyclass(frozen, module = "springsat", name = "Solution")]
+/// y_events (per requested event, as scipy's: arrays of times (k,) and of states (k, 12), one
+/// state per row, in the output frame); t_final (s), y_final (12,) in the output frame and
+/// relative_final (12,) inertial: the last state reached (the end of the span, a terminal
+/// event, or where a failure stopped the run), whether or not an output time fell there (a
+/// run stopped by the step limit restarts from it).
+///
+/// ``Solution._from_state(state)`` builds one from a dict keyed by these attribute names
+/// (``success`` may be left out: it is ``status >= 0``); pickling and copying go through it.
+#[pyclass(frozen, module = "springsat._springsat", name = "Solution")]
 pub struct PySolution {
     #[pyo3(get)]
     t: Py<PyArray1<f64>>,
@@ -92,21 +142,188 @@ pub struct PySolution {
     t_events: Py<PyList>,
     #[pyo3(get)]
     y_events: Py<PyList>,
+    #[pyo3(get)]
+    t_final: f64,
+    #[pyo3(get)]
+    y_final: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    relative_final: Py<PyArray1<f64>>,
 }
 
 #[pymethods]
 impl PySolution {
     fn __repr__(&self, py: Python<'_>) -> String {
         format!(
-            "Solution(status={}, message={:?}, points={}, nfev={}, events={})",
+            "Solution(status={}, message={}, points={}, nfev={}, events={})",
             self.status,
-            self.message,
+            str_repr(&self.message),
             self.t.bind(py).len().unwrap_or(0),
             self.nfev,
             self.events.bind(py).len()
         )
     }
+
+    /// The solution whose attributes are the entries of `state`, a dict keyed by the
+    /// attribute names (``success`` optional): t (n,); y and relative (12, n); separation,
+    /// extension, pitch, roll (n,); status (-1, 0 or 1), message; nfev, naccepted, nrejected
+    /// (ints >= 0); events (a list of SimulationEvent, or of (name, t, y, relative) tuples);
+    /// t_events and y_events (lists of as many (k,) and (k, 12) arrays); t_final, y_final
+    /// and relative_final ((12,) arrays). Float64 arrays are
+    /// kept as they are (views stay views), other real dtypes converted. Used by pickling and
+    /// by springsat.Ensemble.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s = StateDict::new(state, "Solution", &SOLUTION_KEYS, &["success"])?;
+        let t = s.array("t", &[None])?;
+        let n = t.len()?;
+        let series = |key: &str| -> PyResult<Py<PyArray1<f64>>> {
+            Ok(s.array(key, &[Some(n)])?
+                .cast_into::<PyArray1<f64>>()?
+                .unbind())
+        };
+        let states = |key: &str| -> PyResult<Py<PyArray2<f64>>> {
+            Ok(s.array(key, &[Some(DIM), Some(n)])?
+                .cast_into::<PyArray2<f64>>()?
+                .unbind())
+        };
+        let final_state = |key: &str| -> PyResult<Py<PyArray1<f64>>> {
+            Ok(s.array(key, &[Some(DIM)])?
+                .cast_into::<PyArray1<f64>>()?
+                .unbind())
+        };
+        let status: i32 = s.extract("status", "an int")?;
+        if !(-1..=1).contains(&status) {
+            return Err(invalid_setting(
+                "state",
+                format!("key 'status' of Solution is {status}, must be -1, 0 or 1"),
+            ));
+        }
+        if let Some(success) = s.optional("success")?
+            && success.extract::<bool>().ok() != Some(status >= 0)
+        {
+            return Err(invalid_setting(
+                "state",
+                "key 'success' of Solution must be status >= 0".to_string(),
+            ));
+        }
+        let count = |key: &str| -> PyResult<usize> { s.extract(key, "an int >= 0") };
+        let py = state.py();
+        let events = PyList::empty(py);
+        for event in s.list("events")?.iter() {
+            if event.is_instance_of::<PyEvent>() {
+                events.append(event)?;
+                continue;
+            }
+            // (name, t, y, relative), as the ensemble's chunk runner reports an event.
+            let fields = event
+                .cast::<PyTuple>()
+                .ok()
+                .filter(|f| f.len() == 4)
+                .ok_or_else(|| {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "`state['events']` of Solution._from_state must hold SimulationEvent \
+                         objects or (name, t, y, relative) tuples; got {}",
+                        crate::numbers::type_name(&event)
+                    ))
+                })?;
+            let entries = PyDict::new(py);
+            for (key, value) in ["name", "t", "y", "relative"].iter().zip(fields.iter()) {
+                entries.set_item(key, value)?;
+            }
+            events.append(Bound::new(py, PyEvent::_from_state(entries.as_any())?)?)?;
+        }
+        let t_events = s.list("t_events")?;
+        let y_events = s.list("y_events")?;
+        if t_events.len() != y_events.len() {
+            return Err(invalid_setting(
+                "state",
+                format!(
+                    "keys 't_events' and 'y_events' of Solution must be lists of the same \
+                     length; got {} and {}",
+                    t_events.len(),
+                    y_events.len()
+                ),
+            ));
+        }
+        let t_checked = PyList::empty(py);
+        let y_checked = PyList::empty(py);
+        for (times, ys) in t_events.iter().zip(y_events.iter()) {
+            let times = pickling::checked_array("Solution", "t_events", &times, &[None])?;
+            let k = times.len()?;
+            let ys = pickling::checked_array("Solution", "y_events", &ys, &[Some(k), Some(DIM)])?;
+            t_checked.append(times)?;
+            y_checked.append(ys)?;
+        }
+        Ok(Self {
+            y: states("y")?,
+            relative: states("relative")?,
+            separation: series("separation")?,
+            extension: series("extension")?,
+            pitch: series("pitch")?,
+            roll: series("roll")?,
+            t: t.cast_into::<PyArray1<f64>>()?.unbind(),
+            status,
+            message: s.extract("message", "a str")?,
+            success: status >= 0,
+            nfev: count("nfev")?,
+            naccepted: count("naccepted")?,
+            nrejected: count("nrejected")?,
+            events: events.unbind(),
+            t_events: t_checked.unbind(),
+            y_events: y_checked.unbind(),
+            t_final: s.float("t_final")?,
+            y_final: final_state("y_final")?,
+            relative_final: final_state("relative_final")?,
+        })
+    }
+
+    /// Pickling and copying: ``(Solution._from_state, (attributes,))``.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let state = PyDict::new(py);
+        state.set_item("t", self.t.bind(py))?;
+        state.set_item("y", self.y.bind(py))?;
+        state.set_item("relative", self.relative.bind(py))?;
+        state.set_item("separation", self.separation.bind(py))?;
+        state.set_item("extension", self.extension.bind(py))?;
+        state.set_item("pitch", self.pitch.bind(py))?;
+        state.set_item("roll", self.roll.bind(py))?;
+        state.set_item("status", self.status)?;
+        state.set_item("message", &self.message)?;
+        state.set_item("success", self.success)?;
+        state.set_item("nfev", self.nfev)?;
+        state.set_item("naccepted", self.naccepted)?;
+        state.set_item("nrejected", self.nrejected)?;
+        state.set_item("events", self.events.bind(py))?;
+        state.set_item("t_events", self.t_events.bind(py))?;
+        state.set_item("y_events", self.y_events.bind(py))?;
+        state.set_item("t_final", self.t_final)?;
+        state.set_item("y_final", self.y_final.bind(py))?;
+        state.set_item("relative_final", self.relative_final.bind(py))?;
+        pickling::reduce::<Self>(state)
+    }
 }
+
+/// The keys of a Solution's state dict that must be present: every attribute but `success`.
+const SOLUTION_KEYS: [&str; 18] = [
+    "t",
+    "y",
+    "relative",
+    "separation",
+    "extension",
+    "pitch",
+    "roll",
+    "status",
+    "message",
+    "nfev",
+    "naccepted",
+    "nrejected",
+    "events",
+    "t_events",
+    "y_events",
+    "t_final",
+    "y_final",
+    "relative_final",
+];
 
 /// Störmer's order when none is given: the highest stable up to `w dt = 0.2`, which the
 /// benchmark problem's separation errors of 1e-7 to 1e-9 m need.
@@ -116,7 +333,10 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
     if order.is_some() && method != "stormer" {
         return Err(invalid_setting(
             "order",
-            format!("is the order of method \"stormer\"; method \"{method}\" has a fixed order"),
+            format!(
+                "is the order of method \"stormer\"; method {} has a fixed order",
+                numbers::quoted(method)
+            ),
         ));
     }
     match (method, dt) {
@@ -142,20 +362,27 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
         ("dopri5" | "dop853", Some(dt)) => Err(invalid_setting(
             "dt",
             format!(
-                "{dt} s given, but dt is the fixed step of methods \"rk4\" and \"stormer\"; \
-                 method \"{method}\" chooses its steps (use max_step to bound them)"
+                "{} s given, but dt is the fixed step of methods \"rk4\" and \"stormer\"; \
+                 method \"{method}\" chooses its steps (use max_step to bound them)",
+                float_repr(dt)
             ),
         )),
         ("dopri5", None) => Ok(Method::Dopri5),
         ("dop853", None) => Ok(Method::Dop853),
         (other, _) => Err(invalid_setting(
             "method",
-            format!("{other:?}, must be \"dopri5\", \"dop853\", \"rk4\" or \"stormer\""),
+            format!(
+                "{}, must be \"dopri5\", \"dop853\", \"rk4\" or \"stormer\"",
+                numbers::quoted(other)
+            ),
         )),
     }
 }
 
-fn formulation_of(model: &str, reference: Option<&Bound<'_, PyAny>>) -> PyResult<Formulation> {
+pub(crate) fn formulation_of(
+    model: &str,
+    reference: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Formulation> {
     let formulation = match model {
         "relative" => Formulation::Relative,
         "inertial" => Formulation::Inertial,
@@ -185,7 +412,8 @@ fn formulation_of(model: &str, reference: Option<&Bound<'_, PyAny>>) -> PyResult
             return Err(invalid_setting(
                 "model",
                 format!(
-                    "{other:?}, must be \"relative\", \"inertial\", \"rotating\" or \"deviation\""
+                    "{}, must be \"relative\", \"inertial\", \"rotating\" or \"deviation\"",
+                    numbers::quoted(other)
                 ),
             ));
         }
@@ -193,7 +421,10 @@ fn formulation_of(model: &str, reference: Option<&Bound<'_, PyAny>>) -> PyResult
     if reference.is_some() {
         return Err(invalid_setting(
             "reference",
-            format!("is used only with model=\"deviation\"; got model={model:?}"),
+            format!(
+                "is used only with model=\"deviation\"; got model={}",
+                numbers::quoted(model)
+            ),
         ));
     }
     Ok(formulation)
@@ -209,7 +440,10 @@ fn frame_of(frame: &str, omega: Option<f64>) -> PyResult<Frame> {
         )),
         (other, _) => Err(invalid_setting(
             "frame",
-            format!("{other:?}, must be \"inertial\" or \"rotating\""),
+            format!(
+                "{}, must be \"inertial\" or \"rotating\"",
+                numbers::quoted(other)
+            ),
         )),
     }
 }
@@ -223,40 +457,74 @@ fn tolerance_of(obj: &Bound<'_, PyAny>) -> PyResult<Tolerance<DIM>> {
             components.copy_from_slice(&values);
             Ok(Tolerance::PerComponent(components))
         }
-        _ => Err(PyValueError::new_err(format!(
-            "`atol` must be a number or an array of shape (12,), one per component of the \
-             model's state; got shape {}",
-            arrays::shape_text(&shape)
-        ))),
+        _ => Err(invalid_setting(
+            "atol",
+            format!(
+                "must be a number or an array of shape (12,), one per component of the \
+                 model's state; got shape {}",
+                arrays::shape_text(&shape)
+            ),
+        )),
     }
 }
 
 fn max_steps_of(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
-    if let Ok(n) = obj.extract::<usize>() {
-        return Ok(n);
+    let rule = format!(
+        "must be a positive integer that fits in {} bits",
+        usize::BITS
+    );
+    let n = numbers::integer(obj, "max_steps", &rule)?;
+    usize::try_from(n).map_err(|_| invalid_setting("max_steps", format!("{n}, {rule}")))
+}
+
+/// Störmer's order: an int (2 to [`springsat::ode::MAX_MULTISTEP_ORDER`], checked with the
+/// method).
+pub(crate) fn order_of(obj: &Bound<'_, PyAny>) -> PyResult<i64> {
+    let rule = format!("must be 2 to {}", springsat::ode::MAX_MULTISTEP_ORDER);
+    let n = numbers::integer(obj, "order", &rule)?;
+    i64::try_from(n).map_err(|_| invalid_setting("order", format!("{n}, {rule}")))
+}
+
+/// The time span: any sequence of two real numbers (a tuple, a list, an array), s.
+pub(crate) fn span_of(obj: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+    let rule = "must be a pair (t0, t1) of times, s";
+    let not_a_pair =
+        || PyTypeError::new_err(format!("`t_span` {rule}; got {}", numbers::type_name(obj)));
+    if obj.is_instance_of::<PyString>() || obj.is_instance_of::<pyo3::types::PyBytes>() {
+        return Err(not_a_pair());
     }
-    if obj.is_instance_of::<PyInt>() {
-        return Err(invalid_setting(
-            "max_steps",
+    let items = obj.try_iter().map_err(|_| not_a_pair())?;
+    let mut values = Vec::with_capacity(2);
+    // At most one more than a pair: enough to refuse a longer sequence, bounded for any.
+    for item in items.take(3) {
+        values.push(item?.extract::<Real>()?);
+    }
+    match values.as_slice() {
+        [t0, t1] => Ok((t0.setting("t_span")?, t1.setting("t_span")?)),
+        _ => Err(invalid_setting(
+            "t_span",
             format!(
-                "{obj}, must be a positive integer that fits in {} bits",
-                usize::BITS
+                "{rule}; got {} values",
+                if values.len() > 2 {
+                    "3 or more".to_string()
+                } else {
+                    values.len().to_string()
+                }
             ),
-        ));
+        )),
     }
-    Err(PyTypeError::new_err(format!(
-        "`max_steps` must be an int; got {}",
-        obj.get_type().name()?
-    )))
 }
 
 fn times_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     let (shape, values) = arrays::values(obj, "t_eval")?;
     if shape.len() != 1 {
-        return Err(PyValueError::new_err(format!(
-            "`t_eval` must be a 1-D array of times, s; got shape {}",
-            arrays::shape_text(&shape)
-        )));
+        return Err(invalid_setting(
+            "t_eval",
+            format!(
+                "must be a 1-D array of times, s; got shape {}",
+                arrays::shape_text(&shape)
+            ),
+        ));
     }
     Ok(values)
 }
@@ -284,73 +552,32 @@ fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>
             "impact" => Ok(BuiltinEvent::Impact),
             other => Err(invalid_setting(
                 "events",
-                format!("unknown event {other:?}; the built-in events are: \"impact\""),
+                format!(
+                    "unknown event {}; the built-in events are: \"impact\"",
+                    numbers::quoted(other)
+                ),
             )),
         })
         .collect::<PyResult<_>>()?;
     Ok((events, names))
 }
 
-fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
+pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
     if let Ok(relative) = y0.cast::<PyRelativeState>() {
         return Ok(Initial::Relative(relative.get().inner));
     }
-    let states = arrays::states(y0, "y0")?;
-    if !states.single {
-        return Err(PyValueError::new_err(
-            "`y0` must be one state of shape (12,) [r1, r2, v1, v2] or a RelativeState",
-        ));
-    }
+    let flat = arrays::one_state(y0, "y0", Layout::Absolute)?;
     Ok(Initial::State {
         frame,
-        state: State::from_flat(&states.rows[0]),
+        state: State::from_flat(&flat),
     })
 }
 
-/// Integrates the satellite's motion from y0 over t_span.
-///
-/// params: Params. y0: the initial state, either an array of shape (12,) [r1, r2, v1, v2]
-/// (m, m/s) in `frame`, or a RelativeState (inertial centre of mass and separation, which
-/// keeps the separation's digits). t_span: (t0, t1), s; t1 < t0 integrates backward.
-///
-/// method: "dopri5" (Dormand-Prince 5(4), default), "dop853" (8(5,3)), "rk4" (fixed step
-/// dt, s), or "stormer" (Stormer's multistep method of order `order`, 2 to 12, default 10,
-/// with a uniform step of at most dt, s: one evaluation per step, the least work for a
-/// given separation error; only without friction, mu = 0, and not with model="rotating";
-/// unstable when dt times the fastest rate w of the motion (the extension's
-/// sqrt(k/m_red + 3 n^2) for the orbital rate n, or the roll's 2 n for very soft springs)
-/// exceeds about 0.4 at order 8, 0.2-0.24 at order 10, 0.1 at order 12: use order 10 with
-/// w dt from 0.07 to 0.24). rtol: relative tolerance (default 1e-9); atol: absolute tolerance, a number or a
-/// (12,) array in the units of the model's state (default rtol times the model's state
-/// scales). t_eval: times (s) at which to report the state (default: every step).
-/// model: the equations integrated: "relative" (centre of mass + separation, default: keeps
-/// the separation's digits), "inertial" (eq. 4), "rotating" (eq. 20 in axes turning at
-/// omega), "deviation" (centre of mass and separation as deviations from the stationary
-/// motion `reference`, for motions near it: keeps the separation to a few ulps and the
-/// extension to about an ulp of |d|; rtol then applies to the deviations and the
-/// default atol is a 64th of an ulp of the orbit and of the separation). reference: an
-/// Equilibrium, only with model="deviation". frame: "inertial" or "rotating" (axes turning at omega about Oz, coinciding with
-/// the inertial ones at t = 0): the frame of y0 and of the output y. omega: rate of the
-/// rotating frame, rad/s. first_step, max_step: bounds on the adaptive step, s. max_steps:
-/// most steps before giving up. events: built-in events to watch, ("impact",) by default:
-/// a point reaching the planet's surface ends the integration (status 1).
-///
-/// Returns a Solution. A failed integration (step limit, step too small, singular
-/// separation) still returns what it computed, with status -1 and a message. Invalid inputs
-/// raise SpringsatError (a ValueError) or TypeError naming the input. The GIL is released
-/// during the integration; Ctrl-C raises KeyboardInterrupt.
-#[pyfunction]
-#[pyo3(signature = (
-    params, y0, t_span, *, method = "dopri5", rtol = 1e-9, atol = None, dt = None,
-    t_eval = None, model = "relative", frame = "inertial", omega = None, first_step = None,
-    max_step = None, max_steps = None, events = None, reference = None, order = None
-))]
-#[allow(clippy::too_many_arguments)]
-pub fn simulate(
-    py: Python<'_>,
-    params: PyRef<'_, PyParams>,
-    y0: &Bound<'_, PyAny>,
-    t_span: (f64, f64),
+/// The [`SimulationOptions`] of simulate's keywords (every keyword but `params`, `y0` and
+/// `t_span`), validated, and the names of the events asked for (in the order given). Shared
+/// by simulate and the ensemble's chunk runner.
+#[allow(clippy::too_many_arguments)] // simulate's keywords, one each
+pub(crate) fn options_of(
     method: &str,
     rtol: f64,
     atol: Option<&Bound<'_, PyAny>>,
@@ -365,8 +592,7 @@ pub fn simulate(
     events: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     order: Option<i64>,
-) -> PyResult<PySolution> {
-    let p = params.inner;
+) -> PyResult<(SimulationOptions, Vec<String>)> {
     let formulation = formulation_of(model, reference)?;
     let output_frame = frame_of(frame, omega)?;
     if omega.is_some() && frame != "rotating" && model != "rotating" {
@@ -399,7 +625,90 @@ pub fn simulate(
     if let Some(max_steps) = max_steps {
         options.max_steps = max_steps_of(max_steps)?;
     }
-    let initial = initial_of(y0, output_frame)?;
+    Ok((options, event_names))
+}
+
+/// Integrates the satellite's motion from y0 over t_span.
+///
+/// params: Params. y0: the initial state, either an array of shape (12,) [r1, r2, v1, v2]
+/// (m, m/s) in `frame`, or a RelativeState (inertial centre of mass and separation, which
+/// keeps the separation's digits). t_span: (t0, t1), s, any sequence of two real numbers (a
+/// tuple, a list, an array); t1 < t0 integrates backward.
+///
+/// method: "dopri5" (Dormand-Prince 5(4), default), "dop853" (8(5,3)), "rk4" (fixed step
+/// dt, s), or "stormer" (Stormer's multistep method of order `order`, 2 to 12, default 10,
+/// with a uniform step of at most dt, s: one evaluation per step, the least work for a
+/// given separation error; only without friction, mu = 0, and not with model="rotating";
+/// unstable when dt times the fastest rate w of the motion (the extension's
+/// sqrt(k/m_red + 3 n^2) for the orbital rate n, or the roll's 2 n for very soft springs)
+/// exceeds about 0.4 at order 8, 0.2-0.24 at order 10, 0.1 at order 12: use order 10 with
+/// w dt from 0.07 to 0.24). rtol: relative tolerance (default 1e-9); atol: absolute tolerance, a number or a
+/// (12,) array in the units of the model's state (default rtol times the model's state
+/// scales). t_eval: times (s) at which to report the state (default: every step).
+/// model: the equations integrated: "relative" (centre of mass + separation, default: keeps
+/// the separation's digits), "inertial" (eq. 4), "rotating" (eq. 20 in axes turning at
+/// omega), "deviation" (centre of mass and separation as deviations from the stationary
+/// motion `reference`, for motions near it: keeps the separation to a few ulps and the
+/// extension to about an ulp of |d|; rtol then applies to the deviations and the
+/// default atol is a 64th of an ulp of the orbit and of the separation). reference: an
+/// Equilibrium, only with model="deviation". frame: "inertial" or "rotating" (axes turning at omega about Oz, coinciding with
+/// the inertial ones at t = 0): the frame of y0 and of the output y. omega: rate of the
+/// rotating frame, rad/s. first_step, max_step: bounds on the adaptive step, s. max_steps:
+/// most steps before giving up. events: built-in events to watch, ("impact",) by default:
+/// a point reaching the planet's surface ends the integration (status 1).
+///
+/// Returns a Solution. A failed integration (step limit, step too small, singular
+/// separation) still returns what it computed, with status -1 and a message. Invalid inputs
+/// raise SpringsatError (a ValueError) or TypeError naming the input: numbers are real (a
+/// float or an int, numpy's too; a complex number or a bool is a TypeError). The GIL is released
+/// during the integration; Ctrl-C raises KeyboardInterrupt.
+#[pyfunction]
+#[pyo3(
+    signature = (
+        params, y0, t_span, *, method = "dopri5", rtol = Real::from(1e-9), atol = None,
+        dt = None, t_eval = None, model = "relative", frame = "inertial", omega = None,
+        first_step = None, max_step = None, max_steps = None, events = None, reference = None,
+        order = None
+    ),
+    text_signature = "(params, y0, t_span, *, method='dopri5', rtol=1e-09, atol=None, \
+        dt=None, t_eval=None, model='relative', frame='inertial', omega=None, \
+        first_step=None, max_step=None, max_steps=None, events=None, reference=None, \
+        order=None)"
+)]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate(
+    py: Python<'_>,
+    params: PyRef<'_, PyParams>,
+    y0: &Bound<'_, PyAny>,
+    t_span: &Bound<'_, PyAny>,
+    method: &str,
+    rtol: Real,
+    atol: Option<&Bound<'_, PyAny>>,
+    dt: Option<Real>,
+    t_eval: Option<&Bound<'_, PyAny>>,
+    model: &str,
+    frame: &str,
+    omega: Option<Real>,
+    first_step: Option<Real>,
+    max_step: Option<Real>,
+    max_steps: Option<&Bound<'_, PyAny>>,
+    events: Option<&Bound<'_, PyAny>>,
+    reference: Option<&Bound<'_, PyAny>>,
+    order: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PySolution> {
+    let p = params.inner;
+    let t_span = span_of(t_span)?;
+    let rtol = rtol.setting("rtol")?;
+    let dt = dt.map(|v| v.setting("dt")).transpose()?;
+    let omega = omega.map(|v| v.setting("omega")).transpose()?;
+    let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;
+    let max_step = max_step.map(|v| v.setting("max_step")).transpose()?;
+    let order = order.map(order_of).transpose()?;
+    let (options, event_names) = options_of(
+        method, rtol, atol, dt, t_eval, model, frame, omega, first_step, max_step, max_steps,
+        events, reference, order,
+    )?;
+    let initial = initial_of(y0, options.output_frame)?;
 
     let (result, interruption) = py.detach(|| {
         let mut interruption: Option<PyErr> = None;
@@ -472,8 +781,8 @@ fn solution(
     let relative = trajectory.relative.iter().map(|r| r.to_flat()).collect();
     Ok(PySolution {
         t: arrays::vector(py, trajectory.t).unbind(),
-        y: arrays::matrix(py, trajectory.y)?.unbind(),
-        relative: arrays::matrix(py, relative)?.unbind(),
+        y: arrays::columns(py, trajectory.y)?.unbind(),
+        relative: arrays::columns(py, relative)?.unbind(),
         separation,
         extension,
         pitch,
@@ -487,5 +796,8 @@ fn solution(
         events: events.unbind(),
         t_events: t_events.unbind(),
         y_events: y_events.unbind(),
+        t_final: trajectory.t_final,
+        y_final: arrays::vector(py, trajectory.y_final.to_vec()).unbind(),
+        relative_final: arrays::vector(py, trajectory.relative_final.to_flat().to_vec()).unbind(),
     })
 }
