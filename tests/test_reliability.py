@@ -8,6 +8,8 @@ no degenerate result.
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -92,3 +94,24 @@ def test_messages_print_floats_in_their_shortest_form() -> None:
     with pytest.raises(ss.SpringsatError) as info:
         ss.radial(P.replace(l=1e308), R1)
     assert len(str(info.value)) < 200, str(info.value)
+
+
+@pytest.mark.timeout(120)
+def test_a_large_output_under_a_memory_limit_is_an_error_not_an_abort() -> None:
+    # The reproducer: 5 million output times under a 1.5 GB address-space limit, in a
+    # child process (the limit must not reach this one). Before, the process aborted (SIGABRT,
+    # "memory allocation of N bytes failed").
+    code = (
+        "import resource, numpy as np, springsat as ss\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (1_500_000_000, 1_500_000_000))\n"
+        "p = ss.Params(); eq = ss.radial(p, 7000002.0)\n"
+        "try:\n"
+        "    s = ss.simulate(p, eq.relative_state(), (0, 1000.0),\n"
+        "                    t_eval=np.linspace(0, 1000, 5_000_000), max_steps=10**7)\n"
+        "    print('finished', s.success)\n"
+        "except MemoryError as e:\n"
+        "    print('MemoryError', e)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=100)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith(("MemoryError", "finished")), run.stdout

@@ -295,6 +295,31 @@ impl Trajectory {
             .collect()
     }
 
+    /// [`Trajectory::attitudes`] with its buffer reserved fallibly: an allocation failure is
+    /// `Error::OutOfMemory`, not an abort.
+    pub fn try_attitudes(&self, params: &Params) -> Result<Vec<Attitude>> {
+        let mut attitudes = Vec::new();
+        attitudes
+            .try_reserve_exact(self.relative.len())
+            .map_err(|_| Error::OutOfMemory {
+                what: "the trajectory's attitudes",
+                bytes: self
+                    .relative
+                    .len()
+                    .saturating_mul(std::mem::size_of::<Attitude>()),
+            })?;
+        attitudes.extend(
+            self.relative
+                .iter()
+                .zip(&self.extension)
+                .map(|(s, &extension)| Attitude {
+                    extension,
+                    ..attitude(params, s)
+                }),
+        );
+        Ok(attitudes)
+    }
+
     /// Whether the simulation reached the end of its span or a terminal event.
     pub fn success(&self) -> bool {
         self.status.is_success()

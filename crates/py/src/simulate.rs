@@ -737,20 +737,45 @@ pub fn simulate(
     solution(py, &p, trajectory, &event_names)
 }
 
+/// `values` (`n` of them) in a vector reserved fallibly: an allocation failure is a
+/// `MemoryError` naming the output, not an abort of the process.
+fn try_collect<T>(n: usize, values: impl Iterator<Item = T>) -> PyResult<Vec<T>> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(n).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "the solution's output of {n} points could not be allocated; ask for fewer \
+             output times (t_eval) or a shorter span"
+        ))
+    })?;
+    out.extend(values);
+    Ok(out)
+}
+
 fn solution(
     py: Python<'_>,
     params: &springsat::Params,
     trajectory: Trajectory,
     event_names: &[String],
 ) -> PyResult<PySolution> {
-    let attitudes = trajectory.attitudes(params);
-    let pick = |f: fn(&springsat::model::Attitude) -> f64| -> Py<PyArray1<f64>> {
-        arrays::vector(py, attitudes.iter().map(f).collect()).unbind()
-    };
-    let separation = pick(|a| a.separation);
-    let extension = pick(|a| a.extension);
-    let pitch = pick(|a| a.pitch);
-    let roll = pick(|a| a.roll);
+    // Every per-point buffer is reserved fallibly (a MemoryError, not an abort), and the
+    // relative states are flattened before the attitudes, so that the peak holds the
+    // trajectory and one copy of the relative states at most.
+    let n = trajectory.t.len();
+    let relative: Vec<[f64; DIM]> =
+        try_collect(n, trajectory.relative.iter().map(|r| r.to_flat()))?;
+    let mut separation: Vec<f64> = try_collect(n, std::iter::empty())?;
+    let mut extension: Vec<f64> = try_collect(n, std::iter::empty())?;
+    let mut pitch: Vec<f64> = try_collect(n, std::iter::empty())?;
+    let mut roll: Vec<f64> = try_collect(n, std::iter::empty())?;
+    for (s, &e) in trajectory.relative.iter().zip(&trajectory.extension) {
+        let a = springsat::model::attitude(params, s);
+        separation.push(a.separation);
+        extension.push(e);
+        pitch.push(a.pitch);
+        roll.push(a.roll);
+    }
+    let [separation, extension, pitch, roll] =
+        [separation, extension, pitch, roll].map(|v| arrays::vector(py, v).unbind());
 
     let events = PyList::empty(py);
     let t_events = PyList::empty(py);
@@ -778,7 +803,6 @@ fn solution(
     let message = trajectory.status.to_string();
     let success = trajectory.status.is_success();
     let stats = trajectory.stats;
-    let relative = trajectory.relative.iter().map(|r| r.to_flat()).collect();
     Ok(PySolution {
         t: arrays::vector(py, trajectory.t).unbind(),
         y: arrays::columns(py, trajectory.y)?.unbind(),
