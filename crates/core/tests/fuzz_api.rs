@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, FileFailurePersistence, TestRunner};
 use springsat::frames::{
     inertial_to_rotating, point_to_inertial, point_to_rotating, rotating_to_inertial,
 };
@@ -379,9 +379,12 @@ fn cases() -> u32 {
 
 #[test]
 fn the_public_api_survives_arbitrary_doubles() {
+    // A failure's seed is saved beside this file (fuzz_api.proptest-regressions) and tried
+    // first on every later run.
     let mut runner = TestRunner::new(Config {
         cases: cases(),
-        failure_persistence: None,
+        source_file: Some(file!()),
+        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("regressions"))),
         ..Config::default()
     });
     let tally = RefCell::new(Tally::default());
