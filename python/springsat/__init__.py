@@ -20,6 +20,7 @@ Example::
     ss.energy(p, y)   # y of shape (12,) or (12, n)
 """
 
+from springsat._ensemble import Ensemble, simulate_many
 from springsat._maps import StabilityMap, stability_map
 from springsat._springsat import (
     Equilibrium,
@@ -55,6 +56,7 @@ from springsat._springsat import (
 )
 
 __all__ = [
+    "Ensemble",
     "Equilibrium",
     "InvalidParameterError",
     "InvalidSettingError",
@@ -82,6 +84,7 @@ __all__ = [
     "radial_roots",
     "radial_threshold",
     "simulate",
+    "simulate_many",
     "stability",
     "stability_map",
     "to_inertial",
