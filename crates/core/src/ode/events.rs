@@ -5,7 +5,8 @@ use std::fmt;
 
 use super::settings::Output;
 use super::solution::{
-    DenseSolution, EventHit, InterpolantKind, Solution, Stats, Status, StepInterpolant, evaluate,
+    DenseSolution, EventHit, Failure, InterpolantKind, Solution, Stats, Status, StepInterpolant,
+    evaluate,
 };
 
 /// Which sign changes of an event function count, as the integration proceeds.
@@ -231,6 +232,9 @@ pub(crate) struct Recorder<'a, const N: usize, O: StepObserver<N> + ?Sized = NoO
     y: Vec<[f64; N]>,
     hits: Vec<EventHit<N>>,
     dense: Option<DenseSolution<N>>,
+    /// Set when the output could not grow (an allocation failed): nothing more is recorded
+    /// and the solution's status says so.
+    out_of_memory: bool,
     /// The time and state of the last accepted step's end (the start before any step). Kept
     /// by the steps without an interpolant only for output times: with every step recorded,
     /// it is the last point.
@@ -263,11 +267,17 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
             y: Vec::new(),
             hits: Vec::new(),
             dense: dense.map(DenseSolution::new),
+            out_of_memory: false,
             last_t: t0,
             last_y: *y0,
             observer,
             always_interpolate,
         };
+        if let Output::Times(times) = output {
+            // The whole output at once, exactly: its size is known.
+            recorder.out_of_memory = recorder.t.try_reserve_exact(times.len()).is_err()
+                || recorder.y.try_reserve_exact(times.len()).is_err();
+        }
         match output {
             Output::Steps => recorder.push(t0, *y0),
             Output::Times(times) => {
@@ -280,9 +290,26 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
         recorder
     }
 
+    /// Records one output point; the buffers grow by `try_reserve` (amortised doubling), so
+    /// that an allocation failure stops the recording instead of aborting the process.
     fn push(&mut self, t: f64, y: [f64; N]) {
+        if self.out_of_memory {
+            return;
+        }
+        if self.t.len() == self.t.capacity() && self.t.try_reserve(1).is_err()
+            || self.y.len() == self.y.capacity() && self.y.try_reserve(1).is_err()
+        {
+            self.out_of_memory = true;
+            return;
+        }
         self.t.push(t);
         self.y.push(y);
+    }
+
+    /// The points recorded, when the output could not grow (see [`Recorder::push`]).
+    #[inline]
+    pub(crate) fn out_of_memory(&self) -> Option<usize> {
+        self.out_of_memory.then_some(self.t.len())
     }
 
     /// Evaluates the events at the end `(t_new, y_new)` of an accepted step and says whether
@@ -443,6 +470,16 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
 
     /// The solution, with everything recorded.
     pub(crate) fn finish(self, status: Status, stats: Stats) -> Solution<N> {
+        let status = match (self.out_of_memory(), status) {
+            (Some(points), Status::Failed(Failure::OutOfMemory { t, .. })) => {
+                Status::Failed(Failure::OutOfMemory { t, points })
+            }
+            (Some(points), _) => Status::Failed(Failure::OutOfMemory {
+                t: self.t.last().copied().unwrap_or(self.last_t),
+                points,
+            }),
+            (None, status) => status,
+        };
         let (t_final, y_final) = match (self.output, self.t.last(), self.y.last()) {
             (Output::Steps, Some(&t), Some(&y)) => (t, y),
             _ => (self.last_t, self.last_y),
