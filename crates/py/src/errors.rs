@@ -3,11 +3,12 @@
 //! Every exception derives from `springsat.SpringsatError`, itself a `ValueError`, so that
 //! `except ValueError` and `except springsat.SpringsatError` both catch them; the subclasses
 //! say which rule was broken. The message is the core error's `Display`, which names the
-//! offending input.
+//! offending input. Memory that could not be allocated is not a bad input: it is Python's
+//! own `MemoryError`, with the core's message (what could not be allocated, in bytes).
 
 use pyo3::PyErr;
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyMemoryError, PyValueError};
 
 create_exception!(
     springsat,
@@ -66,6 +67,7 @@ impl From<CoreError> for PyErr {
             Error::InvalidSetting { .. } => InvalidSettingError::new_err(message),
             Error::NoEquilibrium { .. } => NoEquilibriumError::new_err(message),
             Error::NotConverged { .. } => NotConvergedError::new_err(message),
+            Error::OutOfMemory { .. } => PyMemoryError::new_err(message),
             // The core's error enum is non-exhaustive: a new kind still reaches Python, as
             // the base class, until it gets a class of its own here.
             _ => SpringsatError::new_err(message),
@@ -81,4 +83,26 @@ pub fn invalid_setting(name: &'static str, rule: impl Into<String>) -> PyErr {
         rule: rule.into(),
     })
     .into()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pyo3::Python;
+
+    #[test]
+    fn out_of_memory_is_a_memory_error_with_the_cores_message() {
+        Python::initialize();
+        Python::attach(|py| {
+            let core = springsat::Error::OutOfMemory {
+                what: "the trajectory's relative states and extensions",
+                bytes: 1 << 40,
+            };
+            let text = core.to_string();
+            let error: PyErr = CoreError(core).into();
+            assert!(error.is_instance_of::<PyMemoryError>(py));
+            assert!(!error.is_instance_of::<SpringsatError>(py));
+            assert_eq!(error.value(py).to_string(), text);
+        });
+    }
 }
