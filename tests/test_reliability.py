@@ -115,3 +115,33 @@ def test_a_large_output_under_a_memory_limit_is_an_error_not_an_abort() -> None:
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=100)
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.stdout.startswith(("MemoryError", "finished")), run.stdout
+
+
+def test_max_output_points_bounds_t_eval_and_can_be_raised() -> None:
+    eq = ss.radial(P, R1)
+    t_eval = np.linspace(0.0, 10.0, 101)
+    with pytest.raises(ss.InvalidSettingError, match="`t_eval`") as info:
+        ss.simulate(P, eq.relative_state(), (0.0, 10.0), t_eval=t_eval, max_output_points=100)
+    assert "max_output_points = 100" in str(info.value), info.value
+    sol = ss.simulate(P, eq.relative_state(), (0.0, 10.0), t_eval=t_eval, max_output_points=101)
+    assert sol.success and sol.t.shape == (101,)
+    # The chunk runner reads it through the same options: each run is refused, then allowed.
+    refused = ss._springsat._simulate_chunk(
+        [P], [eq.relative_state()], (0.0, 10.0), t_eval=t_eval, max_output_points=100
+    )
+    assert refused["status"].tolist() == [-1], refused["message"]
+    assert "t_eval" in refused["message"][0] and "max_output_points" in refused["message"][0]
+    allowed = ss._springsat._simulate_chunk(
+        [P], [eq.relative_state()], (0.0, 10.0), t_eval=t_eval, max_output_points=101
+    )
+    assert allowed["status"].tolist() == [0] and allowed["length"].tolist() == [101]
+
+
+@pytest.mark.parametrize(
+    ("value", "error"),
+    [(True, TypeError), (2.0, TypeError), (2**70, ss.InvalidSettingError)],
+)
+def test_max_output_points_is_read_like_max_steps(value: object, error: type) -> None:
+    eq = ss.radial(P, R1)
+    with pytest.raises(error, match="max_output_points"):
+        ss.simulate(P, eq.relative_state(), (0.0, 1.0), max_output_points=value)

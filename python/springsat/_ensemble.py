@@ -1054,8 +1054,9 @@ def simulate_many(
         store written with other arguments is refused.
     **simulate_options
         Every keyword option of :func:`simulate` (method, rtol, atol, dt, model, frame,
-        omega, first_step, max_step, max_steps, events, order, reference), applied to every
-        run; ``reference`` may also be a sequence of N equilibria, one per run.
+        omega, first_step, max_step, max_steps, max_output_points, events, order, reference),
+        applied to every run; ``reference`` may also be a sequence of N equilibria, one per
+        run.
 
     Returns
     -------

@@ -195,6 +195,7 @@ def simulate(
     first_step: float | None = None,
     max_step: float | None = None,
     max_steps: int | None = None,
+    max_output_points: int | None = None,
     events: Sequence[str] | None = None,
     reference: Equilibrium | None = None,
     order: int | None = None,
@@ -219,6 +220,7 @@ def _simulate_chunk(
     first_step: float | None = None,
     max_step: float | None = None,
     max_steps: int | None = None,
+    max_output_points: int | None = None,
     events: Sequence[str] | None = None,
     order: int | None = None,
 ) -> dict[str, Any]:
@@ -245,8 +247,11 @@ def _simulate_chunk(
         0.1 s and once at the end.
     reference : Equilibrium or sequence of N Equilibrium, optional
         With ``model="deviation"``: the stationary motion of every run, or of each.
-    method, rtol, atol, dt, model, frame, omega, first_step, max_step, max_steps, events, order
+    method, rtol, atol, dt, model, frame, omega, first_step, max_step, max_steps
         As in ``simulate``, shared by every run.
+    max_output_points, events, order
+        As in ``simulate``, shared by every run (max_output_points bounds each run's
+        t_eval).
 
     Returns
     -------

@@ -62,12 +62,13 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
         params, y0, t_span, *, t_eval = None, extremes = false, workers = None,
         progress = None, reference = None, method = "dopri5", rtol = Real::from(1e-9),
         atol = None, dt = None, model = "relative", frame = "inertial", omega = None,
-        first_step = None, max_step = None, max_steps = None, events = None, order = None
+        first_step = None, max_step = None, max_steps = None, max_output_points = None,
+        events = None, order = None
     ),
     text_signature = "(params, y0, t_span, *, t_eval=None, extremes=False, workers=None, \
         progress=None, reference=None, method='dopri5', rtol=1e-09, atol=None, dt=None, \
         model='relative', frame='inertial', omega=None, first_step=None, max_step=None, \
-        max_steps=None, events=None, order=None)"
+        max_steps=None, max_output_points=None, events=None, order=None)"
 )]
 #[allow(clippy::too_many_arguments)] // simulate's keywords and the chunk's own
 pub fn simulate_chunk(
@@ -90,6 +91,7 @@ pub fn simulate_chunk(
     first_step: Option<Real>,
     max_step: Option<Real>,
     max_steps: Option<&Bound<'_, PyAny>>,
+    max_output_points: Option<&Bound<'_, PyAny>>,
     events: Option<&Bound<'_, PyAny>>,
     order: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Py<PyDict>> {
@@ -116,6 +118,7 @@ pub fn simulate_chunk(
         first_step,
         max_step,
         max_steps,
+        max_output_points,
         events,
         first_reference.or(reference),
         order,

@@ -477,6 +477,15 @@ fn max_steps_of(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
     usize::try_from(n).map_err(|_| invalid_setting("max_steps", format!("{n}, {rule}")))
 }
 
+fn max_output_points_of(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let rule = format!(
+        "must be a non-negative integer that fits in {} bits",
+        usize::BITS
+    );
+    let n = numbers::integer(obj, "max_output_points", &rule)?;
+    usize::try_from(n).map_err(|_| invalid_setting("max_output_points", format!("{n}, {rule}")))
+}
+
 /// Störmer's order: an int (2 to [`springsat::ode::MAX_MULTISTEP_ORDER`], checked with the
 /// method).
 pub(crate) fn order_of(obj: &Bound<'_, PyAny>) -> PyResult<i64> {
@@ -589,6 +598,7 @@ pub(crate) fn options_of(
     first_step: Option<f64>,
     max_step: Option<f64>,
     max_steps: Option<&Bound<'_, PyAny>>,
+    max_output_points: Option<&Bound<'_, PyAny>>,
     events: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     order: Option<i64>,
@@ -625,6 +635,9 @@ pub(crate) fn options_of(
     if let Some(max_steps) = max_steps {
         options.max_steps = max_steps_of(max_steps)?;
     }
+    if let Some(max_output_points) = max_output_points {
+        options.max_output_points = max_output_points_of(max_output_points)?;
+    }
     Ok((options, event_names))
 }
 
@@ -654,7 +667,10 @@ pub(crate) fn options_of(
 /// Equilibrium, only with model="deviation". frame: "inertial" or "rotating" (axes turning at omega about Oz, coinciding with
 /// the inertial ones at t = 0): the frame of y0 and of the output y. omega: rate of the
 /// rotating frame, rad/s. first_step, max_step: bounds on the adaptive step, s. max_steps:
-/// most steps before giving up. events: built-in events to watch, ("impact",) by default:
+/// most steps before giving up. max_output_points: the most output points the solution may
+/// hold (default 10**7, about 2.1 GB): a t_eval longer than it, or max_steps + 1 with output
+/// at every step, is refused before integrating, naming t_eval or max_steps; raise it to
+/// allow a larger output. events: built-in events to watch, ("impact",) by default:
 /// a point reaching the planet's surface ends the integration (status 1).
 ///
 /// Returns a Solution. A failed integration (step limit, step too small, singular
@@ -667,13 +683,13 @@ pub(crate) fn options_of(
     signature = (
         params, y0, t_span, *, method = "dopri5", rtol = Real::from(1e-9), atol = None,
         dt = None, t_eval = None, model = "relative", frame = "inertial", omega = None,
-        first_step = None, max_step = None, max_steps = None, events = None, reference = None,
-        order = None
+        first_step = None, max_step = None, max_steps = None, max_output_points = None,
+        events = None, reference = None, order = None
     ),
     text_signature = "(params, y0, t_span, *, method='dopri5', rtol=1e-09, atol=None, \
         dt=None, t_eval=None, model='relative', frame='inertial', omega=None, \
-        first_step=None, max_step=None, max_steps=None, events=None, reference=None, \
-        order=None)"
+        first_step=None, max_step=None, max_steps=None, max_output_points=None, events=None, \
+        reference=None, order=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
@@ -692,6 +708,7 @@ pub fn simulate(
     first_step: Option<Real>,
     max_step: Option<Real>,
     max_steps: Option<&Bound<'_, PyAny>>,
+    max_output_points: Option<&Bound<'_, PyAny>>,
     events: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     order: Option<&Bound<'_, PyAny>>,
@@ -705,8 +722,21 @@ pub fn simulate(
     let max_step = max_step.map(|v| v.setting("max_step")).transpose()?;
     let order = order.map(order_of).transpose()?;
     let (options, event_names) = options_of(
-        method, rtol, atol, dt, t_eval, model, frame, omega, first_step, max_step, max_steps,
-        events, reference, order,
+        method,
+        rtol,
+        atol,
+        dt,
+        t_eval,
+        model,
+        frame,
+        omega,
+        first_step,
+        max_step,
+        max_steps,
+        max_output_points,
+        events,
+        reference,
+        order,
     )?;
     let initial = initial_of(y0, options.output_frame)?;
 
