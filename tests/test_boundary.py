@@ -280,3 +280,22 @@ def test_relative_state_repr_prints_each_float_as_python_does(values: np.ndarray
     if np.all(np.isfinite(values)):
         back = eval(text, {"RelativeState": ss.RelativeState})
         assert np.asarray(back).tobytes() == values.tobytes()
+
+
+@pytest.mark.parametrize(
+    ("workers", "error"),
+    [(True, TypeError), (1.0, TypeError), (0, ss.InvalidSettingError), (2**70, ss.SpringsatError)],
+)
+def test_workers_is_read_like_max_steps(workers: object, error: type) -> None:
+    p = ss.Params()
+    eq = ss.radial(p, 7000002.0)
+    start = eq.relative_state()
+    calls: list[Callable[[], object]] = [
+        lambda: ss.simulate_many(p, [start], (0.0, 1.0), workers=workers),
+        lambda: ss._springsat._simulate_chunk([p], [start], (0.0, 1.0), workers=workers),
+        lambda: ss.stability_map(p, "radial", at=[7000002.0], workers=workers),
+        lambda: ss._springsat._stability_cells([p], "radial", [7000002.0], workers=workers),
+    ]
+    for call in calls:
+        with pytest.raises(error, match="`workers`"):
+            call()

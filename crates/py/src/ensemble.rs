@@ -78,7 +78,7 @@ pub fn simulate_chunk(
     t_span: &Bound<'_, PyAny>,
     t_eval: Option<&Bound<'_, PyAny>>,
     extremes: bool,
-    workers: Option<i64>,
+    workers: Option<&Bound<'_, PyAny>>,
     progress: Option<Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     method: &str,
@@ -142,16 +142,7 @@ pub fn simulate_chunk(
             .collect::<PyResult<_>>()?,
         None => vec![None; count],
     };
-    let threads = match workers {
-        None => None,
-        Some(w) if w >= 1 => Some(usize::try_from(w).unwrap_or(usize::MAX)),
-        Some(w) => {
-            return Err(invalid_setting(
-                "workers",
-                format!("{w}, must be at least 1 (or None for every core)"),
-            ));
-        }
-    };
+    let threads = crate::numbers::workers(workers)?;
     let runs: Vec<Run> = initials
         .into_iter()
         .zip(formulations)

@@ -100,22 +100,10 @@ pub fn stability_cells_py<'py>(
     params: &Bound<'py, PyAny>,
     family: &str,
     at: &Bound<'py, PyAny>,
-    workers: Option<i64>,
+    workers: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let family = family_of(family)?;
-    let threads =
-        match workers {
-            None => None,
-            Some(n) if n >= 1 => Some(usize::try_from(n).map_err(|_| {
-                invalid_setting("workers", format!("{n} threads cannot be addressed"))
-            })?),
-            Some(n) => {
-                return Err(invalid_setting(
-                    "workers",
-                    format!("must be at least 1 (None: every core); got {n}"),
-                ));
-            }
-        };
+    let threads = crate::numbers::workers(workers)?;
     let cells = cells_of(params, at)?;
     let options = MapOptions { threads };
     let interrupt = AtomicBool::new(false);

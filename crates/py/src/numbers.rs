@@ -185,6 +185,24 @@ pub fn integer(obj: &Bound<'_, PyAny>, name: &'static str, rule: &str) -> PyResu
     }
 }
 
+/// The `workers` of a parallel binding (threads of the pool): None for every core, else an
+/// int (not a bool) of at least 1 that fits in `usize`; anything else is an
+/// `InvalidSettingError` or a `TypeError` naming `workers`.
+pub fn workers(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    let rule = format!(
+        "must be at least 1 and fit in {} bits (None: every core)",
+        usize::BITS
+    );
+    let n = integer(obj, "workers", &rule)?;
+    match usize::try_from(n) {
+        Ok(threads) if threads >= 1 => Ok(Some(threads)),
+        _ => Err(invalid_setting("workers", format!("{n}, {rule}"))),
+    }
+}
+
 /// `value` as Python's `repr(float)` writes it: the shortest digits that read back to the
 /// same double, in fixed notation for exponents -4 to 15 (`0.0001`, `7000002.0`) and in
 /// scientific notation otherwise (`1e-05`, `1e+16`, `-2.5e+300`); `nan`, `inf`, `-inf`.
