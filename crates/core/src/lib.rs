@@ -23,9 +23,11 @@
 //!   formulation by default.
 //! - [`error`]: the one error type of the crate.
 
+pub mod dense;
 pub mod ensemble;
 pub mod equilibria;
 pub mod error;
+pub mod events;
 pub mod frames;
 pub mod maps;
 pub mod model;
@@ -43,8 +45,8 @@ pub use equilibria::{
 pub use error::Error;
 pub use params::Params;
 pub use simulate::{
-    BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
-    TrajectoryEvent, simulate, simulate_with_interrupt,
+    BuiltinEvent, Formulation, Frame, Initial, Method, SatelliteEvent, SimulationOptions,
+    Trajectory, TrajectoryEvent, simulate, simulate_with, simulate_with_interrupt,
 };
 pub use stability::{Mode, ModeClass, Stability, Verdict, stability};
 pub use state::State;

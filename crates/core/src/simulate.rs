@@ -28,8 +28,12 @@
 //! # Ok::<(), springsat::Error>(())
 //! ```
 
+use std::cell::Cell;
+
+use crate::dense::DenseTrajectory;
 use crate::equilibria::Equilibrium;
 use crate::error::{Error, Result};
+use crate::events::output_state;
 use crate::frames::{inertial_to_rotating, rotating_to_inertial};
 use crate::model::{
     Attitude, Deviation, Inertial, Model, Relative, RelativeState, Rotating, attitude,
@@ -38,8 +42,8 @@ use crate::ode::events::{NoObserver, StepObserver, StepView};
 use crate::ode::settings::{check_max_steps, validate_problem};
 use crate::ode::validate_multistep;
 use crate::ode::{
-    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Output, Rk4, Solution, Stats, Status,
-    Stormer, Tolerance,
+    AdaptiveOptions, Dop853, Dopri5, Event, Output, Rk4, Solution, Stats, Status, Stormer,
+    Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -129,38 +133,7 @@ pub enum Method {
     },
 }
 
-/// Events the model offers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BuiltinEvent {
-    /// Either point reaches the planet's surface (terminal): `min(|r1|, |r2|) - R` falls
-    /// through zero (watched as `min(|r1|^2, |r2|^2) - R^2`, which crosses zero at the same
-    /// time; the relative and inertial models spare two square roots per step with it).
-    Impact,
-}
-
-impl BuiltinEvent {
-    /// The event's name, as in messages and in Python.
-    pub fn name(self) -> &'static str {
-        match self {
-            BuiltinEvent::Impact => "impact",
-        }
-    }
-
-    fn event<M: Model + Copy + Send + Sync + 'static>(self, model: M) -> Event<12> {
-        match self {
-            BuiltinEvent::Impact => {
-                let radius = model.params().planet_radius;
-                let surface = radius * radius;
-                // The squares cross zero where the radii do, in the same direction.
-                Event::new(self.name(), move |t, y: &FlatState| {
-                    model.lowest_radius_squared(t, y) - surface
-                })
-                .direction(Direction::Falling)
-                .terminal()
-            }
-        }
-    }
-}
+pub use crate::events::{BuiltinEvent, SatelliteEvent};
 
 /// How a simulation runs and what it returns.
 #[derive(Debug, Clone, PartialEq)]
@@ -192,13 +165,18 @@ pub struct SimulationOptions {
     /// Rate of the frame of [`Formulation::Rotating`] (rad/s); `None` takes the rate of the
     /// output frame if it rotates, else that of the initial state's frame.
     pub rotating_omega: Option<f64>,
-    /// Events to watch.
-    pub events: Vec<BuiltinEvent>,
+    /// Events to watch ([`SatelliteEvent`]: built-in or the caller's own functions of the
+    /// state), each with its direction and the occurrence that stops the run.
+    pub events: Vec<SatelliteEvent>,
+    /// Whether the trajectory keeps every step's interpolant ([`Trajectory::dense`]), to
+    /// evaluate the state anywhere in the span covered. Costs memory (a few dozen numbers
+    /// per step and component) and, for Dop853, three evaluations of the system per step.
+    pub dense: bool,
 }
 
 impl Default for SimulationOptions {
     /// The relative formulation with Dopri5 at `rtol = 1e-9`, default `atol`, a million
-    /// steps, output at every step in the inertial frame, and the impact event.
+    /// steps, output at every step in the inertial frame, the impact event, no dense output.
     fn default() -> Self {
         Self {
             formulation: Formulation::Relative,
@@ -211,7 +189,8 @@ impl Default for SimulationOptions {
             t_eval: None,
             output_frame: Frame::Inertial,
             rotating_omega: None,
-            events: vec![BuiltinEvent::Impact],
+            events: vec![SatelliteEvent::impact()],
+            dense: false,
         }
     }
 }
@@ -219,6 +198,8 @@ impl Default for SimulationOptions {
 /// An event that occurred during a simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrajectoryEvent {
+    /// The event's place in [`SimulationOptions::events`].
+    pub index: usize,
     /// The event's name.
     pub name: String,
     /// Its time, s.
@@ -260,6 +241,8 @@ pub struct Trajectory {
     /// Centre of mass and separation (inertial frame) at [`Trajectory::t_final`], at the
     /// precision of the formulation integrated.
     pub relative_final: RelativeState,
+    /// The trajectory at any time of the span covered, with [`SimulationOptions::dense`].
+    pub dense: Option<DenseTrajectory>,
 }
 
 impl Trajectory {
@@ -313,6 +296,60 @@ pub fn simulate_with_interrupt(
         interrupt,
         None,
     )
+}
+
+/// [`simulate_with_interrupt`], telling `progress` how far the run has come: it is called as
+/// `progress(done, total)` with `done` the simulated time covered so far and `total` the
+/// span's length (s, both positive), every few dozen steps (when `interrupt` is asked) and
+/// once at the end with the time covered by the last state; returning `false` stops the run
+/// as an interrupt does ([`crate::ode::Failure::Interrupted`]).
+pub fn simulate_with(
+    params: &Params,
+    initial: &Initial,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    interrupt: &mut dyn FnMut() -> bool,
+    progress: &mut dyn FnMut(f64, f64) -> bool,
+) -> Result<Trajectory> {
+    let reached = Cell::new(t_span.0);
+    let total = (t_span.1 - t_span.0).abs();
+    let mut tracker = Tracker { t: &reached };
+    let mut stop = || {
+        if interrupt() {
+            return true;
+        }
+        !progress((reached.get() - t_span.0).abs(), total)
+    };
+    let trajectory = simulate_observed(
+        params,
+        initial,
+        t_span,
+        options,
+        options.formulation,
+        &mut stop,
+        Some(&mut tracker),
+    )?;
+    progress((trajectory.t_final - t_span.0).abs(), total);
+    Ok(trajectory)
+}
+
+/// The observer that keeps the time of the last accepted step, for the progress.
+struct Tracker<'c> {
+    t: &'c Cell<f64>,
+}
+
+impl RunObserver for Tracker<'_> {
+    fn needs_interpolant(&self) -> bool {
+        false
+    }
+
+    fn start(&mut self, t: f64, _: &RelativeState, _: f64) {
+        self.t.set(t);
+    }
+
+    fn step(&mut self, step: &SatelliteStep<'_>) {
+        self.t.set(step.t_new);
+    }
 }
 
 /// The satellite along one accepted step of a simulation, as a [`RunObserver`] sees it.
@@ -399,6 +436,9 @@ pub(crate) fn simulate_observed(
     // The span first, since the start time enters the frame conversions.
     validate_problem(t_span, &[0.0; 12], &output)?;
     check_method(params, options.method, formulation)?;
+    for (index, event) in options.events.iter().enumerate() {
+        event.check(index)?;
+    }
     let t0 = t_span.0;
     let start = StartState::new(params, initial, t0)?;
     match formulation {
@@ -407,6 +447,7 @@ pub(crate) fn simulate_observed(
             let y0 = start.relative.to_flat();
             run(
                 model,
+                (formulation, 0.0),
                 y0,
                 t_span,
                 &output,
@@ -421,6 +462,7 @@ pub(crate) fn simulate_observed(
             let y0 = start.inertial.to_flat();
             run(
                 model,
+                (formulation, 0.0),
                 y0,
                 t_span,
                 &output,
@@ -443,6 +485,7 @@ pub(crate) fn simulate_observed(
             };
             run(
                 model,
+                (formulation, omega),
                 y0,
                 t_span,
                 &output,
@@ -458,6 +501,7 @@ pub(crate) fn simulate_observed(
             let y0 = model.state_from_relative(t0, &start.relative);
             run(
                 model,
+                (formulation, 0.0),
                 y0,
                 t_span,
                 &output,
@@ -618,6 +662,7 @@ fn check_method(params: &Params, method: Method, formulation: Formulation) -> Re
 #[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
 fn run<M, F>(
     model: M,
+    (formulation, rotating_omega): (Formulation, f64),
     y0: FlatState,
     t_span: (f64, f64),
     output: &Output,
@@ -630,7 +675,11 @@ where
     M: Model + Copy + Send + Sync + 'static,
     F: Fn(f64, &FlatState) -> RelativeState,
 {
-    let events: Vec<Event<12>> = options.events.iter().map(|e| e.event(model)).collect();
+    let events: Vec<Event<12>> = options
+        .events
+        .iter()
+        .map(|e| e.ode_event(model, options.output_frame))
+        .collect();
     let solution = match observer {
         None => solve(
             &model,
@@ -662,12 +711,17 @@ where
             )?
         }
     };
-    Ok(trajectory(
-        &model,
-        solution,
-        options.output_frame,
-        &relative_of,
-    ))
+    let mut trajectory = trajectory(&model, solution, options.output_frame, &relative_of);
+    if let Some(dense) = trajectory.1 {
+        trajectory.0.dense = Some(DenseTrajectory::new(
+            *model.params(),
+            formulation,
+            rotating_omega,
+            options.output_frame,
+            dense,
+        ));
+    }
+    Ok(trajectory.0)
 }
 
 /// Integrates `model` with the method of `options`, showing its steps to `observer`.
@@ -697,7 +751,7 @@ where
                 first_step: options.first_step,
                 max_step: options.max_step,
                 max_steps: options.max_steps,
-                dense: false,
+                dense: options.dense,
                 controller: None,
             };
             if options.method == Method::Dopri5 {
@@ -713,7 +767,7 @@ where
             Rk4 {
                 dt,
                 max_steps: options.max_steps,
-                dense: false,
+                dense: options.dense,
             }
             .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
         }
@@ -723,7 +777,7 @@ where
                 dt,
                 order,
                 max_steps: options.max_steps,
-                dense: false,
+                dense: options.dense,
             }
             .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
         }
@@ -790,23 +844,19 @@ fn check_fixed_step(options: &SimulationOptions) -> Result<()> {
     Ok(())
 }
 
+/// The trajectory of `solution` in `frame`, and its dense solution if it kept one.
 fn trajectory<M: Model>(
     model: &M,
     solution: Solution<12>,
     frame: Frame,
     relative_of: &dyn Fn(f64, &FlatState) -> RelativeState,
-) -> Trajectory {
-    let in_frame = |t: f64, y: &FlatState| {
-        let inertial = model.to_inertial(t, y);
-        match frame {
-            Frame::Inertial => inertial.to_flat(),
-            Frame::Rotating { omega } => inertial_to_rotating(&inertial, omega, t).to_flat(),
-        }
-    };
+) -> (Trajectory, Option<crate::ode::DenseSolution<12>>) {
+    let in_frame = |t: f64, y: &FlatState| output_state(model, frame, t, y);
     let events = solution
         .events
         .iter()
         .map(|hit| TrajectoryEvent {
+            index: hit.index,
             name: hit.name.clone(),
             t: hit.t,
             y: in_frame(hit.t, &hit.y),
@@ -814,7 +864,7 @@ fn trajectory<M: Model>(
         })
         .collect();
     let (t_final, y_final) = (solution.t_final, solution.y_final);
-    Trajectory {
+    let trajectory = Trajectory {
         t_final,
         y_final: in_frame(t_final, &y_final),
         relative_final: relative_of(t_final, &y_final),
@@ -840,5 +890,7 @@ fn trajectory<M: Model>(
         status: solution.status,
         stats: solution.stats,
         events,
-    }
+        dense: None,
+    };
+    (trajectory, solution.dense)
 }

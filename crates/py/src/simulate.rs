@@ -353,7 +353,7 @@ pub(crate) fn options_of(
         first_step,
         max_step,
         t_eval: t_eval.map(times_of).transpose()?,
-        events: builtin_events,
+        events: builtin_events.into_iter().map(Into::into).collect(),
         ..SimulationOptions::default()
     };
     if let Some(atol) = atol {

@@ -86,9 +86,46 @@ pub fn attitude(params: &Params, state: &RelativeState) -> Attitude {
     result
 }
 
+/// The pitch and roll (rad) of a relative state, as [`attitude`] computes them (bit for bit),
+/// without the rates: `None` where they are undefined (no angular momentum of the centre of
+/// mass, or a zero separation).
+pub fn orbital_angles(state: &RelativeState) -> Option<(f64, f64)> {
+    let d = state.separation;
+    let rho = d.norm();
+    let com = state.com;
+    let h = com.cross(&state.com_velocity);
+    let (radius, h_norm) = (com.norm(), h.norm());
+    if rho == 0.0 || radius == 0.0 || h_norm == 0.0 {
+        return None;
+    }
+    let e_r = com / radius;
+    let e_n = h / h_norm;
+    let e_t = e_n.cross(&e_r);
+    let (x_r, x_t, x_n) = (d.dot(&e_r), d.dot(&e_t), d.dot(&e_n));
+    Some((x_t.atan2(x_r), (x_n / rho).clamp(-1.0, 1.0).asin()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn orbital_angles_are_the_attitudes_bit_for_bit() {
+        let p = Params::default();
+        for (d, v) in [
+            (Vector3::new(1.2, 0.9, 0.7), Vector3::new(1e-4, -2e-4, 3e-4)),
+            (Vector3::new(-2.0, 0.1, -0.3), Vector3::zeros()),
+            (Vector3::new(0.0, -1.0, 0.0), Vector3::new(0.0, 0.0, 1e-3)),
+        ] {
+            let s = circular(&p, d, v);
+            let a = attitude(&p, &s);
+            assert_eq!(orbital_angles(&s), Some((a.pitch, a.roll)));
+        }
+        assert_eq!(
+            orbital_angles(&circular(&p, Vector3::zeros(), Vector3::zeros())),
+            None
+        );
+    }
 
     fn circular(params: &Params, separation: Vector3<f64>, d_dot: Vector3<f64>) -> RelativeState {
         let r = 7.0e6;

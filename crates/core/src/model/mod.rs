@@ -15,7 +15,7 @@ mod invariants;
 mod relative;
 mod rotating;
 
-pub use attitude::{Attitude, attitude};
+pub use attitude::{Attitude, attitude, orbital_angles};
 pub use deviation::Deviation;
 pub use inertial::Inertial;
 pub use invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};

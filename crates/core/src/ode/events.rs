@@ -34,8 +34,14 @@ pub struct Event<const N: usize> {
     name: String,
     function: Box<EventFunction<N>>,
     direction: Direction,
-    terminal: bool,
+    /// The occurrence (1 the first) that stops the integration; `None` never stops it.
+    terminal: Option<usize>,
+    /// A filter of the located zeros: a zero where it returns false is not an occurrence.
+    accept: Option<Box<EventFunctionFilter<N>>>,
 }
+
+/// The signature of an event's filter of its zeros, `accept(t, y)`.
+pub type EventFunctionFilter<const N: usize> = dyn Fn(f64, &[f64; N]) -> bool + Send + Sync;
 
 impl<const N: usize> Event<N> {
     /// A non-terminal event named `name` (used in messages) with function `g(t, y)`, counting
@@ -48,13 +54,32 @@ impl<const N: usize> Event<N> {
             name: name.into(),
             function: Box::new(g),
             direction: Direction::Any,
-            terminal: false,
+            terminal: None,
+            accept: None,
         }
     }
 
     /// This event, stopping the integration when it occurs.
     pub fn terminal(mut self) -> Self {
-        self.terminal = true;
+        self.terminal = Some(1);
+        self
+    }
+
+    /// This event, stopping the integration at its `count`-th occurrence (scipy's integer
+    /// `terminal`); a count of 0 never stops it.
+    pub fn terminal_after(mut self, count: usize) -> Self {
+        self.terminal = (count > 0).then_some(count);
+        self
+    }
+
+    /// This event, counting only the zeros where `accept(t, y)` holds (for example only
+    /// one of the two zeros of `sin` per turn of an angle): a zero it refuses is not an
+    /// occurrence.
+    pub fn accepting(
+        mut self,
+        accept: impl Fn(f64, &[f64; N]) -> bool + Send + Sync + 'static,
+    ) -> Self {
+        self.accept = Some(Box::new(accept));
         self
     }
 
@@ -71,6 +96,11 @@ impl<const N: usize> Event<N> {
 
     /// Whether the event stops the integration.
     pub fn is_terminal(&self) -> bool {
+        self.terminal.is_some()
+    }
+
+    /// The occurrence (1 the first) that stops the integration, if any.
+    pub fn terminal_count(&self) -> Option<usize> {
         self.terminal
     }
 
@@ -227,6 +257,8 @@ pub(crate) struct Recorder<'a, const N: usize, O: StepObserver<N> + ?Sized = NoO
     previous_values: Vec<f64>,
     /// Each event function's value at the state of the step being recorded.
     new_values: Vec<f64>,
+    /// How many times each event has occurred so far.
+    occurrences: Vec<usize>,
     t: Vec<f64>,
     y: Vec<[f64; N]>,
     hits: Vec<EventHit<N>>,
@@ -259,6 +291,7 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
             events,
             previous_values: events.iter().map(|e| e.value(t0, y0)).collect(),
             new_values: vec![0.0; events.len()],
+            occurrences: vec![0; events.len()],
             t: Vec::new(),
             y: Vec::new(),
             hits: Vec::new(),
@@ -361,18 +394,24 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
                 t_new,
                 after,
             );
+            let state = if t == t_new { *y_new } else { step.evaluate(t) };
+            if let Some(accept) = &event.accept
+                && !accept(t, &state)
+            {
+                continue;
+            }
+            self.occurrences[index] += 1;
             let earlier = |other: f64| if self.forward { t < other } else { t > other };
-            if event.terminal {
+            if event.terminal.is_some_and(|n| self.occurrences[index] >= n) {
                 if terminal.is_none_or(|(_, other)| earlier(other)) {
                     terminal = Some((index, t));
                 }
             } else {
-                let y = if t == t_new { *y_new } else { step.evaluate(t) };
                 self.hits.push(EventHit {
                     index,
                     name: event.name.clone(),
                     t,
-                    y,
+                    y: state,
                 });
             }
         }

@@ -309,6 +309,89 @@ impl<const N: usize> DenseSolution<N> {
         Some((first, last))
     }
 
+    /// The name of the interpolation formula: "hermite" (cubic Hermite, Rk4 and Störmer),
+    /// "dopri5", "dop853" or "polynomial" (the Adams methods').
+    pub fn interpolant(&self) -> &'static str {
+        match self.kind {
+            InterpolantKind::Hermite => "hermite",
+            InterpolantKind::Dopri5 => "dopri5",
+            InterpolantKind::Dop853 => "dop853",
+            InterpolantKind::Polynomial => "polynomial",
+        }
+    }
+
+    /// Each step's start time and signed length (time units), in the order of integration,
+    /// and its coefficient vectors (as many per step as the formulation needs, step after
+    /// step): the parts [`DenseSolution::from_parts`] takes back.
+    pub fn steps(&self) -> (&[f64], &[f64], &[[f64; N]]) {
+        (&self.starts, &self.lengths, &self.coefficients)
+    }
+
+    /// Where a terminal event cut the last step, if one did.
+    pub fn cut(&self) -> Option<f64> {
+        self.cut
+    }
+
+    /// The dense solution of the parts [`DenseSolution::interpolant`],
+    /// [`DenseSolution::steps`] and [`DenseSolution::cut`] return, checked: a known
+    /// interpolant, as many lengths as starts, the right number of coefficient vectors, finite
+    /// numbers, lengths of one sign and not zero. The error says which rule failed.
+    pub fn from_parts(
+        interpolant: &str,
+        starts: Vec<f64>,
+        lengths: Vec<f64>,
+        coefficients: Vec<[f64; N]>,
+        cut: Option<f64>,
+    ) -> Result<Self, String> {
+        let kind = match interpolant {
+            "hermite" => InterpolantKind::Hermite,
+            "dopri5" => InterpolantKind::Dopri5,
+            "dop853" => InterpolantKind::Dop853,
+            "polynomial" => InterpolantKind::Polynomial,
+            other => {
+                return Err(format!(
+                    "unknown interpolant {other:?}, must be \"hermite\", \"dopri5\", \"dop853\" \
+                     or \"polynomial\""
+                ));
+            }
+        };
+        if lengths.len() != starts.len() {
+            return Err(format!(
+                "{} step lengths for {} step starts",
+                lengths.len(),
+                starts.len()
+            ));
+        }
+        let expected = starts.len() * kind.width();
+        if coefficients.len() != expected {
+            return Err(format!(
+                "{} coefficient vectors, {} steps of the {interpolant} interpolant need {expected}",
+                coefficients.len(),
+                starts.len()
+            ));
+        }
+        let finite = starts
+            .iter()
+            .chain(&lengths)
+            .chain(cut.iter())
+            .all(|v| v.is_finite())
+            && coefficients.iter().flatten().all(|v| v.is_finite());
+        if !finite {
+            return Err("every start, length, coefficient and the cut must be finite".into());
+        }
+        let forward = lengths.first().is_none_or(|&h| h > 0.0);
+        if lengths.iter().any(|&h| h == 0.0 || (h > 0.0) != forward) {
+            return Err("the step lengths must be nonzero and of one sign".into());
+        }
+        Ok(Self {
+            kind,
+            starts,
+            lengths,
+            coefficients,
+            cut,
+        })
+    }
+
     /// The state at time `t` (time units), or `None` outside the span covered.
     pub fn evaluate(&self, t: f64) -> Option<[f64; N]> {
         let (first, last) = self.span()?;
