@@ -17,8 +17,10 @@ Example::
     ss.energy(p, y)   # y of shape (12,) or (n, 12)
 """
 
+from springsat import events
 from springsat._maps import StabilityMap, stability_map
 from springsat._springsat import (
+    DenseTrajectory,
     Equilibrium,
     InvalidParameterError,
     InvalidSettingError,
@@ -52,6 +54,7 @@ from springsat._springsat import (
 )
 
 __all__ = [
+    "DenseTrajectory",
     "Equilibrium",
     "InvalidParameterError",
     "InvalidSettingError",
@@ -72,6 +75,7 @@ __all__ = [
     "angular_momentum",
     "dissipation_rate",
     "energy",
+    "events",
     "from_relative",
     "jacobi_integral",
     "orbit_normal",

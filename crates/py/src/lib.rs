@@ -6,13 +6,16 @@
 //! place, [`errors`]. No numerics live here.
 
 pub mod arrays;
+pub mod dense;
 pub mod ensemble;
 pub mod equilibria;
 pub mod errors;
+pub mod events;
 pub mod frames;
 pub mod invariants;
 pub mod maps;
 pub mod params;
+pub mod progress;
 pub mod relative;
 pub mod simulate;
 
@@ -24,6 +27,8 @@ use pyo3::prelude::*;
 pub mod _springsat {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::dense::PyDenseTrajectory;
     #[pymodule_export]
     use crate::ensemble::simulate_chunk;
     #[pymodule_export]

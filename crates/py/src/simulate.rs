@@ -6,17 +6,17 @@ use std::time::{Duration, Instant};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyInt, PyList, PyString};
+use pyo3::types::{PyInt, PyList};
 
 use springsat::State;
 use springsat::ode::Tolerance;
 use springsat::state::DIM;
 use springsat::{
-    BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
-    simulate_with_interrupt,
+    Formulation, Frame, Initial, Method, SimulationOptions, Trajectory, simulate_with,
 };
 
 use crate::arrays;
+use crate::dense::PyDenseTrajectory;
 use crate::equilibria::PyEquilibrium;
 use crate::errors::{CoreError, invalid_setting};
 use crate::params::PyParams;
@@ -92,6 +92,12 @@ pub struct PySolution {
     t_events: Py<PyList>,
     #[pyo3(get)]
     y_events: Py<PyList>,
+    #[pyo3(get)]
+    t_final: f64,
+    #[pyo3(get)]
+    y_final: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    sol: Option<Py<PyDenseTrajectory>>,
 }
 
 #[pymethods]
@@ -264,36 +270,6 @@ fn times_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     Ok(values)
 }
 
-fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>)> {
-    let names: Vec<String> = if obj.is_instance_of::<PyString>() {
-        vec![obj.extract()?]
-    } else {
-        obj.try_iter()
-            .map_err(|_| {
-                PyTypeError::new_err(
-                    "`events` must be a sequence of event names, like (\"impact\",)",
-                )
-            })?
-            .map(|item| {
-                item?.extract::<String>().map_err(|_| {
-                    PyTypeError::new_err("`events` must be a sequence of event names (str)")
-                })
-            })
-            .collect::<PyResult<_>>()?
-    };
-    let events = names
-        .iter()
-        .map(|name| match name.as_str() {
-            "impact" => Ok(BuiltinEvent::Impact),
-            other => Err(invalid_setting(
-                "events",
-                format!("unknown event {other:?}; the built-in events are: \"impact\""),
-            )),
-        })
-        .collect::<PyResult<_>>()?;
-    Ok((events, names))
-}
-
 pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
     if let Ok(relative) = y0.cast::<PyRelativeState>() {
         return Ok(Initial::Relative(relative.get().inner));
@@ -340,10 +316,12 @@ pub(crate) fn options_of(
                 .to_string(),
         ));
     }
-    let (builtin_events, event_names) = match events {
-        Some(obj) => events_of(obj)?,
-        None => (vec![BuiltinEvent::Impact], vec!["impact".to_string()]),
-    };
+    let watched = crate::events::events_of(events, false)?;
+    let event_names = watched
+        .events
+        .iter()
+        .map(|e| e.name().to_string())
+        .collect();
     let mut options = SimulationOptions {
         formulation,
         method: method_of(method, dt, order)?,
@@ -353,7 +331,7 @@ pub(crate) fn options_of(
         first_step,
         max_step,
         t_eval: t_eval.map(times_of).transpose()?,
-        events: builtin_events.into_iter().map(Into::into).collect(),
+        events: watched.events,
         ..SimulationOptions::default()
     };
     if let Some(atol) = atol {
@@ -401,7 +379,8 @@ pub(crate) fn options_of(
 #[pyo3(signature = (
     params, y0, t_span, *, method = "dopri5", rtol = 1e-9, atol = None, dt = None,
     t_eval = None, model = "relative", frame = "inertial", omega = None, first_step = None,
-    max_step = None, max_steps = None, events = None, reference = None, order = None
+    max_step = None, max_steps = None, events = None, reference = None, order = None,
+    dense_output = false, progress = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
@@ -423,18 +402,30 @@ pub fn simulate(
     events: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     order: Option<i64>,
+    dense_output: bool,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySolution> {
     let p = params.inner;
-    let (options, event_names) = options_of(
-        method, rtol, atol, dt, t_eval, model, frame, omega, first_step, max_step, max_steps,
-        events, reference, order,
+    let (mut options, _) = options_of(
+        method, rtol, atol, dt, t_eval, model, frame, omega, first_step, max_step, max_steps, None,
+        reference, order,
     )?;
+    let watched = crate::events::events_of(events, true)?;
+    let event_count = watched.events.len();
+    let failure = watched.failure;
+    options.events = watched.events;
+    options.dense = dense_output;
     let initial = initial_of(y0, options.output_frame)?;
+    let mut reporter = crate::progress::Reporter::new(py, progress, t_span)?;
 
     let (result, interruption) = py.detach(|| {
         let mut interruption: Option<PyErr> = None;
         let mut last_poll = Instant::now();
         let mut interrupt = || {
+            // A callable event that raised: stop now, the exception is raised below.
+            if failure.is_set() {
+                return true;
+            }
             if last_poll.elapsed() < SIGNAL_POLL {
                 return false;
             }
@@ -447,22 +438,35 @@ pub fn simulate(
                 }
             }
         };
-        let result = simulate_with_interrupt(&p, &initial, t_span, &options, &mut interrupt);
+        let result = simulate_with(
+            &p,
+            &initial,
+            t_span,
+            &options,
+            &mut interrupt,
+            &mut |done, total| reporter.report(done, total),
+        );
         (result, interruption)
     });
+    // Ctrl-C (or an exception raised by a signal handler), a callable event's or the
+    // progress' exception: nothing half-built is returned.
+    let reported = reporter.finish(py);
     if let Some(error) = interruption {
-        // Ctrl-C (or an exception raised by a signal handler): nothing half-built is returned.
         return Err(error);
     }
+    if let Some(error) = failure.take() {
+        return Err(error);
+    }
+    reported?;
     let trajectory = result.map_err(CoreError)?;
-    solution(py, &p, trajectory, &event_names)
+    solution(py, &p, trajectory, event_count)
 }
 
 fn solution(
     py: Python<'_>,
     params: &springsat::Params,
-    trajectory: Trajectory,
-    event_names: &[String],
+    mut trajectory: Trajectory,
+    event_count: usize,
 ) -> PyResult<PySolution> {
     let attitudes = trajectory.attitudes(params);
     let pick = |f: fn(&springsat::model::Attitude) -> f64| -> Py<PyArray1<f64>> {
@@ -476,11 +480,11 @@ fn solution(
     let events = PyList::empty(py);
     let t_events = PyList::empty(py);
     let y_events = PyList::empty(py);
-    for name in event_names {
+    for index in 0..event_count {
         let hits: Vec<_> = trajectory
             .events
             .iter()
-            .filter(|e| &e.name == name)
+            .filter(|e| e.index == index)
             .collect();
         t_events.append(arrays::vector(py, hits.iter().map(|e| e.t).collect()))?;
         y_events.append(arrays::matrix(py, hits.iter().map(|e| e.y).collect())?)?;
@@ -500,6 +504,11 @@ fn solution(
     let success = trajectory.status.is_success();
     let stats = trajectory.stats;
     let relative = trajectory.relative.iter().map(|r| r.to_flat()).collect();
+    let sol = trajectory
+        .dense
+        .take()
+        .map(|inner| Py::new(py, PyDenseTrajectory { inner }))
+        .transpose()?;
     Ok(PySolution {
         t: arrays::vector(py, trajectory.t).unbind(),
         y: arrays::matrix(py, trajectory.y)?.unbind(),
@@ -517,5 +526,8 @@ fn solution(
         events: events.unbind(),
         t_events: t_events.unbind(),
         y_events: y_events.unbind(),
+        t_final: trajectory.t_final,
+        y_final: arrays::vector(py, trajectory.y_final.to_vec()).unbind(),
+        sol,
     })
 }
