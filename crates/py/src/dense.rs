@@ -55,7 +55,7 @@ impl PyDenseTrajectory {
     }
 
     fn span(&self) -> (f64, f64) {
-        self.inner.span().unwrap_or_else(|| (f64::NAN, f64::NAN))
+        self.inner.span().unwrap_or((f64::NAN, f64::NAN))
     }
 
     fn attitudes(&self, t: &Bound<'_, PyAny>, pick: fn(&Attitude) -> f64) -> PyResult<Py<PyAny>> {
