@@ -32,12 +32,6 @@ R = 7.0e6
 PERIOD = 2 * math.pi * math.sqrt(R**3 / P.gm)
 
 
-def columns(y: np.ndarray) -> np.ndarray:
-    """States one per column, (12, n), whichever layout Solution.y has in this build."""
-    y = np.asarray(y)
-    return y if y.shape[0] == 12 and y.ndim == 2 and y.shape[1] != 12 else y.T
-
-
 def tilted_state() -> np.ndarray:
     """A state near a circular orbit, its plane tilted (z crosses zero every half orbit at
     ~100 m/s), the spring oscillating."""
@@ -317,8 +311,8 @@ def test_dense_output_is_the_t_eval_output_bit_for_bit_forward_and_backward() ->
             P, start, span, method="dop853", rtol=1e-11, t_eval=t_eval, dense_output=True
         )
         assert sol.sol is not None
-        np.testing.assert_array_equal(sol.sol(t_eval), columns(sol.y))
-        np.testing.assert_array_equal(sol.sol.relative(t_eval), columns(sol.relative))
+        np.testing.assert_array_equal(sol.sol(t_eval), sol.y)
+        np.testing.assert_array_equal(sol.sol.relative(t_eval), sol.relative)
         for name in ("separation", "extension", "pitch", "roll"):
             np.testing.assert_array_equal(getattr(sol.sol, name)(t_eval), getattr(sol, name))
         assert sol.sol(t_eval[7]).shape == (12,)
@@ -416,4 +410,4 @@ def test_the_last_state_is_exposed_also_without_an_output_point() -> None:
     # Restarting from it continues the same motion, to the global error bound.
     rest = ss.simulate(P, sol.y_final, (sol.t_final, PERIOD), t_eval=[PERIOD], **tol)
     full = ss.simulate(P, y0, (0.0, PERIOD), t_eval=[PERIOD], **tol)
-    assert np.all(np.abs(columns(rest.y)[:, 0] - columns(full.y)[:, 0]) < BOUND * s)
+    assert np.all(np.abs(rest.y[:, 0] - full.y[:, 0]) < BOUND * s)

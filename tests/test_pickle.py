@@ -28,11 +28,16 @@ R1 = 7_000_002.0
 P = ss.Params(k=0.07, mu=0.01, m2=3.0)
 
 
-def falling_solution() -> ss.Solution:
-    """A run that ends at the impact event: events, t_events and y_events are not empty."""
+def falling_state() -> np.ndarray:
+    """A start that falls to the surface within 6000 s."""
     y0 = ref.circular_state(P, 7.0e6, sep=2.5)
     y0[6:12] *= 0.5
-    sol = ss.simulate(P, y0, (0.0, 6000.0), rtol=1e-8)
+    return y0
+
+
+def falling_solution() -> ss.Solution:
+    """A run that ends at the impact event: events, t_events and y_events are not empty."""
+    sol = ss.simulate(P, falling_state(), (0.0, 6000.0), rtol=1e-8)
     assert sol.status == 1 and len(sol.events) == 1
     return sol
 
@@ -45,7 +50,31 @@ def solutions() -> list[object]:
         ss.simulate(P, eq.relative_state(), (0.0, 100.0), t_eval=t_eval, events=()),
         # A failed run: status -1, what it computed kept.
         ss.simulate(P, eq.relative_state(), (0.0, 1e5), max_steps=3),
+        # With its dense trajectory.
+        ss.simulate(P, eq.relative_state(), (0.0, 100.0), dense_output=True),
     ]
+
+
+def dense_trajectories() -> list[object]:
+    eq = ss.radial(P, R1)
+    runs = [
+        ss.simulate(P, eq.relative_state(), (0.0, 100.0), dense_output=True),
+        # Backward, in the deviation formulation, output in a rotating frame, Rk4's Hermite.
+        ss.simulate(
+            P,
+            eq.relative_state(),
+            (0.0, -100.0),
+            model="deviation",
+            reference=eq,
+            frame="rotating",
+            omega=eq.omega,
+            dense_output=True,
+        ),
+        ss.simulate(P, eq.relative_state(), (0.0, 50.0), method="rk4", dt=1.0, dense_output=True),
+        # Cut by a terminal event.
+        ss.simulate(P, falling_state(), (0.0, 6000.0), rtol=1e-8, dense_output=True),
+    ]
+    return [run.sol for run in runs]
 
 
 def radial_roots() -> list[object]:
@@ -76,6 +105,7 @@ FACTORIES: dict[str, Callable[[], list[object]]] = {
     "RadialRoot": radial_roots,
     "RadialThreshold": lambda: [ss.radial_threshold(ss.Params(), R1)],
     "SimulationEvent": lambda: list(falling_solution().events),
+    "DenseTrajectory": dense_trajectories,
 }
 
 

@@ -137,6 +137,13 @@ impl PyDenseTrajectory {
         a.max(b)
     }
 
+    /// Equal when built from the same run (the same steps, model and frame), bit for bit.
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<Self>()
+            .is_ok_and(|other| other.get().inner == self.inner)
+    }
+
     fn __repr__(&self) -> String {
         let (a, b) = self.span();
         format!("DenseTrajectory(span=({a:?}, {b:?}))")

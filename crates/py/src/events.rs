@@ -97,11 +97,7 @@ pub(crate) fn events_of(obj: Option<&Bound<'_, PyAny>>, allow_callables: bool) -
     Ok(Events { events, failure })
 }
 
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map_or_else(|_| "?".to_string(), |n| n.to_string())
-}
+use crate::numbers::{quoted, type_name};
 
 fn named(index: usize, name: &str) -> PyResult<SatelliteEvent> {
     Ok(match name {
@@ -113,7 +109,7 @@ fn named(index: usize, name: &str) -> PyResult<SatelliteEvent> {
             return Err(invalid_setting(
                 "events",
                 format!(
-                    "event {index} ({name:?}) needs its value: use springsat.events.{name}(value)"
+                    "event {index} (\"{name}\") needs its value: use springsat.events.{name}(value)"
                 ),
             ));
         }
@@ -121,9 +117,9 @@ fn named(index: usize, name: &str) -> PyResult<SatelliteEvent> {
             return Err(invalid_setting(
                 "events",
                 format!(
-                    "event {index}: unknown event {other:?}; the built-in events by name are: \
-                     {BUILTIN_NAMES} (and springsat.events.separation(value), .extension, .pitch, \
-                     .roll)"
+                    "event {index}: unknown event {}; the names are {BUILTIN_NAMES} (see \
+                     springsat.events)",
+                    quoted(other)
                 ),
             ));
         }
@@ -143,7 +139,7 @@ fn from_spec(index: usize, spec: &Bound<'_, PyAny>) -> PyResult<SatelliteEvent> 
         Bound<'_, PyAny>,
         Bound<'_, PyAny>,
     ) = spec.extract()?;
-    let label = format!("event {index} ({kind})");
+    let label = format!("event {index} ({})", quoted(&kind));
     let needs = |value: Option<f64>| {
         value.ok_or_else(|| invalid_setting("events", format!("{label} needs a value")))
     };
@@ -159,7 +155,7 @@ fn from_spec(index: usize, spec: &Bound<'_, PyAny>) -> PyResult<SatelliteEvent> 
         other => {
             return Err(invalid_setting(
                 "events",
-                format!("event {index}: unknown built-in event {other:?}"),
+                format!("event {index}: unknown built-in event {}", quoted(other)),
             ));
         }
     };
@@ -235,7 +231,11 @@ fn callable(
         .getattr("__name__")
         .and_then(|n| n.extract())
         .unwrap_or_else(|_| format!("event {index}"));
-    let label = format!("event {index} ({name})");
+    let label = if name.chars().count() > 24 {
+        format!("event {index} ({})", quoted(&name))
+    } else {
+        format!("event {index} ({name})")
+    };
     let terminal = match g.getattr("terminal") {
         Ok(obj) => terminal_of(&label, &obj)?,
         Err(_) => 0,
