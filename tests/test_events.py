@@ -359,9 +359,7 @@ def test_dense_output_agrees_with_solve_ivp_dense_output() -> None:
 def test_progress_is_called_with_the_simulated_time_up_to_the_span() -> None:
     calls: list[tuple[float, float]] = []
     y0 = ref.circular_state(P, R)
-    sol = ss.simulate(
-        P, y0, (10.0, 10.0 + 20 * PERIOD), progress=lambda d, t: calls.append((d, t))
-    )
+    sol = ss.simulate(P, y0, (10.0, 10.0 + 20 * PERIOD), progress=lambda d, t: calls.append((d, t)))
     assert sol.status == 0
     span = 20 * PERIOD
     assert calls[-1] == (pytest.approx(span, rel=1e-15), pytest.approx(span, rel=1e-15))

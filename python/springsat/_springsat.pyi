@@ -1,12 +1,15 @@
 """Typing stubs of the native module springsat._springsat (import springsat instead)."""
 
 from collections.abc import Callable, Iterable, Sequence
-from typing import Any, Literal, TypeVar, final
+from typing import Any, Literal, TypeVar, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from springsat.events import Event
+
 __all__ = [
+    "DenseTrajectory",
     "Equilibrium",
     "InvalidParameterError",
     "InvalidSettingError",
@@ -175,9 +178,49 @@ class Solution:
     def y_final(self) -> _FloatArray: ...
     @property
     def relative_final(self) -> _FloatArray: ...
+    @property
+    def sol(self) -> DenseTrajectory | None: ...
     @staticmethod
     def _from_state(state: dict[str, Any]) -> Solution: ...
     def __reduce__(self) -> _Reduce[Solution]: ...
+
+@final
+class DenseTrajectory:
+    """The run at any time of its span (simulate's ``dense_output=True``), OdeSolution-like.
+
+    ``sol(t)`` is the state [r1, r2, v1, v2] (m, m/s) in the run's output frame, (12,) for a
+    scalar t (s) and (12, m) for m times; ``relative(t)`` the relative state [R, d, V, d']
+    (inertial); ``separation``, ``extension`` (m), ``pitch``, ``roll`` (rad) a float or an
+    (m,) array. Values at a ``t_eval`` time of the same run are that output's, bit for bit.
+    A time outside ``[t_min, t_max]`` (s) raises InvalidSettingError naming ``t``.
+    """
+
+    def __call__(self, t: ArrayLike) -> _FloatArray: ...
+    def relative(self, t: ArrayLike) -> _FloatArray: ...
+    @overload
+    def separation(self, t: float) -> float: ...
+    @overload
+    def separation(self, t: ArrayLike) -> float | _FloatArray: ...
+    @overload
+    def extension(self, t: float) -> float: ...
+    @overload
+    def extension(self, t: ArrayLike) -> float | _FloatArray: ...
+    @overload
+    def pitch(self, t: float) -> float: ...
+    @overload
+    def pitch(self, t: ArrayLike) -> float | _FloatArray: ...
+    @overload
+    def roll(self, t: float) -> float: ...
+    @overload
+    def roll(self, t: ArrayLike) -> float | _FloatArray: ...
+    @property
+    def t_min(self) -> float: ...
+    @property
+    def t_max(self) -> float: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    @staticmethod
+    def _from_state(state: dict[str, Any]) -> DenseTrajectory: ...
+    def __reduce__(self) -> _Reduce[DenseTrajectory]: ...
 
 def simulate(
     params: Params,
@@ -195,9 +238,15 @@ def simulate(
     first_step: float | None = None,
     max_step: float | None = None,
     max_steps: int | None = None,
-    events: Sequence[str] | None = None,
+    events: str
+    | Event
+    | Callable[[float, _FloatArray], float]
+    | Sequence[str | Event | Callable[[float, _FloatArray], float]]
+    | None = None,
     reference: Equilibrium | None = None,
     order: int | None = None,
+    dense_output: bool = False,
+    progress: bool | Callable[[float, float], object] | None = None,
 ) -> Solution: ...
 def _simulate_chunk(
     params: Sequence[Params],

@@ -643,8 +643,22 @@ pub(crate) fn options_of(
 /// Equilibrium, only with model="deviation". frame: "inertial" or "rotating" (axes turning at omega about Oz, coinciding with
 /// the inertial ones at t = 0): the frame of y0 and of the output y. omega: rate of the
 /// rotating frame, rad/s. first_step, max_step: bounds on the adaptive step, s. max_steps:
-/// most steps before giving up. events: built-in events to watch, ("impact",) by default:
-/// a point reaching the planet's surface ends the integration (status 1).
+/// most steps before giving up. events: the events to watch, ("impact",) by default (a
+/// point reaching the planet's surface ends the integration, status 1): a list of built-in
+/// names ("impact", "slack", "periapsis", "apoapsis"), springsat.events objects
+/// (events.separation(value), .extension(value), .pitch(angle), .roll(angle), ... computed
+/// in Rust from the formulation's own state) and callables g(t, y) -> float as scipy's
+/// solve_ivp takes them (y the (12,) state [r1, r2, v1, v2] in the output frame; attributes
+/// terminal, a bool or an int count, and direction), in any mix; each is located on the
+/// step's interpolant, and t_events[i], y_events[i] hold the occurrences of events[i]. An
+/// exception raised by a callable stops the run and is raised from simulate; a callable
+/// returning no finite real number, or with an invalid terminal or direction, is an error
+/// naming it. dense_output: keep every step's interpolant, as Solution.sol (a
+/// DenseTrajectory: the state and the derived quantities at any time of the run).
+/// progress: True draws a tqdm bar (the "progress" extra), a callable is called as
+/// progress(done, total) with the simulated seconds covered and the span's length (s),
+/// from the calling thread, at most every 0.1 s and once at the end; an exception it raises
+/// stops the run and is raised from simulate.
 ///
 /// Returns a Solution. A failed integration (step limit, step too small, singular
 /// separation) still returns what it computed, with status -1 and a message. Invalid inputs
