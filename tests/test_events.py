@@ -409,3 +409,34 @@ def test_the_last_state_is_exposed_also_without_an_output_point() -> None:
     rest = ss.simulate(P, sol.y_final, (sol.t_final, PERIOD), t_eval=[PERIOD], **tol)
     full = ss.simulate(P, y0, (0.0, PERIOD), t_eval=[PERIOD], **tol)
     assert np.all(np.abs(rest.y[:, 0] - full.y[:, 0]) < BOUND * s)
+
+
+def test_the_readme_study_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    import pathlib
+
+    text = (pathlib.Path(__file__).parent.parent / "README.md").read_text()
+    head = "### Events and dense output\n"
+    block = text.index("```python\n", text.index(head)) + len("```python\n")
+    code = text[block : text.index("```", block)]
+    assert len(code.strip().splitlines()) <= 20
+    exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert "terminal event 2" in out and "slacks, the first at" in out
+
+
+def test_the_chunk_runner_takes_builtin_events_and_refuses_callables() -> None:
+    y0 = ref.circular_state(P, R)[None, :]
+    out = ss._springsat._simulate_chunk(
+        [P], y0, (0.0, 600.0), events=["impact", events.slack(), events.extension(0.0)]
+    )
+    single = ss.simulate(
+        P, y0[0], (0.0, 600.0), events=["impact", events.slack(), events.extension(0.0)]
+    )
+    assert len(single.events) > 10
+    assert [(e[0], e[1]) for e in out["events"][0]] == [(e.name, e.t) for e in single.events]
+
+    def g(t: float, y: np.ndarray) -> float:
+        return 1.0
+
+    with pytest.raises(TypeError, match="callable"):
+        ss._springsat._simulate_chunk([P], y0, (0.0, 10.0), events=[g])

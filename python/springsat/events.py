@@ -95,11 +95,6 @@ class Event:
 
             raise InvalidSettingError(f"{self.kind}: `direction` is nan")
 
-    @property
-    def __name__(self) -> str:
-        """The event's name in results (its kind)."""
-        return self.kind
-
     def _springsat_event(self) -> tuple[str, float | None, bool | int, float]:
         """(kind, value, terminal, direction), as the native simulate reads an event."""
         return (self.kind, self.value, self.terminal, self.direction)
