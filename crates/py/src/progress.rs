@@ -1,6 +1,6 @@
 //! simulate's `progress=`: a tqdm bar or a callable `progress(done, total)` (simulated
 //! seconds covered of the span's length), called with the GIL from the calling thread at
-//! most every [`PROGRESS_INTERVAL`] and once at the end.
+//! most every 0.1 s and once at the end.
 
 use std::time::{Duration, Instant};
 

@@ -650,7 +650,8 @@ pub(crate) fn options_of(
 /// in Rust from the formulation's own state) and callables g(t, y) -> float as scipy's
 /// solve_ivp takes them (y the (12,) state [r1, r2, v1, v2] in the output frame; attributes
 /// terminal, a bool or an int count, and direction), in any mix; each is located on the
-/// step's interpolant, and t_events[i], y_events[i] hold the occurrences of events[i]. An
+/// step's interpolant, and t_events, y_events list each event's occurrences, in the order
+/// of the events given. An
 /// exception raised by a callable stops the run and is raised from simulate; a callable
 /// returning no finite real number, or with an invalid terminal or direction, is an error
 /// naming it. dense_output: keep every step's interpolant, as Solution.sol (a
