@@ -440,3 +440,28 @@ def test_the_chunk_runner_takes_builtin_events_and_refuses_callables() -> None:
 
     with pytest.raises(TypeError, match="callable"):
         ss._springsat._simulate_chunk([P], y0, (0.0, 10.0), events=[g])
+
+
+def test_a_callable_sees_the_state_in_the_output_frame() -> None:
+    eq = ss.radial(P, 7_000_002.0)
+    seen: list[tuple[float, np.ndarray]] = []
+
+    def record(t: float, y: np.ndarray) -> float:
+        seen.append((t, y.copy()))
+        return 1.0
+
+    t_eval = np.linspace(0.0, 100.0, 11)
+    sol = ss.simulate(
+        P,
+        eq.relative_state(),
+        (0.0, 100.0),
+        frame="rotating",
+        omega=eq.omega,
+        t_eval=t_eval,
+        events=[record],
+    )
+    # The first call is at the start, with the state the output gives there (the rotating
+    # frame's, in which the equilibrium stays put: velocities ~0, not ~7.5 km/s).
+    assert seen[0][0] == 0.0
+    np.testing.assert_array_equal(seen[0][1], sol.y[:, 0])
+    assert np.abs(seen[-1][1][6:]).max() < 1e-3
