@@ -90,34 +90,97 @@ impl PyDenseTrajectory {
 
 #[pymethods]
 impl PyDenseTrajectory {
-    /// The state [r1, r2, v1, v2] (m, m/s) in the run's output frame at `t` (s): (12,) for a
-    /// scalar, (12, m) for m times.
+    /// The state at `t`.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float or array_like of shape (m,)
+    ///     Times within [t_min, t_max], s.
+    ///
+    /// Returns
+    /// -------
+    /// ndarray of shape (12,) or (12, m)
+    ///     [r1, r2, v1, v2] (m, m/s) in the run's output frame, one state per column.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidSettingError
+    ///     A time outside the span covered, naming ``t``.
     fn __call__(&self, t: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         self.states(t, |t| self.inner.state(t))
     }
 
-    /// The relative state [R, d, V, d'] (inertial frame, m and m/s) at `t` (s): (12,) for a
-    /// scalar, (12, m) for m times.
+    /// The relative state at `t`.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float or array_like of shape (m,)
+    ///     Times within [t_min, t_max], s.
+    ///
+    /// Returns
+    /// -------
+    /// ndarray of shape (12,) or (12, m)
+    ///     [R, d, V, d'] (m, m/s), inertial frame, at the formulation's precision.
     fn relative(&self, t: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         self.states(t, |t| self.inner.relative(t).map(|r| r.to_flat()))
     }
 
-    /// The separation |d| (m) at `t` (s): a float, or an (m,) array for m times.
+    /// The separation |d| at `t`, m.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float or array_like of shape (m,)
+    ///     Times within [t_min, t_max], s.
+    ///
+    /// Returns
+    /// -------
+    /// float or ndarray of shape (m,)
+    ///     The separation, m.
     fn separation(&self, t: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         self.attitudes(t, |a| a.separation)
     }
 
-    /// The spring's extension |d| - l (m) at `t` (s), at the formulation's precision.
+    /// The spring's extension |d| - l at `t`, m, at the formulation's precision.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float or array_like of shape (m,)
+    ///     Times within [t_min, t_max], s.
+    ///
+    /// Returns
+    /// -------
+    /// float or ndarray of shape (m,)
+    ///     The extension, m.
     fn extension(&self, t: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         self.attitudes(t, |a| a.extension)
     }
 
-    /// The pitch of d in the orbital frame (rad, in (-pi, pi]) at `t` (s).
+    /// The pitch of d in the orbital frame at `t`, rad, in (-pi, pi].
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float or array_like of shape (m,)
+    ///     Times within [t_min, t_max], s.
+    ///
+    /// Returns
+    /// -------
+    /// float or ndarray of shape (m,)
+    ///     The pitch, rad.
     fn pitch(&self, t: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         self.attitudes(t, |a| a.pitch)
     }
 
-    /// The roll of d in the orbital frame (rad, in [-pi/2, pi/2]) at `t` (s).
+    /// The roll of d in the orbital frame at `t`, rad, in [-pi/2, pi/2].
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float or array_like of shape (m,)
+    ///     Times within [t_min, t_max], s.
+    ///
+    /// Returns
+    /// -------
+    /// float or ndarray of shape (m,)
+    ///     The roll, rad.
     fn roll(&self, t: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         self.attitudes(t, |a| a.roll)
     }
