@@ -679,3 +679,45 @@ fn progress_counts_the_simulated_time_and_can_stop_the_run() {
     );
     assert_eq!(last, run.t_final);
 }
+
+#[test]
+fn a_nanometre_oscillation_is_timed_from_the_formulation_s_own_extension() {
+    // Started on the radial motion with the spring oscillating by ~85 nm (separation rate
+    // 1e-8 m/s at ~0.118 rad/s): a tenth of the rounding of absolute positions at 7000 km
+    // (~1e-9 m) would already blur it, but the relative and deviation formulations keep the
+    // extension to hundreds of ulps of |d| (~1e-13 m), so both time each crossing of the
+    // equilibrium's extension to ~1e-13 m over the crossing rate 1e-8 m/s ~ 1e-5 s, and agree
+    // to that (asserted with a tenfold margin; measured 8e-6 s over 23 crossings, where the
+    // inertial formulation, from rounded absolute positions, finds 10 at other times).
+    let p = Params {
+        mu: 0.0,
+        ..params()
+    };
+    let eq = radial(&p, 7_000_002.0).unwrap();
+    let mut s = eq.relative_state();
+    s.separation_velocity.x += 1e-8;
+    let times = |formulation| {
+        let options = SimulationOptions {
+            formulation,
+            method: Method::Dop853,
+            rtol: 1e-12,
+            // 40 nm above the equilibrium's extension: away from the start's exact value.
+            events: vec![SatelliteEvent::extension(eq.extension + 4e-8)],
+            ..SimulationOptions::default()
+        };
+        simulate(&p, &Initial::Relative(s), (0.0, 600.0), &options)
+            .unwrap()
+            .events
+            .iter()
+            .map(|e| e.t)
+            .collect::<Vec<f64>>()
+    };
+    let relative = times(Formulation::Relative);
+    let deviation = times(Formulation::Deviation(eq));
+    // Two crossings per period of ~53 s.
+    assert!(relative.len() >= 20, "{relative:?}");
+    assert_eq!(relative.len(), deviation.len());
+    for (a, b) in relative.iter().zip(&deviation) {
+        assert!((a - b).abs() < 1e-4, "{a} vs {b}");
+    }
+}
