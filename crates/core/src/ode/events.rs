@@ -29,7 +29,10 @@ pub type EventFunction<const N: usize> = dyn Fn(f64, &[f64; N]) -> f64 + Send + 
 /// The sign change is detected between accepted steps and its time located on the step's
 /// dense output to about 1e-14 relative in time (the dense output's own accuracy, close to
 /// the tolerance asked of the integrator, is what bounds the state at the event). A function
-/// that starts at exactly zero does not fire until it has left zero and come back.
+/// that starts at exactly zero does not fire until it has left zero and come back. Two sign
+/// changes within one step (a function grazing zero between the step's ends) cancel and are
+/// not seen, as in scipy; bound the step (`max_step`) below the time such a graze lasts when
+/// it matters.
 pub struct Event<const N: usize> {
     name: String,
     function: Box<EventFunction<N>>,
