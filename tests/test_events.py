@@ -440,6 +440,9 @@ def test_the_chunk_runner_takes_builtin_events_and_refuses_callables() -> None:
 
     with pytest.raises(TypeError, match="callable"):
         ss._springsat._simulate_chunk([P], y0, (0.0, 10.0), events=[g])
+    # A bad built-in is refused once, for every run.
+    with pytest.raises(ss.InvalidSettingError, match="separation must be positive"):
+        ss._springsat._simulate_chunk([P], y0, (0.0, 10.0), events=[events.separation(-1.0)])
 
 
 def test_a_callable_sees_the_state_in_the_output_frame() -> None:

@@ -790,6 +790,9 @@ where
 /// simulation.
 pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOptions) -> Result<()> {
     check_frame("output_frame", options.output_frame)?;
+    for (index, event) in options.events.iter().enumerate() {
+        event.check(index)?;
+    }
     let output = match &options.t_eval {
         Some(times) => Output::Times(times.clone()),
         None => Output::Steps,
