@@ -468,3 +468,21 @@ def test_a_callable_sees_the_state_in_the_output_frame() -> None:
     assert seen[0][0] == 0.0
     np.testing.assert_array_equal(seen[0][1], sol.y[:, 0])
     assert np.abs(seen[-1][1][6:]).max() < 1e-3
+
+
+def test_a_tampered_dense_state_is_an_error_naming_the_rule() -> None:
+    sol = ss.simulate(P, ref.circular_state(P, R), (0.0, 100.0), dense_output=True)
+    assert sol.sol is not None
+    constructor, (state,) = sol.sol.__reduce__()
+    assert constructor(state) == sol.sol
+    for change, needle in [
+        ({"interpolant": "spline"}, "unknown interpolant"),
+        ({"lengths": state["lengths"][:-1]}, "step lengths for"),
+        ({"coefficients": state["coefficients"][:-1]}, "coefficient vectors"),
+        ({"lengths": np.r_[-state["lengths"][0], state["lengths"][1:]]}, "one sign"),
+        ({"starts": state["starts"] * np.nan}, "finite"),
+    ]:
+        with pytest.raises(ss.InvalidSettingError, match=needle):
+            constructor({**state, **change})
+    with pytest.raises(ss.InvalidSettingError, match='lacks the key "cut"'):
+        constructor({k: v for k, v in state.items() if k != "cut"})
