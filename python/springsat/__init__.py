@@ -21,6 +21,7 @@ Example::
 """
 
 from springsat import events
+from springsat._ensemble import Ensemble, simulate_many
 from springsat._maps import StabilityMap, stability_map
 from springsat._springsat import (
     DenseTrajectory,
@@ -58,6 +59,7 @@ from springsat._springsat import (
 
 __all__ = [
     "DenseTrajectory",
+    "Ensemble",
     "Equilibrium",
     "InvalidParameterError",
     "InvalidSettingError",
@@ -86,6 +88,7 @@ __all__ = [
     "radial_roots",
     "radial_threshold",
     "simulate",
+    "simulate_many",
     "stability",
     "stability_map",
     "to_inertial",
