@@ -486,3 +486,14 @@ def test_a_tampered_dense_state_is_an_error_naming_the_rule() -> None:
             constructor({**state, **change})
     with pytest.raises(ss.InvalidSettingError, match='lacks the key "cut"'):
         constructor({k: v for k, v in state.items() if k != "cut"})
+
+
+def test_simulate_many_takes_builtin_event_objects() -> None:
+    y0 = np.stack([ref.circular_state(P, R), ref.circular_state(P, R, sep=2.2)])
+    watched = ["impact", events.slack()]
+    ens = ss.simulate_many(P, y0, (0.0, 600.0), events=watched)
+    assert ens.event_names == ["impact", "slack"]
+    for i in range(2):
+        single = ss.simulate(P, y0[i], (0.0, 600.0), events=watched)
+        assert len(single.t_events[1]) > 5
+        np.testing.assert_array_equal(ens[i].t_events[1], single.t_events[1])

@@ -95,6 +95,10 @@ class Event:
 
             raise InvalidSettingError(f"{self.kind}: `direction` is nan")
 
+    def __str__(self) -> str:
+        """The event's name in results (``SimulationEvent.name``, ``Ensemble.event_names``)."""
+        return self.kind
+
     def _springsat_event(self) -> tuple[str, float | None, bool | int, float]:
         """(kind, value, terminal, direction), as the native simulate reads an event."""
         return (self.kind, self.value, self.terminal, self.direction)
