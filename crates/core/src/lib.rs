@@ -23,9 +23,11 @@
 //!   formulation by default.
 //! - [`error`]: the one error type of the crate.
 
+pub mod dense;
 pub mod ensemble;
 pub mod equilibria;
 pub mod error;
+pub mod events;
 pub mod frames;
 pub mod maps;
 pub mod model;
@@ -44,8 +46,8 @@ pub use error::Error;
 pub use params::Params;
 pub use simulate::{
     BuiltinEvent, DEFAULT_MAX_OUTPUT_POINTS, Formulation, Frame, Initial, Method,
-    OUTPUT_POINT_BYTES, SimulationOptions, Trajectory, TrajectoryEvent, simulate,
-    simulate_with_interrupt,
+    OUTPUT_POINT_BYTES, SatelliteEvent, SimulationOptions, Trajectory, TrajectoryEvent, simulate,
+    simulate_with, simulate_with_interrupt,
 };
 pub use stability::{EQUILIBRIUM_RESIDUAL_LIMIT, Mode, ModeClass, Stability, Verdict, stability};
 pub use state::State;

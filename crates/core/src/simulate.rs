@@ -28,8 +28,12 @@
 //! # Ok::<(), springsat::Error>(())
 //! ```
 
+use std::cell::Cell;
+
+use crate::dense::DenseTrajectory;
 use crate::equilibria::Equilibrium;
 use crate::error::{Error, Result};
+use crate::events::output_state;
 use crate::frames::{inertial_to_rotating, rotating_to_inertial};
 use crate::model::norm3;
 use crate::model::{
@@ -39,8 +43,8 @@ use crate::ode::events::{NoObserver, StepObserver, StepView};
 use crate::ode::settings::{check_max_steps, validate_problem};
 use crate::ode::validate_multistep;
 use crate::ode::{
-    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Failure, Output, Rk4, Solution, Stats,
-    Status, Stormer, Tolerance,
+    AdaptiveOptions, Dop853, Dopri5, Event, Failure, Output, Rk4, Solution, Stats, Status, Stormer,
+    Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -130,38 +134,7 @@ pub enum Method {
     },
 }
 
-/// Events the model offers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BuiltinEvent {
-    /// Either point reaches the planet's surface (terminal): `min(|r1|, |r2|) - R` falls
-    /// through zero (watched as `min(|r1|^2, |r2|^2) - R^2`, which crosses zero at the same
-    /// time; the relative and inertial models spare two square roots per step with it).
-    Impact,
-}
-
-impl BuiltinEvent {
-    /// The event's name, as in messages and in Python.
-    pub fn name(self) -> &'static str {
-        match self {
-            BuiltinEvent::Impact => "impact",
-        }
-    }
-
-    fn event<M: Model + Copy + Send + Sync + 'static>(self, model: M) -> Event<12> {
-        match self {
-            BuiltinEvent::Impact => {
-                let radius = model.params().planet_radius;
-                let surface = radius * radius;
-                // The squares cross zero where the radii do, in the same direction.
-                Event::new(self.name(), move |t, y: &FlatState| {
-                    model.lowest_radius_squared(t, y) - surface
-                })
-                .direction(Direction::Falling)
-                .terminal()
-            }
-        }
-    }
-}
+pub use crate::events::{BuiltinEvent, SatelliteEvent};
 
 /// How a simulation runs and what it returns.
 #[derive(Debug, Clone, PartialEq)]
@@ -193,8 +166,13 @@ pub struct SimulationOptions {
     /// Rate of the frame of [`Formulation::Rotating`] (rad/s); `None` takes the rate of the
     /// output frame if it rotates, else that of the initial state's frame.
     pub rotating_omega: Option<f64>,
-    /// Events to watch.
-    pub events: Vec<BuiltinEvent>,
+    /// Events to watch ([`SatelliteEvent`]: built-in or the caller's own functions of the
+    /// state), each with its direction and the occurrence that stops the run.
+    pub events: Vec<SatelliteEvent>,
+    /// Whether the trajectory keeps every step's interpolant ([`Trajectory::dense`]), to
+    /// evaluate the state anywhere in the span covered. Costs memory (a few dozen numbers
+    /// per step and component) and, for Dop853, three evaluations of the system per step.
+    pub dense: bool,
     /// The most output points a simulation may return ([`DEFAULT_MAX_OUTPUT_POINTS`] by
     /// default; each takes [`OUTPUT_POINT_BYTES`] bytes in a [`Trajectory`]). The output's
     /// size is estimated before integrating, `t_eval`'s length or, with output at every
@@ -216,8 +194,8 @@ pub const OUTPUT_POINT_BYTES: usize = std::mem::size_of::<f64>()
 
 impl Default for SimulationOptions {
     /// The relative formulation with Dopri5 at `rtol = 1e-9`, default `atol`, a million
-    /// steps, output at every step in the inertial frame, the impact event, and at most
-    /// [`DEFAULT_MAX_OUTPUT_POINTS`] output points.
+    /// steps, output at every step in the inertial frame, the impact event, no dense output,
+    /// and at most [`DEFAULT_MAX_OUTPUT_POINTS`] output points.
     fn default() -> Self {
         Self {
             formulation: Formulation::Relative,
@@ -230,7 +208,8 @@ impl Default for SimulationOptions {
             t_eval: None,
             output_frame: Frame::Inertial,
             rotating_omega: None,
-            events: vec![BuiltinEvent::Impact],
+            events: vec![SatelliteEvent::impact()],
+            dense: false,
             max_output_points: DEFAULT_MAX_OUTPUT_POINTS,
         }
     }
@@ -239,6 +218,8 @@ impl Default for SimulationOptions {
 /// An event that occurred during a simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrajectoryEvent {
+    /// The event's place in [`SimulationOptions::events`].
+    pub index: usize,
     /// The event's name.
     pub name: String,
     /// Its time, s.
@@ -280,6 +261,8 @@ pub struct Trajectory {
     /// Centre of mass and separation (inertial frame) at [`Trajectory::t_final`], at the
     /// precision of the formulation integrated.
     pub relative_final: RelativeState,
+    /// The trajectory at any time of the span covered, with [`SimulationOptions::dense`].
+    pub dense: Option<DenseTrajectory>,
 }
 
 impl Trajectory {
@@ -358,6 +341,60 @@ pub fn simulate_with_interrupt(
         interrupt,
         None,
     )
+}
+
+/// [`simulate_with_interrupt`], telling `progress` how far the run has come: it is called as
+/// `progress(done, total)` with `done` the simulated time covered so far and `total` the
+/// span's length (s, both positive), every few dozen steps (when `interrupt` is asked) and
+/// once at the end with the time covered by the last state; returning `false` stops the run
+/// as an interrupt does ([`crate::ode::Failure::Interrupted`]).
+pub fn simulate_with(
+    params: &Params,
+    initial: &Initial,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    interrupt: &mut dyn FnMut() -> bool,
+    progress: &mut dyn FnMut(f64, f64) -> bool,
+) -> Result<Trajectory> {
+    let reached = Cell::new(t_span.0);
+    let total = (t_span.1 - t_span.0).abs();
+    let mut tracker = Tracker { t: &reached };
+    let mut stop = || {
+        if interrupt() {
+            return true;
+        }
+        !progress((reached.get() - t_span.0).abs(), total)
+    };
+    let trajectory = simulate_observed(
+        params,
+        initial,
+        t_span,
+        options,
+        options.formulation,
+        &mut stop,
+        Some(&mut tracker),
+    )?;
+    progress((trajectory.t_final - t_span.0).abs(), total);
+    Ok(trajectory)
+}
+
+/// The observer that keeps the time of the last accepted step, for the progress.
+struct Tracker<'c> {
+    t: &'c Cell<f64>,
+}
+
+impl RunObserver for Tracker<'_> {
+    fn needs_interpolant(&self) -> bool {
+        false
+    }
+
+    fn start(&mut self, t: f64, _: &RelativeState, _: f64) {
+        self.t.set(t);
+    }
+
+    fn step(&mut self, step: &SatelliteStep<'_>) {
+        self.t.set(step.t_new);
+    }
 }
 
 /// The satellite along one accepted step of a simulation, as a [`RunObserver`] sees it.
@@ -444,6 +481,9 @@ pub(crate) fn simulate_observed(
     // The span first, since the start time enters the frame conversions.
     validate_problem(t_span, &[0.0; 12], &output)?;
     check_method(params, options.method, formulation)?;
+    for (index, event) in options.events.iter().enumerate() {
+        event.check(index)?;
+    }
     check_output_size(options)?;
     let t0 = t_span.0;
     let start = StartState::new(params, initial, t0)?;
@@ -453,6 +493,7 @@ pub(crate) fn simulate_observed(
             let y0 = start.relative.to_flat();
             run(
                 model,
+                (formulation, 0.0),
                 y0,
                 t_span,
                 &output,
@@ -467,6 +508,7 @@ pub(crate) fn simulate_observed(
             let y0 = start.inertial.to_flat();
             run(
                 model,
+                (formulation, 0.0),
                 y0,
                 t_span,
                 &output,
@@ -489,6 +531,7 @@ pub(crate) fn simulate_observed(
             };
             run(
                 model,
+                (formulation, omega),
                 y0,
                 t_span,
                 &output,
@@ -504,6 +547,7 @@ pub(crate) fn simulate_observed(
             let y0 = model.state_from_relative(t0, &start.relative);
             run(
                 model,
+                (formulation, 0.0),
                 y0,
                 t_span,
                 &output,
@@ -798,6 +842,7 @@ fn check_method(params: &Params, method: Method, formulation: Formulation) -> Re
 #[allow(clippy::too_many_arguments)] // the pieces of one simulation, passed on once
 fn run<M, F>(
     model: M,
+    (formulation, rotating_omega): (Formulation, f64),
     y0: FlatState,
     t_span: (f64, f64),
     output: &Output,
@@ -810,7 +855,11 @@ where
     M: Model + Copy + Send + Sync + 'static,
     F: Fn(f64, &FlatState) -> RelativeState,
 {
-    let events: Vec<Event<12>> = options.events.iter().map(|e| e.event(model)).collect();
+    let events: Vec<Event<12>> = options
+        .events
+        .iter()
+        .map(|e| e.ode_event(model, options.output_frame))
+        .collect();
     let solution = match observer {
         None => solve(
             &model,
@@ -842,7 +891,17 @@ where
             )?
         }
     };
-    trajectory(&model, solution, options.output_frame, &relative_of)
+    let (mut trajectory, dense) = trajectory(&model, solution, options.output_frame, &relative_of)?;
+    if let Some(dense) = dense {
+        trajectory.dense = Some(DenseTrajectory::new(
+            *model.params(),
+            formulation,
+            rotating_omega,
+            options.output_frame,
+            dense,
+        ));
+    }
+    Ok(trajectory)
 }
 
 /// Integrates `model` with the method of `options`, showing its steps to `observer`.
@@ -877,7 +936,7 @@ where
                 first_step: options.first_step,
                 max_step: options.max_step,
                 max_steps: options.max_steps,
-                dense: false,
+                dense: options.dense,
                 controller: None,
             };
             if options.method == Method::Dopri5 {
@@ -893,7 +952,7 @@ where
             Rk4 {
                 dt,
                 max_steps: options.max_steps,
-                dense: false,
+                dense: options.dense,
             }
             .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
         }
@@ -903,7 +962,7 @@ where
                 dt,
                 order,
                 max_steps: options.max_steps,
-                dense: false,
+                dense: options.dense,
             }
             .solve_observed(model, t_span, y0, output, events, interrupt, observer)?
         }
@@ -916,6 +975,9 @@ where
 /// simulation.
 pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOptions) -> Result<()> {
     check_frame("output_frame", options.output_frame)?;
+    for (index, event) in options.events.iter().enumerate() {
+        event.check(index)?;
+    }
     let output = match &options.t_eval {
         Some(times) => Output::Times(times.clone()),
         None => Output::Steps,
@@ -1054,20 +1116,15 @@ fn all_finite(values: &[f64]) -> bool {
 /// frame's in the solution's own buffer after the relative states and extensions are taken
 /// from them, so that no second copy of the states is ever held (peak memory is the
 /// returned trajectory's, [`OUTPUT_POINT_BYTES`] per point). The derived quantities'
-/// buffers are reserved fallibly: an allocation failure is an error, not an abort.
+/// buffers are reserved fallibly: an allocation failure is an error, not an abort. Returns
+/// the dense solution too, if the run kept one (cut where the trajectory is).
 fn trajectory<M: Model>(
     model: &M,
     solution: Solution<12>,
     frame: Frame,
     relative_of: &dyn Fn(f64, &FlatState) -> RelativeState,
-) -> Result<Trajectory> {
-    let in_frame = |t: f64, y: &FlatState| {
-        let inertial = model.to_inertial(t, y);
-        match frame {
-            Frame::Inertial => inertial.to_flat(),
-            Frame::Rotating { omega } => inertial_to_rotating(&inertial, omega, t).to_flat(),
-        }
-    };
+) -> Result<(Trajectory, Option<crate::ode::DenseSolution<12>>)> {
+    let in_frame = |t: f64, y: &FlatState| output_state(model, frame, t, y);
     let Solution {
         mut t,
         mut y,
@@ -1076,7 +1133,7 @@ fn trajectory<M: Model>(
         events: hits,
         t_final,
         y_final,
-        ..
+        mut dense,
     } = solution;
     // Output at every step grows by doubling: give back the slack first.
     t.shrink_to_fit();
@@ -1132,6 +1189,7 @@ fn trajectory<M: Model>(
         .iter()
         .filter(|hit| before_cut(hit.t))
         .map(|hit| TrajectoryEvent {
+            index: hit.index,
             name: hit.name.clone(),
             t: hit.t,
             y: in_frame(hit.t, &hit.y),
@@ -1157,8 +1215,11 @@ fn trajectory<M: Model>(
         };
         let i = t.len() - 1;
         (t_final, y_final, relative_final) = (last, y[i], relative[i]);
+        if let Some(dense) = &mut dense {
+            dense.end_at(t_final);
+        }
     }
-    Ok(Trajectory {
+    let trajectory = Trajectory {
         t,
         y,
         relative,
@@ -1169,5 +1230,7 @@ fn trajectory<M: Model>(
         status,
         stats,
         events,
-    })
+        dense: None,
+    };
+    Ok((trajectory, dense))
 }
