@@ -168,7 +168,7 @@ fn ten_orbits(c: &mut Criterion) {
             for rtol in [1e-8, 1e-10, 1e-12] {
                 let options = SimulationOptions {
                     method,
-                    rtol,
+                    rtol: Some(rtol),
                     t_eval: Some(vec![problem.span]),
                     formulation: Formulation::Relative,
                     ..SimulationOptions::default()

@@ -77,8 +77,11 @@ pub struct Equilibrium {
     /// Orbital rate `w` about `Oz`, rad/s: the rate of the frame in which this is an
     /// equilibrium.
     pub omega: f64,
-    /// Positions of both points in the rotating frame (m) with zero velocities. The absolute
-    /// positions round the separation to about `1e-16 |r|`; see [`Equilibrium::separation_vector`].
+    /// Positions of both points in the rotating frame (m) with zero velocities: the state in
+    /// the frame turning at [`Equilibrium::omega`], not an inertial start (for that, see
+    /// [`Equilibrium::inertial_state`] or, keeping the separation's digits,
+    /// [`Equilibrium::relative_state`]). The absolute positions round the separation to
+    /// about `1e-16 |r|`; see [`Equilibrium::separation_vector`].
     pub state: State,
     /// Centre of mass `(m1 r1 + m2 r2)/(m1 + m2)` in the rotating frame, m.
     pub com: Vector3<f64>,
@@ -156,6 +159,21 @@ impl Equilibrium {
             separation: self.separation_vector,
             com_velocity: w.cross(&self.com),
             separation_velocity: w.cross(&self.separation_vector),
+        }
+    }
+
+    /// The stationary motion as an inertial state at `t = 0`, when the frames coincide: the
+    /// positions of [`Equilibrium::state`] (m) with the velocities `v_i = w x r_i` (m/s),
+    /// `w = omega z^`: the state to start an absolute (inertial-frame) simulation on it. The
+    /// absolute positions round the separation to about `1e-16 |r|`;
+    /// [`Equilibrium::relative_state`] keeps its digits.
+    pub fn inertial_state(&self) -> State {
+        let w = Vector3::new(0.0, 0.0, self.omega);
+        State {
+            r1: self.state.r1,
+            r2: self.state.r2,
+            v1: w.cross(&self.state.r1),
+            v2: w.cross(&self.state.r2),
         }
     }
 

@@ -43,8 +43,8 @@ pub use equilibria::{
 pub use error::Error;
 pub use params::Params;
 pub use simulate::{
-    BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
-    TrajectoryEvent, simulate, simulate_with_interrupt,
+    AbsoluteTolerance, BuiltinEvent, DEFAULT_RTOL, Formulation, Frame, Initial, Method,
+    SimulationOptions, Trajectory, TrajectoryEvent, simulate, simulate_with_interrupt,
 };
 pub use stability::{Mode, ModeClass, Stability, Verdict, stability};
 pub use state::State;

@@ -18,7 +18,7 @@
 //! let mut start = eq.relative_state();             // the separation's digits, exactly
 //! start.separation_velocity.z += 1e-4;             // a small roll, in the separation itself
 //! let period = 2.0 * std::f64::consts::PI / eq.omega;
-//! let options = SimulationOptions { method: Method::Dop853, rtol: 1e-11, ..Default::default() };
+//! let options = SimulationOptions { method: Method::Dop853, rtol: Some(1e-11), ..Default::default() };
 //! let run = simulate(&p, &Initial::Relative(start), (0.0, 3.0 * period), &options)?;
 //! println!("{} after {} steps", run.status, run.stats.accepted_steps);
 //! for a in run.attitudes(&p).iter().step_by(100) {  // separation, extension, pitch, roll, rates
@@ -162,6 +162,67 @@ impl BuiltinEvent {
     }
 }
 
+/// The relative tolerance of the adaptive methods when none is given (dimensionless).
+pub const DEFAULT_RTOL: f64 = 1e-9;
+
+/// The absolute tolerances of the adaptive methods, in the units of the formulation's state
+/// (m for positions, m/s for velocities), by the blocks of three components named by
+/// [`Formulation::state_blocks`]. What is not given keeps its default (see
+/// [`SimulationOptions::atol`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum AbsoluteTolerance {
+    /// One value for the blocks at the orbit's scale, the habit of `solve_ivp`'s scalar
+    /// `atol` made safe: the centre of mass and its velocity (`com`, `com_velocity`) in the
+    /// relative and deviation formulations, where the separation's blocks keep their
+    /// defaults (a metre-sized separation would lose its digits to an orbit-sized
+    /// tolerance), and every block (`r1`, `r2`, `v1`, `v2`) in the inertial and rotating
+    /// ones, whose blocks are all at the orbit's scale.
+    Scalar(f64),
+    /// One value per block, in the order of [`Formulation::state_blocks`]; `None` keeps
+    /// that block's default.
+    Blocks([Option<f64>; 4]),
+    /// One value per component of the formulation's state, replacing every default.
+    Components([f64; 12]),
+}
+
+impl AbsoluteTolerance {
+    /// The tolerance of each component: these values over `defaults` (the formulation's
+    /// default tolerances), blocks in the layout of `formulation`.
+    pub fn over(&self, defaults: [f64; 12], formulation: &Formulation) -> [f64; 12] {
+        let blocks = match *self {
+            AbsoluteTolerance::Components(values) => return values,
+            AbsoluteTolerance::Blocks(blocks) => blocks,
+            AbsoluteTolerance::Scalar(value) => match formulation {
+                Formulation::Relative | Formulation::Deviation(_) => {
+                    [Some(value), None, Some(value), None]
+                }
+                Formulation::Inertial | Formulation::Rotating => [Some(value); 4],
+            },
+        };
+        std::array::from_fn(|i| blocks[i / 3].unwrap_or(defaults[i]))
+    }
+}
+
+impl Formulation {
+    /// The names of the four blocks of three components of the formulation's state, in its
+    /// order: `com`, `separation_vector`, `com_velocity`, `separation_velocity` (centre of
+    /// mass and separation, inertial frame; their deviations from the reference for
+    /// [`Formulation::Deviation`]), or `r1`, `r2`, `v1`, `v2` (both points, in the
+    /// formulation's frame).
+    pub fn state_blocks(&self) -> [&'static str; 4] {
+        match self {
+            Formulation::Relative | Formulation::Deviation(_) => [
+                "com",
+                "separation_vector",
+                "com_velocity",
+                "separation_velocity",
+            ],
+            Formulation::Inertial | Formulation::Rotating => ["r1", "r2", "v1", "v2"],
+        }
+    }
+}
+
 /// How a simulation runs and what it returns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationOptions {
@@ -169,18 +230,23 @@ pub struct SimulationOptions {
     pub formulation: Formulation,
     /// The integration method.
     pub method: Method,
-    /// Relative tolerance of the adaptive methods (dimensionless); ignored by `Rk4`.
-    pub rtol: f64,
-    /// Absolute tolerance of the adaptive method in the units of the formulation's state
-    /// (`[R, d, V, d']` for [`Formulation::Relative`], their deviations for
-    /// [`Formulation::Deviation`], `[r1, r2, v1, v2]` otherwise); `None` takes `rtol` times the
-    /// model's state scales at the start (for the relative model: the orbit for `R, V`, the
-    /// satellite's size for `d, d'`), and for the deviation formulation a 64th of an ulp of
-    /// the reference's orbit and separation. Ignored by `Rk4`.
-    pub atol: Option<Tolerance<12>>,
-    /// First step of the adaptive method, s; `None` chooses it.
+    /// Relative tolerance of the adaptive methods (dimensionless); `None` is
+    /// [`DEFAULT_RTOL`]. An error with `Rk4` and `Stormer`, which have no error control.
+    pub rtol: Option<f64>,
+    /// Absolute tolerances of the adaptive methods in the units of the formulation's state
+    /// (blocks named by [`Formulation::state_blocks`]). The default of each block is `rtol`
+    /// times the model's state scale at the start (for the relative model: the orbit for
+    /// `com`, its speed for `com_velocity`, the satellite's size for the separation's
+    /// blocks; the orbit and its speed for `r1, r2, v1, v2`), and for the deviation
+    /// formulation a 64th of an ulp of the reference's orbit and separation
+    /// ([`Deviation::tolerances`]); [`AbsoluteTolerance`] replaces some or all of them. An
+    /// error with `Rk4` and `Stormer`.
+    pub atol: Option<AbsoluteTolerance>,
+    /// First step of the adaptive method, s; `None` chooses it. An error with `Rk4` and
+    /// `Stormer`.
     pub first_step: Option<f64>,
-    /// Longest step of the adaptive method, s; `None` is no limit.
+    /// Longest step of the adaptive method, s; `None` is no limit. An error with `Rk4` and
+    /// `Stormer`.
     pub max_step: Option<f64>,
     /// The most steps before the simulation stops with a failure.
     pub max_steps: usize,
@@ -197,13 +263,13 @@ pub struct SimulationOptions {
 }
 
 impl Default for SimulationOptions {
-    /// The relative formulation with Dopri5 at `rtol = 1e-9`, default `atol`, a million
-    /// steps, output at every step in the inertial frame, and the impact event.
+    /// The relative formulation with Dopri5 at the default tolerances, a million steps,
+    /// output at every step in the inertial frame, and the impact event.
     fn default() -> Self {
         Self {
             formulation: Formulation::Relative,
             method: Method::Dopri5,
-            rtol: 1e-9,
+            rtol: None,
             atol: None,
             first_step: None,
             max_step: None,
@@ -411,6 +477,7 @@ pub(crate) fn simulate_observed(
                 t_span,
                 &output,
                 options,
+                &formulation,
                 interrupt,
                 observer.take(),
                 |_, y| RelativeState::from_flat(y),
@@ -425,6 +492,7 @@ pub(crate) fn simulate_observed(
                 t_span,
                 &output,
                 options,
+                &formulation,
                 interrupt,
                 observer.take(),
                 move |t, y| model.relative_state(t, y),
@@ -447,6 +515,7 @@ pub(crate) fn simulate_observed(
                 t_span,
                 &output,
                 options,
+                &formulation,
                 interrupt,
                 observer.take(),
                 move |t, y| model.relative_state(t, y),
@@ -462,6 +531,7 @@ pub(crate) fn simulate_observed(
                 t_span,
                 &output,
                 options,
+                &formulation,
                 interrupt,
                 observer.take(),
                 move |t, y| model.relative_state(t, y),
@@ -622,6 +692,7 @@ fn run<M, F>(
     t_span: (f64, f64),
     output: &Output,
     options: &SimulationOptions,
+    formulation: &Formulation,
     interrupt: &mut dyn FnMut() -> bool,
     observer: Option<&mut dyn RunObserver>,
     relative_of: F,
@@ -638,6 +709,7 @@ where
             t_span,
             output,
             options,
+            formulation,
             &events,
             interrupt,
             &mut NoObserver,
@@ -656,6 +728,7 @@ where
                 t_span,
                 output,
                 options,
+                formulation,
                 &events,
                 interrupt,
                 &mut mapped,
@@ -678,6 +751,7 @@ fn solve<M, O>(
     t_span: (f64, f64),
     output: &Output,
     options: &SimulationOptions,
+    formulation: &Formulation,
     events: &[Event<12>],
     interrupt: &mut dyn FnMut() -> bool,
     observer: &mut O,
@@ -688,11 +762,16 @@ where
 {
     Ok(match options.method {
         Method::Dopri5 | Method::Dop853 => {
-            let atol = options
-                .atol
-                .unwrap_or_else(|| model.default_atol(options.rtol, &y0));
+            let rtol = options.rtol.unwrap_or(DEFAULT_RTOL);
+            let defaults = model.default_atol(rtol, &y0);
+            let atol = match options.atol {
+                None => defaults,
+                Some(given) => {
+                    Tolerance::PerComponent(given.over(defaults.components(), formulation))
+                }
+            };
             let adaptive = AdaptiveOptions {
-                rtol: Tolerance::Scalar(options.rtol),
+                rtol: Tolerance::Scalar(rtol),
                 atol,
                 first_step: options.first_step,
                 max_step: options.max_step,
@@ -743,9 +822,13 @@ pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOpti
     validate_problem(t_span, &[0.0; 12], &output)?;
     match options.method {
         Method::Dopri5 | Method::Dop853 => {
+            // The defaults are not negative: the given values are what is checked.
+            let atol = options
+                .atol
+                .map_or([0.0; 12], |a| a.over([0.0; 12], &options.formulation));
             AdaptiveOptions {
-                rtol: Tolerance::Scalar(options.rtol),
-                atol: options.atol.unwrap_or(Tolerance::Scalar(0.0)),
+                rtol: Tolerance::Scalar(options.rtol.unwrap_or(DEFAULT_RTOL)),
+                atol: Tolerance::PerComponent(atol),
                 first_step: options.first_step,
                 max_step: options.max_step,
                 max_steps: options.max_steps,
@@ -775,14 +858,16 @@ pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOpti
 /// The adaptive methods' settings are errors with a fixed-step method, not silently ignored.
 fn check_fixed_step(options: &SimulationOptions) -> Result<()> {
     for (name, set) in [
-        ("first_step", options.first_step),
-        ("max_step", options.max_step),
+        ("rtol", options.rtol.is_some()),
+        ("atol", options.atol.is_some()),
+        ("first_step", options.first_step.is_some()),
+        ("max_step", options.max_step.is_some()),
     ] {
-        if set.is_some() {
+        if set {
             return Err(Error::InvalidSetting {
                 name,
                 rule: "applies to the adaptive methods only; Rk4 and Stormer take the fixed \
-                       step dt"
+                       step dt and have no error control"
                     .into(),
             });
         }

@@ -144,9 +144,10 @@ fn every_run_is_its_serial_simulation_bit_for_bit_whatever_the_threads() {
         (Method::Dop853, None),
         (Method::Rk4 { dt: 3.0 }, Some(vec![0.0, 1.5, 300.0, 599.0])),
     ] {
+        let adaptive = !matches!(method, Method::Rk4 { .. });
         let options = SimulationOptions {
             method,
-            rtol: 1e-10,
+            rtol: adaptive.then_some(1e-10),
             t_eval,
             ..SimulationOptions::default()
         };
@@ -285,7 +286,7 @@ fn shared_settings_that_break_a_rule_are_errors() {
         "{error}"
     );
     let loose = SimulationOptions {
-        rtol: 0.0,
+        rtol: Some(0.0),
         ..SimulationOptions::default()
     };
     let error = simulate_many(
@@ -419,7 +420,7 @@ fn assert_extremes_match_a_dense_sample(
     let sample = sampled(options);
     let reference = sampled(&SimulationOptions {
         method: Method::Dop853,
-        rtol: 1e-13,
+        rtol: Some(1e-13),
         ..SimulationOptions::default()
     });
     let steps = simulate(
@@ -552,7 +553,7 @@ fn extremes_match_a_dense_sample_of_the_run() {
     assert!(assert_extremes_match_a_dense_sample(&run, span, &rk4));
     let dop853 = SimulationOptions {
         method: Method::Dop853,
-        rtol: 1e-10,
+        rtol: Some(1e-10),
         ..SimulationOptions::default()
     };
     assert!(assert_extremes_match_a_dense_sample(&run, span, &dop853));

@@ -36,7 +36,7 @@ fn separation_drift(params: &Params, formulation: Formulation, orbits: f64) -> (
     let options = SimulationOptions {
         formulation,
         method: Method::Dop853,
-        rtol: 1e-13,
+        rtol: Some(1e-13),
         t_eval: Some(times),
         max_steps: 50_000_000,
         ..SimulationOptions::default()
@@ -172,7 +172,7 @@ fn measured_libration(params: &Params) -> (f64, f64) {
     let run = |initial: RelativeState, pick: fn(&springsat::model::Attitude) -> f64| {
         let options = SimulationOptions {
             method: Method::Dop853,
-            rtol: 1e-12,
+            rtol: Some(1e-12),
             t_eval: Some(times.clone()),
             max_steps: 50_000_000,
             ..SimulationOptions::default()

@@ -6,10 +6,10 @@ use std::f64::consts::PI;
 use nalgebra::Vector3;
 use springsat::frames::inertial_to_rotating;
 use springsat::model::RelativeState;
-use springsat::ode::{Failure, Status, Tolerance};
+use springsat::ode::{Failure, Status};
 use springsat::{
-    BuiltinEvent, Error, Formulation, Frame, Initial, Method, Params, SimulationOptions, State,
-    simulate, simulate_with_interrupt,
+    AbsoluteTolerance, BuiltinEvent, Error, Formulation, Frame, Initial, Method, Params,
+    SimulationOptions, State, simulate, simulate_with_interrupt,
 };
 
 /// A satellite near a circular orbit at 7000 km, stretched, tilted and tumbling a little.
@@ -40,7 +40,7 @@ fn orbital_rate(p: &Params) -> f64 {
 fn options(formulation: Formulation) -> SimulationOptions {
     SimulationOptions {
         formulation,
-        rtol: 1e-12,
+        rtol: Some(1e-12),
         ..SimulationOptions::default()
     }
 }
@@ -186,7 +186,7 @@ fn on_a_stationary_motion_the_deviation_formulation_stays_to_a_few_ulps() {
     let o = SimulationOptions {
         formulation: Formulation::Deviation(eq),
         method: Method::Dop853,
-        rtol: 1e-13,
+        rtol: Some(1e-13),
         max_steps: 10_000_000,
         t_eval: Some(times),
         ..SimulationOptions::default()
@@ -537,7 +537,7 @@ fn every_invalid_input_is_named() {
                 inertial(good),
                 (0.0, 1.0),
                 SimulationOptions {
-                    rtol: 0.0,
+                    rtol: Some(0.0),
                     ..default.clone()
                 },
             ),
@@ -549,7 +549,7 @@ fn every_invalid_input_is_named() {
                 inertial(good),
                 (0.0, 1.0),
                 SimulationOptions {
-                    atol: Some(Tolerance::Scalar(-1.0)),
+                    atol: Some(AbsoluteTolerance::Scalar(-1.0)),
                     ..default.clone()
                 },
             ),
@@ -691,7 +691,7 @@ fn a_fast_tumble_is_not_a_collapse() {
     };
     for rtol in [1e-3, 1e-6] {
         let o = SimulationOptions {
-            rtol,
+            rtol: Some(rtol),
             ..SimulationOptions::default()
         };
         let run = simulate(&p, &Initial::Relative(start), (0.0, 100.0), &o).unwrap();
@@ -717,7 +717,7 @@ fn stormer_integrates_the_frictionless_motion_and_refuses_friction() {
         let o = SimulationOptions {
             formulation,
             method,
-            rtol: 1e-13,
+            rtol: Some(1e-13),
             max_steps: 10_000_000,
             t_eval: Some(vec![0.0, period]),
             ..SimulationOptions::default()

@@ -56,7 +56,7 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 #[pyfunction]
 #[pyo3(name = "_simulate_chunk", signature = (
     params, y0, t_span, *, t_eval = None, extremes = false, workers = None, progress = None,
-    reference = None, method = "dopri5", rtol = 1e-9, atol = None, dt = None,
+    reference = None, method = "dopri5", rtol = None, atol = None, dt = None,
     model = "relative", frame = "inertial", omega = None, first_step = None, max_step = None,
     max_steps = None, events = None, order = None
 ))]
@@ -72,7 +72,7 @@ pub fn simulate_chunk(
     progress: Option<Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     method: &str,
-    rtol: f64,
+    rtol: Option<f64>,
     atol: Option<&Bound<'_, PyAny>>,
     dt: Option<f64>,
     model: &str,

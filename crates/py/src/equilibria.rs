@@ -26,7 +26,9 @@ fn kind_name(kind: EquilibriumKind) -> &'static str {
 /// velocities); com and separation_vector, (3,) rotating-frame centre of mass and
 /// d = r1 - r2 (m, d at full precision); separation |d| and extension |d| - l (m, full
 /// precision); r1, r2, the points' distances from the planet's centre (m).
-/// ``relative_state()`` gives the inertial RelativeState at t = 0 to start simulate from.
+/// ``relative_state()`` gives the inertial RelativeState at t = 0 to start simulate from
+/// (or pass the Equilibrium itself as y0); ``inertial_state()`` the inertial (12,) state
+/// with its velocities, for an absolute start.
 #[pyclass(frozen, module = "springsat", name = "Equilibrium")]
 #[derive(Clone)]
 pub struct PyEquilibrium {
@@ -48,7 +50,8 @@ impl PyEquilibrium {
         self.inner.omega
     }
 
-    /// [r1, r2, v1, v2] in the rotating frame (m, m/s; velocities zero), shape (12,).
+    /// [r1, r2, v1, v2] in the rotating frame turning at omega (m, m/s; velocities zero),
+    /// shape (12,): not an inertial start (see inertial_state() and relative_state()).
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         arrays::vector(py, self.inner.state.to_flat().to_vec())
@@ -96,6 +99,15 @@ impl PyEquilibrium {
         PyRelativeState {
             inner: self.inner.relative_state(),
         }
+    }
+
+    /// The stationary motion as an inertial state at t = 0, when the frames coincide:
+    /// [r1, r2, v1, v2] with the positions of `state` (m) and the velocities v_i = w x r_i
+    /// (m/s), w = omega z, shape (12,): the state to pass as y0 for an absolute start (the
+    /// absolute positions round the separation to about 1e-16 |r|; relative_state() keeps
+    /// its digits).
+    fn inertial_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arrays::vector(py, self.inner.inertial_state().to_flat().to_vec())
     }
 
     fn __repr__(&self) -> String {

@@ -6,13 +6,12 @@ use std::time::{Duration, Instant};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyInt, PyList, PyString};
+use pyo3::types::{PyDict, PyInt, PyList, PyString};
 
 use springsat::State;
-use springsat::ode::Tolerance;
 use springsat::state::DIM;
 use springsat::{
-    BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
+    AbsoluteTolerance, BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
     simulate_with_interrupt,
 };
 
@@ -112,7 +111,37 @@ impl PySolution {
 /// benchmark problem's separation errors of 1e-7 to 1e-9 m need.
 const DEFAULT_STORMER_ORDER: i64 = 10;
 
+/// The accepted method names, lower case (they are matched without regard to case), each
+/// with its native name: scipy's spellings beside springsat's.
+const METHOD_NAMES: [(&str, &str); 5] = [
+    ("dopri5", "dopri5"),
+    ("rk45", "dopri5"),
+    ("dop853", "dop853"),
+    ("rk4", "rk4"),
+    ("stormer", "stormer"),
+];
+
+/// The native name of `method`, spelt as springsat ("dopri5") or as scipy ("RK45"), in
+/// any case.
+fn method_name(method: &str) -> PyResult<&'static str> {
+    let lower = method.to_lowercase();
+    METHOD_NAMES
+        .iter()
+        .find(|(name, _)| *name == lower)
+        .map(|(_, native)| *native)
+        .ok_or_else(|| {
+            invalid_setting(
+                "method",
+                format!(
+                    "{method:?} is not a method; the methods are \"RK45\" (= \"dopri5\"), \
+                     \"DOP853\" (= \"dop853\"), \"RK4\" (= \"rk4\") and \"stormer\", in any case"
+                ),
+            )
+        })
+}
+
 fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Method> {
+    let method = method_name(method)?;
     if order.is_some() && method != "stormer" {
         return Err(invalid_setting(
             "order",
@@ -139,19 +168,15 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
             "dt",
             format!("method \"{method}\" takes a fixed step: give dt, s"),
         )),
-        ("dopri5" | "dop853", Some(dt)) => Err(invalid_setting(
+        (_, Some(dt)) => Err(invalid_setting(
             "dt",
             format!(
                 "{dt} s given, but dt is the fixed step of methods \"rk4\" and \"stormer\"; \
                  method \"{method}\" chooses its steps (use max_step to bound them)"
             ),
         )),
-        ("dopri5", None) => Ok(Method::Dopri5),
         ("dop853", None) => Ok(Method::Dop853),
-        (other, _) => Err(invalid_setting(
-            "method",
-            format!("{other:?}, must be \"dopri5\", \"dop853\", \"rk4\" or \"stormer\""),
-        )),
+        _ => Ok(Method::Dopri5),
     }
 }
 
@@ -217,18 +242,55 @@ fn frame_of(frame: &str, omega: Option<f64>) -> PyResult<Frame> {
     }
 }
 
-fn tolerance_of(obj: &Bound<'_, PyAny>) -> PyResult<Tolerance<DIM>> {
+/// The absolute tolerances of `atol`: a number (the rule of [`AbsoluteTolerance::Scalar`]),
+/// a (12,) array (every component), or a dict from the names of `formulation`'s blocks to
+/// numbers (those blocks; the others keep their defaults).
+fn tolerance_of(obj: &Bound<'_, PyAny>, formulation: &Formulation) -> PyResult<AbsoluteTolerance> {
+    if let Ok(dict) = obj.cast::<PyDict>() {
+        let names = formulation.state_blocks();
+        let mut blocks = [None; 4];
+        for (key, value) in dict.iter() {
+            let key: String = key.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "the keys of `atol` must be block names (str), one of {names:?}; got {}",
+                    key.get_type()
+                        .name()
+                        .map_or_else(|_| "?".to_string(), |n| n.to_string())
+                ))
+            })?;
+            let Some(i) = names.iter().position(|n| *n == key) else {
+                return Err(invalid_setting(
+                    "atol",
+                    format!(
+                        "unknown block {key:?}; the blocks of this model's state are {names:?}"
+                    ),
+                ));
+            };
+            let (shape, values) = arrays::values(&value, &format!("atol[{key:?}]"))?;
+            match (shape.as_slice(), values.as_slice()) {
+                ([], [v]) => blocks[i] = Some(*v),
+                _ => {
+                    return Err(PyValueError::new_err(format!(
+                        "`atol[{key:?}]` must be a number (one tolerance for the block's three \
+                         components); got shape {}",
+                        arrays::shape_text(&shape)
+                    )));
+                }
+            }
+        }
+        return Ok(AbsoluteTolerance::Blocks(blocks));
+    }
     let (shape, values) = arrays::values(obj, "atol")?;
     match (shape.as_slice(), values.as_slice()) {
-        ([], [value]) => Ok(Tolerance::Scalar(*value)),
+        ([], [value]) => Ok(AbsoluteTolerance::Scalar(*value)),
         ([DIM], _) => {
             let mut components = [0.0; DIM];
             components.copy_from_slice(&values);
-            Ok(Tolerance::PerComponent(components))
+            Ok(AbsoluteTolerance::Components(components))
         }
         _ => Err(PyValueError::new_err(format!(
-            "`atol` must be a number or an array of shape (12,), one per component of the \
-             model's state; got shape {}",
+            "`atol` must be a number, an array of shape (12,) (one per component of the \
+             model's state) or a dict of block names to numbers; got shape {}",
             arrays::shape_text(&shape)
         ))),
     }
@@ -298,10 +360,15 @@ pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initia
     if let Ok(relative) = y0.cast::<PyRelativeState>() {
         return Ok(Initial::Relative(relative.get().inner));
     }
+    if let Ok(eq) = y0.cast::<PyEquilibrium>() {
+        // Exactly on it, the separation's digits kept, whatever the frame of the output.
+        return Ok(Initial::Relative(eq.get().inner.relative_state()));
+    }
     let states = arrays::states(y0, "y0")?;
     if !states.single {
         return Err(PyValueError::new_err(
-            "`y0` must be one state of shape (12,) [r1, r2, v1, v2] or a RelativeState",
+            "`y0` must be one state of shape (12,) [r1, r2, v1, v2], a RelativeState or an \
+             Equilibrium",
         ));
     }
     Ok(Initial::State {
@@ -316,7 +383,7 @@ pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initia
 #[allow(clippy::too_many_arguments)] // simulate's keywords, one each
 pub(crate) fn options_of(
     method: &str,
-    rtol: f64,
+    rtol: Option<f64>,
     atol: Option<&Bound<'_, PyAny>>,
     dt: Option<f64>,
     t_eval: Option<&Bound<'_, PyAny>>,
@@ -357,7 +424,7 @@ pub(crate) fn options_of(
         ..SimulationOptions::default()
     };
     if let Some(atol) = atol {
-        options.atol = Some(tolerance_of(atol)?);
+        options.atol = Some(tolerance_of(atol, &options.formulation)?);
     }
     if let Some(max_steps) = max_steps {
         options.max_steps = max_steps_of(max_steps)?;
@@ -368,19 +435,34 @@ pub(crate) fn options_of(
 /// Integrates the satellite's motion from y0 over t_span.
 ///
 /// params: Params. y0: the initial state, either an array of shape (12,) [r1, r2, v1, v2]
-/// (m, m/s) in `frame`, or a RelativeState (inertial centre of mass and separation, which
-/// keeps the separation's digits). t_span: (t0, t1), s; t1 < t0 integrates backward.
+/// (m, m/s) in `frame`, a RelativeState (inertial centre of mass and separation, which
+/// keeps the separation's digits), or an Equilibrium (starting exactly on it, as its
+/// relative_state(); its `state` is the rotating-frame state with zero velocities, not an
+/// inertial start: pass `eq.inertial_state()` for that). t_span: (t0, t1), s; t1 < t0
+/// integrates backward.
 ///
-/// method: "dopri5" (Dormand-Prince 5(4), default), "dop853" (8(5,3)), "rk4" (fixed step
-/// dt, s), or "stormer" (Stormer's multistep method of order `order`, 2 to 12, default 10,
+/// method: "RK45" or "dopri5" (Dormand-Prince 5(4), default), "DOP853" or "dop853"
+/// (8(5,3)), "RK4" or "rk4" (fixed step dt, s), or "stormer" (Stormer's multistep method
+/// of order `order`, 2 to 12, default 10,
 /// with a uniform step of at most dt, s: one evaluation per step, the least work for a
 /// given separation error; only without friction, mu = 0, and not with model="rotating";
 /// unstable when dt times the fastest rate w of the motion (the extension's
 /// sqrt(k/m_red + 3 n^2) for the orbital rate n, or the roll's 2 n for very soft springs)
 /// exceeds about 0.4 at order 8, 0.2-0.24 at order 10, 0.1 at order 12: use order 10 with
-/// w dt from 0.07 to 0.24). rtol: relative tolerance (default 1e-9); atol: absolute tolerance, a number or a
-/// (12,) array in the units of the model's state (default rtol times the model's state
-/// scales). t_eval: times (s) at which to report the state (default: every step).
+/// w dt from 0.07 to 0.24); names in any case. rtol: relative tolerance of the adaptive
+/// methods (None: 1e-9). atol: absolute tolerances of the adaptive methods in the units of
+/// the model's state (m, m/s), by its blocks of three components: "com", "separation_vector",
+/// "com_velocity", "separation_velocity" for model="relative" and "deviation" (there: the
+/// deviations), "r1", "r2", "v1", "v2" for "inertial" and "rotating". None keeps each
+/// block's default (rtol times the block's scale at the start: the orbit, its speed, the
+/// satellite's size and its rate; for "deviation" a 64th of an ulp of the orbit and the
+/// separation). A number applies to the blocks at the orbit's scale: "com" and
+/// "com_velocity" in the relative and deviation models (the separation's blocks keep their
+/// defaults, so a scipy-style atol=1e-6 does not cost the separation its digits), every
+/// block in the inertial and rotating ones. A dict {block name: number} sets those blocks
+/// (the others keep their defaults); a (12,) array sets every component. rtol and atol are
+/// errors with "rk4" and "stormer" (no error control), as are first_step and max_step.
+/// t_eval: times (s) at which to report the state (default: every step).
 /// model: the equations integrated: "relative" (centre of mass + separation, default: keeps
 /// the separation's digits), "inertial" (eq. 4), "rotating" (eq. 20 in axes turning at
 /// omega), "deviation" (centre of mass and separation as deviations from the stationary
@@ -399,7 +481,7 @@ pub(crate) fn options_of(
 /// during the integration; Ctrl-C raises KeyboardInterrupt.
 #[pyfunction]
 #[pyo3(signature = (
-    params, y0, t_span, *, method = "dopri5", rtol = 1e-9, atol = None, dt = None,
+    params, y0, t_span, *, method = "dopri5", rtol = None, atol = None, dt = None,
     t_eval = None, model = "relative", frame = "inertial", omega = None, first_step = None,
     max_step = None, max_steps = None, events = None, reference = None, order = None
 ))]
@@ -410,7 +492,7 @@ pub fn simulate(
     y0: &Bound<'_, PyAny>,
     t_span: (f64, f64),
     method: &str,
-    rtol: f64,
+    rtol: Option<f64>,
     atol: Option<&Bound<'_, PyAny>>,
     dt: Option<f64>,
     t_eval: Option<&Bound<'_, PyAny>>,
