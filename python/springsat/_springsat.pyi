@@ -1,10 +1,15 @@
 """Typing stubs of the native module springsat._springsat (import springsat instead)."""
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Literal, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+#: The methods, as scipy spells them and by their native names (matched in any case).
+_Method = Literal["RK45", "DOP853", "RK4", "dopri5", "dop853", "rk4", "stormer"]
+#: Absolute tolerances: a number, a (12,) array, or block names to numbers.
+_Atol = float | ArrayLike | Mapping[str, float]
 
 __all__ = [
     "Equilibrium",
@@ -165,12 +170,12 @@ class Solution:
 
 def simulate(
     params: Params,
-    y0: ArrayLike | RelativeState,
+    y0: ArrayLike | RelativeState | Equilibrium,
     t_span: tuple[float, float],
     *,
-    method: Literal["dopri5", "dop853", "rk4", "stormer"] = "dopri5",
-    rtol: float = 1e-9,
-    atol: float | ArrayLike | None = None,
+    method: _Method | str = "dopri5",
+    rtol: float | None = None,
+    atol: _Atol | None = None,
     dt: float | None = None,
     t_eval: ArrayLike | None = None,
     model: Literal["relative", "inertial", "rotating", "deviation"] = "relative",
@@ -193,9 +198,9 @@ def _simulate_chunk(
     workers: int | None = None,
     progress: Callable[[int, int], object] | None = None,
     reference: Equilibrium | Sequence[Equilibrium] | None = None,
-    method: Literal["dopri5", "dop853", "rk4", "stormer"] = "dopri5",
-    rtol: float = 1e-9,
-    atol: float | ArrayLike | None = None,
+    method: _Method | str = "dopri5",
+    rtol: float | None = None,
+    atol: _Atol | None = None,
     dt: float | None = None,
     model: Literal["relative", "inertial", "rotating", "deviation"] = "relative",
     frame: Literal["inertial", "rotating"] = "inertial",
@@ -277,6 +282,7 @@ class Equilibrium:
     @property
     def r2(self) -> float: ...
     def relative_state(self) -> RelativeState: ...
+    def inertial_state(self) -> _FloatArray: ...
 
 @final
 class RadialRoot:

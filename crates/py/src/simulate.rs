@@ -270,11 +270,14 @@ fn tolerance_of(obj: &Bound<'_, PyAny>, formulation: &Formulation) -> PyResult<A
             match (shape.as_slice(), values.as_slice()) {
                 ([], [v]) => blocks[i] = Some(*v),
                 _ => {
-                    return Err(PyValueError::new_err(format!(
-                        "`atol[{key:?}]` must be a number (one tolerance for the block's three \
-                         components); got shape {}",
-                        arrays::shape_text(&shape)
-                    )));
+                    return Err(invalid_setting(
+                        "atol",
+                        format!(
+                            "atol[{key:?}] must be a number (one tolerance for the block's \
+                             three components); got shape {}",
+                            arrays::shape_text(&shape)
+                        ),
+                    ));
                 }
             }
         }
@@ -288,11 +291,14 @@ fn tolerance_of(obj: &Bound<'_, PyAny>, formulation: &Formulation) -> PyResult<A
             components.copy_from_slice(&values);
             Ok(AbsoluteTolerance::Components(components))
         }
-        _ => Err(PyValueError::new_err(format!(
-            "`atol` must be a number, an array of shape (12,) (one per component of the \
-             model's state) or a dict of block names to numbers; got shape {}",
-            arrays::shape_text(&shape)
-        ))),
+        _ => Err(invalid_setting(
+            "atol",
+            format!(
+                "must be a number, an array of shape (12,) (one per component of the model's \
+                 state) or a dict of block names to numbers; got shape {}",
+                arrays::shape_text(&shape)
+            ),
+        )),
     }
 }
 

@@ -1,0 +1,236 @@
+"""solve_ivp's conventions: scipy's method names, tolerances safe for scipy's habits, settings a
+method does not use refused by name, an Equilibrium as the start.
+
+The references are independent runs: dop853 at rtol 1e-13 (some four orders of magnitude
+below dopri5's default errors here), scipy's frame rotation for the inertial state, and the
+equilibrium's own separation (constant on a stationary motion).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+import springsat as ss
+
+P = ss.Params(k=0.07, mu=0.01)
+R1 = 7_000_002.0
+
+
+def rows(a: NDArray[np.float64], n: int) -> NDArray[np.float64]:
+    """The (n, 12) rows of a trajectory array in either layout, (n, 12) or scipy's (12, n)."""
+    assert n != 12
+    return a if a.shape == (n, 12) else a.T
+
+
+def tumbling() -> tuple[ss.RelativeState, float]:
+    """The radial motion at R1, its spring 1 cm longer and A1 10 cm along the track."""
+    eq = ss.radial(P, r1=R1)
+    start = eq.relative_state().perturbed(np.array([0, 0, 0, 0.01, 0.1, 0, 0, 0, 0, 0, 0, 0.0]))
+    return start, 2 * math.pi / eq.omega
+
+
+def orbit(**options: object) -> ss.Solution:
+    start, period = tumbling()
+    t_eval = np.linspace(0.0, period, 201)
+    sol = ss.simulate(P, start, (0.0, period), t_eval=t_eval, **options)  # type: ignore[arg-type]
+    assert sol.status == 0, sol.message
+    return sol
+
+
+def separation_error(sol: ss.Solution, reference: ss.Solution) -> float:
+    n = len(sol.t)
+    d = rows(sol.relative, n)[:, 3:6] - rows(reference.relative, n)[:, 3:6]
+    return float(np.linalg.norm(d, axis=1).max())
+
+
+@pytest.fixture(scope="module")
+def reference() -> ss.Solution:
+    return orbit(method="dop853", rtol=1e-13)
+
+
+@pytest.fixture(scope="module")
+def default() -> ss.Solution:
+    return orbit()
+
+
+# ---- method names ----
+
+
+@pytest.mark.parametrize(
+    ("spelling", "native"),
+    [("RK45", "dopri5"), ("rk45", "dopri5"), ("Dopri5", "dopri5"), ("DOP853", "dop853")],
+)
+def test_scipys_method_names_are_the_native_methods(spelling: str, native: str) -> None:
+    start, _ = tumbling()
+    a = ss.simulate(P, start, (0.0, 600.0), method=spelling)  # type: ignore[arg-type]
+    b = ss.simulate(P, start, (0.0, 600.0), method=native)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(a.y, b.y)
+    assert (a.nfev, a.naccepted) == (b.nfev, b.naccepted)
+
+
+def test_fixed_step_names_in_any_case() -> None:
+    start, _ = tumbling()
+    a = ss.simulate(P, start, (0.0, 60.0), method="RK4", dt=1.0)  # type: ignore[arg-type]
+    b = ss.simulate(P, start, (0.0, 60.0), method="rk4", dt=1.0)
+    np.testing.assert_array_equal(a.y, b.y)
+    p0 = P.replace(mu=0.0)
+    c = ss.simulate(p0, start, (0.0, 60.0), method="Stormer", dt=1.0)  # type: ignore[arg-type]
+    assert c.success and c.naccepted == 60
+
+
+def test_an_unknown_method_lists_the_accepted_names() -> None:
+    start, _ = tumbling()
+    with pytest.raises(ss.InvalidSettingError, match="method") as info:
+        ss.simulate(P, start, (0.0, 60.0), method="RK23")  # type: ignore[arg-type]
+    for name in ("RK23", "RK45", "dopri5", "DOP853", "RK4", "stormer"):
+        assert name in str(info.value)
+
+
+# ---- tolerances ----
+
+
+def test_a_scalar_atol_keeps_the_separations_default_precision(
+    default: ss.Solution, reference: ss.Solution
+) -> None:
+    default_error = separation_error(default, reference)
+    # Dopri5 keeps the separation to about rtol (|d| + l) = 4e-12 m per step; the errors of
+    # its ~2000 steps add up to at most 2000 times that (measured 1.7e-7 m).
+    assert default_error < default.naccepted * 1e-9 * 4.2
+    # scipy's habit: one number. It sets the centre of mass's blocks; the separation's error
+    # stays at the default's level (measured 1.68e-7 m) ...
+    scalar = separation_error(orbit(atol=1e-6), reference)
+    assert scalar < 1.5 * default_error, (scalar, default_error)
+    # ... where the same number on every component, as solve_ivp reads it, loses the
+    # separation's digits to an orbit-sized tolerance (measured 1.2e-4 m).
+    everywhere = separation_error(orbit(atol=np.full(12, 1e-6)), reference)
+    assert everywhere > 100 * default_error, (everywhere, default_error)
+
+
+def test_per_block_tolerances_by_name(default: ss.Solution, reference: ss.Solution) -> None:
+    # The separation's blocks 20 times below their defaults (rtol |d| = 2e-9 m): more steps
+    # and a smaller separation error (measured 5929 steps against 2011, 1.4e-9 m against
+    # 1.7e-7 m).
+    tight = orbit(atol={"separation_vector": 1e-13, "separation_velocity": 1e-13})
+    assert tight.naccepted > 2 * default.naccepted
+    assert separation_error(tight, reference) < separation_error(default, reference) / 10
+    # The centre of mass's blocks named alone are the scalar's rule, to the bit.
+    com = orbit(atol={"com": 1e-6, "com_velocity": 1e-6})
+    np.testing.assert_array_equal(com.relative, orbit(atol=1e-6).relative)
+    # An empty dict keeps every default.
+    np.testing.assert_array_equal(orbit(atol={}).relative, default.relative)
+
+
+def test_the_absolute_models_take_their_own_block_names() -> None:
+    start, _ = tumbling()
+    run = lambda atol: ss.simulate(P, start, (0.0, 600.0), model="inertial", atol=atol)  # noqa: E731
+    # In the absolute models every block is at the orbit's scale: a scalar is every block.
+    scalar = run(1e-4)
+    np.testing.assert_array_equal(scalar.y, run(np.full(12, 1e-4)).y)
+    np.testing.assert_array_equal(scalar.y, run(dict.fromkeys(("r1", "r2", "v1", "v2"), 1e-4)).y)
+    with pytest.raises(ss.InvalidSettingError, match="atol") as info:
+        run({"com": 1e-4})
+    assert "'com'" in str(info.value) or '"com"' in str(info.value)
+    assert "r1" in str(info.value) and "v2" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("atol", "exc", "pattern"),
+    [
+        ({"separation": 1e-9}, ss.InvalidSettingError, "separation_vector"),
+        ({"r1": 1e-9}, ss.InvalidSettingError, "unknown block"),
+        ({1: 1e-9}, TypeError, "block names"),
+        ({"com": [1e-9, 1e-9, 1e-9]}, ss.InvalidSettingError, 'atol\\["com"\\]'),
+        ({"com": "tight"}, TypeError, "atol"),
+        ({"com": -1.0}, ss.InvalidSettingError, "atol"),
+        (math.nan, ss.InvalidSettingError, "atol"),
+        (np.ones(6), ss.InvalidSettingError, "shape"),
+    ],
+)
+def test_bad_tolerances_are_refused_by_name(
+    atol: object, exc: type[Exception], pattern: str
+) -> None:
+    start, _ = tumbling()
+    with pytest.raises(exc, match=pattern):
+        ss.simulate(P, start, (0.0, 60.0), atol=atol)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("method", ["rk4", "stormer"])
+@pytest.mark.parametrize(
+    "setting", [{"rtol": 1e-9}, {"atol": 1e-6}, {"first_step": 1.0}, {"max_step": 1.0}]
+)
+def test_settings_a_fixed_step_method_does_not_use_are_errors(
+    method: str, setting: dict[str, float]
+) -> None:
+    start, _ = tumbling()
+    p0 = P.replace(mu=0.0)
+    (name,) = setting
+    with pytest.raises(ss.InvalidSettingError, match=name) as info:
+        ss.simulate(p0, start, (0.0, 60.0), method=method, dt=1.0, **setting)  # type: ignore[arg-type]
+    assert "adaptive methods only" in str(info.value)
+    # Not given, nothing is refused.
+    assert ss.simulate(p0, start, (0.0, 60.0), method=method, dt=1.0).success  # type: ignore[arg-type]
+
+
+def test_rtol_none_is_the_documented_default() -> None:
+    start, _ = tumbling()
+    a = ss.simulate(P, start, (0.0, 600.0))
+    b = ss.simulate(P, start, (0.0, 600.0), rtol=1e-9)
+    c = ss.simulate(P, start, (0.0, 600.0), rtol=None)
+    np.testing.assert_array_equal(a.y, b.y)
+    np.testing.assert_array_equal(a.y, c.y)
+
+
+# ---- an Equilibrium as the start ----
+
+
+@pytest.mark.parametrize("family", ["radial", "along_track", "orbit_normal"])
+def test_the_inertial_state_is_the_rotating_state_seen_from_the_inertial_frame(
+    family: str,
+) -> None:
+    p = ss.Params(k=0.07)
+    eq = {
+        "radial": lambda: ss.radial(p, r1=R1),
+        "along_track": lambda: ss.along_track(p, r=R1),
+        "orbit_normal": lambda: ss.orbit_normal(p, omega=ss.radial(p, r1=R1).omega),
+    }[family]()
+    y = eq.inertial_state()
+    assert y.shape == (12,)
+    # At t = 0 the frames coincide: the positions are the same, and a point at rest in the
+    # rotating frame moves at w x r in the inertial one (the frame conversion's own rule).
+    np.testing.assert_array_equal(y[:6], eq.state[:6])
+    np.testing.assert_allclose(ss.to_inertial(eq.state, eq.omega, 0.0), y, rtol=1e-15, atol=0)
+    w = np.array([0.0, 0.0, eq.omega])
+    np.testing.assert_allclose(y[6:9], np.cross(w, y[0:3]), rtol=1e-15)
+    np.testing.assert_allclose(y[9:12], np.cross(w, y[3:6]), rtol=1e-15)
+
+
+def test_simulate_from_an_equilibrium_stays_on_it() -> None:
+    p = ss.Params(k=0.07)
+    eq = ss.radial(p, r1=R1)
+    period = 2 * math.pi / eq.omega
+    t_eval = np.linspace(0.0, period, 101)
+    sol = ss.simulate(p, eq, (0.0, period), method="dop853", rtol=1e-13, t_eval=t_eval)
+    assert sol.status == 0, sol.message
+    # Exactly its relative state, to the bit.
+    same = ss.simulate(
+        p, eq.relative_state(), (0.0, period), method="dop853", rtol=1e-13, t_eval=t_eval
+    )
+    np.testing.assert_array_equal(sol.relative, same.relative)
+    # On a stationary motion the separation is constant: dop853 at rtol 1e-13 keeps it to
+    # about rtol (|d| + l) = 4e-13 m per step over some 200 steps (measured: a few 1e-13 m).
+    assert np.abs(sol.separation - eq.separation).max() < 200 * 4e-13
+    # From the inertial state the absolute positions have rounded d to about an ulp of the
+    # orbit's 7e6 m (9e-10 m); the run follows the equilibrium to that.
+    absolute = ss.simulate(
+        p, eq.inertial_state(), (0.0, period), method="dop853", rtol=1e-13, t_eval=t_eval
+    )
+    assert absolute.status == 0, absolute.message
+    assert np.abs(absolute.separation - eq.separation).max() < 8 * np.spacing(R1)
+    np.testing.assert_allclose(absolute.y, sol.y, rtol=0, atol=1e-4)
+    # The rotating-frame state with zero velocities is not an inertial start: it falls.
+    fallen = ss.simulate(p, eq.state, (0.0, period))
+    assert fallen.status == 1 and fallen.t_events[0].size == 1
