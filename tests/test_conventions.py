@@ -234,3 +234,68 @@ def test_simulate_from_an_equilibrium_stays_on_it() -> None:
     # The rotating-frame state with zero velocities is not an inertial start: it falls.
     fallen = ss.simulate(p, eq.state, (0.0, period))
     assert fallen.status == 1 and fallen.t_events[0].size == 1
+
+
+# ---- conversions ----
+
+
+def test_to_xarray_names_every_component_and_unit() -> None:
+    pytest.importorskip("xarray")
+    sol = orbit(rtol=1e-10)
+    n = len(sol.t)
+    ds = sol.to_xarray()
+    assert dict(ds.sizes) == {"time": n, "component": 12, "relative_component": 12}
+    np.testing.assert_array_equal(ds["time"].values, sol.t)
+    assert ds["time"].attrs["units"] == "s"
+    y, rel = rows(sol.y, n), rows(sol.relative, n)
+    np.testing.assert_array_equal(ds["y"].sel(component="v2_z").values, y[:, 11])
+    np.testing.assert_array_equal(ds["y"].values, y)
+    np.testing.assert_array_equal(
+        ds["relative"].sel(relative_component="separation_vector_y").values, rel[:, 4]
+    )
+    assert list(ds["unit"].values) == ["m"] * 6 + ["m/s"] * 6
+    for name, unit in [("separation", "m"), ("extension", "m"), ("pitch", "rad"), ("roll", "rad")]:
+        np.testing.assert_array_equal(ds[name].values, getattr(sol, name))
+        assert ds[name].attrs["units"] == unit
+    # The separation is the norm of the separation vector, and the extension that less l.
+    d = (
+        ds["relative"]
+        .sel(
+            relative_component=["separation_vector_x", "separation_vector_y", "separation_vector_z"]
+        )
+        .values
+    )
+    np.testing.assert_allclose(ds["separation"].values, np.linalg.norm(d, axis=1), rtol=1e-15)
+    np.testing.assert_allclose(
+        ds["extension"].values, np.linalg.norm(d, axis=1) - P.l, rtol=0, atol=4e-16
+    )
+    assert (ds.attrs["status"], ds.attrs["nfev"]) == (sol.status, sol.nfev)
+
+
+def test_to_pandas_is_indexed_by_time() -> None:
+    pytest.importorskip("pandas")
+    sol = orbit(rtol=1e-10)
+    n = len(sol.t)
+    df = sol.to_pandas()
+    assert df.index.name == "t"
+    np.testing.assert_array_equal(df.index.to_numpy(), sol.t)
+    assert df.shape == (n, 28)
+    np.testing.assert_array_equal(df["r1_x"].to_numpy(), rows(sol.y, n)[:, 0])
+    np.testing.assert_array_equal(
+        df["separation_velocity_z"].to_numpy(), rows(sol.relative, n)[:, 11]
+    )
+    np.testing.assert_array_equal(df["roll"].to_numpy(), sol.roll)
+    assert df.attrs["units"]["com_velocity_x"] == "m/s"
+    assert df.attrs["units"]["pitch"] == "rad"
+    assert df.attrs["units"]["t"] == "s"
+
+
+@pytest.mark.parametrize(("method", "module"), [("to_xarray", "xarray"), ("to_pandas", "pandas")])
+def test_a_missing_extra_is_named(
+    method: str, module: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    sol = orbit(rtol=1e-6)
+    monkeypatch.setitem(__import__("sys").modules, module, None)
+    with pytest.raises(ImportError, match=r"springsat\[xarray\]") as info:
+        getattr(sol, method)()
+    assert module in str(info.value)

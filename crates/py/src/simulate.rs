@@ -95,6 +95,21 @@ pub struct PySolution {
 
 #[pymethods]
 impl PySolution {
+    /// The solution as an xarray.Dataset: dimensions time (s), component (the names r1_x ..
+    /// v2_z of y) and relative_component (com_x .. separation_velocity_z), the derived
+    /// quantities as variables, units in attributes. Needs the extra springsat[xarray]
+    /// (ImportError naming it otherwise).
+    fn to_xarray(slf: &Bound<'_, Self>) -> PyResult<Py<PyAny>> {
+        convert(slf, "to_xarray")
+    }
+
+    /// The solution as a pandas.DataFrame indexed by t (s): the components of y and
+    /// relative and the derived quantities as columns, units in df.attrs["units"]. Needs the
+    /// extra springsat[xarray] (ImportError naming it otherwise).
+    fn to_pandas(slf: &Bound<'_, Self>) -> PyResult<Py<PyAny>> {
+        convert(slf, "to_pandas")
+    }
+
     fn __repr__(&self, py: Python<'_>) -> String {
         format!(
             "Solution(status={}, message={:?}, points={}, nfev={}, events={})",
@@ -105,6 +120,17 @@ impl PySolution {
             self.events.bind(py).len()
         )
     }
+}
+
+/// `springsat._convert.<function>(solution)`: the conversions live in Python, beside the
+/// optional packages they use.
+fn convert(solution: &Bound<'_, PySolution>, function: &str) -> PyResult<Py<PyAny>> {
+    let py = solution.py();
+    Ok(py
+        .import("springsat._convert")?
+        .getattr(function)?
+        .call1((solution,))?
+        .unbind())
 }
 
 /// Störmer's order when none is given: the highest stable up to `w dt = 0.2`, which the
