@@ -32,10 +32,6 @@ def run(*args: str, cwd: pathlib.Path) -> subprocess.CompletedProcess[str]:
     )
 
 
-def by_component(a: np.ndarray, n: int) -> np.ndarray:  # type: ignore[type-arg]
-    return a if a.shape == (12, n) else a.T
-
-
 def test_the_console_script_is_python_m_springsat(tmp_path: pathlib.Path) -> None:
     script = pathlib.Path(sysconfig.get_path("scripts")) / "springsat"
     assert script.exists(), script
@@ -136,8 +132,7 @@ def test_simulate_writes_the_librarys_trajectory(tmp_path: pathlib.Path, suffix:
         rtol=1e-11,
         t_eval=np.linspace(0.0, span, 51),
     )
-    n = len(sol.t)
-    y, rel = by_component(sol.y, n), by_component(sol.relative, n)
+    y, rel = sol.y, sol.relative
     if suffix == ".csv":
         table = np.genfromtxt(path, delimiter=",", names=True)
         assert table.dtype.names == ("t", *cli.STATE_NAMES, *cli.RELATIVE_NAMES, "separation",
@@ -192,7 +187,7 @@ def test_simulate_in_seconds_with_a_fixed_step_and_a_plot(tmp_path: pathlib.Path
         t_eval=np.linspace(0.0, 300.0, 31),
     )
     with np.load(tmp_path / "run.npz") as data:
-        np.testing.assert_array_equal(data["y"], by_component(sol.y, 31))
+        np.testing.assert_array_equal(data["y"], sol.y)
 
 
 @pytest.mark.parametrize("suffix", [".csv", ".json", ".npz", ".nc"])

@@ -12,18 +12,11 @@ import math
 
 import numpy as np
 import pytest
-from numpy.typing import NDArray
 
 import springsat as ss
 
 P = ss.Params(k=0.07, mu=0.01)
 R1 = 7_000_002.0
-
-
-def rows(a: NDArray[np.float64], n: int) -> NDArray[np.float64]:
-    """The (n, 12) rows of a trajectory array in either layout, (n, 12) or scipy's (12, n)."""
-    assert n != 12
-    return a if a.shape == (n, 12) else a.T
 
 
 def tumbling() -> tuple[ss.RelativeState, float]:
@@ -42,8 +35,7 @@ def orbit(**options: object) -> ss.Solution:
 
 
 def separation_error(sol: ss.Solution, reference: ss.Solution) -> float:
-    n = len(sol.t)
-    d = rows(sol.relative, n)[:, 3:6] - rows(reference.relative, n)[:, 3:6]
+    d = sol.relative.T[:, 3:6] - reference.relative.T[:, 3:6]
     return float(np.linalg.norm(d, axis=1).max())
 
 
@@ -247,7 +239,7 @@ def test_to_xarray_names_every_component_and_unit() -> None:
     assert dict(ds.sizes) == {"time": n, "component": 12, "relative_component": 12}
     np.testing.assert_array_equal(ds["time"].values, sol.t)
     assert ds["time"].attrs["units"] == "s"
-    y, rel = rows(sol.y, n), rows(sol.relative, n)
+    y, rel = sol.y.T, sol.relative.T
     np.testing.assert_array_equal(ds["y"].sel(component="v2_z").values, y[:, 11])
     np.testing.assert_array_equal(ds["y"].values, y)
     np.testing.assert_array_equal(
@@ -280,10 +272,8 @@ def test_to_pandas_is_indexed_by_time() -> None:
     assert df.index.name == "t"
     np.testing.assert_array_equal(df.index.to_numpy(), sol.t)
     assert df.shape == (n, 28)
-    np.testing.assert_array_equal(df["r1_x"].to_numpy(), rows(sol.y, n)[:, 0])
-    np.testing.assert_array_equal(
-        df["separation_velocity_z"].to_numpy(), rows(sol.relative, n)[:, 11]
-    )
+    np.testing.assert_array_equal(df["r1_x"].to_numpy(), sol.y.T[:, 0])
+    np.testing.assert_array_equal(df["separation_velocity_z"].to_numpy(), sol.relative.T[:, 11])
     np.testing.assert_array_equal(df["roll"].to_numpy(), sol.roll)
     assert df.attrs["units"]["com_velocity_x"] == "m/s"
     assert df.attrs["units"]["pitch"] == "rad"

@@ -342,18 +342,11 @@ def output_format(parser: argparse.ArgumentParser, path: str | None, option: str
     return suffix
 
 
-def by_component(a: NDArray[np.float64], n: int) -> NDArray[np.float64]:
-    """A trajectory array as (12, n), from (12, n) or (n, 12)."""
-    a = np.asarray(a)
-    return a if a.shape == (12, n) else a.T
-
-
 def solution_columns(sol: ss.Solution) -> dict[str, NDArray[np.float64]]:
     """The solution's time, components and derived quantities, one array of n per name."""
-    n = len(sol.t)
     columns = {"t": np.asarray(sol.t)}
-    columns.update(zip(STATE_NAMES, by_component(sol.y, n)))
-    columns.update(zip(RELATIVE_NAMES, by_component(sol.relative, n)))
+    columns.update(zip(STATE_NAMES, np.asarray(sol.y)))
+    columns.update(zip(RELATIVE_NAMES, np.asarray(sol.relative)))
     for name in ("separation", "extension", "pitch", "roll"):
         columns[name] = np.asarray(getattr(sol, name))
     return columns
@@ -378,8 +371,8 @@ def write_solution(
         np.savez(
             path,
             t=np.asarray(sol.t),
-            y=by_component(sol.y, n),
-            relative=by_component(sol.relative, n),
+            y=np.asarray(sol.y),
+            relative=np.asarray(sol.relative),
             separation=sol.separation,
             extension=sol.extension,
             pitch=sol.pitch,

@@ -38,12 +38,6 @@ DERIVED = {
 }
 
 
-def _by_component(a: NDArray[np.float64], n: int) -> NDArray[np.float64]:
-    """The (12, n) array of a trajectory array given as (12, n) or (n, 12)."""
-    a = np.asarray(a)
-    return a if a.shape == (12, n) else a.T
-
-
 def _require(module: str) -> Any:
     try:
         return __import__(module)
@@ -91,16 +85,15 @@ def to_xarray(sol: Solution) -> Any:
     """
     xr = _require("xarray")
     t = np.asarray(sol.t)
-    n = t.size
     data: dict[str, Any] = {
         "y": (
             ("time", "component"),
-            _by_component(sol.y, n).T,
+            np.asarray(sol.y).T,
             {"units": "m, m/s", "description": "positions and velocities of A1 and A2"},
         ),
         "relative": (
             ("time", "relative_component"),
-            _by_component(sol.relative, n).T,
+            np.asarray(sol.relative).T,
             {
                 "units": "m, m/s",
                 "description": "centre of mass and separation d = r1 - r2, inertial frame",
@@ -147,12 +140,11 @@ def to_pandas(sol: Solution) -> Any:
     """
     pd = _require("pandas")
     t = np.asarray(sol.t)
-    n = t.size
     columns: dict[str, NDArray[np.float64]] = {}
     units: dict[str, str] = {"t": "s"}
     for names, values in (
-        (STATE_COMPONENTS, _by_component(sol.y, n)),
-        (RELATIVE_COMPONENTS, _by_component(sol.relative, n)),
+        (STATE_COMPONENTS, np.asarray(sol.y)),
+        (RELATIVE_COMPONENTS, np.asarray(sol.relative)),
     ):
         for name, unit, row in zip(names, COMPONENT_UNITS, values):
             columns[name] = row
