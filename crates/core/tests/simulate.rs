@@ -37,6 +37,11 @@ fn orbital_rate(p: &Params) -> f64 {
     (p.gm / 7.0e6f64.powi(3)).sqrt()
 }
 
+/// `rtol` for an adaptive `method`; none for a fixed-step one, which refuses it.
+fn rtol_for(method: Method, rtol: f64) -> Option<f64> {
+    matches!(method, Method::Dopri5 | Method::Dop853).then_some(rtol)
+}
+
 fn options(formulation: Formulation) -> SimulationOptions {
     SimulationOptions {
         formulation,
@@ -332,6 +337,7 @@ fn impact_stops_the_simulation_at_the_surface_when_kepler_says() {
     for method in [Method::Dopri5, Method::Dop853, Method::Rk4 { dt: 1.0 }] {
         let o = SimulationOptions {
             method,
+            rtol: rtol_for(method, 1e-12),
             ..options(Formulation::Relative)
         };
         let trajectory = simulate(&p, &Initial::Relative(start), (0.0, 1e4), &o).unwrap();
@@ -717,7 +723,7 @@ fn stormer_integrates_the_frictionless_motion_and_refuses_friction() {
         let o = SimulationOptions {
             formulation,
             method,
-            rtol: Some(1e-13),
+            rtol: rtol_for(method, 1e-13),
             max_steps: 10_000_000,
             t_eval: Some(vec![0.0, period]),
             ..SimulationOptions::default()
@@ -847,6 +853,7 @@ fn a_run_stopped_by_the_step_limit_exposes_its_last_state() {
     for method in [Method::Dop853, Method::Rk4 { dt: 5.0 }] {
         let every_step = SimulationOptions {
             method,
+            rtol: rtol_for(method, 1e-12),
             output_frame: frame,
             ..options(Formulation::Relative)
         };
