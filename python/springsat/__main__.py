@@ -661,8 +661,9 @@ def build_parser() -> argparse.ArgumentParser:
     method.add_argument(
         "--atol",
         type=float,
-        help="absolute tolerance of the centre of mass's blocks (m, m/s; the separation's keep"
-        " their defaults)",
+        help="absolute tolerance (m, m/s) of the blocks at the orbit's scale: the centre of"
+        " mass's with --model relative or deviation (the separation's keep their defaults),"
+        " every block with --model inertial",
     )
     method.add_argument("--dt", type=float, metavar="s", help="the step of rk4 and stormer")
     method.add_argument("--order", type=int, help="stormer's order (2 to 12, default 10)")
@@ -715,6 +716,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="write the map, one row per cell: .csv, .json, .npz or .nc (extra springsat[xarray])",
     )
     stability.add_argument("--plot", metavar="FILE", help="plot the map to FILE (PNG)")
+    # Each command's own parser, for its errors (usage and option names).
+    for command in (simulate, stability):
+        command.set_defaults(command_parser=command)
     return parser
 
 
@@ -722,12 +726,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line ``argv`` (default: the process's); returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    subparsers = {
-        action.dest: action
-        for action in parser._actions
-        if isinstance(action, argparse._SubParsersAction)
-    }
-    chosen = subparsers["command"].choices.get(args.command) if args.command else None
     try:
         if args.command is None:
             main_job(ss.Params(), None if args.no_plot else args.main_plot)
@@ -743,12 +741,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.command == "equilibria":
             return command_equilibria(args)
         elif args.command == "simulate":
-            assert chosen is not None
-            return command_simulate(args, chosen)
+            return command_simulate(args, args.command_parser)
         else:
-            assert chosen is not None
-            return command_map(args, chosen)
-    except (ss.SpringsatError, TypeError) as error:
+            return command_map(args, args.command_parser)
+    except ss.SpringsatError as error:
         print(f"springsat: {error}", file=sys.stderr)
         return 1
     except ImportError as error:
