@@ -213,16 +213,19 @@ def test_simulate_from_an_equilibrium_stays_on_it() -> None:
     )
     np.testing.assert_array_equal(sol.relative, same.relative)
     # On a stationary motion the separation is constant: dop853 at rtol 1e-13 keeps it to
-    # about rtol (|d| + l) = 4e-13 m per step over some 200 steps (measured: a few 1e-13 m).
-    assert np.abs(sol.separation - eq.separation).max() < 200 * 4e-13
+    # about rtol (|d| + l) = 4e-13 m per step, local errors that do not add up coherently
+    # on it: a random walk over its ~2600 steps (measured: 1.4e-14 m, 32 ulps of |d|).
+    assert np.abs(sol.separation - eq.separation).max() < 4e-13 * math.sqrt(sol.naccepted)
     # From the inertial state the absolute positions have rounded d to about an ulp of the
-    # orbit's 7e6 m (9e-10 m); the run follows the equilibrium to that.
+    # orbit's 7e6 m (9e-10 m); the run follows the equilibrium to a few of those (measured
+    # 2.9e-10 m), and the relative start's positions to well below a micrometre (measured
+    # 5e-8 m, the rounded start's offset carried along the orbit).
     absolute = ss.simulate(
         p, eq.inertial_state(), (0.0, period), method="dop853", rtol=1e-13, t_eval=t_eval
     )
     assert absolute.status == 0, absolute.message
     assert np.abs(absolute.separation - eq.separation).max() < 8 * np.spacing(R1)
-    np.testing.assert_allclose(absolute.y, sol.y, rtol=0, atol=1e-4)
+    np.testing.assert_allclose(absolute.y[:6], sol.y[:6], rtol=0, atol=1e-6)
     # The rotating-frame state with zero velocities is not an inertial start: it falls.
     fallen = ss.simulate(p, eq.state, (0.0, period))
     assert fallen.status == 1 and fallen.t_events[0].size == 1
@@ -258,8 +261,9 @@ def test_to_xarray_names_every_component_and_unit() -> None:
         .values
     )
     np.testing.assert_allclose(ds["separation"].values, np.linalg.norm(d, axis=1), rtol=1e-15)
+    # numpy's norm and the core's may each round |d| by half an ulp (4.4e-16 m at 2 m).
     np.testing.assert_allclose(
-        ds["extension"].values, np.linalg.norm(d, axis=1) - P.l, rtol=0, atol=4e-16
+        ds["extension"].values, np.linalg.norm(d, axis=1) - P.l, rtol=0, atol=np.spacing(2.0)
     )
     assert (ds.attrs["status"], ds.attrs["nfev"]) == (sol.status, sol.nfev)
 
