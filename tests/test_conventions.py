@@ -293,3 +293,20 @@ def test_a_missing_extra_is_named(
     with pytest.raises(ImportError, match=r"springsat\[xarray\]") as info:
         getattr(sol, method)()
     assert module in str(info.value)
+
+
+def test_the_chunk_runner_reads_tolerances_and_methods_as_simulate() -> None:
+    from springsat import _springsat as native
+
+    start, _ = tumbling()
+    t_eval = np.linspace(0.0, 600.0, 7)
+    for options in (
+        {"atol": 1e-6},
+        {"atol": {"separation_vector": 1e-13}, "method": "DOP853"},
+        {"method": "RK4", "dt": 2.0},
+    ):
+        chunk = native._simulate_chunk([P], [start], (0.0, 600.0), t_eval=t_eval, **options)  # type: ignore[arg-type]
+        sol = ss.simulate(P, start, (0.0, 600.0), t_eval=t_eval, **options)  # type: ignore[arg-type]
+        np.testing.assert_array_equal(chunk["y"][0], sol.y)
+    with pytest.raises(ss.InvalidSettingError, match="rtol"):
+        native._simulate_chunk([P], [start], (0.0, 600.0), method="rk4", dt=1.0, rtol=1e-9)
