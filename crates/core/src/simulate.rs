@@ -465,6 +465,7 @@ pub(crate) fn simulate_observed(
     // The span first, since the start time enters the frame conversions.
     validate_problem(t_span, &[0.0; 12], &output)?;
     check_method(params, options.method, formulation)?;
+    check_atol(options.atol.as_ref(), &formulation)?;
     let t0 = t_span.0;
     let start = StartState::new(params, initial, t0)?;
     match formulation {
@@ -820,6 +821,7 @@ pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOpti
         None => Output::Steps,
     };
     validate_problem(t_span, &[0.0; 12], &output)?;
+    check_atol(options.atol.as_ref(), &options.formulation)?;
     match options.method {
         Method::Dopri5 | Method::Dop853 => {
             // The defaults are not negative: the given values are what is checked.
@@ -853,6 +855,35 @@ pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOpti
         }
     }
     Ok(())
+}
+
+/// Given absolute tolerances must be finite and not negative; the error names the block (by
+/// `formulation`'s [`Formulation::state_blocks`]) or the component.
+fn check_atol(atol: Option<&AbsoluteTolerance>, formulation: &Formulation) -> Result<()> {
+    let blocks = formulation.state_blocks();
+    let bad = |v: f64| !(v.is_finite() && v >= 0.0);
+    let found = match atol {
+        None => None,
+        Some(AbsoluteTolerance::Scalar(v)) => bad(*v).then(|| format!("{v:e}")),
+        Some(AbsoluteTolerance::Blocks(values)) => {
+            values.iter().zip(blocks).find_map(|(v, name)| {
+                v.filter(|&v| bad(v))
+                    .map(|v| format!("{v:e} for block {name}"))
+            })
+        }
+        Some(AbsoluteTolerance::Components(values)) => values
+            .iter()
+            .enumerate()
+            .find(|(_, v)| bad(**v))
+            .map(|(i, v)| format!("{v:e} for component {i} (block {})", blocks[i / 3])),
+    };
+    match found {
+        None => Ok(()),
+        Some(what) => Err(Error::InvalidSetting {
+            name: "atol",
+            rule: format!("must be finite and not negative; got {what}"),
+        }),
+    }
 }
 
 /// The adaptive methods' settings are errors with a fixed-step method, not silently ignored.

@@ -234,6 +234,12 @@ fn given_tolerances_are_checked_and_named() {
             matches!(error, Error::InvalidSetting { name: "atol", .. }),
             "{error}"
         );
+        let named = match atol {
+            AbsoluteTolerance::Blocks(_) => "for block separation_vector",
+            AbsoluteTolerance::Components(_) => "for component 0 (block com)",
+            _ => "got NaN",
+        };
+        assert!(error.to_string().contains(named), "{error}");
     }
     let options = SimulationOptions {
         rtol: Some(0.0),
