@@ -263,3 +263,32 @@ def test_bad_options_exit_non_zero_naming_the_option(
     assert needle in out.stderr
     assert "Traceback" not in out.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_simulate_in_the_deviation_model_is_the_librarys(tmp_path: pathlib.Path) -> None:
+    args = ("--k", "0.07", "--perturb", "separation_velocity_z=1e-4", "--seconds", "600")
+    out = run("simulate", *args, "--points", "7", "--model", "deviation", "--output", "d.npz",
+              cwd=tmp_path)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    p = ss.Params(k=0.07)
+    eq = ss.radial(p, r1=7_000_002.0)
+    delta = np.zeros(12)
+    delta[11] = 1e-4
+    t_eval = np.linspace(0.0, 600.0, 7)
+    start = eq.relative_state().perturbed(delta)
+    sol = ss.simulate(p, start, (0.0, 600.0), t_eval=t_eval, model="deviation", reference=eq)
+    with np.load(tmp_path / "d.npz") as data:
+        np.testing.assert_array_equal(data["relative"], sol.relative)
+
+
+def test_netcdf_without_the_extra_names_it(tmp_path: pathlib.Path) -> None:
+    code = (
+        "import sys; sys.modules['xarray'] = None; from springsat.__main__ import main;"
+        " sys.exit(main(['simulate', '--seconds', '10', '--output', 'run.nc']))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=False
+    )
+    assert out.returncode == 1, out.stderr
+    assert "springsat[xarray]" in out.stderr and "Traceback" not in out.stderr
+    assert not (tmp_path / "run.nc").exists()
