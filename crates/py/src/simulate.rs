@@ -105,6 +105,9 @@ impl PyEvent {
 /// event, or where a failure stopped the run), whether or not an output time fell there (a
 /// run stopped by the step limit restarts from it).
 ///
+/// ``to_xarray()`` and ``to_pandas()`` convert it, components named and units in attributes
+/// (the extra springsat[xarray]).
+///
 /// ``Solution._from_state(state)`` builds one from a dict keyed by these attribute names
 /// (``success`` may be left out: it is ``status >= 0``); pickling and copying go through it.
 #[pyclass(frozen, module = "springsat._springsat", name = "Solution")]
