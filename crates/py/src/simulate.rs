@@ -106,7 +106,7 @@ impl PyEvent {
 /// run stopped by the step limit restarts from it).
 ///
 /// ``to_xarray()`` and ``to_pandas()`` convert it, components named and units in attributes
-/// (the extra springsat[xarray]).
+/// (the extra `springsat[xarray]`).
 ///
 /// ``Solution._from_state(state)`` builds one from a dict keyed by these attribute names
 /// (``success`` may be left out: it is ``status >= 0``); pickling and copying go through it.
@@ -156,7 +156,7 @@ pub struct PySolution {
 impl PySolution {
     /// The solution as an xarray.Dataset: dimensions time (s), component (the names r1_x ..
     /// v2_z of y) and relative_component (com_x .. separation_velocity_z), the derived
-    /// quantities as variables, units in attributes. Needs the extra springsat[xarray]
+    /// quantities as variables, units in attributes. Needs the extra `springsat[xarray]`
     /// (ImportError naming it otherwise).
     fn to_xarray(slf: &Bound<'_, Self>) -> PyResult<Py<PyAny>> {
         convert(slf, "to_xarray")
@@ -164,7 +164,7 @@ impl PySolution {
 
     /// The solution as a pandas.DataFrame indexed by t (s): the components of y and
     /// relative and the derived quantities as columns, units in df.attrs["units"]. Needs the
-    /// extra springsat[xarray] (ImportError naming it otherwise).
+    /// extra `springsat[xarray]` (ImportError naming it otherwise).
     fn to_pandas(slf: &Bound<'_, Self>) -> PyResult<Py<PyAny>> {
         convert(slf, "to_pandas")
     }
