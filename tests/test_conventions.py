@@ -310,3 +310,20 @@ def test_the_chunk_runner_reads_tolerances_and_methods_as_simulate() -> None:
         np.testing.assert_array_equal(chunk["y"][0], sol.y)
     with pytest.raises(ss.InvalidSettingError, match="rtol"):
         native._simulate_chunk([P], [start], (0.0, 600.0), method="rk4", dt=1.0, rtol=1e-9)
+
+
+def test_an_ensemble_stored_to_disk_takes_per_block_tolerances(tmp_path: object) -> None:
+    pytest.importorskip("zarr")
+    start, _ = tumbling()
+    t_eval = np.linspace(0.0, 600.0, 7)
+    atol = {"separation_vector": 1e-13, "com": 1e-6}
+    store = str(tmp_path) + "/runs.zarr"
+    ens = ss.simulate_many(P, [start, start], (0.0, 600.0), t_eval=t_eval, atol=atol, store=store)
+    sol = ss.simulate(P, start, (0.0, 600.0), t_eval=t_eval, atol=atol)
+    np.testing.assert_array_equal(ens[1].y, sol.y)
+    # The same blocks in another order are the same run: the store is resumed, not refused.
+    again = ss.simulate_many(
+        P, [start, start], (0.0, 600.0), t_eval=t_eval, atol=dict(reversed(atol.items())),
+        store=store,
+    )  # fmt: skip
+    np.testing.assert_array_equal(again[0].y, sol.y)

@@ -723,7 +723,10 @@ def _fingerprint(plan: _Plan, runs: int, chunk_size: int) -> str:
     add("references", plan.references)
     for key in sorted(plan.keywords):
         value = plan.keywords[key]
-        if key in ("t_eval", "atol") and value is not None:
+        if key == "atol" and isinstance(value, dict):
+            # Per-block tolerances by name: the same blocks and values, in any order.
+            value = [(str(name), float(v)) for name, v in sorted(value.items())]
+        elif key in ("t_eval", "atol") and value is not None:
             value = np.asarray(value, dtype=np.float64)
         add(f"option {key}", value)
     return digest.hexdigest()
