@@ -31,6 +31,7 @@
 use crate::equilibria::Equilibrium;
 use crate::error::{Error, Result};
 use crate::frames::{inertial_to_rotating, rotating_to_inertial};
+use crate::model::norm3;
 use crate::model::{
     Attitude, Deviation, Inertial, Model, Relative, RelativeState, Rotating, attitude,
 };
@@ -38,8 +39,8 @@ use crate::ode::events::{NoObserver, StepObserver, StepView};
 use crate::ode::settings::{check_max_steps, validate_problem};
 use crate::ode::validate_multistep;
 use crate::ode::{
-    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Output, Rk4, Solution, Stats, Status,
-    Stormer, Tolerance,
+    AdaptiveOptions, Direction, Dop853, Dopri5, Event, Failure, Output, Rk4, Solution, Stats,
+    Status, Stormer, Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -260,11 +261,29 @@ pub struct SimulationOptions {
     pub rotating_omega: Option<f64>,
     /// Events to watch.
     pub events: Vec<BuiltinEvent>,
+    /// The most output points a simulation may return ([`DEFAULT_MAX_OUTPUT_POINTS`] by
+    /// default; each takes [`OUTPUT_POINT_BYTES`] bytes in a [`Trajectory`]). The output's
+    /// size is estimated before integrating, `t_eval`'s length or, with output at every
+    /// step, `max_steps + 1`, and a simulation above the limit is refused with an error
+    /// naming `t_eval` or `max_steps`; raise this to allow it.
+    pub max_output_points: usize,
 }
+
+/// The default of [`SimulationOptions::max_output_points`]: ten million points, about 2.1 GB
+/// of trajectory.
+pub const DEFAULT_MAX_OUTPUT_POINTS: usize = 10_000_000;
+
+/// The bytes one output point takes in a [`Trajectory`]: the time, the state in the output
+/// frame, the relative state and the extension (`8 + 96 + 96 + 8`).
+pub const OUTPUT_POINT_BYTES: usize = std::mem::size_of::<f64>()
+    + std::mem::size_of::<FlatState>()
+    + std::mem::size_of::<RelativeState>()
+    + std::mem::size_of::<f64>();
 
 impl Default for SimulationOptions {
     /// The relative formulation with Dopri5 at the default tolerances, a million steps,
-    /// output at every step in the inertial frame, and the impact event.
+    /// output at every step in the inertial frame, the impact event, and at most
+    /// [`DEFAULT_MAX_OUTPUT_POINTS`] output points.
     fn default() -> Self {
         Self {
             formulation: Formulation::Relative,
@@ -278,6 +297,7 @@ impl Default for SimulationOptions {
             output_frame: Frame::Inertial,
             rotating_omega: None,
             events: vec![BuiltinEvent::Impact],
+            max_output_points: DEFAULT_MAX_OUTPUT_POINTS,
         }
     }
 }
@@ -339,6 +359,31 @@ impl Trajectory {
                 ..attitude(params, s)
             })
             .collect()
+    }
+
+    /// [`Trajectory::attitudes`] with its buffer reserved fallibly: an allocation failure is
+    /// `Error::OutOfMemory`, not an abort.
+    pub fn try_attitudes(&self, params: &Params) -> Result<Vec<Attitude>> {
+        let mut attitudes = Vec::new();
+        attitudes
+            .try_reserve_exact(self.relative.len())
+            .map_err(|_| Error::OutOfMemory {
+                what: "the trajectory's attitudes",
+                bytes: self
+                    .relative
+                    .len()
+                    .saturating_mul(std::mem::size_of::<Attitude>()),
+            })?;
+        attitudes.extend(
+            self.relative
+                .iter()
+                .zip(&self.extension)
+                .map(|(s, &extension)| Attitude {
+                    extension,
+                    ..attitude(params, s)
+                }),
+        );
+        Ok(attitudes)
     }
 
     /// Whether the simulation reached the end of its span or a terminal event.
@@ -466,9 +511,10 @@ pub(crate) fn simulate_observed(
     validate_problem(t_span, &[0.0; 12], &output)?;
     check_method(params, options.method, formulation)?;
     check_atol(options.atol.as_ref(), &formulation)?;
+    check_output_size(options)?;
     let t0 = t_span.0;
     let start = StartState::new(params, initial, t0)?;
-    match formulation {
+    let mut trajectory = match formulation {
         Formulation::Relative => {
             let model = Relative::new(*params);
             let y0 = start.relative.to_flat();
@@ -538,6 +584,97 @@ pub(crate) fn simulate_observed(
                 move |t, y| model.relative_state(t, y),
             )
         }
+    }?;
+    diagnose_fixed_step(params, &start.relative, options, &mut trajectory.status);
+    Ok(trajectory)
+}
+
+/// Refuses a simulation whose output would exceed [`SimulationOptions::max_output_points`]:
+/// `t_eval`'s length, or `max_steps + 1` with output at every step.
+fn check_output_size(options: &SimulationOptions) -> Result<()> {
+    let limit = options.max_output_points;
+    let (name, points) = match &options.t_eval {
+        Some(times) => ("t_eval", times.len()),
+        None => ("max_steps", options.max_steps.saturating_add(1)),
+    };
+    if points <= limit {
+        return Ok(());
+    }
+    let bytes = points as f64 * OUTPUT_POINT_BYTES as f64;
+    let rule = if name == "t_eval" {
+        format!(
+            "has {points} times, whose output would take {bytes:.3e} bytes ({OUTPUT_POINT_BYTES} \
+             per point), above max_output_points = {limit}: ask for fewer output times, or raise \
+             max_output_points"
+        )
+    } else {
+        format!(
+            "= {} with output at every step could return up to {points} points ({bytes:.3e} \
+             bytes, {OUTPUT_POINT_BYTES} per point), above max_output_points = {limit}: lower \
+             max_steps, give t_eval, or raise max_output_points",
+            options.max_steps
+        )
+    };
+    Err(Error::InvalidSetting { name, rule })
+}
+
+/// The stability limits of `w dt` of the fixed-step methods on an undamped oscillation of
+/// rate `w` (the imaginary axis): RK4's is `2 sqrt(2)` (2.8 here, a hair inside), Störmer's
+/// from its documentation where it is known.
+fn stability_limit(method: Method) -> Option<(&'static str, f64, f64)> {
+    match method {
+        Method::Rk4 { dt } => Some(("RK4", dt, 2.8)),
+        Method::Stormer { dt, order } => {
+            let limit = match order {
+                2 => 2.0,
+                8 => 0.4,
+                10 => 0.2,
+                12 => 0.1,
+                _ => return None,
+            };
+            Some(("Störmer's method", dt, limit))
+        }
+        Method::Dopri5 | Method::Dop853 => None,
+    }
+}
+
+/// The motion's fastest rate, rad/s: the extension's `sqrt(k/m_red + 3 n^2)` (`n` the orbital
+/// rate at the start), the roll's `2 n`, or the friction's `mu/m_red` if larger.
+fn fastest_rate(params: &Params, start: &RelativeState) -> f64 {
+    let r = start.com.norm();
+    let n2 = params.gm / (r * r * r);
+    let m_red = params.reduced_mass();
+    (params.k / m_red + 3.0 * n2)
+        .sqrt()
+        .max(2.0 * n2.sqrt())
+        .max(params.mu / m_red)
+}
+
+/// A fixed-step run that failed (non-finite state, or the separation collapsed) with a step
+/// beyond its method's stability limit for the motion's fastest rate: the real cause is the
+/// step, and the status says so, with a step that would do.
+fn diagnose_fixed_step(
+    params: &Params,
+    start: &RelativeState,
+    options: &SimulationOptions,
+    status: &mut Status,
+) {
+    let Some((method, dt, limit)) = stability_limit(options.method) else {
+        return;
+    };
+    let t = match status {
+        Status::Failed(Failure::NonFinite { t } | Failure::InvalidState { t, .. }) => *t,
+        _ => return,
+    };
+    let rate = fastest_rate(params, start);
+    if rate.is_finite() && rate * dt > limit {
+        *status = Status::Failed(Failure::UnstableStep {
+            t,
+            method,
+            dt,
+            rate,
+            stable_dt: limit / rate,
+        });
     }
 }
 
@@ -549,6 +686,49 @@ struct StartState {
 
 impl StartState {
     fn new(params: &Params, initial: &Initial, t0: f64) -> Result<Self> {
+        let start = Self::converted(params, initial, t0)?;
+        start.check_magnitudes(matches!(initial, Initial::Relative(_)))?;
+        Ok(start)
+    }
+
+    /// Refuses a start with a position or velocity whose square overflows the range of
+    /// doubles (a component near `1.3e154` or more, or a rotating frame's transport velocity
+    /// that overflows): neither the equations of motion, nor the state's scale, nor the
+    /// trajectory's derived quantities are finite there.
+    /// The blocks of the form given are checked first, so that the error names one of them.
+    fn check_magnitudes(&self, relative_first: bool) -> Result<()> {
+        let s = &self.inertial;
+        let r = &self.relative;
+        let inertial = [("r1", s.r1), ("r2", s.r2), ("v1", s.v1), ("v2", s.v2)];
+        let relative = [
+            ("com", r.com),
+            ("separation", r.separation),
+            ("com_velocity", r.com_velocity),
+            ("separation_velocity", r.separation_velocity),
+        ];
+        let (first, second) = if relative_first {
+            (relative, inertial)
+        } else {
+            (inertial, relative)
+        };
+        for (name, v) in first.into_iter().chain(second) {
+            if !v.norm_squared().is_finite() {
+                let largest = v.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
+                return Err(Error::InvalidState {
+                    name: name.into(),
+                    rule: format!(
+                        "its magnitude (a component of {largest:?} in the inertial frame) \
+                         overflows the range of doubles when squared, so neither the equations \
+                         of motion nor the state's scale (from which the default atol comes) \
+                         are finite; use units in which the state's squares are finite"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn converted(params: &Params, initial: &Initial, t0: f64) -> Result<Self> {
         match initial {
             Initial::State { frame, state } => {
                 state.validate(params)?;
@@ -567,7 +747,7 @@ impl StartState {
                 if let Some(i) = y.iter().position(|v| !v.is_finite()) {
                     return Err(Error::InvalidState {
                         name: names[i / 3].to_string(),
-                        rule: format!("component {} is {}, must be a finite number", i % 3, y[i]),
+                        rule: format!("component {} is {:?}, must be a finite number", i % 3, y[i]),
                     });
                 }
                 let inertial = relative.to_state(params);
@@ -586,7 +766,7 @@ impl StartState {
                         return Err(Error::InvalidState {
                             name: name.into(),
                             rule: format!(
-                                "|{name}| = {radius} m is not above the planet's surface (radius {} m)",
+                                "|{name}| = {radius:?} m is not above the planet's surface (radius {:?} m)",
                                 params.planet_radius
                             ),
                         });
@@ -628,7 +808,7 @@ fn check_frame(name: &'static str, frame: Frame) -> Result<()> {
     match frame {
         Frame::Rotating { omega } if !omega.is_finite() => Err(Error::InvalidSetting {
             name,
-            rule: format!("the frame's rate omega must be finite; got {omega}"),
+            rule: format!("the frame's rate omega must be finite; got {omega:?}"),
         }),
         _ => Ok(()),
     }
@@ -658,7 +838,7 @@ fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> 
     if !omega.is_finite() {
         return Err(Error::InvalidSetting {
             name: "rotating_omega",
-            rule: format!("must be finite; got {omega}"),
+            rule: format!("must be finite; got {omega:?}"),
         });
     }
     Ok(omega)
@@ -736,12 +916,7 @@ where
             )?
         }
     };
-    Ok(trajectory(
-        &model,
-        solution,
-        options.output_frame,
-        &relative_of,
-    ))
+    trajectory(&model, solution, options.output_frame, &relative_of)
 }
 
 /// Integrates `model` with the method of `options`, showing its steps to `observer`.
@@ -771,6 +946,9 @@ where
                     Tolerance::PerComponent(given.over(defaults.components(), formulation))
                 }
             };
+            // The given values are finite (checked up front): a tolerance that is not comes
+            // from a default, whose cause is named.
+            check_default_atol(model, rtol, formulation, &atol, &y0)?;
             let adaptive = AdaptiveOptions {
                 rtol: Tolerance::Scalar(rtol),
                 atol,
@@ -886,6 +1064,82 @@ fn check_atol(atol: Option<&AbsoluteTolerance>, formulation: &Formulation) -> Re
     }
 }
 
+/// A default absolute tolerance that is not finite is not a bad setting (the user set none):
+/// it is the state's scale, from which it comes, that overflows. Names the input that makes
+/// it overflow: a block of the start whose square overflows, a centre of mass at the
+/// planet's centre (where the orbital rate is infinite), or a rate of the spring or the
+/// friction that overflows (masses too small for `k` or `mu`).
+fn check_default_atol<M: Model>(
+    model: &M,
+    rtol: f64,
+    formulation: &Formulation,
+    atol: &Tolerance<12>,
+    y0: &FlatState,
+) -> Result<()> {
+    // A bad rtol is reported as such by the integrator.
+    if !(rtol.is_finite() && rtol >= f64::EPSILON)
+        || atol.components().iter().all(|a| a.is_finite())
+    {
+        return Ok(());
+    }
+    let blocks = match formulation {
+        Formulation::Relative | Formulation::Deviation(_) => {
+            ["com", "separation", "com_velocity", "separation_velocity"]
+        }
+        Formulation::Inertial | Formulation::Rotating => ["r1", "r2", "v1", "v2"],
+    };
+    let scales = model.state_scales(y0);
+    let advice = "the default atol is rtol times the state's scale; give `atol` explicitly";
+    if let Some(b) = (0..4).find(|&b| !norm3(y0, 3 * b).is_finite()) {
+        let largest = y0[3 * b..3 * b + 3]
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        return Err(Error::InvalidState {
+            name: blocks[b].to_string(),
+            rule: format!(
+                "its size overflows the range of doubles when squared (a component of \
+                 {largest:?}), so the state's scale is not finite ({advice}, and use units \
+                 in which the state's squares are finite)"
+            ),
+        });
+    }
+    let p = model.params();
+    let m_red = p.reduced_mass();
+    if blocks[0] == "com" && norm3(y0, 0) == 0.0 {
+        return Err(Error::InvalidState {
+            name: blocks[0].to_string(),
+            rule: format!(
+                "is at the planet's centre, where the orbital rate sqrt(GM/r^3) and with it the \
+                 state's scale (velocities) are infinite ({advice})"
+            ),
+        });
+    }
+    let (name, value, rule) = if !(p.k / m_red).sqrt().is_finite() {
+        (
+            "k",
+            p.k,
+            "the spring's rate sqrt(k/m_red) overflows the range of doubles (the masses are too \
+             small for this stiffness), and with it the state's scale from which the default \
+             atol comes",
+        )
+    } else if !(p.mu / m_red).is_finite() {
+        (
+            "mu",
+            p.mu,
+            "the friction's rate mu/m_red overflows the range of doubles (the masses are too \
+             small for this friction), and with it the state's scale from which the default \
+             atol comes",
+        )
+    } else {
+        let i = scales.iter().position(|s| !s.is_finite()).unwrap_or(0);
+        return Err(Error::InvalidState {
+            name: blocks[i / 3].to_string(),
+            rule: format!("its scale is {:?}, not finite ({advice})", scales[i]),
+        });
+    };
+    Err(Error::InvalidParameter { name, value, rule })
+}
+
 /// The adaptive methods' settings are errors with a fixed-step method, not silently ignored.
 fn check_fixed_step(options: &SimulationOptions) -> Result<()> {
     for (name, set) in [
@@ -906,12 +1160,21 @@ fn check_fixed_step(options: &SimulationOptions) -> Result<()> {
     Ok(())
 }
 
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().all(|v| v.is_finite())
+}
+
+/// The trajectory from the solution, converted in place: the states become the output
+/// frame's in the solution's own buffer after the relative states and extensions are taken
+/// from them, so that no second copy of the states is ever held (peak memory is the
+/// returned trajectory's, [`OUTPUT_POINT_BYTES`] per point). The derived quantities'
+/// buffers are reserved fallibly: an allocation failure is an error, not an abort.
 fn trajectory<M: Model>(
     model: &M,
     solution: Solution<12>,
     frame: Frame,
     relative_of: &dyn Fn(f64, &FlatState) -> RelativeState,
-) -> Trajectory {
+) -> Result<Trajectory> {
     let in_frame = |t: f64, y: &FlatState| {
         let inertial = model.to_inertial(t, y);
         match frame {
@@ -919,42 +1182,106 @@ fn trajectory<M: Model>(
             Frame::Rotating { omega } => inertial_to_rotating(&inertial, omega, t).to_flat(),
         }
     };
-    let events = solution
-        .events
+    let Solution {
+        mut t,
+        mut y,
+        mut status,
+        stats,
+        events: hits,
+        t_final,
+        y_final,
+        ..
+    } = solution;
+    // Output at every step grows by doubling: give back the slack first.
+    t.shrink_to_fit();
+    y.shrink_to_fit();
+    let n = t.len();
+    let mut relative: Vec<RelativeState> = Vec::new();
+    let mut extension: Vec<f64> = Vec::new();
+    if relative.try_reserve_exact(n).is_err() || extension.try_reserve_exact(n).is_err() {
+        return Err(Error::OutOfMemory {
+            what: "the trajectory's relative states and extensions",
+            bytes: n.saturating_mul(std::mem::size_of::<RelativeState>() + 8),
+        });
+    }
+    // A finite state can still be too large for its derived quantities (a blow-up to 1e284
+    // m, whose square overflows): the trajectory ends at the last state whose every number
+    // is finite, and the status says why.
+    let mut cut = None;
+    for (i, (&time, state)) in t.iter().zip(y.iter_mut()).enumerate() {
+        let r = relative_of(time, state);
+        let e = model.extension(time, state);
+        let converted = in_frame(time, state);
+        if !(all_finite(&r.to_flat()) && e.is_finite() && all_finite(&converted)) {
+            cut = Some(i);
+            break;
+        }
+        relative.push(r);
+        extension.push(e);
+        *state = converted;
+    }
+    // Events at or after the cut did not happen on the trajectory returned.
+    let mut before_cut: Box<dyn Fn(f64) -> bool> = Box::new(|_| true);
+    if let Some(i) = cut {
+        let (start, end) = (t[0], t[i]);
+        before_cut = if i == 0 {
+            Box::new(|_| false)
+        } else if end > start {
+            Box::new(move |time| time < end)
+        } else {
+            Box::new(move |time| time > end)
+        };
+        t.truncate(i);
+        y.truncate(i);
+        if !matches!(status, Status::Failed(Failure::UnstableStep { .. })) {
+            status = Status::Failed(Failure::InvalidState {
+                t: end,
+                reason: "the state's magnitudes left the range of doubles (their squares \
+                         overflow), so its derived quantities are not finite"
+                    .into(),
+            });
+        }
+    }
+    let events = hits
         .iter()
+        .filter(|hit| before_cut(hit.t))
         .map(|hit| TrajectoryEvent {
             name: hit.name.clone(),
             t: hit.t,
             y: in_frame(hit.t, &hit.y),
             relative: relative_of(hit.t, &hit.y),
         })
+        .filter(|event| all_finite(&event.y) && all_finite(&event.relative.to_flat()))
         .collect();
-    let (t_final, y_final) = (solution.t_final, solution.y_final);
-    Trajectory {
+    // The last state reached, in the output frame; if its derived quantities are not finite
+    // (a blow-up past the last output point), the last output point instead.
+    let (mut t_final, mut y_final, mut relative_final) = (
         t_final,
-        y_final: in_frame(t_final, &y_final),
-        relative_final: relative_of(t_final, &y_final),
-        y: solution
-            .t
-            .iter()
-            .zip(&solution.y)
-            .map(|(&t, y)| in_frame(t, y))
-            .collect(),
-        relative: solution
-            .t
-            .iter()
-            .zip(&solution.y)
-            .map(|(&t, y)| relative_of(t, y))
-            .collect(),
-        extension: solution
-            .t
-            .iter()
-            .zip(&solution.y)
-            .map(|(&t, y)| model.extension(t, y))
-            .collect(),
-        t: solution.t,
-        status: solution.status,
-        stats: solution.stats,
-        events,
+        in_frame(t_final, &y_final),
+        relative_of(t_final, &y_final),
+    );
+    if cut.is_some() || !(all_finite(&y_final) && all_finite(&relative_final.to_flat())) {
+        let Some(&last) = t.last() else {
+            return Err(Error::InvalidState {
+                name: "y0".into(),
+                rule: "the motion left the range of doubles (the squares of its state overflow) \
+                       before the first output time"
+                    .into(),
+            });
+        };
+        let i = t.len() - 1;
+        (t_final, y_final, relative_final) = (last, y[i], relative[i]);
     }
+    Ok(Trajectory {
+        t,
+        y,
+        relative,
+        extension,
+        t_final,
+        y_final,
+        relative_final,
+        status,
+        stats,
+        events,
+    })
 }
