@@ -20,9 +20,11 @@ Example::
     ss.energy(p, y)   # y of shape (12,) or (12, n)
 """
 
+from springsat import events
 from springsat._ensemble import Ensemble, simulate_many
 from springsat._maps import StabilityMap, stability_map
 from springsat._springsat import (
+    DenseTrajectory,
     Equilibrium,
     InvalidParameterError,
     InvalidSettingError,
@@ -56,6 +58,7 @@ from springsat._springsat import (
 )
 
 __all__ = [
+    "DenseTrajectory",
     "Ensemble",
     "Equilibrium",
     "InvalidParameterError",
@@ -77,6 +80,7 @@ __all__ = [
     "angular_momentum",
     "dissipation_rate",
     "energy",
+    "events",
     "from_relative",
     "jacobi_integral",
     "orbit_normal",

@@ -11,11 +11,12 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use springsat::State;
 use springsat::state::DIM;
 use springsat::{
-    AbsoluteTolerance, BuiltinEvent, Formulation, Frame, Initial, Method, SimulationOptions,
-    Trajectory, simulate_with_interrupt,
+    AbsoluteTolerance, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
+    simulate_with,
 };
 
 use crate::arrays::{self, Layout};
+use crate::dense::PyDenseTrajectory;
 use crate::equilibria::PyEquilibrium;
 use crate::errors::{CoreError, invalid_setting};
 use crate::numbers::{self, Real, float_repr, str_repr};
@@ -103,13 +104,15 @@ impl PyEvent {
 /// state per row, in the output frame); t_final (s), y_final (12,) in the output frame and
 /// relative_final (12,) inertial: the last state reached (the end of the span, a terminal
 /// event, or where a failure stopped the run), whether or not an output time fell there (a
-/// run stopped by the step limit restarts from it).
+/// run stopped by the step limit restarts from it); sol: with ``dense_output=True`` the
+/// DenseTrajectory, the run at any time of its span (``sol(t)``), else None.
 ///
 /// ``to_xarray()`` and ``to_pandas()`` convert it, components named and units in attributes
 /// (the extra `springsat[xarray]`).
 ///
 /// ``Solution._from_state(state)`` builds one from a dict keyed by these attribute names
-/// (``success`` may be left out: it is ``status >= 0``); pickling and copying go through it.
+/// (``success`` and ``sol`` may be left out: ``status >= 0`` and None); pickling and copying
+/// go through it.
 #[pyclass(frozen, module = "springsat._springsat", name = "Solution")]
 pub struct PySolution {
     #[pyo3(get)]
@@ -150,6 +153,8 @@ pub struct PySolution {
     y_final: Py<PyArray1<f64>>,
     #[pyo3(get)]
     relative_final: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    sol: Option<Py<PyDenseTrajectory>>,
 }
 
 #[pymethods]
@@ -185,12 +190,13 @@ impl PySolution {
     /// extension, pitch, roll (n,); status (-1, 0 or 1), message; nfev, naccepted, nrejected
     /// (ints >= 0); events (a list of SimulationEvent, or of (name, t, y, relative) tuples);
     /// t_events and y_events (lists of as many (k,) and (k, 12) arrays); t_final, y_final
-    /// and relative_final ((12,) arrays). Float64 arrays are
+    /// and relative_final ((12,) arrays); sol (a DenseTrajectory or None, optional). Float64
+    /// arrays are
     /// kept as they are (views stay views), other real dtypes converted. Used by pickling and
     /// by springsat.Ensemble.
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let s = StateDict::new(state, "Solution", &SOLUTION_KEYS, &["success"])?;
+        let s = StateDict::new(state, "Solution", &SOLUTION_KEYS, &["success", "sol"])?;
         let t = s.array("t", &[None])?;
         let n = t.len()?;
         let series = |key: &str| -> PyResult<Py<PyArray1<f64>>> {
@@ -271,7 +277,21 @@ impl PySolution {
             t_checked.append(times)?;
             y_checked.append(ys)?;
         }
+        let sol = match s.optional("sol")? {
+            Some(sol) if !sol.is_none() => Some(
+                sol.cast_into::<PyDenseTrajectory>()
+                    .map_err(|_| {
+                        PyTypeError::new_err(
+                            "`state['sol']` of Solution._from_state must be a DenseTrajectory \
+                             or None",
+                        )
+                    })?
+                    .unbind(),
+            ),
+            _ => None,
+        };
         Ok(Self {
+            sol,
             y: states("y")?,
             relative: states("relative")?,
             separation: series("separation")?,
@@ -316,6 +336,7 @@ impl PySolution {
         state.set_item("t_final", self.t_final)?;
         state.set_item("y_final", self.y_final.bind(py))?;
         state.set_item("relative_final", self.relative_final.bind(py))?;
+        state.set_item("sol", &self.sol)?;
         pickling::reduce::<Self>(state)
     }
 }
@@ -621,39 +642,6 @@ fn times_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     Ok(values)
 }
 
-fn events_of(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<BuiltinEvent>, Vec<String>)> {
-    let names: Vec<String> = if obj.is_instance_of::<PyString>() {
-        vec![obj.extract()?]
-    } else {
-        obj.try_iter()
-            .map_err(|_| {
-                PyTypeError::new_err(
-                    "`events` must be a sequence of event names, like (\"impact\",)",
-                )
-            })?
-            .map(|item| {
-                item?.extract::<String>().map_err(|_| {
-                    PyTypeError::new_err("`events` must be a sequence of event names (str)")
-                })
-            })
-            .collect::<PyResult<_>>()?
-    };
-    let events = names
-        .iter()
-        .map(|name| match name.as_str() {
-            "impact" => Ok(BuiltinEvent::Impact),
-            other => Err(invalid_setting(
-                "events",
-                format!(
-                    "unknown event {}; the built-in events are: \"impact\"",
-                    numbers::quoted(other)
-                ),
-            )),
-        })
-        .collect::<PyResult<_>>()?;
-    Ok((events, names))
-}
-
 pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initial> {
     if let Ok(relative) = y0.cast::<PyRelativeState>() {
         return Ok(Initial::Relative(relative.get().inner));
@@ -699,10 +687,12 @@ pub(crate) fn options_of(
                 .to_string(),
         ));
     }
-    let (builtin_events, event_names) = match events {
-        Some(obj) => events_of(obj)?,
-        None => (vec![BuiltinEvent::Impact], vec!["impact".to_string()]),
-    };
+    let watched = crate::events::events_of(events, false)?;
+    let event_names = watched
+        .events
+        .iter()
+        .map(|e| e.name().to_string())
+        .collect();
     let mut options = SimulationOptions {
         formulation,
         method: method_of(method, dt, order)?,
@@ -712,7 +702,7 @@ pub(crate) fn options_of(
         first_step,
         max_step,
         t_eval: t_eval.map(times_of).transpose()?,
-        events: builtin_events,
+        events: watched.events,
         ..SimulationOptions::default()
     };
     if let Some(atol) = atol {
@@ -764,8 +754,23 @@ pub(crate) fn options_of(
 /// Equilibrium, only with model="deviation". frame: "inertial" or "rotating" (axes turning at omega about Oz, coinciding with
 /// the inertial ones at t = 0): the frame of y0 and of the output y. omega: rate of the
 /// rotating frame, rad/s. first_step, max_step: bounds on the adaptive step, s. max_steps:
-/// most steps before giving up. events: built-in events to watch, ("impact",) by default:
-/// a point reaching the planet's surface ends the integration (status 1).
+/// most steps before giving up. events: the events to watch, ("impact",) by default (a
+/// point reaching the planet's surface ends the integration, status 1): a list of built-in
+/// names ("impact", "slack", "periapsis", "apoapsis"), springsat.events objects
+/// (events.separation(value), .extension(value), .pitch(angle), .roll(angle), ... computed
+/// in Rust from the formulation's own state) and callables g(t, y) -> float as scipy's
+/// solve_ivp takes them (y the (12,) state [r1, r2, v1, v2] in the output frame; attributes
+/// terminal, a bool or an int count, and direction), in any mix; each is located on the
+/// step's interpolant, and t_events, y_events list each event's occurrences, in the order
+/// of the events given. An
+/// exception raised by a callable stops the run and is raised from simulate; a callable
+/// returning no finite real number, or with an invalid terminal or direction, is an error
+/// naming it. dense_output: keep every step's interpolant, as Solution.sol (a
+/// DenseTrajectory: the state and the derived quantities at any time of the run).
+/// progress: True draws a tqdm bar (the "progress" extra), a callable is called as
+/// progress(done, total) with the simulated seconds covered and the span's length (s),
+/// from the calling thread, at most every 0.1 s and once at the end; an exception it raises
+/// stops the run and is raised from simulate.
 ///
 /// Returns a Solution. A failed integration (step limit, step too small, singular
 /// separation) still returns what it computed, with status -1 and a message. Invalid inputs
@@ -778,12 +783,12 @@ pub(crate) fn options_of(
         params, y0, t_span, *, method = "dopri5", rtol = None, atol = None,
         dt = None, t_eval = None, model = "relative", frame = "inertial", omega = None,
         first_step = None, max_step = None, max_steps = None, events = None, reference = None,
-        order = None
+        order = None, dense_output = false, progress = None
     ),
     text_signature = "(params, y0, t_span, *, method='dopri5', rtol=None, atol=None, \
         dt=None, t_eval=None, model='relative', frame='inertial', omega=None, \
         first_step=None, max_step=None, max_steps=None, events=None, reference=None, \
-        order=None)"
+        order=None, dense_output=False, progress=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
@@ -805,6 +810,8 @@ pub fn simulate(
     events: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     order: Option<&Bound<'_, PyAny>>,
+    dense_output: bool,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PySolution> {
     let p = params.inner;
     let t_span = span_of(t_span)?;
@@ -814,16 +821,26 @@ pub fn simulate(
     let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;
     let max_step = max_step.map(|v| v.setting("max_step")).transpose()?;
     let order = order.map(order_of).transpose()?;
-    let (options, event_names) = options_of(
-        method, rtol, atol, dt, t_eval, model, frame, omega, first_step, max_step, max_steps,
-        events, reference, order,
+    let (mut options, _) = options_of(
+        method, rtol, atol, dt, t_eval, model, frame, omega, first_step, max_step, max_steps, None,
+        reference, order,
     )?;
+    let watched = crate::events::events_of(events, true)?;
+    let event_count = watched.events.len();
+    let failure = watched.failure;
+    options.events = watched.events;
+    options.dense = dense_output;
     let initial = initial_of(y0, options.output_frame)?;
+    let mut reporter = crate::progress::Reporter::new(py, progress, t_span)?;
 
     let (result, interruption) = py.detach(|| {
         let mut interruption: Option<PyErr> = None;
         let mut last_poll = Instant::now();
         let mut interrupt = || {
+            // A callable event that raised: stop now, the exception is raised below.
+            if failure.is_set() {
+                return true;
+            }
             if last_poll.elapsed() < SIGNAL_POLL {
                 return false;
             }
@@ -836,15 +853,28 @@ pub fn simulate(
                 }
             }
         };
-        let result = simulate_with_interrupt(&p, &initial, t_span, &options, &mut interrupt);
+        let result = simulate_with(
+            &p,
+            &initial,
+            t_span,
+            &options,
+            &mut interrupt,
+            &mut |done, total| reporter.report(done, total),
+        );
         (result, interruption)
     });
+    // Ctrl-C (or an exception raised by a signal handler), a callable event's or the
+    // progress' exception: nothing half-built is returned.
+    let reported = reporter.finish(py);
     if let Some(error) = interruption {
-        // Ctrl-C (or an exception raised by a signal handler): nothing half-built is returned.
         return Err(error);
     }
+    if let Some(error) = failure.take() {
+        return Err(error);
+    }
+    reported?;
     let trajectory = result.map_err(CoreError)?;
-    solution(py, &p, trajectory, &event_names)
+    solution(py, &p, trajectory, event_count)
 }
 
 /// `values` (`n` of them) in a vector reserved fallibly: an allocation failure is a
@@ -864,8 +894,8 @@ fn try_collect<T>(n: usize, values: impl Iterator<Item = T>) -> PyResult<Vec<T>>
 fn solution(
     py: Python<'_>,
     params: &springsat::Params,
-    trajectory: Trajectory,
-    event_names: &[String],
+    mut trajectory: Trajectory,
+    event_count: usize,
 ) -> PyResult<PySolution> {
     // Every per-point buffer is reserved fallibly (a MemoryError, not an abort), and the
     // relative states are flattened before the attitudes, so that the peak holds the
@@ -890,11 +920,11 @@ fn solution(
     let events = PyList::empty(py);
     let t_events = PyList::empty(py);
     let y_events = PyList::empty(py);
-    for name in event_names {
+    for index in 0..event_count {
         let hits: Vec<_> = trajectory
             .events
             .iter()
-            .filter(|e| &e.name == name)
+            .filter(|e| e.index == index)
             .collect();
         t_events.append(arrays::vector(py, hits.iter().map(|e| e.t).collect()))?;
         y_events.append(arrays::matrix(py, hits.iter().map(|e| e.y).collect())?)?;
@@ -913,6 +943,11 @@ fn solution(
     let message = trajectory.status.to_string();
     let success = trajectory.status.is_success();
     let stats = trajectory.stats;
+    let sol = trajectory
+        .dense
+        .take()
+        .map(|inner| Py::new(py, PyDenseTrajectory { inner }))
+        .transpose()?;
     Ok(PySolution {
         t: arrays::vector(py, trajectory.t).unbind(),
         y: arrays::columns(py, trajectory.y)?.unbind(),
@@ -933,5 +968,6 @@ fn solution(
         t_final: trajectory.t_final,
         y_final: arrays::vector(py, trajectory.y_final.to_vec()).unbind(),
         relative_final: arrays::vector(py, trajectory.relative_final.to_flat().to_vec()).unbind(),
+        sol,
     })
 }
