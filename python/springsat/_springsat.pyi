@@ -1,12 +1,17 @@
 """Typing stubs of the native module springsat._springsat (import springsat instead)."""
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any, Literal, TypeVar, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from springsat.events import Event
+
+#: The methods, as scipy spells them and by their native names (matched in any case).
+_Method = Literal["RK45", "DOP853", "RK4", "dopri5", "dop853", "rk4", "stormer"]
+#: Absolute tolerances: a number, a (12,) array, or block names to numbers.
+_Atol = float | ArrayLike | Mapping[str, float]
 
 __all__ = [
     "DenseTrajectory",
@@ -183,6 +188,8 @@ class Solution:
     @staticmethod
     def _from_state(state: dict[str, Any]) -> Solution: ...
     def __reduce__(self) -> _Reduce[Solution]: ...
+    def to_xarray(self) -> Any: ...
+    def to_pandas(self) -> Any: ...
 
 @final
 class DenseTrajectory:
@@ -224,12 +231,12 @@ class DenseTrajectory:
 
 def simulate(
     params: Params,
-    y0: ArrayLike | RelativeState,
+    y0: ArrayLike | RelativeState | Equilibrium,
     t_span: Iterable[float],
     *,
-    method: Literal["dopri5", "dop853", "rk4", "stormer"] = "dopri5",
-    rtol: float = 1e-9,
-    atol: float | ArrayLike | None = None,
+    method: _Method | str = "dopri5",
+    rtol: float | None = None,
+    atol: _Atol | None = None,
     dt: float | None = None,
     t_eval: ArrayLike | None = None,
     model: Literal["relative", "inertial", "rotating", "deviation"] = "relative",
@@ -259,9 +266,9 @@ def _simulate_chunk(
     workers: int | None = None,
     progress: Callable[[int, int], object] | None = None,
     reference: Equilibrium | Sequence[Equilibrium] | None = None,
-    method: Literal["dopri5", "dop853", "rk4", "stormer"] = "dopri5",
-    rtol: float = 1e-9,
-    atol: float | ArrayLike | None = None,
+    method: _Method | str = "dopri5",
+    rtol: float | None = None,
+    atol: _Atol | None = None,
     dt: float | None = None,
     model: Literal["relative", "inertial", "rotating", "deviation"] = "relative",
     frame: Literal["inertial", "rotating"] = "inertial",
@@ -347,6 +354,7 @@ class Equilibrium:
     @property
     def r2(self) -> float: ...
     def relative_state(self) -> RelativeState: ...
+    def inertial_state(self) -> _FloatArray: ...
     @staticmethod
     def _from_state(state: dict[str, Any]) -> Equilibrium: ...
     def __reduce__(self) -> _Reduce[Equilibrium]: ...

@@ -40,7 +40,7 @@ fn run(p: &Params, events: Vec<SatelliteEvent>, span: (f64, f64)) -> Trajectory 
     let (s, _) = start(p);
     let options = SimulationOptions {
         method: Method::Dop853,
-        rtol: 1e-11,
+        rtol: Some(1e-11),
         events,
         dense: true,
         ..SimulationOptions::default()
@@ -441,7 +441,7 @@ fn a_state_closure_sees_the_output_frame() {
     let rotating = Frame::Rotating { omega };
     let options = |frame, events, t_eval| SimulationOptions {
         method: Method::Dop853,
-        rtol: 1e-11,
+        rtol: Some(1e-11),
         output_frame: frame,
         events,
         t_eval,
@@ -540,7 +540,7 @@ fn the_dense_trajectory_is_the_t_eval_output_bit_for_bit() {
         let options = SimulationOptions {
             formulation,
             method: Method::Dop853,
-            rtol: 1e-11,
+            rtol: Some(1e-11),
             output_frame: frame,
             t_eval: Some(times.clone()),
             dense: true,
@@ -589,7 +589,7 @@ fn the_dense_trajectory_is_accurate_between_outputs() {
     let (s, _) = start(&p);
     let loose = SimulationOptions {
         method: Method::Dop853,
-        rtol: 1e-12,
+        rtol: Some(1e-12),
         dense: true,
         ..SimulationOptions::default()
     };
@@ -600,7 +600,7 @@ fn the_dense_trajectory_is_accurate_between_outputs() {
         &Initial::Relative(s),
         (0.0, 1000.0),
         &SimulationOptions {
-            rtol: 1e-14,
+            rtol: Some(1e-14),
             t_eval: Some(times.clone()),
             dense: false,
             ..loose.clone()
@@ -700,7 +700,7 @@ fn a_nanometre_oscillation_is_timed_from_the_formulation_s_own_extension() {
         let options = SimulationOptions {
             formulation,
             method: Method::Dop853,
-            rtol: 1e-12,
+            rtol: Some(1e-12),
             // 40 nm above the equilibrium's extension: away from the start's exact value.
             events: vec![SatelliteEvent::extension(eq.extension + 4e-8)],
             ..SimulationOptions::default()

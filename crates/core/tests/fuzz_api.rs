@@ -21,11 +21,10 @@ use springsat::frames::{
 use springsat::model::{
     RelativeState, angular_momentum, attitude, dissipation_rate, energy, jacobi_integral,
 };
-use springsat::ode::Tolerance;
 use springsat::{
-    Equilibrium, Formulation, Frame, Initial, Method, Params, SimulationOptions, State, Trajectory,
-    along_track, along_track_with_omega, orbit_normal, orbit_normal_with_radius, radial,
-    radial_roots, radial_threshold, simulate, stability,
+    AbsoluteTolerance, Equilibrium, Formulation, Frame, Initial, Method, Params, SimulationOptions,
+    State, Trajectory, along_track, along_track_with_omega, orbit_normal, orbit_normal_with_radius,
+    radial, radial_roots, radial_threshold, simulate, stability,
 };
 
 /// Any double: every bit pattern, the special values, and the edges of the range.
@@ -341,11 +340,17 @@ fn exercise(case: &Case, tally: &mut Tally) -> Result<(), TestCaseError> {
             None => Formulation::Relative,
         },
     };
+    // The tolerances go to the adaptive methods only: the fixed-step ones refuse them, and
+    // the fuzzing is of their integrations.
+    let adaptive = matches!(case.method, Method::Dopri5 | Method::Dop853);
     let options = SimulationOptions {
         formulation,
         method: case.method,
-        rtol: case.rtol,
-        atol: case.atol.map(Tolerance::Scalar),
+        rtol: adaptive.then_some(case.rtol),
+        atol: case
+            .atol
+            .filter(|_| adaptive)
+            .map(AbsoluteTolerance::Scalar),
         max_steps: 200,
         t_eval: case.t_eval.clone(),
         output_frame: if case.formulation == 2 {

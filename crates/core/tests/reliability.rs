@@ -6,11 +6,11 @@
 use nalgebra::Vector3;
 use springsat::model::RelativeState;
 use springsat::ode::{
-    AdaptiveOptions, Dop853, Dopri5, Failure, Integrator, OdeSystem, Output, Status, Tolerance,
+    AdaptiveOptions, Dop853, Dopri5, Failure, Integrator, OdeSystem, Output, Status,
 };
 use springsat::{
-    Error, Frame, Initial, Method, Params, RootClass, SimulationOptions, State, along_track,
-    orbit_normal, radial, radial_roots, radial_threshold, simulate, stability,
+    AbsoluteTolerance, Error, Frame, Initial, Method, Params, RootClass, SimulationOptions, State,
+    along_track, orbit_normal, radial, radial_roots, radial_threshold, simulate, stability,
 };
 
 const R1: f64 = 7_000_002.0;
@@ -126,8 +126,8 @@ fn zero_atol_with_zero_components_finishes_correctly() {
     let p = Params::default();
     let eq = radial(&p, R1).unwrap();
     let options = SimulationOptions {
-        atol: Some(Tolerance::Scalar(0.0)),
-        rtol: 1e-10,
+        atol: Some(AbsoluteTolerance::Components([0.0; 12])),
+        rtol: Some(1e-10),
         ..Default::default()
     };
     let period = 2.0 * std::f64::consts::PI / eq.omega;

@@ -60,13 +60,13 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
     name = "_simulate_chunk",
     signature = (
         params, y0, t_span, *, t_eval = None, extremes = false, workers = None,
-        progress = None, reference = None, method = "dopri5", rtol = Real::from(1e-9),
+        progress = None, reference = None, method = "dopri5", rtol = None,
         atol = None, dt = None, model = "relative", frame = "inertial", omega = None,
         first_step = None, max_step = None, max_steps = None, max_output_points = None,
         events = None, order = None
     ),
     text_signature = "(params, y0, t_span, *, t_eval=None, extremes=False, workers=None, \
-        progress=None, reference=None, method='dopri5', rtol=1e-09, atol=None, dt=None, \
+        progress=None, reference=None, method='dopri5', rtol=None, atol=None, dt=None, \
         model='relative', frame='inertial', omega=None, first_step=None, max_step=None, \
         max_steps=None, max_output_points=None, events=None, order=None)"
 )]
@@ -82,7 +82,7 @@ pub fn simulate_chunk(
     progress: Option<Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     method: &str,
-    rtol: Real,
+    rtol: Option<Real>,
     atol: Option<&Bound<'_, PyAny>>,
     dt: Option<Real>,
     model: &str,
@@ -97,7 +97,7 @@ pub fn simulate_chunk(
 ) -> PyResult<Py<PyDict>> {
     // Real numbers and ints as simulate reads them (complex and bool refused, names given).
     let t_span = span_of(t_span)?;
-    let rtol = rtol.setting("rtol")?;
+    let rtol = rtol.map(|v| v.setting("rtol")).transpose()?;
     let dt = dt.map(|v| v.setting("dt")).transpose()?;
     let omega = omega.map(|v| v.setting("omega")).transpose()?;
     let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;

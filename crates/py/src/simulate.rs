@@ -9,10 +9,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use springsat::State;
-use springsat::ode::Tolerance;
 use springsat::state::DIM;
 use springsat::{
-    Formulation, Frame, Initial, Method, SimulationOptions, Trajectory, simulate_with,
+    AbsoluteTolerance, Formulation, Frame, Initial, Method, SimulationOptions, Trajectory,
+    simulate_with,
 };
 
 use crate::arrays::{self, Layout};
@@ -107,6 +107,9 @@ impl PyEvent {
 /// run stopped by the step limit restarts from it); sol: with ``dense_output=True`` the
 /// DenseTrajectory, the run at any time of its span (``sol(t)``), else None.
 ///
+/// ``to_xarray()`` and ``to_pandas()`` convert it, components named and units in attributes
+/// (the extra `springsat[xarray]`).
+///
 /// ``Solution._from_state(state)`` builds one from a dict keyed by these attribute names
 /// (``success`` and ``sol`` may be left out: ``status >= 0`` and None); pickling and copying
 /// go through it.
@@ -156,6 +159,21 @@ pub struct PySolution {
 
 #[pymethods]
 impl PySolution {
+    /// The solution as an xarray.Dataset: dimensions time (s), component (the names r1_x ..
+    /// v2_z of y) and relative_component (com_x .. separation_velocity_z), the derived
+    /// quantities as variables, units in attributes. Needs the extra `springsat[xarray]`
+    /// (ImportError naming it otherwise).
+    fn to_xarray(slf: &Bound<'_, Self>) -> PyResult<Py<PyAny>> {
+        convert(slf, "to_xarray")
+    }
+
+    /// The solution as a pandas.DataFrame indexed by t (s): the components of y and
+    /// relative and the derived quantities as columns, units in df.attrs["units"]. Needs the
+    /// extra `springsat[xarray]` (ImportError naming it otherwise).
+    fn to_pandas(slf: &Bound<'_, Self>) -> PyResult<Py<PyAny>> {
+        convert(slf, "to_pandas")
+    }
+
     fn __repr__(&self, py: Python<'_>) -> String {
         format!(
             "Solution(status={}, message={}, points={}, nfev={}, events={})",
@@ -323,6 +341,17 @@ impl PySolution {
     }
 }
 
+/// `springsat._convert.<function>(solution)`: the conversions live in Python, beside the
+/// optional packages they use.
+fn convert(solution: &Bound<'_, PySolution>, function: &str) -> PyResult<Py<PyAny>> {
+    let py = solution.py();
+    Ok(py
+        .import("springsat._convert")?
+        .getattr(function)?
+        .call1((solution,))?
+        .unbind())
+}
+
 /// The keys of a Solution's state dict that must be present: every attribute but `success`.
 const SOLUTION_KEYS: [&str; 18] = [
     "t",
@@ -349,8 +378,38 @@ const SOLUTION_KEYS: [&str; 18] = [
 /// benchmark problem's separation errors of 1e-7 to 1e-9 m need.
 const DEFAULT_STORMER_ORDER: i64 = 10;
 
+/// The accepted method names, lower case (they are matched without regard to case), each
+/// with its native name: scipy's spellings beside springsat's.
+const METHOD_NAMES: [(&str, &str); 5] = [
+    ("dopri5", "dopri5"),
+    ("rk45", "dopri5"),
+    ("dop853", "dop853"),
+    ("rk4", "rk4"),
+    ("stormer", "stormer"),
+];
+
+/// The native name of `method`, spelt as springsat ("dopri5") or as scipy ("RK45"), in
+/// any case.
+fn method_name(method: &str) -> PyResult<&'static str> {
+    let lower = method.to_lowercase();
+    METHOD_NAMES
+        .iter()
+        .find(|(name, _)| *name == lower)
+        .map(|(_, native)| *native)
+        .ok_or_else(|| {
+            invalid_setting(
+                "method",
+                format!(
+                    "{}, must be \"RK45\" (= \"dopri5\"), \"DOP853\" (= \"dop853\"), \"RK4\" \
+                     (= \"rk4\") or \"stormer\", in any case",
+                    numbers::quoted(method)
+                ),
+            )
+        })
+}
+
 fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Method> {
-    if order.is_some() && method != "stormer" {
+    if order.is_some() && !method.eq_ignore_ascii_case("stormer") {
         return Err(invalid_setting(
             "order",
             format!(
@@ -359,6 +418,7 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
             ),
         ));
     }
+    let method = method_name(method)?;
     match (method, dt) {
         ("rk4", Some(dt)) => Ok(Method::Rk4 { dt }),
         ("stormer", Some(dt)) => {
@@ -379,7 +439,7 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
             "dt",
             format!("method \"{method}\" takes a fixed step: give dt, s"),
         )),
-        ("dopri5" | "dop853", Some(dt)) => Err(invalid_setting(
+        (_, Some(dt)) => Err(invalid_setting(
             "dt",
             format!(
                 "{} s given, but dt is the fixed step of methods \"rk4\" and \"stormer\"; \
@@ -387,15 +447,8 @@ fn method_of(method: &str, dt: Option<f64>, order: Option<i64>) -> PyResult<Meth
                 float_repr(dt)
             ),
         )),
-        ("dopri5", None) => Ok(Method::Dopri5),
         ("dop853", None) => Ok(Method::Dop853),
-        (other, _) => Err(invalid_setting(
-            "method",
-            format!(
-                "{}, must be \"dopri5\", \"dop853\", \"rk4\" or \"stormer\"",
-                numbers::quoted(other)
-            ),
-        )),
+        _ => Ok(Method::Dopri5),
     }
 }
 
@@ -468,20 +521,60 @@ fn frame_of(frame: &str, omega: Option<f64>) -> PyResult<Frame> {
     }
 }
 
-fn tolerance_of(obj: &Bound<'_, PyAny>) -> PyResult<Tolerance<DIM>> {
+/// The absolute tolerances of `atol`: a number (the rule of [`AbsoluteTolerance::Scalar`]),
+/// a (12,) array (every component), or a dict from the names of `formulation`'s blocks to
+/// numbers (those blocks; the others keep their defaults).
+fn tolerance_of(obj: &Bound<'_, PyAny>, formulation: &Formulation) -> PyResult<AbsoluteTolerance> {
+    if let Ok(dict) = obj.cast::<PyDict>() {
+        let names = formulation.state_blocks();
+        let mut blocks = [None; 4];
+        for (key, value) in dict.iter() {
+            let key: String = key.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "the keys of `atol` must be block names (str), one of {names:?}; got {}",
+                    key.get_type()
+                        .name()
+                        .map_or_else(|_| "?".to_string(), |n| n.to_string())
+                ))
+            })?;
+            let Some(i) = names.iter().position(|n| *n == key) else {
+                return Err(invalid_setting(
+                    "atol",
+                    format!(
+                        "unknown block {key:?}; the blocks of this model's state are {names:?}"
+                    ),
+                ));
+            };
+            let (shape, values) = arrays::values(&value, &format!("atol[{key:?}]"))?;
+            match (shape.as_slice(), values.as_slice()) {
+                ([], [v]) => blocks[i] = Some(*v),
+                _ => {
+                    return Err(invalid_setting(
+                        "atol",
+                        format!(
+                            "atol[{key:?}] must be a number (one tolerance for the block's \
+                             three components); got shape {}",
+                            arrays::shape_text(&shape)
+                        ),
+                    ));
+                }
+            }
+        }
+        return Ok(AbsoluteTolerance::Blocks(blocks));
+    }
     let (shape, values) = arrays::values(obj, "atol")?;
     match (shape.as_slice(), values.as_slice()) {
-        ([], [value]) => Ok(Tolerance::Scalar(*value)),
+        ([], [value]) => Ok(AbsoluteTolerance::Scalar(*value)),
         ([DIM], _) => {
             let mut components = [0.0; DIM];
             components.copy_from_slice(&values);
-            Ok(Tolerance::PerComponent(components))
+            Ok(AbsoluteTolerance::Components(components))
         }
         _ => Err(invalid_setting(
             "atol",
             format!(
-                "must be a number or an array of shape (12,), one per component of the \
-                 model's state; got shape {}",
+                "must be a number, an array of shape (12,) (one per component of the model's \
+                 state) or a dict of block names to numbers; got shape {}",
                 arrays::shape_text(&shape)
             ),
         )),
@@ -562,6 +655,10 @@ pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initia
     if let Ok(relative) = y0.cast::<PyRelativeState>() {
         return Ok(Initial::Relative(relative.get().inner));
     }
+    if let Ok(eq) = y0.cast::<PyEquilibrium>() {
+        // Exactly on it, the separation's digits kept, whatever the frame of the output.
+        return Ok(Initial::Relative(eq.get().inner.relative_state()));
+    }
     let flat = arrays::one_state(y0, "y0", Layout::Absolute)?;
     Ok(Initial::State {
         frame,
@@ -575,7 +672,7 @@ pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initia
 #[allow(clippy::too_many_arguments)] // simulate's keywords, one each
 pub(crate) fn options_of(
     method: &str,
-    rtol: f64,
+    rtol: Option<f64>,
     atol: Option<&Bound<'_, PyAny>>,
     dt: Option<f64>,
     t_eval: Option<&Bound<'_, PyAny>>,
@@ -619,7 +716,7 @@ pub(crate) fn options_of(
         ..SimulationOptions::default()
     };
     if let Some(atol) = atol {
-        options.atol = Some(tolerance_of(atol)?);
+        options.atol = Some(tolerance_of(atol, &options.formulation)?);
     }
     if let Some(max_steps) = max_steps {
         options.max_steps = max_steps_of(max_steps)?;
@@ -633,20 +730,34 @@ pub(crate) fn options_of(
 /// Integrates the satellite's motion from y0 over t_span.
 ///
 /// params: Params. y0: the initial state, either an array of shape (12,) [r1, r2, v1, v2]
-/// (m, m/s) in `frame`, or a RelativeState (inertial centre of mass and separation, which
-/// keeps the separation's digits). t_span: (t0, t1), s, any sequence of two real numbers (a
-/// tuple, a list, an array); t1 < t0 integrates backward.
+/// (m, m/s) in `frame`, a RelativeState (inertial centre of mass and separation, which
+/// keeps the separation's digits), or an Equilibrium (starting exactly on it, as its
+/// relative_state(); its `state` is the rotating-frame state with zero velocities, not an
+/// inertial start: pass `eq.inertial_state()` for that). t_span: (t0, t1), s, any sequence
+/// of two real numbers (a tuple, a list, an array); t1 < t0 integrates backward.
 ///
-/// method: "dopri5" (Dormand-Prince 5(4), default), "dop853" (8(5,3)), "rk4" (fixed step
-/// dt, s), or "stormer" (Stormer's multistep method of order `order`, 2 to 12, default 10,
+/// method: "RK45" or "dopri5" (Dormand-Prince 5(4), default), "DOP853" or "dop853"
+/// (8(5,3)), "RK4" or "rk4" (fixed step dt, s), or "stormer" (Stormer's multistep method
+/// of order `order`, 2 to 12, default 10,
 /// with a uniform step of at most dt, s: one evaluation per step, the least work for a
 /// given separation error; only without friction, mu = 0, and not with model="rotating";
 /// unstable when dt times the fastest rate w of the motion (the extension's
 /// sqrt(k/m_red + 3 n^2) for the orbital rate n, or the roll's 2 n for very soft springs)
 /// exceeds about 0.4 at order 8, 0.2-0.24 at order 10, 0.1 at order 12: use order 10 with
-/// w dt from 0.07 to 0.24). rtol: relative tolerance (default 1e-9); atol: absolute tolerance, a number or a
-/// (12,) array in the units of the model's state (default rtol times the model's state
-/// scales). t_eval: times (s) at which to report the state (default: every step).
+/// w dt from 0.07 to 0.24); names in any case. rtol: relative tolerance of the adaptive
+/// methods (None: 1e-9). atol: absolute tolerances of the adaptive methods in the units of
+/// the model's state (m, m/s), by its blocks of three components: "com", "separation_vector",
+/// "com_velocity", "separation_velocity" for model="relative" and "deviation" (there: the
+/// deviations), "r1", "r2", "v1", "v2" for "inertial" and "rotating". None keeps each
+/// block's default (rtol times the block's scale at the start: the orbit, its speed, the
+/// satellite's size and its rate; for "deviation" a 64th of an ulp of the orbit and the
+/// separation). A number applies to the blocks at the orbit's scale: "com" and
+/// "com_velocity" in the relative and deviation models (the separation's blocks keep their
+/// defaults, so a scipy-style atol=1e-6 does not cost the separation its digits), every
+/// block in the inertial and rotating ones. A dict {block name: number} sets those blocks
+/// (the others keep their defaults); a (12,) array sets every component. rtol and atol are
+/// errors with "rk4" and "stormer" (no error control), as are first_step and max_step.
+/// t_eval: times (s) at which to report the state (default: every step).
 /// model: the equations integrated: "relative" (centre of mass + separation, default: keeps
 /// the separation's digits), "inertial" (eq. 4), "rotating" (eq. 20 in axes turning at
 /// omega), "deviation" (centre of mass and separation as deviations from the stationary
@@ -685,12 +796,12 @@ pub(crate) fn options_of(
 #[pyfunction]
 #[pyo3(
     signature = (
-        params, y0, t_span, *, method = "dopri5", rtol = Real::from(1e-9), atol = None,
+        params, y0, t_span, *, method = "dopri5", rtol = None, atol = None,
         dt = None, t_eval = None, model = "relative", frame = "inertial", omega = None,
         first_step = None, max_step = None, max_steps = None, max_output_points = None,
         events = None, reference = None, order = None, dense_output = false, progress = None
     ),
-    text_signature = "(params, y0, t_span, *, method='dopri5', rtol=1e-09, atol=None, \
+    text_signature = "(params, y0, t_span, *, method='dopri5', rtol=None, atol=None, \
         dt=None, t_eval=None, model='relative', frame='inertial', omega=None, \
         first_step=None, max_step=None, max_steps=None, max_output_points=None, events=None, \
         reference=None, order=None, dense_output=False, progress=None)"
@@ -702,7 +813,7 @@ pub fn simulate(
     y0: &Bound<'_, PyAny>,
     t_span: &Bound<'_, PyAny>,
     method: &str,
-    rtol: Real,
+    rtol: Option<Real>,
     atol: Option<&Bound<'_, PyAny>>,
     dt: Option<Real>,
     t_eval: Option<&Bound<'_, PyAny>>,
@@ -721,7 +832,7 @@ pub fn simulate(
 ) -> PyResult<PySolution> {
     let p = params.inner;
     let t_span = span_of(t_span)?;
-    let rtol = rtol.setting("rtol")?;
+    let rtol = rtol.map(|v| v.setting("rtol")).transpose()?;
     let dt = dt.map(|v| v.setting("dt")).transpose()?;
     let omega = omega.map(|v| v.setting("omega")).transpose()?;
     let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;
