@@ -630,3 +630,17 @@ def test_plot_ensemble_draws_the_percentiles_over_the_runs() -> None:
         plot.ensemble(ens, percentiles=(10.0, 90.0))
     with pytest.raises(ss.InvalidSettingError, match="`ens`"):
         plot.ensemble(ss.simulate_many(P, kicked(2), SPAN, **OPTIONS))
+
+
+def test_two_events_of_one_name_are_refused_naming_events() -> None:
+    from springsat import events
+
+    p = ss.Params()
+    eq = ss.radial(p, 7000002.0)
+    with pytest.raises(ss.InvalidSettingError, match="`events`.*both named 'separation'"):
+        ss.simulate_many(
+            p,
+            [eq.relative_state()] * 2,
+            (0.0, 10.0),
+            events=[events.separation(2.1), events.separation(2.2)],
+        )

@@ -521,11 +521,20 @@ def _references(reference: Any, runs: int) -> tuple[Equilibrium | None, list[Equ
 
 
 def _event_names(events: Any) -> list[str]:
+    """The events' names, which key an ensemble's event results: they must differ."""
     if events is None:
         return ["impact"]
     if isinstance(events, str):
         return [events]
-    return [str(name) for name in events]
+    names = [str(name) for name in events]
+    for j, name in enumerate(names):
+        if name in names[:j]:
+            raise InvalidSettingError(
+                f"`events`: events {names.index(name)} and {j} are both named {name!r}; an "
+                "ensemble reports its events by name, so give one event of each kind per "
+                "simulate_many call (simulate reports them by position)"
+            )
+    return names
 
 
 def _progress_reporter(progress: Any, total: int) -> tuple[ProgressCallback | None, Any]:
