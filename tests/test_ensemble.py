@@ -637,10 +637,23 @@ def test_two_events_of_one_name_are_refused_naming_events() -> None:
 
     p = ss.Params()
     eq = ss.radial(p, 7000002.0)
-    with pytest.raises(ss.InvalidSettingError, match="`events`.*both named 'separation'"):
+    with pytest.raises(ss.InvalidSettingError, match=r"`events`.*both named 'separation'"):
         ss.simulate_many(
             p,
             [eq.relative_state()] * 2,
             (0.0, 10.0),
             events=[events.separation(2.1), events.separation(2.2)],
         )
+
+
+def test_equilibria_as_starts_are_their_relative_states() -> None:
+    params = [P, P.replace(k=0.07)]
+    eqs = [ss.radial(p, 7_000_002.0) for p in params]
+    span = (0.0, 0.05 * PERIOD)
+    grid = np.linspace(*span, 5)
+    ens = ss.simulate_many(params, eqs, span, t_eval=grid)
+    same = ss.simulate_many(params, [eq.relative_state() for eq in eqs], span, t_eval=grid)
+    assert np.array_equal(ens.y, same.y) and np.array_equal(ens.separation, same.separation)
+    one = ss.simulate_many(params[:1] * 2, eqs[0], span, t_eval=grid)
+    alone = ss.simulate(P, eqs[0], span, t_eval=grid)
+    assert np.array_equal(one.y[1], alone.y)

@@ -460,9 +460,16 @@ def _float_rows(values: Any, name: str) -> FloatArray:
 
 
 def _initial_states(y0: Any) -> tuple[Starts, bool]:
-    """y0 as (an (N, 12) array or a list of N RelativeStates, whether one state was given)."""
+    """y0 as (an (N, 12) array or a list of N RelativeStates, whether one state was given).
+
+    An Equilibrium starts exactly on it, as in simulate: its relative state.
+    """
+    if isinstance(y0, Equilibrium):
+        return [y0.relative_state()], True
     if isinstance(y0, RelativeState):
         return [y0], True
+    if isinstance(y0, Sequence) and len(y0) > 0 and isinstance(y0[0], Equilibrium):
+        y0 = [eq.relative_state() if isinstance(eq, Equilibrium) else eq for eq in y0]
     if isinstance(y0, Sequence) and len(y0) > 0 and isinstance(y0[0], RelativeState):
         starts = list(y0)
         if set(map(type, starts)) != {RelativeState}:
@@ -478,8 +485,9 @@ def _initial_states(y0: Any) -> tuple[Starts, bool]:
     if array.ndim == 2 and array.shape[1] == 12 and array.shape[0] >= 1:
         return array, False
     raise InvalidSettingError(
-        f"`y0` must be one state of shape (12,) [r1, r2, v1, v2], a RelativeState, an (N, 12) "
-        f"array of N >= 1 states or a sequence of N RelativeStates; got shape {array.shape}"
+        f"`y0` must be one state of shape (12,) [r1, r2, v1, v2], a RelativeState or an "
+        f"Equilibrium, an (N, 12) array of N >= 1 states or a sequence of N RelativeStates or "
+        f"Equilibria; got shape {array.shape}"
     )
 
 
@@ -1012,7 +1020,7 @@ def _default_chunk_size(runs: int, client: Any, store: Any) -> int:
 
 def simulate_many(
     params: Params | Sequence[Params],
-    y0: ArrayLike | RelativeState | Sequence[RelativeState],
+    y0: ArrayLike | RelativeState | Equilibrium | Sequence[RelativeState | Equilibrium],
     t_span: tuple[float, float],
     *,
     t_eval: ArrayLike | None = None,
@@ -1030,10 +1038,11 @@ def simulate_many(
     ----------
     params : Params or sequence of Params
         One set of parameters for every run, or one per run (N).
-    y0 : array_like or RelativeState or sequence of RelativeState
+    y0 : array_like or RelativeState or Equilibrium or sequence of them
         The initial states: an (N, 12) array of states [r1, r2, v1, v2] (m, m/s) in
         ``frame``, a sequence of N RelativeStates (which keep the separation's digits, as
-        in ``simulate``), or one state ((12,) or a RelativeState) for all N ``params``.
+        in ``simulate``) or Equilibria (each run started exactly on its stationary motion),
+        or one state ((12,), a RelativeState or an Equilibrium) for all N ``params``.
     t_span : tuple of float
         (t0, t1), s, the same for every run.
     t_eval : array_like, optional
