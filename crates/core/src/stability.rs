@@ -230,10 +230,10 @@ impl Stability {
 }
 
 /// The most QR iterations a Schur decomposition of an `n`x`n` matrix may take: LAPACK's
-/// bound `30 max(10, n)` (dhseqr's ITMAX), some ten times what a matrix that converges needs.
-/// A matrix on which the iteration stalls (nalgebra's has no exceptional shifts) then costs
-/// 0.2 ms instead of the 35 ms that 100 000 iterations took, so no stability analysis runs
-/// long enough to need Ctrl-C.
+/// bound `30 max(10, n)` (dhseqr's ITMAX). A matrix on which the iteration stalls
+/// (nalgebra's has no exceptional shifts) ends there with `NotConverged`, so a stability
+/// analysis stays short on any input and needs no interrupt (docs/DESIGN.md, reliability
+/// rule 1).
 fn schur_iterations(n: usize) -> usize {
     30 * n.max(10)
 }

@@ -21,7 +21,7 @@ use crate::errors::{CoreError, invalid_setting};
 use crate::numbers::Real;
 use crate::params::PyParams;
 use crate::relative::PyRelativeState;
-use crate::simulate::{SIGNAL_POLL, formulation_of, options_of, order_of, span_of};
+use crate::simulate::{SIGNAL_POLL, formulation_of, options_of, span_of};
 
 /// The least interval between two calls of `progress`.
 const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
@@ -97,12 +97,6 @@ pub fn simulate_chunk(
 ) -> PyResult<Py<PyDict>> {
     // Real numbers and ints as simulate reads them (complex and bool refused, names given).
     let t_span = span_of(t_span)?;
-    let rtol = rtol.map(|v| v.setting("rtol")).transpose()?;
-    let dt = dt.map(|v| v.setting("dt")).transpose()?;
-    let omega = omega.map(|v| v.setting("omega")).transpose()?;
-    let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;
-    let max_step = max_step.map(|v| v.setting("max_step")).transpose()?;
-    let order = order.map(order_of).transpose()?;
     // A sequence of references gives each run its own; one reference is every run's.
     let references = reference.map(references_of).transpose()?.flatten();
     let first_reference = references.as_ref().and_then(|r| r.first());

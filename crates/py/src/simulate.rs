@@ -601,7 +601,7 @@ fn max_output_points_of(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
 
 /// Störmer's order: an int (2 to [`springsat::ode::MAX_MULTISTEP_ORDER`], checked with the
 /// method).
-pub(crate) fn order_of(obj: &Bound<'_, PyAny>) -> PyResult<i64> {
+fn order_of(obj: &Bound<'_, PyAny>) -> PyResult<i64> {
     let rule = format!("must be 2 to {}", springsat::ode::MAX_MULTISTEP_ORDER);
     let n = numbers::integer(obj, "order", &rule)?;
     i64::try_from(n).map_err(|_| invalid_setting("order", format!("{n}, {rule}")))
@@ -672,21 +672,28 @@ pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initia
 #[allow(clippy::too_many_arguments)] // simulate's keywords, one each
 pub(crate) fn options_of(
     method: &str,
-    rtol: Option<f64>,
+    rtol: Option<Real>,
     atol: Option<&Bound<'_, PyAny>>,
-    dt: Option<f64>,
+    dt: Option<Real>,
     t_eval: Option<&Bound<'_, PyAny>>,
     model: &str,
     frame: &str,
-    omega: Option<f64>,
-    first_step: Option<f64>,
-    max_step: Option<f64>,
+    omega: Option<Real>,
+    first_step: Option<Real>,
+    max_step: Option<Real>,
     max_steps: Option<&Bound<'_, PyAny>>,
     max_output_points: Option<&Bound<'_, PyAny>>,
     events: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
-    order: Option<i64>,
+    order: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(SimulationOptions, Vec<String>)> {
+    // Real numbers and ints as Python gives them (complex and bool refused, names given).
+    let rtol = rtol.map(|v| v.setting("rtol")).transpose()?;
+    let dt = dt.map(|v| v.setting("dt")).transpose()?;
+    let omega = omega.map(|v| v.setting("omega")).transpose()?;
+    let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;
+    let max_step = max_step.map(|v| v.setting("max_step")).transpose()?;
+    let order = order.map(order_of).transpose()?;
     let formulation = formulation_of(model, reference)?;
     let output_frame = frame_of(frame, omega)?;
     if omega.is_some() && frame != "rotating" && model != "rotating" {
@@ -832,12 +839,6 @@ pub fn simulate(
 ) -> PyResult<PySolution> {
     let p = params.inner;
     let t_span = span_of(t_span)?;
-    let rtol = rtol.map(|v| v.setting("rtol")).transpose()?;
-    let dt = dt.map(|v| v.setting("dt")).transpose()?;
-    let omega = omega.map(|v| v.setting("omega")).transpose()?;
-    let first_step = first_step.map(|v| v.setting("first_step")).transpose()?;
-    let max_step = max_step.map(|v| v.setting("max_step")).transpose()?;
-    let order = order.map(order_of).transpose()?;
     let (mut options, _) = options_of(
         method,
         rtol,
