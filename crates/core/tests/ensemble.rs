@@ -250,91 +250,67 @@ fn a_refused_input_fails_its_run_only() {
 #[test]
 fn shared_settings_that_break_a_rule_are_errors() {
     let runs = runs(2);
-    let options = SimulationOptions::default();
-    let error = simulate_many(
-        &runs,
-        (0.0, 10.0),
-        &options,
-        &threads(0, false),
-        &Control::new(),
-    )
-    .unwrap_err();
-    assert!(
-        matches!(
-            error,
-            Error::InvalidSetting {
-                name: "threads",
-                ..
-            }
-        ),
-        "{error}"
-    );
-    let outside = SimulationOptions {
-        t_eval: Some(vec![0.0, 20.0]),
-        ..SimulationOptions::default()
-    };
-    let error = simulate_many(
-        &runs,
-        (0.0, 10.0),
-        &outside,
-        &threads(1, false),
-        &Control::new(),
-    )
-    .unwrap_err();
-    assert!(
-        matches!(error, Error::InvalidSetting { name: "t_eval", .. }),
-        "{error}"
-    );
-    let loose = SimulationOptions {
-        rtol: Some(0.0),
-        ..SimulationOptions::default()
-    };
-    let error = simulate_many(
-        &runs,
-        (0.0, 10.0),
-        &loose,
-        &threads(1, false),
-        &Control::new(),
-    )
-    .unwrap_err();
-    assert!(
-        matches!(error, Error::InvalidSetting { name: "rtol", .. }),
-        "{error}"
-    );
-    let stormer = SimulationOptions {
-        method: Method::Stormer { dt: 1.0, order: 20 },
-        ..SimulationOptions::default()
-    };
-    let error = simulate_many(
-        &runs,
-        (0.0, 10.0),
-        &stormer,
-        &threads(1, false),
-        &Control::new(),
-    )
-    .unwrap_err();
-    assert!(
-        matches!(error, Error::InvalidSetting { name: "order", .. }),
-        "{error}"
-    );
-    // An output grid too large to allocate is an error, not an abort.
     let many = vec![runs[0]; 1 << 16];
-    let huge = SimulationOptions {
-        t_eval: Some((0..1 << 20).map(|i| f64::from(i) * 1e-5).collect()),
-        ..SimulationOptions::default()
-    };
-    let error = simulate_many(
-        &many,
-        (0.0, 11.0),
-        &huge,
-        &threads(1, false),
-        &Control::new(),
-    )
-    .unwrap_err();
-    assert!(
-        matches!(error, Error::InvalidSetting { name: "t_eval", .. }),
-        "{error}"
-    );
+    let default = SimulationOptions::default();
+    // (runs, span, options, threads, the setting the error must name)
+    let cases: [(&[Run], f64, SimulationOptions, usize, &str); 5] = [
+        (&runs, 10.0, default.clone(), 0, "threads"),
+        (
+            &runs,
+            10.0,
+            SimulationOptions {
+                t_eval: Some(vec![0.0, 20.0]),
+                ..default.clone()
+            },
+            1,
+            "t_eval",
+        ),
+        (
+            &runs,
+            10.0,
+            SimulationOptions {
+                rtol: Some(0.0),
+                ..default.clone()
+            },
+            1,
+            "rtol",
+        ),
+        (
+            &runs,
+            10.0,
+            SimulationOptions {
+                method: Method::Stormer { dt: 1.0, order: 20 },
+                ..default.clone()
+            },
+            1,
+            "order",
+        ),
+        // An output grid too large to allocate is an error, not an abort.
+        (
+            &many,
+            11.0,
+            SimulationOptions {
+                t_eval: Some((0..1 << 20).map(|i| f64::from(i) * 1e-5).collect()),
+                ..default.clone()
+            },
+            1,
+            "t_eval",
+        ),
+    ];
+    for (runs, end, options, count, setting) in cases {
+        let error = simulate_many(
+            runs,
+            (0.0, end),
+            &options,
+            &threads(count, false),
+            &Control::new(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(error, Error::InvalidSetting { name, .. } if name == setting),
+            "{setting}: {error}"
+        );
+    }
 }
 
 #[test]
