@@ -40,6 +40,7 @@ pub mod model;
 pub mod ode;
 pub mod params;
 pub mod roots;
+pub mod simd;
 pub mod simulate;
 pub mod stability;
 pub mod state;

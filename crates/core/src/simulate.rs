@@ -745,7 +745,7 @@ pub(crate) trait RunObserver {
 
 /// The [`crate::ode::StepObserver`] of a simulation's model state that shows its steps to a
 /// [`RunObserver`] in relative form.
-struct Mapped<'o, M> {
+pub(crate) struct Mapped<'o, M> {
     model: &'o M,
     observer: &'o mut dyn RunObserver,
 }
@@ -783,25 +783,8 @@ pub(crate) fn simulate_observed(
     hook: &mut Hook<'_>,
     mut observer: Option<&mut dyn RunObserver>,
 ) -> Result<Trajectory> {
-    params.validate()?;
-    check_frame("output_frame", options.output_frame)?;
-    if let Initial::State { frame, .. } = initial {
-        check_frame("initial frame", *frame)?;
-    }
-    let output = match &options.t_eval {
-        Some(times) => Output::Times(times.clone()),
-        None => Output::Steps,
-    };
-    // The span first, since the start time enters the frame conversions.
-    validate_problem(t_span, &[0.0; 12], &output)?;
-    check_method(params, options.method, formulation)?;
-    check_atol(options.atol.as_ref(), &formulation)?;
-    for (index, event) in options.events.iter().enumerate() {
-        event.check(index)?;
-    }
-    check_output_size(options)?;
+    let (output, start) = checked_start(params, initial, t_span, options, formulation)?;
     let t0 = t_span.0;
-    let start = StartState::new(params, initial, t0)?;
     let mut trajectory = match formulation {
         Formulation::Relative => {
             let model = Relative::new(*params);
@@ -870,6 +853,138 @@ pub(crate) fn simulate_observed(
     }?;
     diagnose_fixed_step(params, &start.relative, options, &mut trajectory.status);
     Ok(trajectory)
+}
+
+/// The checks of a simulation's inputs that come before its model is made, in the order
+/// [`simulate_observed`] makes them: the output it records and its start in every form.
+fn checked_start(
+    params: &Params,
+    initial: &Initial,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    formulation: Formulation,
+) -> Result<(Output, StartState)> {
+    params.validate()?;
+    check_frame("output_frame", options.output_frame)?;
+    if let Initial::State { frame, .. } = initial {
+        check_frame("initial frame", *frame)?;
+    }
+    let output = match &options.t_eval {
+        Some(times) => Output::Times(times.clone()),
+        None => Output::Steps,
+    };
+    // The span first, since the start time enters the frame conversions.
+    validate_problem(t_span, &[0.0; 12], &output)?;
+    check_method(params, options.method, formulation)?;
+    check_atol(options.atol.as_ref(), &formulation)?;
+    for (index, event) in options.events.iter().enumerate() {
+        event.check(index)?;
+    }
+    check_output_size(options)?;
+    let t0 = t_span.0;
+    let start = StartState::new(params, initial, t0)?;
+    Ok((output, start))
+}
+
+/// A run of an ensemble that its lanes can integrate (relative formulation, RKN12, no dense
+/// output): its model, start, events and step control, checked as [`simulate_observed`]
+/// checks them.
+pub(crate) struct LaneRun {
+    pub(crate) model: Relative,
+    pub(crate) y0: FlatState,
+    pub(crate) output: Output,
+    pub(crate) events: Vec<Event<12>>,
+    pub(crate) adaptive: AdaptiveOptions<12>,
+}
+
+/// The run for lanes, `None` if lanes cannot integrate it (it then runs alone), or the
+/// error [`simulate_observed`] would give for it.
+pub(crate) fn lane_run(
+    params: &Params,
+    initial: &Initial,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    formulation: Formulation,
+) -> Result<Option<LaneRun>> {
+    if formulation != Formulation::Relative
+        || options.dense
+        || options.method.resolved(params, &formulation) != Method::Rkn12
+    {
+        return Ok(None);
+    }
+    let (output, start) = checked_start(params, initial, t_span, options, formulation)?;
+    let model = Relative::new(*params);
+    let y0 = start.relative.to_flat();
+    let events = ode_events(model, options);
+    let adaptive = adaptive_options(&model, y0, options, &formulation)?;
+    Ok(Some(LaneRun {
+        model,
+        y0,
+        output,
+        events,
+        adaptive,
+    }))
+}
+
+/// The trajectory of a [`LaneRun`] from its solution.
+pub(crate) fn lane_trajectory(
+    run: &LaneRun,
+    solution: Solution<12>,
+    options: &SimulationOptions,
+) -> Result<Trajectory> {
+    Ok(trajectory(&run.model, solution, options.output_frame)?.0)
+}
+
+/// The step observer that shows a run's steps to `observer`, after telling it the start
+/// `(t0, y0)` of the run of `model`.
+pub(crate) fn mapped_observer<'o, M: Model>(
+    model: &'o M,
+    t0: f64,
+    y0: &FlatState,
+    observer: &'o mut dyn RunObserver,
+) -> Mapped<'o, M> {
+    observer.start(t0, &model.relative_state(t0, y0), model.extension(t0, y0));
+    Mapped { model, observer }
+}
+
+/// The integrator's events of the satellite events of `options`, for `model`.
+fn ode_events<M: Model + Copy + Send + Sync + 'static>(
+    model: M,
+    options: &SimulationOptions,
+) -> Vec<Event<12>> {
+    options
+        .events
+        .iter()
+        .map(|e| e.ode_event(model, options.output_frame))
+        .collect()
+}
+
+/// The adaptive step control of `options` for `model` from `y0`: the tolerances with each
+/// formulation's defaults, checked.
+fn adaptive_options<M: DefaultTolerances>(
+    model: &M,
+    y0: FlatState,
+    options: &SimulationOptions,
+    formulation: &Formulation,
+) -> Result<AdaptiveOptions<12>> {
+    let rtol = options.rtol.unwrap_or(DEFAULT_RTOL);
+    let defaults = model.default_atol(rtol, &y0);
+    let atol = match options.atol {
+        None => defaults,
+        Some(given) => Tolerance::PerComponent(given.over(defaults.components(), formulation)),
+    };
+    // The given values are finite (checked up front): a tolerance that is not comes from a
+    // default, whose cause is named.
+    check_default_atol(model, rtol, formulation, &atol, &y0)?;
+    Ok(AdaptiveOptions {
+        rtol: Tolerance::Scalar(rtol),
+        atol,
+        first_step: options.first_step,
+        max_step: options.max_step,
+        max_steps: options.max_steps,
+        dense: options.dense,
+        controller: None,
+    })
 }
 
 /// Refuses a simulation whose output would exceed [`SimulationOptions::max_output_points`]:
@@ -1142,11 +1257,7 @@ fn run<M>(
 where
     M: DefaultTolerances + Copy + Send + Sync + 'static,
 {
-    let events: Vec<Event<12>> = options
-        .events
-        .iter()
-        .map(|e| e.ode_event(model, options.output_frame))
-        .collect();
+    let events = ode_events(model, options);
     let solution = match observer {
         None => solve(
             &model,
@@ -1160,12 +1271,7 @@ where
             &mut NoObserver,
         )?,
         Some(observer) => {
-            let t0 = t_span.0;
-            observer.start(t0, &model.relative_state(t0, &y0), model.extension(t0, &y0));
-            let mut mapped = Mapped {
-                model: &model,
-                observer,
-            };
+            let mut mapped = mapped_observer(&model, t_span.0, &y0, observer);
             solve(
                 &model,
                 y0,
@@ -1212,26 +1318,7 @@ where
     let method = options.method.resolved(model.params(), formulation);
     Ok(match method {
         Method::Dopri5 | Method::Dop853 | Method::Rkn12 | Method::Auto => {
-            let rtol = options.rtol.unwrap_or(DEFAULT_RTOL);
-            let defaults = model.default_atol(rtol, &y0);
-            let atol = match options.atol {
-                None => defaults,
-                Some(given) => {
-                    Tolerance::PerComponent(given.over(defaults.components(), formulation))
-                }
-            };
-            // The given values are finite (checked up front): a tolerance that is not comes
-            // from a default, whose cause is named.
-            check_default_atol(model, rtol, formulation, &atol, &y0)?;
-            let adaptive = AdaptiveOptions {
-                rtol: Tolerance::Scalar(rtol),
-                atol,
-                first_step: options.first_step,
-                max_step: options.max_step,
-                max_steps: options.max_steps,
-                dense: options.dense,
-                controller: None,
-            };
+            let adaptive = adaptive_options(model, y0, options, formulation)?;
             match method {
                 Method::Dopri5 => Dopri5::new(adaptive)
                     .solve_observed(model, t_span, y0, output, events, hook, observer)?,

@@ -29,6 +29,7 @@
 //! ```
 
 mod extremes;
+mod lanes;
 
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -41,6 +42,7 @@ use crate::model::RelativeState;
 use crate::ode::driver::progress_hook;
 use crate::ode::{NoProgress, Progress, Stats, Status};
 use crate::params::Params;
+use crate::simd::SimdPath;
 use crate::simulate::{
     Formulation, Initial, RunObserver, SimulationOptions, TrajectoryEvent, check_shared_settings,
     simulate_observed,
@@ -64,7 +66,7 @@ pub struct Run {
 /// setting its public fields or by the chained `with_*` setters
 /// (`EnsembleOptions::default().with_threads(2).with_extremes(true)`; a struct literal
 /// cannot build it outside this crate, so that later fields are no breaking change).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub struct EnsembleOptions {
     /// Threads of the pool that runs the ensemble; `None` takes rayon's global pool (every
@@ -75,6 +77,29 @@ pub struct EnsembleOptions {
     /// interpolant: for Dop853, three more evaluations of the system per step, counted in
     /// the run's [`Stats`]).
     pub extremes: bool,
+    /// How many runs are integrated together, in the lanes of the processor's vector
+    /// instructions: 1 (the default) integrates each run alone; 4 or 8 integrate that many
+    /// runs in lock-step, each with its own steps, which makes each run cheaper (measured in
+    /// BENCHMARKS.md) and changes no result: every run is the same bits as alone, whatever
+    /// the lanes, the threads and the instruction set. Lanes integrate the runs of the
+    /// relative formulation by RKN12 ([`crate::Method::Rkn12`], or [`crate::Method::Auto`]
+    /// without friction), without dense output; the other runs go alone.
+    pub lanes: usize,
+    /// The instruction set of the lanes; `None` takes [`SimdPath::detect`]'s (AVX2 where the
+    /// processor has it, else the baseline, or the one the environment variable
+    /// `SPRINGSAT_SIMD` forces).
+    pub simd: Option<SimdPath>,
+}
+
+impl Default for EnsembleOptions {
+    fn default() -> Self {
+        Self {
+            threads: None,
+            extremes: false,
+            lanes: 1,
+            simd: None,
+        }
+    }
 }
 
 impl EnsembleOptions {
@@ -82,6 +107,20 @@ impl EnsembleOptions {
     #[must_use]
     pub fn with_threads(mut self, threads: impl Into<Option<usize>>) -> Self {
         self.threads = threads.into();
+        self
+    }
+
+    /// These options with `lanes` runs integrated together, [`EnsembleOptions::lanes`].
+    #[must_use]
+    pub fn with_lanes(mut self, lanes: usize) -> Self {
+        self.lanes = lanes;
+        self
+    }
+
+    /// These options with the lanes' instruction set, [`EnsembleOptions::simd`].
+    #[must_use]
+    pub fn with_simd(mut self, simd: impl Into<Option<SimdPath>>) -> Self {
+        self.simd = simd.into();
         self
     }
 
@@ -254,6 +293,26 @@ pub fn simulate_many_with_progress(
             rule: "must be at least 1 (or None for every core)".into(),
         });
     }
+    if !LANES.contains(&ensemble.lanes) {
+        return Err(Error::InvalidSetting {
+            name: "lanes",
+            rule: format!(
+                "must be 1 (each run alone), 4 or 8 (runs integrated together); got {}",
+                ensemble.lanes
+            ),
+        });
+    }
+    let path = match ensemble.simd {
+        Some(path) if !path.is_available() => {
+            return Err(Error::InvalidSetting {
+                name: "simd",
+                rule: format!("{} is not available on this processor", path.as_str()),
+            });
+        }
+        Some(path) => path,
+        None if ensemble.lanes > 1 => SimdPath::detect()?,
+        None => SimdPath::Baseline,
+    };
     check_shared_settings(t_span, options)?;
     let t = options.t_eval.clone().unwrap_or_default();
     let n = t.len();
@@ -338,11 +397,21 @@ pub fn simulate_many_with_progress(
         }
     };
     report(0);
-    let work = |slot: Slot<'_>| {
-        one_run(slot, t_span, &run_options, control);
-        report(finished.fetch_add(1, Ordering::Relaxed) + 1);
-    };
-    run_all(slots, ensemble.threads, work)?;
+    let finished_one = || report(finished.fetch_add(1, Ordering::Relaxed) + 1);
+    if ensemble.lanes == 1 {
+        let work = |slot: Slot<'_>| {
+            one_run(slot, t_span, &run_options, control);
+            finished_one();
+        };
+        run_all(slots, ensemble.threads, work)?;
+    } else {
+        let lanes = ensemble.lanes;
+        let group = |slots: Vec<Slot<'_>>| match lanes {
+            4 => lanes::run_group::<4>(slots, t_span, &run_options, control, path, &finished_one),
+            _ => lanes::run_group::<8>(slots, t_span, &run_options, control, path, &finished_one),
+        };
+        run_groups(slots, ensemble.threads, lanes, group)?;
+    }
     Ok(result)
 }
 
@@ -416,28 +485,104 @@ fn one_run(slot: Slot<'_>, t_span: (f64, f64), options: &SimulationOptions, cont
         &mut progress_hook(control),
         observer.as_mut().map(|o| o as &mut dyn RunObserver),
     );
-    match result {
-        Ok(trajectory) => {
-            let length = trajectory.t.len();
-            slot.y[..length].copy_from_slice(&trajectory.y);
-            slot.relative[..length].copy_from_slice(&trajectory.relative);
-            slot.extension[..length].copy_from_slice(&trajectory.extension);
-            *slot.length = length;
-            *slot.t_final = trajectory.t_final;
-            *slot.y_final = trajectory.y_final;
-            *slot.relative_final = trajectory.relative_final;
-            *slot.status = Ok(trajectory.status);
-            *slot.stats = trajectory.stats;
-            *slot.events = trajectory.events;
-            if let (Some(slot), Some(extremes)) =
-                (slot.extremes, observer.and_then(|o| o.extremes()))
-            {
-                *slot = extremes;
-            }
-        }
-        Err(error) => *slot.status = Err(error),
-    }
+    slot.write(result, observer.and_then(|o| o.extremes()));
     control.done.fetch_add(1, Ordering::Relaxed);
+}
+
+impl Slot<'_> {
+    /// Writes a run's result (and its extremes, if computed) into the slot; a run refused
+    /// keeps the slot's no-value markers and gets its error as status.
+    fn write(self, result: Result<crate::Trajectory>, extremes: Option<Extremes>) {
+        match result {
+            Ok(trajectory) => {
+                let length = trajectory.t.len();
+                self.y[..length].copy_from_slice(&trajectory.y);
+                self.relative[..length].copy_from_slice(&trajectory.relative);
+                self.extension[..length].copy_from_slice(&trajectory.extension);
+                *self.length = length;
+                *self.t_final = trajectory.t_final;
+                *self.y_final = trajectory.y_final;
+                *self.relative_final = trajectory.relative_final;
+                *self.status = Ok(trajectory.status);
+                *self.stats = trajectory.stats;
+                *self.events = trajectory.events;
+                if let (Some(slot), Some(extremes)) = (self.extremes, extremes) {
+                    *slot = extremes;
+                }
+            }
+            Err(error) => *self.status = Err(error),
+        }
+    }
+
+    /// The slot of a run whose input was refused with `error`.
+    fn refuse(self, error: Error) {
+        *self.status = Err(error);
+    }
+}
+
+/// The values [`EnsembleOptions::lanes`] takes.
+const LANES: [usize; 3] = [1, 4, 8];
+
+/// The runs a group of lanes takes at once: enough for the lanes to stay full while they
+/// refill, few enough that every thread gets several groups.
+fn group_size(runs: usize, threads: usize, lanes: usize) -> usize {
+    runs.div_ceil(4 * threads.max(1))
+        .clamp(4 * lanes, 64 * lanes)
+}
+
+/// `work` on groups of slots (see [`group_size`]), on a pool of `threads` threads
+/// (rayon's global pool for `None`).
+#[cfg(feature = "parallel")]
+fn run_groups<'a, F>(
+    slots: Vec<Slot<'a>>,
+    threads: Option<usize>,
+    lanes: usize,
+    work: F,
+) -> Result<()>
+where
+    F: Fn(Vec<Slot<'a>>) + Sync + Send,
+{
+    use rayon::prelude::*;
+    let all = || {
+        let size = group_size(slots.len(), rayon::current_num_threads(), lanes);
+        slots.into_par_iter().chunks(size).for_each(&work);
+    };
+    match threads {
+        None => all(),
+        Some(threads) => pool(threads)?.install(all),
+    }
+    Ok(())
+}
+
+/// `work` on groups of slots, in run order, on the calling thread.
+#[cfg(not(feature = "parallel"))]
+fn run_groups<'a, F>(
+    slots: Vec<Slot<'a>>,
+    _threads: Option<usize>,
+    lanes: usize,
+    work: F,
+) -> Result<()>
+where
+    F: Fn(Vec<Slot<'a>>),
+{
+    let size = group_size(slots.len(), 1, lanes);
+    let mut slots = slots.into_iter().peekable();
+    while slots.peek().is_some() {
+        work(slots.by_ref().take(size).collect());
+    }
+    Ok(())
+}
+
+/// A pool of `threads` threads.
+#[cfg(feature = "parallel")]
+fn pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::InvalidSetting {
+            name: "threads",
+            rule: format!("a pool of {threads} threads could not be started: {e}"),
+        })
 }
 
 /// `work` on every slot, on a pool of `threads` threads (rayon's global pool for `None`).
@@ -450,14 +595,7 @@ where
     let all = || slots.into_par_iter().for_each(&work);
     match threads {
         None => all(),
-        Some(threads) => rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| Error::InvalidSetting {
-                name: "threads",
-                rule: format!("a pool of {threads} threads could not be started: {e}"),
-            })?
-            .install(all),
+        Some(threads) => pool(threads)?.install(all),
     }
     Ok(())
 }

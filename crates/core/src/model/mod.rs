@@ -27,6 +27,7 @@ pub use deviation::Deviation;
 pub use inertial::Inertial;
 pub use invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};
 pub use reference::Reference;
+pub(crate) use relative::RelativeLanes;
 pub use relative::{Relative, RelativeState, tidal_difference};
 pub use rotating::Rotating;
 

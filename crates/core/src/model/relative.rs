@@ -370,3 +370,84 @@ mod tests {
         );
     }
 }
+
+/// [`Relative`] for `L` lanes at once (each lane its own parameters): the same operations in
+/// the same order as [`Relative`]'s `rhs`, so each lane's derivative is the same bits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RelativeLanes<const L: usize> {
+    gm: [f64; L],
+    k: [f64; L],
+    l: [f64; L],
+    mu: [f64; L],
+    mass_fraction1: [f64; L],
+    inv_reduced: [f64; L],
+}
+
+impl<const L: usize> RelativeLanes<L> {
+    /// Every lane the system `relative`.
+    pub(crate) fn new(relative: &Relative) -> Self {
+        let c = &relative.coefficients;
+        Self {
+            gm: [c.gm; L],
+            k: [c.k; L],
+            l: [c.l; L],
+            mu: [c.mu; L],
+            mass_fraction1: [c.mass_fraction1; L],
+            inv_reduced: [c.inv_reduced; L],
+        }
+    }
+}
+
+/// `(a0 b0 + a1 b1) + a2 b2`, the order of `Vector3::dot`.
+#[inline(always)]
+fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+impl<const L: usize> crate::ode::driver::lanes::LaneSystem<12, L> for RelativeLanes<L> {
+    type Scalar = Relative;
+
+    fn set_lane(&mut self, lane: usize, system: &Relative) {
+        let c = &system.coefficients;
+        self.gm[lane] = c.gm;
+        self.k[lane] = c.k;
+        self.l[lane] = c.l;
+        self.mu[lane] = c.mu;
+        self.mass_fraction1[lane] = c.mass_fraction1;
+        self.inv_reduced[lane] = c.inv_reduced;
+    }
+
+    #[inline(always)]
+    fn rhs_lanes(&self, _t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
+        for l in 0..L {
+            let at = |i: usize| [y[i][l], y[i + 1][l], y[i + 2][l]];
+            let (com, d, d_dot) = (at(0), at(3), at(9));
+            let (gm, mass_fraction1) = (self.gm[l], self.mass_fraction1[l]);
+            let r2 = [0, 1, 2].map(|i| com[i] - mass_fraction1 * d[i]);
+            // tidal_difference_and_base(r2, d)
+            let a2 = dot3(r2, r2);
+            let a_norm = a2.sqrt();
+            let inv_a2 = 1.0 / a2;
+            let inv_a3 = inv_a2 / a_norm;
+            let q = (2.0 * dot3(r2, d) + dot3(d, d)) * inv_a2;
+            let one_plus_q = 1.0 + q;
+            let power = one_plus_q * one_plus_q.sqrt();
+            let inv_both = 1.0 / (power * (1.0 + power));
+            let growth = q * (3.0 + q * (3.0 + q)) * power * inv_both;
+            let inv_r1_cubed = inv_a3 * (1.0 + power) * inv_both;
+            let tidal = [0, 1, 2].map(|i| (d[i] - growth * r2[i]) * inv_r1_cubed);
+            // coupling_coefficient(d, d_dot)
+            let rho2 = dot3(d, d);
+            let rho = rho2.sqrt();
+            let coupling =
+                (self.k[l] * (rho - self.l[l]) * rho + self.mu[l] * dot3(d_dot, d)) / rho2;
+            let spring = coupling * self.inv_reduced[l];
+            for i in 0..3 {
+                dydt[i][l] = y[6 + i][l];
+                dydt[3 + i][l] = y[9 + i][l];
+                dydt[6 + i][l] = -gm * (inv_a3 * r2[i] + mass_fraction1 * tidal[i]);
+                dydt[9 + i][l] = -gm * tidal[i] - spring * d[i];
+            }
+        }
+    }
+}

@@ -15,6 +15,8 @@
 //! recording needs one, then [`Stepper::accept`]. A rejected attempt is followed by another
 //! attempt from the same state with a shorter step.
 
+pub(crate) mod lanes;
+
 use std::cell::Cell;
 use std::ops::ControlFlow;
 
@@ -639,67 +641,23 @@ where
     };
     match control {
         Control::Adaptive(options) => {
-            let (rtol, atol) = options.validated(t_end - t0)?;
-            if P::ERROR_ORDER == 0 {
-                return Err(Error::InvalidSetting {
-                    name: "method",
-                    rule: "a method without an error estimate needs a fixed step dt".into(),
-                });
+            match begin_adaptive(
+                stepper, options, &system, t_span, &y0, output, events, observer,
+            )? {
+                Begun::Ended(solution) => Ok(solution),
+                Begun::Running(mut sizes, mut recorder) => {
+                    let status = run(
+                        stepper,
+                        &system,
+                        &mut sizes,
+                        &mut recorder,
+                        (t0, y0, (t_end - t0).abs()),
+                        options.max_steps,
+                        hook,
+                    );
+                    Ok(finish(recorder, status, &system, hook, t_span))
+                }
             }
-            stepper.check()?;
-            let weights = ErrorWeights { rtol, atol };
-            let direction = (t_end - t0).signum();
-            let span = (t_end - t0).abs();
-            let max_step = options.max_step.unwrap_or(f64::INFINITY).min(span);
-            let mut recorder = Recorder::new(
-                output,
-                events,
-                t_span,
-                &y0,
-                options.dense.then_some(P::INTERPOLATION),
-                observer,
-            );
-            let mut f0 = [0.0; N];
-            system.rhs(t0, &y0, &mut f0);
-            if !all_finite(&f0) {
-                let stats = Stats {
-                    rhs_evaluations: system.evaluations.get(),
-                    ..Stats::default()
-                };
-                return Ok(recorder.finish(Status::Failed(Failure::NonFinite { t: t0 }), stats));
-            }
-            let start = StepStart {
-                t0,
-                y0: &y0,
-                f0: &f0,
-                grid: None,
-                weights: Some(&weights),
-            };
-            let h = match options.first_step {
-                Some(h) => h.abs().min(max_step),
-                None => initial_step(&system, &start, direction, P::ERROR_ORDER, max_step),
-            };
-            stepper.start(&system, start)?;
-            let mut sizes = Adaptive {
-                controller: options.controller.unwrap_or_else(P::default_controller),
-                t_end,
-                direction,
-                max_step,
-                h,
-                previous_error: 1e-4,
-                after_rejection: false,
-                last_error_finite: true,
-            };
-            let status = run(
-                stepper,
-                &system,
-                &mut sizes,
-                &mut recorder,
-                (t0, y0, (t_end - t0).abs()),
-                options.max_steps,
-                hook,
-            );
-            Ok(finish(recorder, status, &system, hook, t_span))
         }
         Control::Fixed(fixed) => {
             if !(fixed.dt.is_finite() && fixed.dt > 0.0) {
@@ -745,6 +703,88 @@ where
     }
 }
 
+/// How the start of an adaptive integration ended: already (the derivative at the start is not
+/// finite), or with the step control and the recorder of the steps to come.
+enum Begun<'a, const N: usize, O: StepObserver<N> + ?Sized> {
+    Ended(Solution<N>),
+    Running(Adaptive, Recorder<'a, N, O>),
+}
+
+/// The start of an adaptive integration of `system` from `(t_span.0, y0)` under `options`:
+/// the settings checked, the recorder made, `f(t0, y0)`, the first step, and
+/// [`Stepper::start`].
+#[allow(clippy::too_many_arguments)] // the problem's parts, borrowed by the recorder
+fn begin_adaptive<'a, const N: usize, P, S, O>(
+    stepper: &mut P,
+    options: &AdaptiveOptions<N>,
+    system: &Counted<'_, S>,
+    t_span: (f64, f64),
+    y0: &[f64; N],
+    output: &'a Output,
+    events: &'a [Event<N>],
+    observer: &'a mut O,
+) -> Result<Begun<'a, N, O>>
+where
+    P: Stepper<N>,
+    S: OdeSystem<N> + ?Sized,
+    O: StepObserver<N> + ?Sized,
+{
+    let (t0, t_end) = t_span;
+    let (rtol, atol) = options.validated(t_end - t0)?;
+    if P::ERROR_ORDER == 0 {
+        return Err(Error::InvalidSetting {
+            name: "method",
+            rule: "a method without an error estimate needs a fixed step dt".into(),
+        });
+    }
+    stepper.check()?;
+    let weights = ErrorWeights { rtol, atol };
+    let direction = (t_end - t0).signum();
+    let span = (t_end - t0).abs();
+    let max_step = options.max_step.unwrap_or(f64::INFINITY).min(span);
+    let recorder = Recorder::new(
+        output,
+        events,
+        t_span,
+        y0,
+        options.dense.then_some(P::INTERPOLATION),
+        observer,
+    );
+    let mut f0 = [0.0; N];
+    system.rhs(t0, y0, &mut f0);
+    if !all_finite(&f0) {
+        let stats = Stats {
+            rhs_evaluations: system.evaluations.get(),
+            ..Stats::default()
+        };
+        let status = Status::Failed(Failure::NonFinite { t: t0 });
+        return Ok(Begun::Ended(recorder.finish(status, stats)));
+    }
+    let start = StepStart {
+        t0,
+        y0,
+        f0: &f0,
+        grid: None,
+        weights: Some(&weights),
+    };
+    let h = match options.first_step {
+        Some(h) => h.abs().min(max_step),
+        None => initial_step(system, &start, direction, P::ERROR_ORDER, max_step),
+    };
+    stepper.start(system, start)?;
+    let sizes = Adaptive {
+        controller: options.controller.unwrap_or_else(P::default_controller),
+        t_end,
+        direction,
+        max_step,
+        h,
+        previous_error: 1e-4,
+        after_rejection: false,
+        last_error_finite: true,
+    };
+    Ok(Begun::Running(sizes, recorder))
+}
+
 /// The solution, with the evaluations counted and the steps of `status`, after telling
 /// `hook` the time reached.
 fn finish<const N: usize, S: ?Sized, O: StepObserver<N> + ?Sized>(
@@ -764,6 +804,113 @@ fn finish<const N: usize, S: ?Sized, O: StepObserver<N> + ?Sized>(
     solution
 }
 
+/// What the driver keeps of one run between attempts: the steps counted, the time and the
+/// state reached, the span covered so far measured from `t0`, and the step limit.
+struct Progression<const N: usize> {
+    stats: Stats,
+    t: f64,
+    y: [f64; N],
+    t0: f64,
+    total: f64,
+    max_steps: usize,
+}
+
+impl<const N: usize> Progression<N> {
+    fn new((t0, y0, total): (f64, [f64; N], f64), max_steps: usize) -> Self {
+        Self {
+            stats: Stats::default(),
+            t: t0,
+            y: y0,
+            t0,
+            total,
+            max_steps,
+        }
+    }
+
+    /// The part of one step before the attempt: the hook every [`INTERRUPT_INTERVAL`]
+    /// attempts, the output's memory, the step limit, and the step the control proposes;
+    /// `Err` is how the run ends instead.
+    #[inline(always)]
+    fn propose<C, O>(
+        &mut self,
+        sizes: &mut C,
+        recorder: &Recorder<'_, N, O>,
+        hook: &mut Hook<'_>,
+    ) -> std::result::Result<Step, Status>
+    where
+        C: StepSizes<N>,
+        O: StepObserver<N> + ?Sized,
+    {
+        let (t, stats) = (self.t, &self.stats);
+        let attempts = stats.accepted_steps + stats.rejected_steps;
+        if attempts.is_multiple_of(INTERRUPT_INTERVAL)
+            && hook((t - self.t0).abs(), self.total).is_break()
+        {
+            return Err(Status::Failed(Failure::Interrupted { t }));
+        }
+        if let Some(points) = recorder.out_of_memory() {
+            return Err(Status::Failed(Failure::OutOfMemory { t, points }));
+        }
+        if stats.accepted_steps >= self.max_steps {
+            return Err(Status::Failed(Failure::MaxSteps {
+                t,
+                steps: stats.accepted_steps,
+            }));
+        }
+        sizes.next(t, stats.accepted_steps)
+    }
+
+    /// The part of one step after the attempt `step` from `self.y` to `y_new` with error
+    /// `error`: the control's judgement, [`OdeSystem::check_step`], the recording (with the
+    /// interpolant when needed) and [`Stepper::accept`]. `Some` is how the run ends; `None`
+    /// goes on (after an accepted or a rejected attempt).
+    #[allow(clippy::too_many_arguments)] // the parts of one step, each owned elsewhere
+    #[inline(always)]
+    fn conclude<P, S, C, O>(
+        &mut self,
+        stepper: &mut P,
+        system: &Counted<'_, S>,
+        sizes: &mut C,
+        recorder: &mut Recorder<'_, N, O>,
+        step: Step,
+        error: Option<f64>,
+        y_new: &[f64; N],
+    ) -> Option<Status>
+    where
+        P: Stepper<N>,
+        S: OdeSystem<N> + ?Sized,
+        C: StepSizes<N>,
+        O: StepObserver<N> + ?Sized,
+    {
+        match sizes.judge(&step, error, || stepper.is_finite(y_new)) {
+            Ok(true) => {}
+            Ok(false) => {
+                self.stats.rejected_steps += 1;
+                return None;
+            }
+            Err(status) => return Some(status),
+        }
+        let t = self.t;
+        if let Err(reason) = system.check_step(t, &self.y, step.t_new, y_new) {
+            return Some(Status::Failed(Failure::InvalidState { t, reason }));
+        }
+        self.stats.accepted_steps += 1;
+        if recorder.needs_interpolant_for(step.t_new, y_new) {
+            let interpolant = stepper.interpolant(system, step, &self.y, y_new);
+            if let Some((index, t_event)) = recorder.step(&interpolant, step.t_new, y_new) {
+                return Some(Status::Event { index, t: t_event });
+            }
+        } else {
+            recorder.push_step(step.t_new, y_new);
+        }
+        sizes.accepted(error);
+        stepper.accept(system, step, y_new);
+        self.t = step.t_new;
+        self.y = *y_new;
+        step.last.then_some(Status::Finished)
+    }
+}
+
 /// The step loop: returns how the integration ended and the steps it took.
 #[inline(always)]
 fn run<const N: usize, P, S, C, O>(
@@ -771,7 +918,7 @@ fn run<const N: usize, P, S, C, O>(
     system: &Counted<'_, S>,
     sizes: &mut C,
     recorder: &mut Recorder<'_, N, O>,
-    (t0, y0, total): (f64, [f64; N], f64),
+    start: (f64, [f64; N], f64),
     max_steps: usize,
     hook: &mut Hook<'_>,
 ) -> (Status, Stats)
@@ -781,58 +928,19 @@ where
     C: StepSizes<N>,
     O: StepObserver<N> + ?Sized,
 {
-    let mut stats = Stats::default();
-    let mut t = t0;
-    let mut y = y0;
+    let mut run = Progression::new(start, max_steps);
     let mut y_new = [0.0; N];
     let status = loop {
-        let attempts = stats.accepted_steps + stats.rejected_steps;
-        if attempts.is_multiple_of(INTERRUPT_INTERVAL) && hook((t - t0).abs(), total).is_break() {
-            break Status::Failed(Failure::Interrupted { t });
-        }
-        if let Some(points) = recorder.out_of_memory() {
-            break Status::Failed(Failure::OutOfMemory { t, points });
-        }
-        if stats.accepted_steps >= max_steps {
-            break Status::Failed(Failure::MaxSteps {
-                t,
-                steps: stats.accepted_steps,
-            });
-        }
-        let step = match sizes.next(t, stats.accepted_steps) {
+        let step = match run.propose(sizes, recorder, hook) {
             Ok(step) => step,
             Err(status) => break status,
         };
-        let error = stepper.attempt(system, step, &y, &mut y_new);
-        match sizes.judge(&step, error, || stepper.is_finite(&y_new)) {
-            Ok(true) => {}
-            Ok(false) => {
-                stats.rejected_steps += 1;
-                continue;
-            }
-            Err(status) => break status,
-        }
-        if let Err(reason) = system.check_step(t, &y, step.t_new, &y_new) {
-            break Status::Failed(Failure::InvalidState { t, reason });
-        }
-        stats.accepted_steps += 1;
-        if recorder.needs_interpolant_for(step.t_new, &y_new) {
-            let interpolant = stepper.interpolant(system, step, &y, &y_new);
-            if let Some((index, t_event)) = recorder.step(&interpolant, step.t_new, &y_new) {
-                break Status::Event { index, t: t_event };
-            }
-        } else {
-            recorder.push_step(step.t_new, &y_new);
-        }
-        sizes.accepted(error);
-        stepper.accept(system, step, &y_new);
-        t = step.t_new;
-        y = y_new;
-        if step.last {
-            break Status::Finished;
+        let error = stepper.attempt(system, step, &run.y, &mut y_new);
+        if let Some(status) = run.conclude(stepper, system, sizes, recorder, step, error, &y_new) {
+            break status;
         }
     };
-    (status, stats)
+    (status, run.stats)
 }
 
 /// `solve_observed` (the driver with an observer, as `simulate` calls it) and the

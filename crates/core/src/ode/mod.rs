@@ -71,6 +71,7 @@ pub(crate) use multistep::validate_multistep;
 pub use multistep::{Adams, MAX_ORDER as MAX_MULTISTEP_ORDER, Stormer};
 pub use rk4::Rk4;
 pub use rkn12::Rkn12;
+pub(crate) use rkn12::Stages as Rkn12Stages;
 pub use settings::{AdaptiveOptions, Output, PiController, Tolerance};
 pub use solution::{DenseSolution, EventHit, Failure, InterpolantKind, Solution, Stats, Status};
 

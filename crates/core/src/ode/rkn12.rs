@@ -4,6 +4,7 @@
 //! a polynomial dense output of degree 11.
 
 use super::OdeSystem;
+use super::driver::lanes::{LaneStepper, LaneSystem};
 use super::driver::{
     ErrorWeights, Step, StepStart, Stepper, all_finite, compensated_sum, driven_method,
 };
@@ -12,6 +13,7 @@ use super::settings::check_second_order;
 use super::settings::{AdaptiveOptions, PiController};
 use super::solution::{InterpolantKind, POLYNOMIAL_WIDTH, StepInterpolant};
 use crate::error::{Error, Result};
+use crate::simd::{Kernel, SimdPath};
 
 /// The published coefficients, each the nearest double to the published fraction. Stage 0 is
 /// `a(t, q)`; stage `i` is evaluated at `t + C[i] h` and the position
@@ -939,6 +941,213 @@ impl<const N: usize> Stepper<N> for Stages<N> {
         self.k[0] = self.f_new;
         self.carry = self.carry_new;
     }
+}
+
+/// The lanes' stages and sums, kept between attempts so that no attempt clears them whole.
+pub(crate) struct LaneScratch<const N: usize, const L: usize> {
+    /// Stage `s`'s derivative, component `i` of lane `l` at `[s][i][l]`.
+    k: [[[f64; L]; N]; STAGES],
+    /// The four weighted sums of `Stages::solutions` (their first halves).
+    out: [[[f64; L]; N]; 4],
+    /// The attempt's start and new state, and `f` at the new state.
+    start: [[f64; L]; N],
+    new: [[f64; L]; N],
+    f_new: [[f64; L]; N],
+}
+
+/// The stages and the weighted sums of an attempt of every lane, compiled per instruction set
+/// (the work of the lanes; the moves between the lanes' layout and each lane's own are made
+/// outside, where no instruction set's gathers are tempting).
+struct LaneStages<'k, LS, const N: usize, const L: usize> {
+    scratch: &'k mut LaneScratch<N, L>,
+    system: &'k LS,
+    t: [f64; L],
+    h: [f64; L],
+}
+
+impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneStages<'_, LS, N, L> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        let Self {
+            scratch,
+            system,
+            t,
+            h,
+        } = self;
+        let half = N / 2;
+        let LaneScratch { k, out, start, .. } = scratch;
+        let mut state = *start;
+        macro_rules! stage {
+            ($index:expr, $row:expr) => {
+                lane_stage(system, &t, &h, start, $index, &$row, &mut state, k);
+            };
+        }
+        stage!(1, ROW1);
+        stage!(2, ROW2);
+        stage!(3, ROW3);
+        stage!(4, ROW4);
+        stage!(5, ROW5);
+        stage!(6, ROW6);
+        stage!(7, ROW7);
+        stage!(8, ROW8);
+        stage!(9, ROW9);
+        stage!(10, ROW10);
+        stage!(11, ROW11);
+        stage!(12, ROW12);
+        stage!(13, ROW13);
+        stage!(14, ROW14);
+        stage!(15, ROW15);
+        stage!(16, ROW16);
+        // Stages::solutions, lane by lane: each sum still adds its terms in stage order.
+        for i in 0..half {
+            for (sum, weights) in out.iter_mut().zip([&B, &BP, &BT, &BPT]) {
+                let mut total = [0.0; L];
+                for (s, &w) in weights.iter().enumerate() {
+                    if w != 0.0 {
+                        for l in 0..L {
+                            total[l] += w * k[s][half + i][l];
+                        }
+                    }
+                }
+                sum[i] = total;
+            }
+        }
+    }
+}
+
+/// `f` at the new states of every lane, compiled per instruction set.
+struct LaneDerivative<'k, LS, const N: usize, const L: usize> {
+    scratch: &'k mut LaneScratch<N, L>,
+    system: &'k LS,
+    t_new: [f64; L],
+}
+
+impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneDerivative<'_, LS, N, L> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        let scratch = self.scratch;
+        self.system
+            .rhs_lanes(&self.t_new, &scratch.new, &mut scratch.f_new);
+    }
+}
+
+impl<const N: usize> LaneStepper<N> for Stages<N> {
+    const EVALUATIONS_PER_ATTEMPT: usize = STAGES;
+
+    type Scratch<const L: usize> = LaneScratch<N, L>;
+
+    fn fresh() -> Self {
+        Self::new()
+    }
+
+    fn scratch<const L: usize>() -> Box<LaneScratch<N, L>> {
+        Box::new(LaneScratch {
+            k: [[[0.0; L]; N]; STAGES],
+            out: [[[0.0; L]; N]; 4],
+            start: [[0.0; L]; N],
+            new: [[0.0; L]; N],
+            f_new: [[0.0; L]; N],
+        })
+    }
+
+    /// [`Stepper::attempt`] of every lane: the same sums in the same order, with lane `l` of
+    /// every quantity at `[..][l]`.
+    fn attempt_lanes<const L: usize, LS: LaneSystem<N, L>>(
+        path: SimdPath,
+        scratch: &mut LaneScratch<N, L>,
+        steppers: &mut [Self; L],
+        system: &LS,
+        steps: &[Step; L],
+        y: &[[f64; N]; L],
+        y_new: &mut [[f64; N]; L],
+    ) -> [Option<f64>; L] {
+        let half = N / 2;
+        let h: [f64; L] = std::array::from_fn(|l| steps[l].h);
+        let t: [f64; L] = std::array::from_fn(|l| steps[l].t);
+        for (l, (stepper, y)) in steppers.iter().zip(y).enumerate() {
+            for (i, (&f, &value)) in stepper.k[0].iter().zip(y).enumerate() {
+                scratch.k[0][i][l] = f;
+                scratch.start[i][l] = value;
+            }
+        }
+        path.run(LaneStages {
+            scratch: &mut *scratch,
+            system,
+            t,
+            h,
+        });
+        let [position, velocity, _, _] = &scratch.out;
+        for (l, stepper) in steppers.iter_mut().enumerate() {
+            let (h, y, y_new) = (h[l], &y[l], &mut y_new[l]);
+            for i in 0..half {
+                (y_new[i], stepper.carry_new[i]) = compensated_sum(
+                    y[i],
+                    h * y[half + i] + h * h * position[i][l],
+                    stepper.carry[i],
+                );
+                (y_new[half + i], stepper.carry_new[half + i]) =
+                    compensated_sum(y[half + i], h * velocity[i][l], stepper.carry[half + i]);
+            }
+            for (i, &value) in y_new.iter().enumerate() {
+                scratch.new[i][l] = value;
+            }
+        }
+        let t_new: [f64; L] = std::array::from_fn(|l| steps[l].t_new);
+        path.run(LaneDerivative {
+            scratch: &mut *scratch,
+            system,
+            t_new,
+        });
+        let [_, _, position_error, velocity_error] = &scratch.out;
+        std::array::from_fn(|l| {
+            let (h, stepper) = (h[l], &mut steppers[l]);
+            let mut error = [0.0; N];
+            for i in 0..half {
+                error[i] = h * h * position_error[i][l];
+                error[half + i] = h * velocity_error[i][l];
+            }
+            for i in 0..N {
+                stepper.f_new[i] = scratch.f_new[i][l];
+            }
+            Some(stepper.weights.norm(&error, &y[l], &y_new[l]))
+        })
+    }
+}
+
+/// [`Stages::stage`] of every lane.
+#[allow(clippy::too_many_arguments)] // one stage's inputs
+#[inline(always)]
+fn lane_stage<const N: usize, const L: usize, const T: usize, LS: LaneSystem<N, L>>(
+    system: &LS,
+    t: &[f64; L],
+    h: &[f64; L],
+    y: &[[f64; L]; N],
+    index: usize,
+    row: &[(usize, f64); T],
+    state: &mut [[f64; L]; N],
+    k: &mut [[[f64; L]; N]; STAGES],
+) {
+    let half = N / 2;
+    let ch: [f64; L] = std::array::from_fn(|l| C[index] * h[l]);
+    let h2: [f64; L] = std::array::from_fn(|l| h[l] * h[l]);
+    for i in 0..half {
+        // Each component's sum adds its terms in the row's order, as the scalar stage does.
+        let mut sum = [0.0; L];
+        for &(j, a) in row {
+            for l in 0..L {
+                sum[l] += a * k[j][half + i][l];
+            }
+        }
+        for l in 0..L {
+            state[i][l] = y[i][l] + ch[l] * y[half + i][l] + h2[l] * sum[l];
+        }
+    }
+    let t_stage: [f64; L] = std::array::from_fn(|l| t[l] + C[index] * h[l]);
+    system.rhs_lanes(&t_stage, state, &mut k[index]);
 }
 
 /// `sum_k w_k r_k`, nearly correctly rounded (Ogita, Rump and Oishi's compensated dot

@@ -1,0 +1,136 @@
+//! The runs of an ensemble integrated in lanes ([`super::EnsembleOptions::lanes`]): a group of
+//! runs, those that lanes can integrate (relative formulation, RKN12) in `L` lanes that take
+//! the next run as each ends, the others one by one; every run the same bits as alone.
+
+use super::extremes::ExtremesObserver;
+use super::{Control, Slot, one_run};
+use crate::model::{Relative, RelativeLanes};
+use crate::ode::driver::lanes::{LaneJob, drive_lanes};
+use crate::ode::driver::{Hook, progress_hook};
+use crate::ode::events::{NoObserver, StepObserver, StepView};
+use crate::ode::{Problem, Rkn12Stages, Solution};
+use crate::simd::SimdPath;
+use crate::simulate::{
+    LaneRun, Mapped, RunObserver, SimulationOptions, lane_run, lane_trajectory, mapped_observer,
+};
+
+/// The observer of a run in a lane: nobody, or its extremes.
+enum LaneObserver<'o> {
+    Nobody(NoObserver),
+    Extremes(Mapped<'o, Relative>),
+}
+
+impl StepObserver<12> for LaneObserver<'_> {
+    fn needs_interpolant(&self) -> bool {
+        match self {
+            LaneObserver::Nobody(o) => StepObserver::<12>::needs_interpolant(o),
+            LaneObserver::Extremes(o) => o.needs_interpolant(),
+        }
+    }
+
+    fn step(&mut self, t_new: f64, y_new: &[f64; 12], interpolant: Option<&StepView<'_, 12>>) {
+        match self {
+            LaneObserver::Nobody(o) => o.step(t_new, y_new, interpolant),
+            LaneObserver::Extremes(o) => o.step(t_new, y_new, interpolant),
+        }
+    }
+}
+
+/// Runs every slot of `slots`, `L` at a time in lanes on the instruction set `path` where
+/// lanes can integrate them, the others alone; `finished` is told of each run's end.
+pub(super) fn run_group<const L: usize>(
+    slots: Vec<Slot<'_>>,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    control: &Control,
+    path: SimdPath,
+    finished: &(dyn Fn() + Sync),
+) {
+    let mut lane_slots = Vec::new();
+    let mut runs: Vec<LaneRun> = Vec::new();
+    for slot in slots {
+        let run = slot.run;
+        let formulation = run.formulation.unwrap_or(options.formulation);
+        match lane_run(&run.params, &run.initial, t_span, options, formulation) {
+            Ok(Some(lane)) => {
+                runs.push(lane);
+                lane_slots.push(Some(slot));
+            }
+            Ok(None) => {
+                one_run(slot, t_span, options, control);
+                finished();
+            }
+            Err(error) => {
+                slot.refuse(error);
+                control
+                    .done
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                finished();
+            }
+        }
+    }
+    let Some(first) = runs.first() else { return };
+    let mut system = RelativeLanes::<L>::new(&first.model);
+    let mut observers: Vec<Option<ExtremesObserver>> = lane_slots
+        .iter()
+        .map(|slot| {
+            let slot = slot.as_ref().expect("every lane slot is filled");
+            slot.extremes
+                .is_some()
+                .then(|| ExtremesObserver::new(slot.run.params))
+        })
+        .collect();
+    let mut mapped: Vec<LaneObserver<'_>> = runs
+        .iter()
+        .zip(observers.iter_mut())
+        .map(|(run, observer)| match observer {
+            Some(observer) => LaneObserver::Extremes(mapped_observer(
+                &run.model,
+                t_span.0,
+                &run.y0,
+                observer as &mut dyn RunObserver,
+            )),
+            None => LaneObserver::Nobody(NoObserver),
+        })
+        .collect();
+    let jobs = runs
+        .iter()
+        .zip(mapped.iter_mut())
+        .enumerate()
+        .map(|(id, (run, observer))| LaneJob {
+            id,
+            problem: Problem {
+                system: &run.model,
+                t_span,
+                y0: run.y0,
+                output: &run.output,
+                events: &run.events,
+            },
+            options: &run.adaptive,
+            observer,
+        });
+    let mut hook = progress_hook(control);
+    let hook: &mut Hook<'_> = &mut hook;
+    let mut trajectories: Vec<Option<crate::error::Result<crate::Trajectory>>> =
+        (0..runs.len()).map(|_| None).collect();
+    drive_lanes::<12, L, Rkn12Stages<12>, _, _>(
+        &mut system,
+        jobs,
+        hook,
+        path,
+        |id, solution: crate::error::Result<Solution<12>>| {
+            trajectories[id] =
+                Some(solution.and_then(|solution| lane_trajectory(&runs[id], solution, options)));
+            control
+                .done
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            finished();
+        },
+    );
+    drop(mapped);
+    for ((slot, trajectory), observer) in lane_slots.iter_mut().zip(trajectories).zip(observers) {
+        let slot = slot.take().expect("every lane slot is filled once");
+        let trajectory = trajectory.expect("every lane run ends");
+        slot.write(trajectory, observer.and_then(|o| o.extremes()));
+    }
+}
