@@ -710,6 +710,11 @@ def _chunk_failure(index: int, bounds: tuple[int, int], error: BaseException) ->
 # The store
 
 
+#: Keywords that change the speed of a chunk, never its results (left out of a store's
+#: fingerprint, so that a store is resumed whatever they are).
+_SPEED_ONLY = frozenset({"lanes"})
+
+
 def _fingerprint(plan: _Plan, runs: int, chunk_size: int) -> str:
     """A digest of every argument that determines the results and the chunks."""
     digest = hashlib.sha256()
@@ -739,6 +744,8 @@ def _fingerprint(plan: _Plan, runs: int, chunk_size: int) -> str:
     add("reference", plan.reference)
     add("references", plan.references)
     for key in sorted(plan.keywords):
+        if key in _SPEED_ONLY:
+            continue
         value = plan.keywords[key]
         if key == "atol" and isinstance(value, dict):
             # Per-block tolerances by name: the same blocks and values, in any order.
@@ -1026,6 +1033,7 @@ def simulate_many(
     t_eval: ArrayLike | None = None,
     extremes: bool = False,
     workers: int | None = None,
+    lanes: int = 1,
     progress: bool | ProgressCallback = False,
     client: Any = None,
     chunk_size: int | None = None,
@@ -1055,6 +1063,15 @@ def simulate_many(
         Threads of the native pool (>= 1; default: every core). With ``client``, the
         threads of each task on its Dask worker (default: the worker machine's cores
         divided by the worker's threads).
+    lanes : int, optional
+        How many runs each thread integrates together in the lanes of the processor's
+        vector instructions: 1 (default) integrates each run alone; 4 or 8 integrate that
+        many in lock-step, each with its own steps, and give the same results bit for bit,
+        whatever the lanes, workers and instruction set (AVX2 where the processor has it,
+        else the baseline; the environment variable ``SPRINGSAT_SIMD`` = ``baseline``,
+        ``avx2`` or ``avx512`` forces one). Lanes integrate the runs of the relative
+        formulation by RKN12 (``method="rkn12"``, or ``"auto"`` without friction); the other
+        runs go alone. The measured speed-up is in BENCHMARKS.md ("Lanes").
     progress : bool or callable, optional
         True: a tqdm progress bar (the ``progress`` extra); a callable: called as
         ``progress(done, total)`` (runs) from the calling thread at most every ~0.1 s and
@@ -1135,7 +1152,9 @@ def simulate_many(
     options = dict(simulate_options)
     reference, references = _references(options.pop("reference", None), runs)
     event_names = _event_names(options.get("events"))
-    keywords = {"t_eval": t_eval, "extremes": bool(extremes), **options}
+    if isinstance(lanes, bool) or not isinstance(lanes, int):
+        raise TypeError(f"`lanes` must be an int (1, 4 or 8); got {type(lanes).__name__}")
+    keywords = {"t_eval": t_eval, "extremes": bool(extremes), "lanes": lanes, **options}
     plan = _Plan(params_list, initial, t_span, reference, references, keywords)
     size = chunk_size or _default_chunk_size(runs, client, store)
     bounds = _bounds(runs, size)

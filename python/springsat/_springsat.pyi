@@ -31,6 +31,8 @@ __all__ = [
     "SpringsatError",
     "Stability",
     "__version__",
+    "_simd_path",
+    "_simd_paths",
     "_simulate_chunk",
     "_stability_cells",
     "along_track",
@@ -259,6 +261,12 @@ def simulate(
     dense_output: bool = False,
     progress: bool | Callable[[float, float], object] | None = None,
 ) -> Solution: ...
+def _simd_paths() -> list[str]:
+    """The instruction sets this processor can run lanes on, narrowest first."""
+
+def _simd_path() -> str:
+    """The instruction set lanes run on (``SPRINGSAT_SIMD``'s, else AVX2 where present)."""
+
 def _simulate_chunk(
     params: Sequence[Params],
     y0: ArrayLike | Sequence[RelativeState],
@@ -267,6 +275,7 @@ def _simulate_chunk(
     t_eval: ArrayLike | None = None,
     extremes: bool = False,
     workers: int | None = None,
+    lanes: int | None = None,
     progress: Callable[[int, int], object] | None = None,
     reference: Equilibrium | Sequence[Equilibrium] | None = None,
     method: _Method | str = "dopri5",
@@ -301,6 +310,9 @@ def _simulate_chunk(
         pitch and roll (rad) over every step's interpolant, with their times (s).
     workers : int, optional
         Threads of the pool (at least 1); None uses every core.
+    lanes : int, optional
+        1 (each run alone; None: 1), 4 or 8 (runs integrated together in vector lanes, with the same
+        results bit for bit).
     progress : callable, optional
         Called as ``progress(done, total)`` (runs) from the calling thread, at most every
         0.1 s and once at the end.

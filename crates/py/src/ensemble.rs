@@ -50,6 +50,9 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 /// "extension", "pitch", "roll" -> (N, 4) columns min, t_min, max, t_max; None unless
 /// extremes=True).
 ///
+/// lanes: 1 (each run alone; also None), 4 or 8 (runs integrated together in the processor's vector
+/// lanes; the same results bit for bit, faster: see simulate_many).
+///
 /// A run whose own parameters or start break a rule gets status -1 and the message; the
 /// others run. Shared settings that break a rule, N that differs between params, y0 and
 /// reference, and workers < 1 raise SpringsatError naming the argument. The GIL is released;
@@ -59,14 +62,14 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 #[pyo3(
     name = "_simulate_chunk",
     signature = (
-        params, y0, t_span, *, t_eval = None, extremes = false, workers = None,
+        params, y0, t_span, *, t_eval = None, extremes = false, workers = None, lanes = None,
         progress = None, reference = None, method = "dopri5", rtol = None,
         atol = None, dt = None, formulation = "relative", frame = "inertial", omega = None,
         first_step = None, max_step = None, max_steps = None, max_output_points = None,
         events = None, order = None
     ),
     text_signature = "(params, y0, t_span, *, t_eval=None, extremes=False, workers=None, \
-        progress=None, reference=None, method='dopri5', rtol=None, atol=None, dt=None, \
+        lanes=None, progress=None, reference=None, method='dopri5', rtol=None, atol=None, dt=None, \
         formulation='relative', frame='inertial', omega=None, first_step=None, max_step=None, \
         max_steps=None, max_output_points=None, events=None, order=None)"
 )]
@@ -79,6 +82,7 @@ pub fn simulate_chunk(
     t_eval: Option<&Bound<'_, PyAny>>,
     extremes: bool,
     workers: Option<&Bound<'_, PyAny>>,
+    lanes: Option<&Bound<'_, PyAny>>,
     progress: Option<Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     method: &str,
@@ -157,7 +161,8 @@ pub fn simulate_chunk(
     }
     let ensemble_options = EnsembleOptions::default()
         .with_threads(threads)
-        .with_extremes(extremes);
+        .with_extremes(extremes)
+        .with_lanes(lanes.map(lanes_of).transpose()?.unwrap_or(1));
     let progress = progress.map(Bound::unbind);
 
     let control = Control::new();
@@ -452,4 +457,47 @@ fn chunk_dict(
         }
     }
     Ok(dict.unbind())
+}
+
+/// The `lanes` argument: an int (not a bool) from 0 up; the core refuses the values other
+/// than 1, 4 and 8, naming `lanes`.
+fn lanes_of(lanes: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let refused = || {
+        invalid_setting(
+            "lanes",
+            format!(
+                "must be 1 (each run alone), 4 or 8 (runs integrated together); got {}",
+                lanes
+                    .repr()
+                    .map_or_else(|_| "?".to_string(), |r| r.to_string())
+            ),
+        )
+    };
+    if lanes.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(refused());
+    }
+    let value: i64 = lanes.extract().map_err(|_| refused())?;
+    usize::try_from(value).map_err(|_| refused())
+}
+
+/// The instruction sets this processor can run lanes on, narrowest first ("baseline",
+/// "avx2", "avx512").
+#[pyfunction]
+#[pyo3(name = "_simd_paths")]
+pub fn simd_paths() -> Vec<&'static str> {
+    springsat::simd::SimdPath::available()
+        .into_iter()
+        .map(springsat::simd::SimdPath::as_str)
+        .collect()
+}
+
+/// The instruction set lanes run on: the one SPRINGSAT_SIMD forces, else AVX2 where the
+/// processor has it, else the baseline. Raises SpringsatError naming SPRINGSAT_SIMD when it
+/// names no path, or one this processor lacks.
+#[pyfunction]
+#[pyo3(name = "_simd_path")]
+pub fn simd_path() -> PyResult<&'static str> {
+    Ok(springsat::simd::SimdPath::detect()
+        .map_err(CoreError)?
+        .as_str())
 }
