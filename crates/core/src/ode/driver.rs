@@ -861,9 +861,9 @@ impl<const N: usize> Progression<N> {
     }
 
     /// The part of one step after the attempt `step` from `self.y` to `y_new` with error
-    /// `error`: the control's judgement, [`OdeSystem::check_step`], the recording (with the
-    /// interpolant when needed) and [`Stepper::accept`]. `Some` is how the run ends; `None`
-    /// goes on (after an accepted or a rejected attempt).
+    /// `error`: [`Progression::judge`], then [`Progression::record`] with the interpolant
+    /// built when needed. `Some` is how the run ends; `None` goes on (after an accepted or a
+    /// rejected attempt).
     #[allow(clippy::too_many_arguments)] // the parts of one step, each owned elsewhere
     #[inline(always)]
     fn conclude<P, S, C, O>(
@@ -882,20 +882,83 @@ impl<const N: usize> Progression<N> {
         C: StepSizes<N>,
         O: StepObserver<N> + ?Sized,
     {
+        match self.judge(stepper, system, sizes, recorder, step, error, y_new) {
+            Judged::Rejected => None,
+            Judged::Ended(status) => Some(status),
+            Judged::Accepted { interpolant } => self.record(
+                stepper,
+                system,
+                sizes,
+                recorder,
+                step,
+                error,
+                y_new,
+                interpolant,
+            ),
+        }
+    }
+
+    /// The first part of [`Progression::conclude`]: the control's judgement of the attempt,
+    /// [`OdeSystem::check_step`], and whether the recording needs the step's interpolant.
+    #[allow(clippy::too_many_arguments)] // the parts of one step, each owned elsewhere
+    #[inline(always)]
+    fn judge<P, S, C, O>(
+        &mut self,
+        stepper: &P,
+        system: &Counted<'_, S>,
+        sizes: &mut C,
+        recorder: &mut Recorder<'_, N, O>,
+        step: Step,
+        error: Option<f64>,
+        y_new: &[f64; N],
+    ) -> Judged
+    where
+        P: Stepper<N>,
+        S: OdeSystem<N> + ?Sized,
+        C: StepSizes<N>,
+        O: StepObserver<N> + ?Sized,
+    {
         match sizes.judge(&step, error, || stepper.is_finite(y_new)) {
             Ok(true) => {}
             Ok(false) => {
                 self.stats.rejected_steps += 1;
-                return None;
+                return Judged::Rejected;
             }
-            Err(status) => return Some(status),
+            Err(status) => return Judged::Ended(status),
         }
         let t = self.t;
         if let Err(reason) = system.check_step(t, &self.y, step.t_new, y_new) {
-            return Some(Status::Failed(Failure::InvalidState { t, reason }));
+            return Judged::Ended(Status::Failed(Failure::InvalidState { t, reason }));
         }
         self.stats.accepted_steps += 1;
-        if recorder.needs_interpolant_for(step.t_new, y_new) {
+        Judged::Accepted {
+            interpolant: recorder.needs_interpolant_for(step.t_new, y_new),
+        }
+    }
+
+    /// The second part of [`Progression::conclude`], for an accepted step: the recording
+    /// (with [`Stepper::interpolant`] if `interpolant`), the control's and the stepper's
+    /// acceptance. `Some` is how the run ends.
+    #[allow(clippy::too_many_arguments)] // the parts of one step, each owned elsewhere
+    #[inline(always)]
+    fn record<P, S, C, O>(
+        &mut self,
+        stepper: &mut P,
+        system: &Counted<'_, S>,
+        sizes: &mut C,
+        recorder: &mut Recorder<'_, N, O>,
+        step: Step,
+        error: Option<f64>,
+        y_new: &[f64; N],
+        interpolant: bool,
+    ) -> Option<Status>
+    where
+        P: Stepper<N>,
+        S: OdeSystem<N> + ?Sized,
+        C: StepSizes<N>,
+        O: StepObserver<N> + ?Sized,
+    {
+        if interpolant {
             let interpolant = stepper.interpolant(system, step, &self.y, y_new);
             if let Some((index, t_event)) = recorder.step(&interpolant, step.t_new, y_new) {
                 return Some(Status::Event { index, t: t_event });
@@ -909,6 +972,16 @@ impl<const N: usize> Progression<N> {
         self.y = *y_new;
         step.last.then_some(Status::Finished)
     }
+}
+
+/// What [`Progression::judge`] made of an attempt.
+enum Judged {
+    /// Rejected: the next attempt starts from the same state.
+    Rejected,
+    /// The run ends here.
+    Ended(Status),
+    /// Accepted; the recording needs the step's interpolant, or not.
+    Accepted { interpolant: bool },
 }
 
 /// The step loop: returns how the integration ended and the steps it took.

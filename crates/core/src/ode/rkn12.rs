@@ -712,6 +712,8 @@ pub(crate) struct Stages<const N: usize> {
     carry_new: [f64; N],
     weights: ErrorWeights<N>,
     interpolant: StepInterpolant<N, POLYNOMIAL_WIDTH>,
+    /// Whether the lanes computed the next interpolant's coefficients.
+    prepared: bool,
 }
 
 impl<const N: usize> Stages<N> {
@@ -726,6 +728,7 @@ impl<const N: usize> Stages<N> {
                 atol: [1.0; N],
             },
             interpolant: StepInterpolant::zero(InterpolantKind::Polynomial),
+            prepared: false,
         }
     }
 
@@ -893,42 +896,33 @@ impl<const N: usize> Stepper<N> for Stages<N> {
         let (t, h) = (step.t, step.h);
         let half = N / 2;
         // The substeps overwrite stages 1 to 16; stage 0 stays f at the step's start.
-        let (f, f_new) = (self.k[0], self.f_new);
-        let third = self.substep(system, t, h / 3.0, y);
-        let two_thirds = self.substep(system, t, 2.0 * h / 3.0, y);
-        let (mut f_third, mut f_two_thirds) = ([0.0; N], [0.0; N]);
-        system.rhs(t + h / 3.0, &third, &mut f_third);
-        system.rhs(t + 2.0 * h / 3.0, &two_thirds, &mut f_two_thirds);
-        let c = &mut self.interpolant.coefficients;
-        *c = [[0.0; N]; POLYNOMIAL_WIDTH];
-        for i in 0..half {
-            let (q0, v0, a0) = (y[i], h * y[half + i], h * h * f[half + i]);
-            // The residuals of q, q' and q'' (derivatives in theta) at theta = 1/3, 2/3, 1
-            // after the Taylor part q0 + theta v0 + theta^2 a0 / 2.
-            let mut residual = [0.0; 9];
-            for (n, (theta, state, derivative)) in [
-                (1.0 / 3.0, &third, &f_third),
-                (2.0 / 3.0, &two_thirds, &f_two_thirds),
-                (1.0, y_new, &f_new),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                residual[3 * n] = state[i] - q0 - theta * (v0 + 0.5 * theta * a0);
-                residual[3 * n + 1] = h * state[half + i] - v0 - theta * a0;
-                residual[3 * n + 2] = h * h * derivative[half + i] - a0;
-            }
-            c[0][i] = q0;
-            c[1][i] = v0;
-            c[2][i] = 0.5 * a0;
-            c[0][half + i] = y[half + i];
-            c[1][half + i] = h * f[half + i];
-            for (m, row) in INTERPOLANT.iter().enumerate() {
-                let power = m + 3;
-                let coefficient = accurate_dot(row, &residual);
-                c[power][i] = coefficient;
-                // v = (1/h) dq/dtheta.
-                c[power - 1][half + i] = power as f64 * coefficient / h;
+        if self.prepared {
+            // Its coefficients were computed by the lanes (`LaneStepper::prepare_interpolants`).
+            self.prepared = false;
+        } else {
+            let (f, f_new) = (self.k[0], self.f_new);
+            let third = self.substep(system, t, h / 3.0, y);
+            let two_thirds = self.substep(system, t, 2.0 * h / 3.0, y);
+            let (mut f_third, mut f_two_thirds) = ([0.0; N], [0.0; N]);
+            system.rhs(t + h / 3.0, &third, &mut f_third);
+            system.rhs(t + 2.0 * h / 3.0, &two_thirds, &mut f_two_thirds);
+            let c = &mut self.interpolant.coefficients;
+            *c = [[0.0; N]; POLYNOMIAL_WIDTH];
+            for i in 0..half {
+                let at = |state: &[f64; N], derivative: &[f64; N]| {
+                    [state[i], state[half + i], derivative[half + i]]
+                };
+                let inner = [
+                    at(&third, &f_third),
+                    at(&two_thirds, &f_two_thirds),
+                    at(y_new, &f_new),
+                ];
+                let (position, velocity) =
+                    interpolant_columns(h, [y[i], y[half + i], f[half + i]], inner);
+                for p in 0..POLYNOMIAL_WIDTH {
+                    c[p][i] = position[p];
+                    c[p][half + i] = velocity[p];
+                }
             }
         }
         self.interpolant.t = t;
@@ -953,6 +947,8 @@ pub(crate) struct LaneScratch<const N: usize, const L: usize> {
     start: [[f64; L]; N],
     new: [[f64; L]; N],
     f_new: [[f64; L]; N],
+    /// The interpolants' coefficients, power `p` of component `i` of lane `l` at `[p][i][l]`.
+    coefficients: [[[f64; L]; N]; POLYNOMIAL_WIDTH],
 }
 
 /// The stages and the weighted sums of an attempt of every lane, compiled per instruction set
@@ -1037,6 +1033,8 @@ impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneDeriva
 
 impl<const N: usize> LaneStepper<N> for Stages<N> {
     const EVALUATIONS_PER_ATTEMPT: usize = STAGES;
+    /// Two substeps of 16 stages, and `f` at each.
+    const INTERPOLANT_EVALUATIONS: usize = 2 * STAGES;
 
     type Scratch<const L: usize> = LaneScratch<N, L>;
 
@@ -1051,6 +1049,7 @@ impl<const N: usize> LaneStepper<N> for Stages<N> {
             start: [[0.0; L]; N],
             new: [[0.0; L]; N],
             f_new: [[0.0; L]; N],
+            coefficients: [[[0.0; L]; N]; POLYNOMIAL_WIDTH],
         })
     }
 
@@ -1116,6 +1115,114 @@ impl<const N: usize> LaneStepper<N> for Stages<N> {
             Some(stepper.weights.norm(&error, &y[l], &y_new[l]))
         })
     }
+
+    /// The interpolant of each `wanted` lane's step: [`Stages::substep`] to a third and to
+    /// two thirds of the step and `f` there, and the coefficients, for every lane at once
+    /// (a lane not `wanted` computes and keeps nothing).
+    fn prepare_interpolants<const L: usize, LS: LaneSystem<N, L>>(
+        path: SimdPath,
+        scratch: &mut LaneScratch<N, L>,
+        steppers: &mut [Self; L],
+        system: &LS,
+        steps: &[Step; L],
+        y: &[[f64; N]; L],
+        y_new: &[[f64; N]; L],
+        wanted: &[bool; L],
+    ) {
+        let half = N / 2;
+        let t: [f64; L] = std::array::from_fn(|l| steps[l].t);
+        let h: [f64; L] = std::array::from_fn(|l| steps[l].h);
+        // `scratch.k[0]` and `scratch.start` are still the attempt's: f and y at its start.
+        let mut inner = [[[0.0; L]; N]; 6];
+        for (n, fraction) in [(0, h.map(|h| h / 3.0)), (1, h.map(|h| 2.0 * h / 3.0))] {
+            path.run(LaneStages {
+                scratch: &mut *scratch,
+                system,
+                t,
+                h: fraction,
+            });
+            let [position, velocity, _, _] = &scratch.out;
+            for (l, y) in y.iter().enumerate() {
+                let h = fraction[l];
+                for i in 0..half {
+                    scratch.new[i][l] = y[i] + h * y[half + i] + h * h * position[i][l];
+                    scratch.new[half + i][l] = y[half + i] + h * velocity[i][l];
+                }
+            }
+            let t_inner: [f64; L] = std::array::from_fn(|l| t[l] + fraction[l]);
+            path.run(LaneDerivative {
+                scratch: &mut *scratch,
+                system,
+                t_new: t_inner,
+            });
+            inner[2 * n] = scratch.new;
+            inner[2 * n + 1] = scratch.f_new;
+        }
+        for (l, (stepper, y_new)) in steppers.iter().zip(y_new).enumerate() {
+            for i in 0..N {
+                inner[4][i][l] = y_new[i];
+                inner[5][i][l] = stepper.f_new[i];
+            }
+        }
+        path.run(LaneCoefficients {
+            scratch: &mut *scratch,
+            inner: &inner,
+            h,
+        });
+        for (l, stepper) in steppers.iter_mut().enumerate() {
+            if wanted[l] {
+                let c = &mut stepper.interpolant.coefficients;
+                for (row, lanes) in c.iter_mut().zip(&scratch.coefficients) {
+                    for (value, lane) in row.iter_mut().zip(lanes) {
+                        *value = lane[l];
+                    }
+                }
+                stepper.interpolant.t = steps[l].t;
+                stepper.interpolant.h = steps[l].h;
+                stepper.prepared = true;
+            }
+        }
+    }
+}
+
+/// The interpolants' coefficients of every lane ([`interpolant_columns`] lane by lane),
+/// compiled per instruction set.
+struct LaneCoefficients<'k, const N: usize, const L: usize> {
+    scratch: &'k mut LaneScratch<N, L>,
+    /// The states and `f` at a third, two thirds and the end of each lane's step.
+    inner: &'k [[[f64; L]; N]; 6],
+    h: [f64; L],
+}
+
+impl<const N: usize, const L: usize> Kernel for LaneCoefficients<'_, N, L> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        let Self { scratch, inner, h } = self;
+        let half = N / 2;
+        let (y, f) = (&scratch.start, &scratch.k[0]);
+        for i in 0..half {
+            for l in 0..L {
+                let at = |n: usize| {
+                    [
+                        inner[2 * n][i][l],
+                        inner[2 * n][half + i][l],
+                        inner[2 * n + 1][half + i][l],
+                    ]
+                };
+                let (position, velocity) = interpolant_columns(
+                    h[l],
+                    [y[i][l], y[half + i][l], f[half + i][l]],
+                    [at(0), at(1), at(2)],
+                );
+                for p in 0..POLYNOMIAL_WIDTH {
+                    scratch.coefficients[p][i][l] = position[p];
+                    scratch.coefficients[p][half + i][l] = velocity[p];
+                }
+            }
+        }
+    }
 }
 
 /// [`Stages::stage`] of every lane.
@@ -1150,10 +1257,52 @@ fn lane_stage<const N: usize, const L: usize, const T: usize, LS: LaneSystem<N, 
     system.rhs_lanes(&t_stage, state, &mut k[index]);
 }
 
+/// One component's column of the interpolant's coefficients (powers of `theta` 0 to 11) for
+/// the position and for the velocity, over a step of length `h` from `start = [q, v, a]`
+/// (position, velocity, acceleration) through `inner`, the same at a third, two thirds and
+/// the whole of the step: a Taylor part `q + theta h v + theta^2 h^2 a / 2` and the
+/// published combinations of the residuals of `q`, `h v` and `h^2 a` after it.
+#[inline(always)]
+fn interpolant_columns(
+    h: f64,
+    start: [f64; 3],
+    inner: [[f64; 3]; 3],
+) -> ([f64; POLYNOMIAL_WIDTH], [f64; POLYNOMIAL_WIDTH]) {
+    let (q0, v0, a0) = (start[0], h * start[1], h * h * start[2]);
+    // The residuals of q, q' and q'' (derivatives in theta) at theta = 1/3, 2/3, 1 after the
+    // Taylor part q0 + theta v0 + theta^2 a0 / 2.
+    let mut residual = [0.0; 9];
+    for (n, (theta, [q, v, a])) in [1.0 / 3.0, 2.0 / 3.0, 1.0]
+        .into_iter()
+        .zip(inner)
+        .enumerate()
+    {
+        residual[3 * n] = q - q0 - theta * (v0 + 0.5 * theta * a0);
+        residual[3 * n + 1] = h * v - v0 - theta * a0;
+        residual[3 * n + 2] = h * h * a - a0;
+    }
+    let mut position = [0.0; POLYNOMIAL_WIDTH];
+    let mut velocity = [0.0; POLYNOMIAL_WIDTH];
+    position[0] = q0;
+    position[1] = v0;
+    position[2] = 0.5 * a0;
+    velocity[0] = start[1];
+    velocity[1] = h * start[2];
+    for (m, row) in INTERPOLANT.iter().enumerate() {
+        let power = m + 3;
+        let coefficient = accurate_dot(row, &residual);
+        position[power] = coefficient;
+        // v = (1/h) dq/dtheta.
+        velocity[power - 1] = power as f64 * coefficient / h;
+    }
+    (position, velocity)
+}
+
 /// `sum_k w_k r_k`, nearly correctly rounded (Ogita, Rump and Oishi's compensated dot
 /// product with Dekker's exact products): the interpolant's weights reach 2e6 while the
 /// coefficients they make are small, so a plain sum would lose six digits to rounding. The
 /// weights are exact in binary (multiples of 1/16), so this is the only rounding left.
+#[inline(always)]
 fn accurate_dot(weights: &[f64; 9], residuals: &[f64; 9]) -> f64 {
     /// Dekker's split of `a` into two halves of 26 bits.
     fn split(a: f64) -> (f64, f64) {

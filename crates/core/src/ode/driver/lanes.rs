@@ -5,7 +5,9 @@
 //! attempt computes the scalar attempt's operations in the same order, so each run's results
 //! are the same bits as alone. A lane whose run ends takes the next run.
 
-use super::{Begun, Counted, Hook, Problem, Progression, Step, Stepper, begin_adaptive, finish};
+use super::{
+    Begun, Counted, Hook, Judged, Problem, Progression, Step, Stepper, begin_adaptive, finish,
+};
 use crate::error::Result;
 use crate::ode::events::StepObserver;
 use crate::ode::settings::validate_start;
@@ -31,6 +33,10 @@ pub(crate) trait LaneStepper<const N: usize>: Stepper<N> + Sized {
     /// The evaluations of the system in one attempt (what [`Stepper::attempt`] makes).
     const EVALUATIONS_PER_ATTEMPT: usize;
 
+    /// The evaluations of the system that [`Stepper::interpolant`] makes, which
+    /// [`LaneStepper::prepare_interpolants`] makes instead.
+    const INTERPOLANT_EVALUATIONS: usize;
+
     /// What the lanes' attempts work in, kept between them.
     type Scratch<const L: usize>;
 
@@ -52,6 +58,21 @@ pub(crate) trait LaneStepper<const N: usize>: Stepper<N> + Sized {
         y: &[[f64; N]; L],
         y_new: &mut [[f64; N]; L],
     ) -> [Option<f64>; L];
+
+    /// Makes the next [`Stepper::interpolant`] of every lane `l` with `wanted[l]` (after its
+    /// accepted attempt, before `accept`) use evaluations computed here for all those lanes
+    /// at once, the same bits as it would compute alone.
+    #[allow(clippy::too_many_arguments)] // the lanes' parts of the step
+    fn prepare_interpolants<const L: usize, LS: LaneSystem<N, L>>(
+        path: SimdPath,
+        scratch: &mut Self::Scratch<L>,
+        steppers: &mut [Self; L],
+        system: &LS,
+        steps: &[Step; L],
+        y: &[[f64; N]; L],
+        y_new: &[[f64; N]; L],
+        wanted: &[bool; L],
+    );
 }
 
 /// One run for the lanes: its problem, its adaptive settings, and its observer.
@@ -156,6 +177,8 @@ pub(crate) fn drive_lanes<'a, const N: usize, const L: usize, P, LS, O>(
             &y,
             &mut y_new,
         );
+        let mut judged: [Option<Judged>; L] = std::array::from_fn(|_| None);
+        let mut interpolants = [false; L];
         for (l, slot) in lanes.iter_mut().enumerate() {
             if !attempting[l] {
                 continue;
@@ -163,8 +186,8 @@ pub(crate) fn drive_lanes<'a, const N: usize, const L: usize, P, LS, O>(
             let Some(lane) = slot else { continue };
             let evaluations = &lane.system.evaluations;
             evaluations.set(evaluations.get() + P::EVALUATIONS_PER_ATTEMPT);
-            let ended = lane.progression.conclude(
-                &mut steppers[l],
+            let verdict = lane.progression.judge(
+                &steppers[l],
                 &lane.system,
                 &mut lane.sizes,
                 &mut lane.recorder,
@@ -172,6 +195,42 @@ pub(crate) fn drive_lanes<'a, const N: usize, const L: usize, P, LS, O>(
                 errors[l],
                 &y_new[l],
             );
+            if let Judged::Accepted { interpolant: true } = verdict {
+                interpolants[l] = true;
+                evaluations.set(evaluations.get() + P::INTERPOLANT_EVALUATIONS);
+            }
+            judged[l] = Some(verdict);
+        }
+        if interpolants.contains(&true) {
+            P::prepare_interpolants(
+                path,
+                &mut scratch,
+                &mut steppers,
+                system,
+                &steps,
+                &y,
+                &y_new,
+                &interpolants,
+            );
+        }
+        for (l, slot) in lanes.iter_mut().enumerate() {
+            let ended = match judged[l].take() {
+                None | Some(Judged::Rejected) => None,
+                Some(Judged::Ended(status)) => Some(status),
+                Some(Judged::Accepted { interpolant }) => {
+                    let lane = slot.as_mut().expect("the lane is running");
+                    lane.progression.record(
+                        &mut steppers[l],
+                        &lane.system,
+                        &mut lane.sizes,
+                        &mut lane.recorder,
+                        steps[l],
+                        errors[l],
+                        &y_new[l],
+                        interpolant,
+                    )
+                }
+            };
             if let Some(status) = ended {
                 let lane = slot.take().expect("the lane is running");
                 end_lane(lane, status, hook, &mut done);
