@@ -480,35 +480,59 @@ def curves(results: dict[str, Any]) -> dict[str, list[tuple[float, float]]]:
     return pts
 
 
-#: The methods of the per-method table (time to a separation error, against heyoka's).
+#: The methods of the per-method table (time to a separation error, against heyoka's and
+#: scipy's): the error-controlled ones first, then the fixed-step ones (a step to tune), then
+#: the others.
 BY_METHOD = [
     "springsat error-controlled",
     "springsat rkn12",
     "springsat dop853",
     "springsat dopri5",
     "springsat stormer",
+    "springsat rk4",
+    "springsat dop853 inertial",
     "heyoka scalar",
     "heyoka batch",
+    "scipy DOP853",
+    "scipy RK45",
 ]
+#: The fixed-step methods: their step (rk4's count, Störmer's w dt) is tuned by trial.
+FIXED_STEP = ("springsat stormer", "springsat rk4")
 BY_METHOD_ERRORS = (1e-6, 1e-8, 1e-11)
 
 
 def by_method(variant: dict[str, Any]) -> dict[str, Any]:
     """Each method's time to each separation error of BY_METHOD_ERRORS, with its ratio to
-    heyoka scalar's time (None where either never reaches it)."""
+    heyoka scalar's time and its speed-up over scipy DOP853 (scipy's time over its own).
+
+    None where the method never reaches the error. Where heyoka or scipy never reaches it,
+    the ratio is taken against their most accurate run and flagged ``*_bound``: heyoka's
+    ratio is then an upper bound, scipy's speed-up a lower bound.
+    """
     pts = curves(variant)
     out: dict[str, Any] = {}
     for e in BY_METHOD_ERRORS:
-        heyoka = time_at(pts.get("heyoka scalar", []), e)
+        peers = {
+            "heyoka": time_at(pts.get("heyoka scalar", []), e),
+            "scipy": time_at(pts.get("scipy DOP853", []), e),
+        }
         row: dict[str, Any] = {}
         for method in BY_METHOD:
             if not pts.get(method):
                 continue
             x = time_at(pts[method], e)
-            ratio = None
-            if x["time"] is not None and heyoka["time"] is not None:
-                ratio = x["time"] / heyoka["time"]
-            row[method] = {**x, "ratio_to_heyoka": ratio}
+            entry: dict[str, Any] = {**x}
+            for peer, y in peers.items():
+                t_peer, bound = y["time"], False
+                if t_peer is None and y.get("best_time"):
+                    t_peer, bound = y["best_time"], True
+                ratio = None
+                if x["time"] is not None and t_peer is not None:
+                    ratio = x["time"] / t_peer if peer == "heyoka" else t_peer / x["time"]
+                key = "ratio_to_heyoka" if peer == "heyoka" else "speedup_over_scipy"
+                entry[key] = ratio
+                entry[key + "_bound"] = bound
+            row[method] = entry
         out[f"{e:g}"] = row
     return out
 
@@ -642,27 +666,7 @@ def markdown(results: dict[str, Any]) -> str:
             )
     o = results["call_overhead"]
     tiny = o["simulate rk4, one step (dt = 1 s), every step output"]["median_us"]
-    by_method_lines = [
-        "",
-        "### Time to a separation error, by method (ratio to heyoka scalar, this run)",
-        "",
-        "| variant | error (m) | " + " | ".join(BY_METHOD) + " |",
-        "|---|---|" + "---|" * len(BY_METHOD),
-    ]
-    for name, variant in results["variants"].items():
-        for e, row in variant["by_method"].items():
-            cells = []
-            for method in BY_METHOD:
-                x = row.get(method)
-                if x is None:
-                    cells.append("-")
-                elif x["time"] is None:
-                    best = x.get("best_error")
-                    cells.append("never" + (f" (best {best:.1e} m)" if best else ""))
-                else:
-                    r = x["ratio_to_heyoka"]
-                    cells.append(fmt_time(x["time"]) + (f" ({r:.2f}x)" if r is not None else ""))
-            by_method_lines.append(f"| {name} | {e} | " + " | ".join(cells) + " |")
+    by_method_lines = by_method_markdown(results)
     lines.append(
         f"| all | call overhead of a tiny simulate (one rk4 step) | {tiny:.2f} us | | "
         f"| < 10 us | {yes(tiny < 10.0)} |"
@@ -681,6 +685,56 @@ def markdown(results: dict[str, Any]) -> str:
             lines.append(f"| {name} | {x['median_us']:.2f} us | {x['calls']} |")
     lines.append("")
     return "\n".join(lines)
+
+
+def by_method_markdown(results: dict[str, Any]) -> list[str]:
+    """Two tables: each method's time to an error with its ratio to heyoka scalar, and with
+    its speed-up over scipy DOP853 (rows: variant and error; fixed-step methods marked)."""
+    present = [
+        m
+        for m in BY_METHOD
+        if any(m in row for v in results["variants"].values() for row in v["by_method"].values())
+    ]
+
+    def head(m: str) -> str:
+        return m + (" (tuned step)" if m in FIXED_STEP else "")
+
+    out: list[str] = []
+    for key, title, mark in (
+        ("ratio_to_heyoka", "ratio to heyoka scalar's time", "<="),
+        ("speedup_over_scipy", "speed-up over scipy DOP853 (scipy's time / this one)", ">="),
+    ):
+        out += [
+            "",
+            f"### Time to a separation error, by method ({title}, this run)",
+            "",
+            "| variant | error (m) | " + " | ".join(head(m) for m in present) + " |",
+            "|---|---|" + "---|" * len(present),
+        ]
+        for name, variant in results["variants"].items():
+            for e, row in variant["by_method"].items():
+                cells = []
+                for method in present:
+                    x = row.get(method)
+                    if x is None:
+                        cells.append("-")
+                    elif x["time"] is None:
+                        best = x.get("best_error")
+                        cells.append("never" + (f" (best {best:.1e} m)" if best else ""))
+                    else:
+                        r = x.get(key)
+                        text = fmt_time(x["time"])
+                        if r is not None:
+                            bound = f"{mark} " if x.get(key + "_bound") else ""
+                            text += f" ({bound}{r:.3g}x)"
+                        cells.append(text)
+                out.append(f"| {name} | {e} | " + " | ".join(cells) + " |")
+        out += [
+            "",
+            f"(`{mark}`: the peer never reaches that error; the ratio is against its most "
+            "accurate run.)",
+        ]
+    return out
 
 
 def scaling_markdown(results: dict[str, Any]) -> list[str]:
