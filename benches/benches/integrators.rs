@@ -10,7 +10,9 @@ use std::hint::black_box;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use ode_solvers::{OutputType, SVector};
 use springsat::model::{Inertial, Relative};
-use springsat::ode::{AdaptiveOptions, Dop853, Dopri5, Integrator, Output, Rk4, Tolerance};
+use springsat::ode::{
+    AdaptiveOptions, Dop853, Dopri5, Integrator, Output, Rk4, Rkn12, Tolerance,
+};
 use springsat::{Formulation, Initial, Method, SimulationOptions, simulate};
 use springsat_benches::{ForOdeSolvers, Problem, VARIANTS};
 
@@ -42,6 +44,11 @@ fn print_steps(problem: &Problem) {
             .solve(&model, span, y0, &Output::Steps, &[])
             .unwrap(),
     );
+    let rkn12 = ours(
+        Rkn12::with_tolerances(RTOL, ATOL)
+            .solve(&model, span, y0, &Output::Steps, &[])
+            .unwrap(),
+    );
     let mut theirs5 = ode_solvers::Dopri5::new(
         ForOdeSolvers(model),
         span.0,
@@ -66,7 +73,7 @@ fn print_steps(problem: &Problem) {
     let theirs8 = theirs8.integrate().unwrap().accepted_steps;
     eprintln!(
         "steps-per-run: rk4 {RK4_STEPS} both; dopri5 springsat {dopri5}, ode_solvers {theirs5}; \
-         dop853 springsat {dop853}, ode_solvers {theirs8}"
+         dop853 springsat {dop853}, ode_solvers {theirs8}; rkn12 springsat {rkn12} (no peer)"
     );
 }
 
@@ -153,6 +160,14 @@ fn steps(c: &mut Criterion) {
             s
         })
     });
+    // RKN12 has no counterpart in ode_solvers: beside DOP853 for its cost per step.
+    group.bench_function("rkn12/springsat", |b| {
+        b.iter(|| {
+            Rkn12::with_tolerances(RTOL, ATOL)
+                .solve(&model, adaptive_span, black_box(y0), &Output::Steps, &[])
+                .unwrap()
+        })
+    });
     group.finish();
 }
 
@@ -164,7 +179,12 @@ fn ten_orbits(c: &mut Criterion) {
     for variant in VARIANTS {
         let problem = Problem::new(variant);
         let initial = Initial::Relative(problem.start);
-        for (method, name) in [(Method::Dopri5, "dopri5"), (Method::Dop853, "dop853")] {
+        let mut methods = vec![(Method::Dopri5, "dopri5"), (Method::Dop853, "dop853")];
+        if variant.mu == 0.0 {
+            // RKN12 needs accelerations that do not depend on the velocities.
+            methods.push((Method::Rkn12, "rkn12"));
+        }
+        for (method, name) in methods {
             for rtol in [1e-8, 1e-10, 1e-12] {
                 let options = SimulationOptions::default()
                     .with_method(method)
@@ -224,6 +244,13 @@ fn bare_relative(c: &mut Criterion) {
     c.bench_function("ten_orbits/A/dop853-bare/1e-10", |b| {
         b.iter(|| {
             Dop853::new(options.clone())
+                .solve(&model, (0.0, problem.span), black_box(y0), &output, &[])
+                .unwrap()
+        })
+    });
+    c.bench_function("ten_orbits/A/rkn12-bare/1e-10", |b| {
+        b.iter(|| {
+            Rkn12::new(options.clone())
                 .solve(&model, (0.0, problem.span), black_box(y0), &output, &[])
                 .unwrap()
         })

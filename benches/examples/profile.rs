@@ -2,14 +2,25 @@
 //! `valgrind --tool=callgrind target/release/examples/profile rk4 springsat` counts the
 //! instructions of 1000 steps, repeatably on a busy machine.
 //!
-//! Arguments: `rk4 | dopri5 | dop853 | stormer | stormer-simulate` (order 10, springsat only;
-//! the second through `simulate`, as the criterion case `ten_orbits/A/stormer10-w-dt/0.16`), then `springsat | ode_solvers`, then repetitions.
+//! Arguments: `rk4 | dopri5 | dop853 | rkn12 | stormer | stormer-simulate | dop853-relative |
+//! rkn12-relative | rhs | rhs-relative` (all but the first three springsat only), then `springsat |
+//! ode_solvers`, then repetitions. `stormer-simulate` runs Störmer order 10 through
+//! `simulate`, as the criterion case `ten_orbits/A/stormer10-w-dt/0.16`; the `-relative` cases
+//! run the 10 orbits of variant A on the bare relative model at rtol 1e-10 with `simulate`'s
+//! default per-component tolerances, as the criterion case `ten_orbits/A/dop853-bare/1e-10`;
+//! `rhs` and `rhs-relative` evaluate the inertial or relative model's right-hand side 1000
+//! times in a dependent chain (the instructions of one evaluation, for the costs per stage).
+//! It prints the accepted and rejected steps and the right-hand side's evaluations of all the
+//! repetitions together, to turn instruction counts into costs per step and per evaluation.
 //! Störmer's order goes through `black_box`, as `simulate` receives it at run time: a
 //! literal order lets the compiler unroll the method's sums for that order alone.
 
 use ode_solvers::{OutputType, SVector};
-use springsat::model::Inertial;
-use springsat::ode::{Dop853, Dopri5, Integrator, Output, Rk4, Stormer};
+use springsat::model::{Inertial, Relative};
+use springsat::ode::{
+    AdaptiveOptions, Dop853, Dopri5, Integrator, OdeSystem, Output, Rk4, Rkn12, Stats, Stormer,
+    Tolerance,
+};
 use springsat_benches::{ForOdeSolvers, Problem, VARIANTS};
 
 fn main() {
@@ -27,36 +38,58 @@ fn main() {
     } else {
         problem.span / 10.0
     };
-    let mut steps = 0;
+    let relative = Relative::new(problem.params);
+    let relative_y0 = problem.start.to_flat();
+    let scales = springsat::simulate::DefaultTolerances::state_scales(&relative, &relative_y0);
+    let relative_options =
+        AdaptiveOptions::with_tolerances(rtol, Tolerance::PerComponent(scales.map(|s| rtol * s)));
+    let relative_output = Output::Times(vec![problem.span]);
+    let mut total = Stats::default();
     for _ in 0..repetitions {
-        steps += match (method, tool) {
+        let stats = match (method, tool) {
             ("rk4", "springsat") => {
                 Rk4::new(1.0)
                     .solve(&model, (0.0, span), y0, &Output::Steps, &[])
                     .unwrap()
                     .stats
-                    .accepted_steps
             }
             ("dopri5", "springsat") => {
                 Dopri5::with_tolerances(rtol, atol)
                     .solve(&model, (0.0, span), y0, &Output::Steps, &[])
                     .unwrap()
                     .stats
-                    .accepted_steps
             }
             ("dop853", "springsat") => {
                 Dop853::with_tolerances(rtol, atol)
                     .solve(&model, (0.0, span), y0, &Output::Steps, &[])
                     .unwrap()
                     .stats
-                    .accepted_steps
             }
+            ("rkn12", "springsat") => {
+                Rkn12::with_tolerances(rtol, atol)
+                    .solve(&model, (0.0, span), y0, &Output::Steps, &[])
+                    .unwrap()
+                    .stats
+            }
+            ("dop853-relative", "springsat") => {
+                Dop853::new(relative_options.clone())
+                    .solve(&relative, (0.0, problem.span), relative_y0, &relative_output, &[])
+                    .unwrap()
+                    .stats
+            }
+            ("rkn12-relative", "springsat") => {
+                Rkn12::new(relative_options.clone())
+                    .solve(&relative, (0.0, problem.span), relative_y0, &relative_output, &[])
+                    .unwrap()
+                    .stats
+            }
+            ("rhs", "springsat") => chain(&model, y0),
+            ("rhs-relative", "springsat") => chain(&relative, relative_y0),
             ("stormer", "springsat") => {
                 Stormer::new(1.0, std::hint::black_box(10))
                     .solve(&model, (0.0, span), y0, &Output::Steps, &[])
                     .unwrap()
                     .stats
-                    .accepted_steps
             }
             ("stormer-simulate", "springsat") => {
                 // The criterion case ten_orbits/A/stormer10-w-dt/0.16 through `simulate`.
@@ -71,11 +104,10 @@ fn main() {
                 springsat::simulate(&problem.params, &initial, (0.0, problem.span), &options)
                     .unwrap()
                     .stats
-                    .accepted_steps
             }
             ("rk4", "ode_solvers") => {
                 let mut s = ode_solvers::Rk4::new(ForOdeSolvers(model), 0.0, start, span, 1.0);
-                s.integrate().unwrap().accepted_steps as usize
+                theirs(s.integrate().unwrap())
             }
             ("dopri5", "ode_solvers") => {
                 let mut s = ode_solvers::Dopri5::new(
@@ -88,7 +120,7 @@ fn main() {
                     atol,
                 );
                 s.set_output(OutputType::Sparse);
-                s.integrate().unwrap().accepted_steps as usize
+                theirs(s.integrate().unwrap())
             }
             ("dop853", "ode_solvers") => {
                 let mut s = ode_solvers::Dop853::new(
@@ -101,10 +133,42 @@ fn main() {
                     atol,
                 );
                 s.set_output(OutputType::Sparse);
-                s.integrate().unwrap().accepted_steps as usize
+                theirs(s.integrate().unwrap())
             }
             other => panic!("unknown method and tool {other:?}"),
         };
+        total.accepted_steps += stats.accepted_steps;
+        total.rejected_steps += stats.rejected_steps;
+        total.rhs_evaluations += stats.rhs_evaluations;
     }
-    println!("{method} {tool}: {steps} steps");
+    println!(
+        "{method} {tool}: {} steps, {} rejected, {} right-hand side evaluations",
+        total.accepted_steps, total.rejected_steps, total.rhs_evaluations
+    );
+}
+
+/// 1000 evaluations of `system`'s right-hand side in a dependent chain: each one's input depends
+/// on the last one's output, as in a step's stages; the tiny factor keeps the state near `y0`.
+fn chain<S: OdeSystem<12>>(system: &S, y0: [f64; 12]) -> Stats {
+    let mut y = y0;
+    let mut f = [0.0; 12];
+    for _ in 0..1000 {
+        system.rhs(0.0, std::hint::black_box(&y), &mut f);
+        for (yi, fi) in y.iter_mut().zip(&f) {
+            *yi += 1e-12 * fi;
+        }
+    }
+    std::hint::black_box(&y);
+    let mut stats = Stats::default();
+    stats.rhs_evaluations = 1000;
+    stats
+}
+
+/// `ode_solvers`' counts as springsat's.
+fn theirs(stats: ode_solvers::dop_shared::Stats) -> Stats {
+    let mut out = Stats::default();
+    out.rhs_evaluations = stats.num_eval as usize;
+    out.accepted_steps = stats.accepted_steps as usize;
+    out.rejected_steps = stats.rejected_steps as usize;
+    out
 }
