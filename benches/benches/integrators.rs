@@ -10,9 +10,7 @@ use std::hint::black_box;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use ode_solvers::{OutputType, SVector};
 use springsat::model::{Inertial, Relative};
-use springsat::ode::{
-    AdaptiveOptions, Dop853, Dopri5, Integrator, Output, Rk4, Rkn12, Tolerance,
-};
+use springsat::ode::{AdaptiveOptions, Dop853, Dopri5, Integrator, Output, Rk4, Rkn12, Tolerance};
 use springsat::{Formulation, Initial, Method, SimulationOptions, simulate};
 use springsat_benches::{ForOdeSolvers, Problem, VARIANTS};
 

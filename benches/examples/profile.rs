@@ -73,13 +73,25 @@ fn main() {
             }
             ("dop853-relative", "springsat") => {
                 Dop853::new(relative_options.clone())
-                    .solve(&relative, (0.0, problem.span), relative_y0, &relative_output, &[])
+                    .solve(
+                        &relative,
+                        (0.0, problem.span),
+                        relative_y0,
+                        &relative_output,
+                        &[],
+                    )
                     .unwrap()
                     .stats
             }
             ("rkn12-relative", "springsat") => {
                 Rkn12::new(relative_options.clone())
-                    .solve(&relative, (0.0, problem.span), relative_y0, &relative_output, &[])
+                    .solve(
+                        &relative,
+                        (0.0, problem.span),
+                        relative_y0,
+                        &relative_output,
+                        &[],
+                    )
                     .unwrap()
                     .stats
             }
