@@ -10,10 +10,15 @@ loosest tolerance of each tool that meets it on the nominal run is chosen from a
 
 Timed (medians of interleaved repeats, per trajectory = total / 1000):
 
-* ``springsat.simulate_many(params, starts, (0, T), method="dop853", rtol=...)`` with
-  ``workers=1`` and ``workers=2`` (finals only, t_eval=None);
+* ``springsat.simulate_many(params, starts, (0, T), method=m, rtol=...)`` with
+  ``workers=1`` and ``workers=2`` (finals only, t_eval=None), for ``m`` in ``METHODS``
+  (dop853, and "auto", which is RKN12 here since mu = 0), each at its own loosest rtol;
+  and the same with ``lanes=4`` and ``lanes=8`` (trajectories in SIMD lanes) on 1 and 2
+  workers, where the build has ``lanes`` and takes it for that method (otherwise those rows
+  are skipped and the reason is recorded); every lanes row is checked against the run
+  without lanes (bit for bit, and the largest difference);
 * the Python loop ``[springsat.simulate(params, s, (0, T), t_eval=[T], ...) for s in
-  starts]``;
+  starts]`` (dop853);
 * heyoka (if installed; absolute coordinates, its integrator built once per tolerance, the
   JIT compilation not timed): its scalar ``taylor_adaptive`` loop, its SIMD
   ``taylor_adaptive_batch`` loop (batch of ``recommended_simd_size()``), and
@@ -59,7 +64,13 @@ ORBITS = 10
 KICK = 1e-3  # m/s, standard deviation of each component of v2's kick
 SEED = 12
 TARGETS = (1e-6, 1e-8)  # separation error on the nominal run, m
+#: springsat's methods in the Monte Carlo: "auto" picks RKN12 without friction (mu = 0 here).
+METHODS = ("dop853", "auto")
+#: SIMD lane counts tried with simulate_many(lanes=...), each on 1 and 2 workers.
+LANES = (4, 8)
 SPRINGSAT_SWEEP = [1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12, 1e-12]
+#: RKN12 (``auto``) meets 1e-6 m at looser tolerances than DOP853: its sweep starts looser.
+SWEEPS = {"dop853": SPRINGSAT_SWEEP, "auto": [1e-5, 3e-6, 1e-6, 3e-7, *SPRINGSAT_SWEEP]}
 # heyoka integrates absolute coordinates: the rounding of the starting positions leaves a
 # floor of about 5e-9 m in the separation (compare.py), reached near tol 1e-17.
 HEYOKA_SWEEP = [10.0**-e for e in range(6, 19)]
@@ -112,12 +123,12 @@ def median_time(f: Callable[[], object], repeats: int) -> tuple[float, list[floa
 # Tolerances at equal separation error
 
 
-def springsat_error(rtol: float) -> float:
+def springsat_error(rtol: float, method: str = "dop853") -> float:
     sol = ss.simulate(
         PARAMS,
         relative_start(np.array(NOMINAL_DV2)),
         (0.0, T_END),
-        method="dop853",
+        method=method,
         rtol=rtol,
         t_eval=[T_END],
         max_steps=10_000_000,
@@ -159,31 +170,78 @@ def loosest(sweep: list[float], error: Callable[[float], float], target: float) 
 # The Monte Carlo
 
 
+def lanes_support(method: str, lanes: int) -> str | None:
+    """None if this build's simulate_many takes ``lanes=lanes`` with ``method``, else why not."""
+    try:
+        ss.simulate_many(
+            PARAMS, [EQ.relative_state()], (0.0, 1.0), method=method, rtol=1e-6, lanes=lanes
+        )
+    except TypeError as e:  # a build without the keyword
+        return f"simulate_many has no lanes= here ({e})"
+    except ValueError as e:  # the keyword, but not for this method or width
+        return str(e)
+    return None
+
+
+def many_name(method: str, workers: int, lanes: int | None = None) -> str:
+    """The row of simulate_many with ``method`` on ``workers`` (dop853's rows keep the names
+    of the runs before "auto" and lanes)."""
+    label = "springsat simulate_many" if method == "dop853" else f"springsat {method} simulate_many"
+    if lanes is not None:
+        label += f"(lanes={lanes})"
+    return f"{label}, {workers} worker" + ("s" if workers > 1 else "")
+
+
+BASELINE = "springsat simulate_many, 2 workers"
+
+
 def monte_carlo(runs: int, repeats: int) -> dict[str, Any]:
     rng = np.random.default_rng(SEED)
     kicks = rng.normal(0.0, KICK, (runs, 3))
     starts = [relative_start(dv) for dv in kicks]
     absolute_starts = np.array([absolute(s) for s in starts])
-    out: dict[str, Any] = {"runs": runs, "levels": []}
+    out: dict[str, Any] = {"runs": runs, "levels": [], "lanes_skipped": {}}
     span = (0.0, T_END)
+    lanes_ok: dict[tuple[str, int], bool] = {}
+    for method in METHODS:
+        for lanes in LANES:
+            why = lanes_support(method, lanes)
+            lanes_ok[(method, lanes)] = why is None
+            if why is not None:
+                out["lanes_skipped"][f"{method}, lanes={lanes}"] = why
+                print(f"skipped: {method} with lanes={lanes}: {why}", flush=True)
     for target in TARGETS:
-        level: dict[str, Any] = {"target_m": target, "methods": {}}
-        pick = loosest(SPRINGSAT_SWEEP, springsat_error, target)
-        level["springsat_rtol"] = pick
-        rtol = pick["tol"]
-        common = {"method": "dop853", "rtol": rtol, "max_steps": 10_000_000}
+        level: dict[str, Any] = {"target_m": target, "methods": {}, "rtol": {}, "lanes": {}}
+        cases: dict[str, Callable[[], Any]] = {}
+        # (lanes row, the row without lanes it must equal) for the checks below
+        pairs: list[tuple[str, str]] = []
+        loop_common: dict[str, Any] = {}
+        for method in METHODS:
+            pick = loosest(SWEEPS[method], lambda r, m=method: springsat_error(r, m), target)
+            level["rtol"][method] = pick
+            if method == "dop853":  # the key of the runs before "auto"
+                level["springsat_rtol"] = pick
+            common = {"method": method, "rtol": pick["tol"], "max_steps": 10_000_000}
+            if method == "dop853":
+                loop_common = common
+            for workers in (1, 2):
+                cases[many_name(method, workers)] = lambda w=workers, c=common: ss.simulate_many(
+                    PARAMS, starts, span, workers=w, **c
+                )
+            for lanes in LANES:
+                if not lanes_ok[(method, lanes)]:
+                    continue
+                for workers in (1, 2):
+                    name = many_name(method, workers, lanes)
+                    cases[name] = lambda w=workers, c=common, n=lanes: ss.simulate_many(
+                        PARAMS, starts, span, workers=w, lanes=n, **c
+                    )
+                    pairs.append((name, many_name(method, workers)))
 
-        def many(workers: int, common: dict[str, Any] = common) -> Callable[[], Any]:
-            return lambda: ss.simulate_many(PARAMS, starts, span, workers=workers, **common)
-
-        def loop(common: dict[str, Any] = common) -> list[Any]:
+        def loop(common: dict[str, Any] = loop_common) -> list[Any]:
             return [ss.simulate(PARAMS, s, span, t_eval=[T_END], **common) for s in starts]
 
-        cases: dict[str, Callable[[], Any]] = {
-            "springsat simulate_many, 1 worker": many(1),
-            "springsat simulate_many, 2 workers": many(2),
-            "springsat Python loop of simulate": loop,
-        }
+        cases["springsat Python loop of simulate"] = loop
         finals: dict[str, np.ndarray] = {}
         if hy is not None:
             hpick = loosest(HEYOKA_SWEEP, heyoka_error, target)
@@ -203,14 +261,25 @@ def monte_carlo(runs: int, repeats: int) -> dict[str, Any]:
                 "per_trajectory_us": statistics.median(s) / runs * 1e6,
                 "samples_s": s,
             }
-        # Checks: the ensemble's finals are the loop's, bit for bit; heyoka's separations
-        # agree with springsat's to about the target.
-        ens = cases["springsat simulate_many, 2 workers"]()
+        # Checks: the ensemble's finals are the loop's, bit for bit; the lanes' finals are
+        # those of the same method without lanes; heyoka's separations agree with
+        # springsat's to about the target.
+        ens = cases[BASELINE]()
         sols = loop()
         loop_d = np.array([final_relative(sol)[3:6] for sol in sols])
         level["simulate_many_equals_loop"] = bool(
             np.array_equal(ens.relative_final[:, 3:6], loop_d)
         )
+        for name, plain in pairs:
+            a = np.asarray(cases[name]().relative_final)
+            b = np.asarray(cases[plain]().relative_final)
+            level["lanes"][name] = {
+                "equals": plain,
+                "bit_identical": bool(np.array_equal(a, b)),
+                "max_separation_difference_m": float(
+                    np.linalg.norm(a[:, 3:6] - b[:, 3:6], axis=1).max()
+                ),
+            }
         for name, y in finals.items():
             level["methods"][name]["max_separation_gap_to_springsat_m"] = float(
                 np.linalg.norm((y[:, 0:3] - y[:, 3:6]) - loop_d, axis=1).max()
@@ -416,10 +485,12 @@ def markdown(results: dict[str, Any]) -> str:
         f"axis, {ORBITS} orbits)\n"
     )
     for level in mc["levels"]:
-        s = level["springsat_rtol"]
+        picks = level.get("rtol", {"dop853": level["springsat_rtol"]})
         head = (
-            f"Separation error {level['target_m']:g} m on the nominal run: springsat dop853 "
-            f"rtol {s['tol']:g} ({s['separation_error']:.2e} m)"
+            f"Separation error {level['target_m']:g} m on the nominal run: springsat "
+            + ", ".join(
+                f"{m} rtol {p['tol']:g} ({p['separation_error']:.2e} m)" for m, p in picks.items()
+            )
         )
         if "heyoka_tol" in level:
             h = level["heyoka_tol"]
@@ -427,9 +498,9 @@ def markdown(results: dict[str, Any]) -> str:
         lines.append(
             head + f"; simulate_many == loop bit for bit: {level['simulate_many_equals_loop']}.\n"
         )
-        lines.append("| method | total | per trajectory | vs simulate_many 2 workers |")
+        lines.append("| method | total | per trajectory | vs simulate_many 2 workers (dop853) |")
         lines.append("|---|---|---|---|")
-        best = level["methods"]["springsat simulate_many, 2 workers"]["per_trajectory_us"]
+        best = level["methods"][BASELINE]["per_trajectory_us"]
         for name, m in level["methods"].items():
             gap = m.get("max_separation_gap_to_springsat_m")
             note = f" (max sep. gap to springsat {gap:.1e} m)" if gap is not None else ""
@@ -437,6 +508,17 @@ def markdown(results: dict[str, Any]) -> str:
                 f"| {name}{note} | {m['total_s'] * 1e3:.1f} ms | "
                 f"{m['per_trajectory_us']:.1f} us | {m['per_trajectory_us'] / best:.2f}x |"
             )
+        lines.append("")
+        for name, c in level.get("lanes", {}).items():
+            lines.append(
+                f"- {name} against {c['equals']}: bit for bit {c['bit_identical']}, largest "
+                f"separation difference {c['max_separation_difference_m']:.1e} m"
+            )
+        if level.get("lanes"):
+            lines.append("")
+    for what, why in mc.get("lanes_skipped", {}).items():
+        lines.append(f"- skipped: {what}: {why}")
+    if mc.get("lanes_skipped"):
         lines.append("")
     o = results["per_run_overhead"]
     lines.append(
