@@ -4,9 +4,14 @@
  * gravity), the same start (variant A of benches/python/reference.py, as exact doubles), the
  * same 1000 steps of 1 s as `cargo bench -p springsat-benches --bench integrators --
  * steps/rk4` and `benches/examples/profile.rs rk4`. No step recording, no compensated sum, no
- * checks: the plain method.
+ * checks: the plain method, written for the compiler (restrict pointers, the right-hand side
+ * forced inline).
  *
- *     gcc -O2 -o target/rk4c benches/c/rk4.c -lm && target/rk4c [rounds]
+ *     gcc -O3 -o target/rk4c benches/c/rk4.c -lm && target/rk4c [rounds]
+ *
+ * The optimisation level matters more than anything else here: on the machine of BENCHMARKS.md
+ * (gcc 12.2) -O3 gives 69-74 ns per step and -O2 114-121 ns (the same results bit for bit);
+ * without restrict and the forced inlining, -O2 gives 122 ns and -O3 130 ns.
  *
  * Prints the median over rounds (default 21) of the time per step, each round being 200 runs
  * of 1000 steps, and the final state (so that the compiler keeps the work).
@@ -18,9 +23,11 @@
 
 #define N 12
 
-static const double GM = 398600500000000.0, M1 = 10.0, M2 = 10.0, K = 0.001, L = 2.0, MU = 0.0;
+/* The parameters are read at run time (external linkage: the compiler cannot fold them), as
+ * springsat's model reads them from its coefficients. */
+double GM = 398600500000000.0, M1 = 10.0, M2 = 10.0, K = 0.001, L = 2.0, MU = 0.0;
 
-static void rhs(const double *y, double *f)
+static inline __attribute__((always_inline)) void rhs(const double *restrict y, double *restrict f)
 {
     const double *r1 = y, *r2 = y + 3, *v1 = y + 6, *v2 = y + 9;
     double d[3], w[3];
@@ -43,7 +50,7 @@ static void rhs(const double *y, double *f)
     }
 }
 
-static void rk4(double *y, double h, int steps)
+static void rk4(double *restrict y, double h, int steps)
 {
     double k1[N], k2[N], k3[N], k4[N], s[N];
     for (int n = 0; n < steps; n++) {
