@@ -13,10 +13,11 @@ Timed (medians of interleaved repeats, per trajectory = total / 1000):
 * ``springsat.simulate_many(params, starts, (0, T), method=m, rtol=...)`` with
   ``workers=1`` and ``workers=2`` (finals only, t_eval=None), for ``m`` in ``METHODS``
   (dop853, and "auto", which is RKN12 here since mu = 0), each at its own loosest rtol;
-  and the same with ``lanes=4`` and ``lanes=8`` (trajectories in SIMD lanes) on 1 and 2
-  workers, where the build has ``lanes`` and takes it for that method (otherwise those rows
-  are skipped and the reason is recorded); every lanes row is checked against the run
-  without lanes (bit for bit, and the largest difference);
+  and "auto" with ``lanes=4`` and ``lanes=8`` (runs integrated together in SIMD lanes, on
+  the instruction set ``SPRINGSAT_SIMD`` or the processor picks) on 1 and 2 workers, where
+  the build has ``lanes`` (otherwise those rows are skipped and the reason is recorded);
+  every lanes row is checked against the run without lanes (bit for bit, and the largest
+  difference). Lanes take RKN12 runs only, so dop853 has no lanes rows;
 * the Python loop ``[springsat.simulate(params, s, (0, T), t_eval=[T], ...) for s in
   starts]`` (dop853);
 * heyoka (if installed; absolute coordinates, its integrator built once per tolerance, the
@@ -66,8 +67,11 @@ SEED = 12
 TARGETS = (1e-6, 1e-8)  # separation error on the nominal run, m
 #: springsat's methods in the Monte Carlo: "auto" picks RKN12 without friction (mu = 0 here).
 METHODS = ("dop853", "auto")
-#: SIMD lane counts tried with simulate_many(lanes=...), each on 1 and 2 workers.
+#: SIMD lane counts tried with simulate_many(lanes=...), each on 1 and 2 workers, for the
+#: methods of LANES_METHODS: lanes integrate RKN12 runs of the relative formulation (method
+#: "rkn12", or "auto" without friction); runs of other methods go alone, as without lanes.
 LANES = (4, 8)
+LANES_METHODS = ("auto",)
 SPRINGSAT_SWEEP = [1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12, 1e-12]
 #: RKN12 (``auto``) meets 1e-6 m at looser tolerances than DOP853: its sweep starts looser.
 SWEEPS = {"dop853": SPRINGSAT_SWEEP, "auto": [1e-5, 3e-6, 1e-6, 3e-7, *SPRINGSAT_SWEEP]}
@@ -203,7 +207,7 @@ def monte_carlo(runs: int, repeats: int) -> dict[str, Any]:
     out: dict[str, Any] = {"runs": runs, "levels": [], "lanes_skipped": {}}
     span = (0.0, T_END)
     lanes_ok: dict[tuple[str, int], bool] = {}
-    for method in METHODS:
+    for method in LANES_METHODS:
         for lanes in LANES:
             why = lanes_support(method, lanes)
             lanes_ok[(method, lanes)] = why is None
@@ -229,7 +233,7 @@ def monte_carlo(runs: int, repeats: int) -> dict[str, Any]:
                     PARAMS, starts, span, workers=w, **c
                 )
             for lanes in LANES:
-                if not lanes_ok[(method, lanes)]:
+                if not lanes_ok.get((method, lanes), False):
                     continue
                 for workers in (1, 2):
                     name = many_name(method, workers, lanes)
@@ -556,6 +560,12 @@ def markdown(results: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def simd(name: str) -> Any:
+    """The lanes' instruction set (or those available), where the build has lanes."""
+    f = getattr(_springsat, name, None)
+    return None if f is None else f()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="a smoke run (100 runs)")
@@ -575,6 +585,8 @@ def main() -> None:
             "python": sys.version.split()[0],
             "numpy": np.__version__,
             "springsat": ss.__version__,
+            "simd_path": simd("_simd_path"),
+            "simd_paths": simd("_simd_paths"),
         },
         "heyoka": None if hy is None else hy.__version__,
         "load_average_start": os.getloadavg()[0],
@@ -592,6 +604,11 @@ def main() -> None:
         f"load average {results['load_average_start']:.2f} at start, "
         f"{results['load_average_end']:.2f} at end; {results['run_seconds']:.0f} s in all\n"
     )
+    if results["machine"]["simd_path"] is not None:
+        print(
+            f"lanes on {results['machine']['simd_path']} "
+            f"(available: {results['machine']['simd_paths']})\n"
+        )
     print(markdown(results))
     print(f"wrote {output / name}")
 
