@@ -141,12 +141,14 @@ pub enum Initial {
     Relative(RelativeState),
 }
 
-/// The integration method.
+/// The integration method. The default is [`Method::Auto`] (also that of
+/// [`SimulationOptions::default`]): on every variant of the benchmark problem it takes less
+/// time than [`Method::Dopri5`] for the same separation error (BENCHMARKS.md); pass
+/// `Method::Dopri5` for the former default.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[non_exhaustive]
 pub enum Method {
-    /// Dormand–Prince 5(4), adaptive ([`Dopri5`]).
-    #[default]
+    /// Dormand–Prince 5(4), adaptive ([`Dopri5`]); the default before [`Method::Auto`].
     Dopri5,
     /// Dormand–Prince 8(5,3), adaptive ([`Dop853`]): fewer steps at tight tolerances.
     Dop853,
@@ -158,7 +160,10 @@ pub enum Method {
     /// [`Method::Rkn12`] where the accelerations do not depend on the velocities (`mu = 0`, any
     /// formulation but the rotating one), [`Method::Dop853`] otherwise
     /// ([`Method::resolved`] says which): the error-controlled method with the least work for
-    /// a given separation error on the benchmark problem, measured in BENCHMARKS.md.
+    /// a given separation error on the benchmark problem, measured in BENCHMARKS.md. The
+    /// default method. Each run resolves it from its own parameters and formulation, so an
+    /// ensemble may run both.
+    #[default]
     Auto,
     /// The classical Runge–Kutta method with the fixed step `dt` (s) ([`Rk4`]).
     Rk4 {
@@ -317,7 +322,8 @@ impl Formulation {
 pub struct SimulationOptions {
     /// The equations integrated.
     pub formulation: Formulation,
-    /// The integration method.
+    /// The integration method; [`Method::Auto`] by default, resolved for each run
+    /// ([`Method::resolved`]).
     pub method: Method,
     /// Relative tolerance of the adaptive methods (dimensionless); `None` is
     /// [`DEFAULT_RTOL`]. An error with `Rk4` and `Stormer`, which have no error control.
@@ -374,13 +380,14 @@ pub const OUTPUT_POINT_BYTES: usize = std::mem::size_of::<f64>()
     + std::mem::size_of::<f64>();
 
 impl Default for SimulationOptions {
-    /// The relative formulation with Dopri5 at the default tolerances, a million steps,
-    /// output at every step in the inertial frame, the impact event, no dense output, and at
-    /// most [`DEFAULT_MAX_OUTPUT_POINTS`] output points.
+    /// The relative formulation with [`Method::Auto`] (Rkn12 without friction, Dop853 with
+    /// it) at the default tolerances, a million steps, output at every step in the inertial
+    /// frame, the impact event, no dense output, and at most [`DEFAULT_MAX_OUTPUT_POINTS`]
+    /// output points.
     fn default() -> Self {
         Self {
             formulation: Formulation::Relative,
-            method: Method::Dopri5,
+            method: Method::Auto,
             rtol: None,
             atol: None,
             first_step: None,

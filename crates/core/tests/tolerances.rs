@@ -37,15 +37,19 @@ fn separation_error(run: &Trajectory, reference: &Trajectory) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// One orbit of [`start`], sampled 200 times, with `options` over dopri5's defaults.
+/// One orbit of [`start`], sampled 200 times, with `atol` over dopri5's defaults (Dopri5
+/// given explicitly: the figures measured below are its own, and the default method,
+/// [`Method::Auto`], resolves to Dop853 with this friction).
 fn orbit(atol: Option<AbsoluteTolerance>) -> (Trajectory, Trajectory) {
     let p = damped_example();
     let (s, period) = start(&p);
-    let base = SimulationOptions::default().with_t_eval(
-        (0..=200)
-            .map(|i| period * f64::from(i) / 200.0)
-            .collect::<Vec<_>>(),
-    );
+    let base = SimulationOptions::default()
+        .with_method(Method::Dopri5)
+        .with_t_eval(
+            (0..=200)
+                .map(|i| period * f64::from(i) / 200.0)
+                .collect::<Vec<_>>(),
+        );
     // Dop853 at rtol 1e-13, some four orders of magnitude below dopri5's default errors.
     let reference = run(
         &p,
