@@ -34,6 +34,12 @@ def orbit(**options: object) -> ss.Solution:
     return sol
 
 
+def dopri5_orbit(**options: object) -> ss.Solution:
+    """orbit() with dopri5 named: the figures measured below are its own, where the default
+    method ("auto") runs dop853 with P's friction."""
+    return orbit(method="dopri5", **options)
+
+
 def separation_error(sol: ss.Solution, reference: ss.Solution) -> float:
     d = sol.relative.T[:, 3:6] - reference.relative.T[:, 3:6]
     return float(np.linalg.norm(d, axis=1).max())
@@ -46,7 +52,7 @@ def reference() -> ss.Solution:
 
 @pytest.fixture(scope="module")
 def default() -> ss.Solution:
-    return orbit()
+    return dopri5_orbit()
 
 
 # ---- method names ----
@@ -94,11 +100,11 @@ def test_a_scalar_atol_keeps_the_separations_default_precision(
     assert default_error < default.naccepted * 1e-9 * 4.2
     # scipy's habit: one number. It sets the centre of mass's blocks; the separation's error
     # stays at the default's level (measured 1.68e-7 m) ...
-    scalar = separation_error(orbit(atol=1e-6), reference)
+    scalar = separation_error(dopri5_orbit(atol=1e-6), reference)
     assert scalar < 1.5 * default_error, (scalar, default_error)
     # ... where the same number on every component, as solve_ivp reads it, loses the
     # separation's digits to an orbit-sized tolerance (measured 1.2e-4 m).
-    everywhere = separation_error(orbit(atol=np.full(12, 1e-6)), reference)
+    everywhere = separation_error(dopri5_orbit(atol=np.full(12, 1e-6)), reference)
     assert everywhere > 100 * default_error, (everywhere, default_error)
 
 
@@ -106,14 +112,14 @@ def test_per_block_tolerances_by_name(default: ss.Solution, reference: ss.Soluti
     # The separation's blocks 20 times below their defaults (rtol |d| = 2e-9 m): more steps
     # and a smaller separation error (measured 5929 steps against 2011, 1.4e-9 m against
     # 1.7e-7 m).
-    tight = orbit(atol={"separation_vector": 1e-13, "separation_velocity": 1e-13})
+    tight = dopri5_orbit(atol={"separation_vector": 1e-13, "separation_velocity": 1e-13})
     assert tight.naccepted > 2 * default.naccepted
     assert separation_error(tight, reference) < separation_error(default, reference) / 10
     # The centre of mass's blocks named alone are the scalar's rule, to the bit.
-    com = orbit(atol={"com": 1e-6, "com_velocity": 1e-6})
-    np.testing.assert_array_equal(com.relative, orbit(atol=1e-6).relative)
+    com = dopri5_orbit(atol={"com": 1e-6, "com_velocity": 1e-6})
+    np.testing.assert_array_equal(com.relative, dopri5_orbit(atol=1e-6).relative)
     # An empty dict keeps every default.
-    np.testing.assert_array_equal(orbit(atol={}).relative, default.relative)
+    np.testing.assert_array_equal(dopri5_orbit(atol={}).relative, default.relative)
 
 
 def test_the_absolute_formulations_take_their_own_block_names() -> None:

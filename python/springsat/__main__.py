@@ -130,7 +130,7 @@ def simulation(p: ss.Params, eq: ss.Equilibrium, plot: str | None) -> None:
     sol = ss.simulate(p, start, (0.0, orbits * period), rtol=1e-10, t_eval=t_eval)
     print(
         f"\nSimulation from S3 perturbed (d + (1 cm, 10 cm, 0)), {orbits:g} orbits"
-        f" ({orbits * period:.0f} s), dopri5 rtol 1e-10: {sol.message}"
+        f" ({orbits * period:.0f} s), method auto, rtol 1e-10: {sol.message}"
     )
     print(
         f"  {len(sol.t)} output points, {sol.nfev} right-hand-side evaluations,"
@@ -652,9 +652,9 @@ def build_parser() -> argparse.ArgumentParser:
     method = simulate.add_argument_group("method")
     method.add_argument(
         "--method",
-        default="dopri5",
-        help="RK45 (= dopri5, default), DOP853 (= dop853), rkn12 (mu = 0), auto, RK4 (= rk4) or "
-        "stormer",
+        default="auto",
+        help="auto (default: rkn12 without friction, dop853 with --mu > 0), RK45 (= dopri5), DOP853"
+        " (= dop853), rkn12 (mu = 0), RK4 (= rk4) or stormer",
     )
     method.add_argument(
         "--formulation",

@@ -237,7 +237,7 @@ def simulate(
     y0: ArrayLike | RelativeState | Equilibrium,
     t_span: Iterable[float],
     *,
-    method: _Method | str = "dopri5",
+    method: _Method | str = "auto",
     rtol: float | None = None,
     atol: _Atol | None = None,
     dt: float | None = None,

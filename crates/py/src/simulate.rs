@@ -712,11 +712,12 @@ pub(crate) fn options_of(
 /// inertial start: pass `eq.inertial_state()` for that). t_span: (t0, t1), s, any sequence
 /// of two real numbers (a tuple, a list, an array); t1 < t0 integrates backward.
 ///
-/// method: "RK45" or "dopri5" (Dormand-Prince 5(4), default), "DOP853" or "dop853"
-/// (8(5,3)), "rkn12" (the Runge-Kutta-Nystrom pair 12(10) of Dormand, El-Mikkawy and
-/// Prince, adaptive: the least work for a given separation error without friction, mu = 0,
-/// and not with formulation="rotating"), "auto" (rkn12 where it applies, dop853 otherwise:
-/// the least work on the benchmark problem), "RK4" or "rk4" (fixed step dt, s), or "stormer"
+/// method: "auto" (default: rkn12 where it applies, dop853 otherwise, chosen for each run:
+/// the least work on the benchmark problem, BENCHMARKS.md), "RK45" or "dopri5"
+/// (Dormand-Prince 5(4), the default before "auto"), "DOP853" or "dop853" (8(5,3)), "rkn12"
+/// (the Runge-Kutta-Nystrom pair 12(10) of Dormand, El-Mikkawy and Prince, adaptive: the
+/// least work for a given separation error without friction, mu = 0, and not with
+/// formulation="rotating"), "RK4" or "rk4" (fixed step dt, s), or "stormer"
 /// (Stormer's multistep method
 /// of order `order`, 2 to 12, default 10,
 /// with a uniform step of at most dt, s: one evaluation per step, the least work for a
@@ -776,12 +777,12 @@ pub(crate) fn options_of(
 #[pyfunction]
 #[pyo3(
     signature = (
-        params, y0, t_span, *, method = "dopri5", rtol = None, atol = None,
+        params, y0, t_span, *, method = "auto", rtol = None, atol = None,
         dt = None, t_eval = None, formulation = "relative", frame = "inertial", omega = None,
         first_step = None, max_step = None, max_steps = None, max_output_points = None,
         events = None, reference = None, order = None, dense_output = false, progress = None
     ),
-    text_signature = "(params, y0, t_span, *, method='dopri5', rtol=None, atol=None, \
+    text_signature = "(params, y0, t_span, *, method='auto', rtol=None, atol=None, \
         dt=None, t_eval=None, formulation='relative', frame='inertial', omega=None, \
         first_step=None, max_step=None, max_steps=None, max_output_points=None, events=None, \
         reference=None, order=None, dense_output=False, progress=None)"
