@@ -2,7 +2,8 @@
 //! `Method::Auto` given, bit for bit, and that is the run of the method
 //! [`Method::resolved`] names: RKN12 without friction outside the rotating frame (relative,
 //! inertial and deviation formulations), DOP853 with friction or in the rotating frame, with
-//! dense output, events and step bounds; in an ensemble each run resolves its own.
+//! dense output, events and step bounds; in an ensemble each run resolves its own, alone or
+//! in SIMD lanes.
 
 use nalgebra::Vector3;
 use springsat::ensemble::{Control, EnsembleOptions, Run, simulate_many};
@@ -119,9 +120,27 @@ fn each_run_of_an_ensemble_resolves_auto_for_itself() {
         initial: Initial::Relative(s),
         formulation,
     };
+    let stiffer = Params {
+        k: 2e-3,
+        ..undamped()
+    };
+    let softer = Params {
+        k: 5e-4,
+        ..undamped()
+    };
+    let more_damped = Params {
+        mu: 0.02,
+        ..undamped()
+    };
+    // Relative runs with and without friction interleaved (so that lanes of 4 hold both),
+    // then the other formulations.
     let runs = [
         run(undamped(), None),
         run(damped(), None),
+        run(stiffer, None),
+        run(more_damped, None),
+        run(softer, None),
+        run(stiffer, None),
         run(undamped(), Some(Formulation::Inertial)),
         run(undamped(), Some(Formulation::Deviation(eq.reference()))),
         run(undamped(), Some(Formulation::Rotating)),
@@ -132,14 +151,30 @@ fn each_run_of_an_ensemble_resolves_auto_for_itself() {
     let options = SimulationOptions::default()
         .with_rotating_omega(omega)
         .with_t_eval(times.clone());
-    let ensemble = simulate_many(
-        &runs,
-        span,
-        &options,
-        &EnsembleOptions::default().with_threads(2),
-        &Control::new(),
-    )
-    .unwrap();
+    // Alone, and in SIMD lanes (which take the runs that resolve to RKN12 in the relative
+    // formulation, and leave the others to run alone).
+    for lanes in [1, 4, 8] {
+        let ensemble = simulate_many(
+            &runs,
+            span,
+            &options,
+            &EnsembleOptions::default().with_threads(2).with_lanes(lanes),
+            &Control::new(),
+        )
+        .unwrap();
+        check_runs(&ensemble, &runs, span, &options, &times, lanes);
+    }
+}
+
+/// Each run of `ensemble` is its serial simulation by the method Auto resolves to, bit for bit.
+fn check_runs(
+    ensemble: &springsat::ensemble::Ensemble,
+    runs: &[Run],
+    span: (f64, f64),
+    options: &SimulationOptions,
+    times: &[f64],
+    lanes: usize,
+) {
     let bits = |y: &[f64]| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     for (i, r) in runs.iter().enumerate() {
         let formulation = r.formulation.unwrap_or(options.formulation);
@@ -161,9 +196,16 @@ fn each_run_of_an_ensemble_resolves_auto_for_itself() {
         assert_eq!(
             bits(&flat(&ensemble.y[i * n..(i + 1) * n])),
             bits(&flat(&serial.y)),
-            "run {i} ({method:?})"
+            "run {i} ({method:?}), lanes {lanes}"
         );
-        assert_eq!(ensemble.stats[i], serial.stats, "run {i} ({method:?})");
-        assert_eq!(ensemble.status[i], Ok(serial.status.clone()), "run {i}");
+        assert_eq!(
+            ensemble.stats[i], serial.stats,
+            "run {i} ({method:?}), lanes {lanes}"
+        );
+        assert_eq!(
+            ensemble.status[i],
+            Ok(serial.status.clone()),
+            "run {i}, lanes {lanes}"
+        );
     }
 }
