@@ -120,12 +120,22 @@ def test_dt_alone_is_refused_naming_the_fixed_step_methods() -> None:
     assert "auto" in text and "rk4" in text and "stormer" in text and "max_step" in text
 
 
-def test_each_run_of_an_ensemble_resolves_auto_for_itself() -> None:
+@pytest.mark.parametrize("lanes", [1, 4])
+def test_each_run_of_an_ensemble_resolves_auto_for_itself(lanes: int) -> None:
+    # Runs with and without friction interleaved, so that lanes of 4 hold both (lanes take
+    # the runs that resolve to rkn12 and leave the others to run alone).
     rel, _, period = start(UNDAMPED)
-    params = [UNDAMPED, DAMPED, UNDAMPED, ss.Params(k=1e-3, mu=0.02)]
+    params = [
+        UNDAMPED,
+        DAMPED,
+        ss.Params(k=2e-3, mu=0.0),
+        ss.Params(k=1e-3, mu=0.02),
+        ss.Params(k=5e-4, mu=0.0),
+        ss.Params(k=2e-3, mu=0.01),
+    ]
     t_eval = np.linspace(0.0, period, 11)
     span = (0.0, period)
-    ens = ss.simulate_many(params, [rel] * len(params), span, t_eval=t_eval, workers=2)
+    ens = ss.simulate_many(params, [rel] * len(params), span, t_eval=t_eval, workers=2, lanes=lanes)
     assert ens.options["method"] == "auto"
     for i, p in enumerate(params):
         alone = ss.simulate(p, rel, span, t_eval=t_eval, method=resolved(p, "relative"))
