@@ -340,7 +340,7 @@ def call_overhead(repeats: int) -> dict[str, Any]:
             p, rel, (0.0, 1.0), method="rk4", dt=1.0, t_eval=one
         ),
         "simulate dopri5, one step (first_step = span = 1 s)": lambda: ss.simulate(
-            p, rel, (0.0, 1.0), first_step=1.0, rtol=1e-3
+            p, rel, (0.0, 1.0), method="dopri5", first_step=1.0, rtol=1e-3
         ),
         "simulate rk4, one step, absolute y0 array": lambda: ss.simulate(
             p, prob.absolute0, (0.0, 1.0), method="rk4", dt=1.0

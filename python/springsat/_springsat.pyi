@@ -278,7 +278,7 @@ def _simulate_chunk(
     lanes: int | None = None,
     progress: Callable[[int, int], object] | None = None,
     reference: Equilibrium | Sequence[Equilibrium] | None = None,
-    method: _Method | str = "dopri5",
+    method: _Method | str = "auto",
     rtol: float | None = None,
     atol: _Atol | None = None,
     dt: float | None = None,

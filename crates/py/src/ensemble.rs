@@ -63,13 +63,13 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
     name = "_simulate_chunk",
     signature = (
         params, y0, t_span, *, t_eval = None, extremes = false, workers = None, lanes = None,
-        progress = None, reference = None, method = "dopri5", rtol = None,
+        progress = None, reference = None, method = "auto", rtol = None,
         atol = None, dt = None, formulation = "relative", frame = "inertial", omega = None,
         first_step = None, max_step = None, max_steps = None, max_output_points = None,
         events = None, order = None
     ),
     text_signature = "(params, y0, t_span, *, t_eval=None, extremes=False, workers=None, \
-        lanes=None, progress=None, reference=None, method='dopri5', rtol=None, atol=None, dt=None, \
+        lanes=None, progress=None, reference=None, method='auto', rtol=None, atol=None, dt=None, \
         formulation='relative', frame='inertial', omega=None, first_step=None, max_step=None, \
         max_steps=None, max_output_points=None, events=None, order=None)"
 )]
