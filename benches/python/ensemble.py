@@ -17,7 +17,7 @@ Timed (medians of interleaved repeats, per trajectory = total / 1000):
   the instruction set ``SPRINGSAT_SIMD`` or the processor picks) on 1 and 2 workers, where
   the build has ``lanes`` (otherwise those rows are skipped and the reason is recorded);
   every lanes row is checked against the run without lanes (bit for bit, and the largest
-  difference). Lanes take RKN12 runs only, so dop853 has no lanes rows;
+  difference); dop853 gets lanes rows too (lanes take DOP853 and RKN12 runs);
 * the Python loop ``[springsat.simulate(params, s, (0, T), t_eval=[T], ...) for s in
   starts]`` (dop853);
 * heyoka (if installed; absolute coordinates, its integrator built once per tolerance, the
@@ -68,10 +68,10 @@ TARGETS = (1e-6, 1e-8)  # separation error on the nominal run, m
 #: springsat's methods in the Monte Carlo: "auto" picks RKN12 without friction (mu = 0 here).
 METHODS = ("dop853", "auto")
 #: SIMD lane counts tried with simulate_many(lanes=...), each on 1 and 2 workers, for the
-#: methods of LANES_METHODS: lanes integrate RKN12 runs of the relative formulation (method
-#: "rkn12", or "auto" without friction); runs of other methods go alone, as without lanes.
+#: methods of LANES_METHODS: lanes integrate RKN12 and DOP853 runs of the relative
+#: formulation; runs of other methods go alone, as without lanes.
 LANES = (4, 8)
-LANES_METHODS = ("auto",)
+LANES_METHODS = ("dop853", "auto")
 SPRINGSAT_SWEEP = [1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12, 1e-12]
 #: RKN12 (``auto``) meets 1e-6 m at looser tolerances than DOP853: its sweep starts looser.
 SWEEPS = {"dop853": SPRINGSAT_SWEEP, "auto": [1e-5, 3e-6, 1e-6, 3e-7, *SPRINGSAT_SWEEP]}

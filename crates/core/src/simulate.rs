@@ -893,10 +893,12 @@ fn checked_start(
     Ok((output, start))
 }
 
-/// A run of an ensemble that its lanes can integrate (relative formulation, RKN12, no dense
-/// output): its model, start, events and step control, checked as [`simulate_observed`]
-/// checks them.
+/// A run of an ensemble that its lanes can integrate (relative formulation, RKN12 or DOP853,
+/// no dense output): its method, model, start, events and step control, checked as
+/// [`simulate_observed`] checks them.
 pub(crate) struct LaneRun {
+    /// [`Method::Rkn12`] or [`Method::Dop853`].
+    pub(crate) method: Method,
     pub(crate) model: Relative,
     pub(crate) y0: FlatState,
     pub(crate) output: Output,
@@ -913,9 +915,10 @@ pub(crate) fn lane_run(
     options: &SimulationOptions,
     formulation: Formulation,
 ) -> Result<Option<LaneRun>> {
+    let method = options.method.resolved(params, &formulation);
     if formulation != Formulation::Relative
         || options.dense
-        || options.method.resolved(params, &formulation) != Method::Rkn12
+        || !matches!(method, Method::Rkn12 | Method::Dop853)
     {
         return Ok(None);
     }
@@ -925,6 +928,7 @@ pub(crate) fn lane_run(
     let events = ode_events(model, options);
     let adaptive = adaptive_options(&model, y0, options, &formulation)?;
     Ok(Some(LaneRun {
+        method,
         model,
         y0,
         output,

@@ -1,6 +1,7 @@
-//! Lanes (`EnsembleOptions::lanes`): every run of an ensemble integrated in lanes is the same
-//! bits as the run alone, on every instruction set this processor has, whatever the lanes and
-//! the threads; runs lanes cannot integrate go alone; one interrupt stops every lane.
+//! Lanes (`EnsembleOptions::lanes`): every run of an ensemble integrated in lanes (RKN12 and
+//! DOP853 in the relative formulation) is the same bits as the run alone, on every instruction
+//! set this processor has, whatever the lanes and the threads; runs lanes cannot integrate go
+//! alone; one interrupt stops every lane.
 
 mod common;
 
@@ -18,8 +19,8 @@ use springsat::{
 };
 
 /// Thirteen runs (not a multiple of the lanes), varied stiffness, masses and kicks, without
-/// friction (lanes integrate them), with two runs with friction and one deviation run (alone)
-/// and one refused run among them.
+/// friction (RKN12 in lanes), with two runs with friction (DOP853 in lanes), one deviation
+/// run (alone) and one refused run among them.
 fn mixed_runs() -> Vec<Run> {
     let base = Params::default();
     let mut runs: Vec<Run> = (0..13)
@@ -131,6 +132,43 @@ fn a_run_in_lanes_is_its_simulation() {
             format!("{:?}", &result.y[i * n..i * n + result.lengths[i]]),
             format!("{:?}", alone.y)
         );
+    }
+}
+
+#[test]
+fn dop853_runs_with_friction_in_lanes_are_the_same_bits_as_alone() {
+    let base = Params::default();
+    let runs: Vec<Run> = (0..11)
+        .map(|i| Run {
+            params: Params {
+                k: 0.002 + 0.01 * i as f64,
+                mu: 0.001 * (1 + i % 4) as f64,
+                ..base
+            },
+            initial: Initial::Relative(tumbling_start(base.gm, 2e-4 * i as f64)),
+            formulation: None,
+        })
+        .collect();
+    for method in [Method::Auto, Method::Dop853] {
+        let options = options().with_method(method);
+        for extremes in [false, true] {
+            let alone = EnsembleOptions::default().with_extremes(extremes);
+            let reference = simulate_many(&runs, SPAN, &options, &alone, &Control::new()).unwrap();
+            assert!(reference.status.iter().all(|s| s.is_ok()));
+            for path in SimdPath::available() {
+                for lanes in [4, 8] {
+                    let ensemble = alone.with_lanes(lanes).with_simd(path);
+                    let result =
+                        simulate_many(&runs, SPAN, &options, &ensemble, &Control::new()).unwrap();
+                    assert_eq!(
+                        fingerprint(&result),
+                        fingerprint(&reference),
+                        "{method:?} on {} with {lanes} lanes, extremes {extremes}",
+                        path.as_str()
+                    );
+                }
+            }
+        }
     }
 }
 

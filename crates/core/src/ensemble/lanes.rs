@@ -1,6 +1,7 @@
 //! The runs of an ensemble integrated in lanes ([`super::EnsembleOptions::lanes`]): a group of
-//! runs, those that lanes can integrate (relative formulation, RKN12) in `L` lanes that take
-//! the next run as each ends, the others one by one; every run the same bits as alone.
+//! runs, those that lanes can integrate (relative formulation, RKN12 or DOP853) in `L` lanes
+//! per method that take the next run as each ends, the others one by one; every run the same
+//! bits as alone.
 
 use super::extremes::ExtremesObserver;
 use super::{Control, Slot, one_run};
@@ -8,10 +9,11 @@ use crate::model::{Relative, RelativeLanes};
 use crate::ode::driver::lanes::{LaneJob, drive_lanes};
 use crate::ode::driver::{Hook, progress_hook};
 use crate::ode::events::{NoObserver, StepObserver, StepView};
-use crate::ode::{Problem, Rkn12Stages, Solution};
+use crate::ode::{Dop853Stages, Problem, Rkn12Stages, Solution};
 use crate::simd::SimdPath;
 use crate::simulate::{
-    LaneRun, Mapped, RunObserver, SimulationOptions, lane_run, lane_trajectory, mapped_observer,
+    LaneRun, Mapped, Method, RunObserver, SimulationOptions, lane_run, lane_trajectory,
+    mapped_observer,
 };
 
 /// The observer of a run in a lane: nobody, or its extremes.
@@ -69,8 +71,8 @@ pub(super) fn run_group<const L: usize>(
             }
         }
     }
-    let Some(first) = runs.first() else { return };
-    let mut system = RelativeLanes::<L>::new(&first.model);
+    let mut trajectories: Vec<Option<crate::error::Result<crate::Trajectory>>> =
+        (0..runs.len()).map(|_| None).collect();
     let mut observers: Vec<Option<ExtremesObserver>> = lane_slots
         .iter()
         .map(|slot| {
@@ -80,54 +82,69 @@ pub(super) fn run_group<const L: usize>(
                 .then(|| ExtremesObserver::new(slot.run.params))
         })
         .collect();
-    let mut mapped: Vec<LaneObserver<'_>> = runs
-        .iter()
-        .zip(observers.iter_mut())
-        .map(|(run, observer)| match observer {
-            Some(observer) => LaneObserver::Extremes(mapped_observer(
-                &run.model,
-                t_span.0,
-                &run.y0,
-                observer as &mut dyn RunObserver,
-            )),
-            None => LaneObserver::Nobody(NoObserver),
-        })
-        .collect();
-    let jobs = runs
-        .iter()
-        .zip(mapped.iter_mut())
-        .enumerate()
-        .map(|(id, (run, observer))| LaneJob {
-            id,
-            problem: Problem {
-                system: &run.model,
-                t_span,
-                y0: run.y0,
-                output: &run.output,
-                events: &run.events,
-            },
-            options: &run.adaptive,
-            observer,
-        });
-    let mut hook = progress_hook(control);
-    let hook: &mut Hook<'_> = &mut hook;
-    let mut trajectories: Vec<Option<crate::error::Result<crate::Trajectory>>> =
-        (0..runs.len()).map(|_| None).collect();
-    drive_lanes::<12, L, Rkn12Stages<12>, _, _>(
-        &mut system,
-        jobs,
-        hook,
-        path,
-        |id, solution: crate::error::Result<Solution<12>>| {
+    {
+        let mut mapped: Vec<LaneObserver<'_>> = runs
+            .iter()
+            .zip(observers.iter_mut())
+            .map(|(run, observer)| match observer {
+                Some(observer) => LaneObserver::Extremes(mapped_observer(
+                    &run.model,
+                    t_span.0,
+                    &run.y0,
+                    observer as &mut dyn RunObserver,
+                )),
+                None => LaneObserver::Nobody(NoObserver),
+            })
+            .collect();
+        let mut jobs: [Vec<LaneJob<'_, Relative, LaneObserver<'_>, 12>>; 2] =
+            [Vec::new(), Vec::new()];
+        for (id, (run, observer)) in runs.iter().zip(mapped.iter_mut()).enumerate() {
+            let job = LaneJob {
+                id,
+                problem: Problem {
+                    system: &run.model,
+                    t_span,
+                    y0: run.y0,
+                    output: &run.output,
+                    events: &run.events,
+                },
+                options: &run.adaptive,
+                observer,
+            };
+            jobs[usize::from(run.method == Method::Dop853)].push(job);
+        }
+        let mut hook = progress_hook(control);
+        let hook: &mut Hook<'_> = &mut hook;
+        let mut done = |id: usize, solution: crate::error::Result<Solution<12>>| {
             trajectories[id] =
                 Some(solution.and_then(|solution| lane_trajectory(&runs[id], solution, options)));
             control
                 .done
                 .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             finished();
-        },
-    );
-    drop(mapped);
+        };
+        let [rkn12, dop853] = jobs;
+        if let Some(first) = rkn12.first() {
+            let mut system = RelativeLanes::<L>::new(first.problem.system);
+            drive_lanes::<12, L, Rkn12Stages<12>, _, _>(
+                &mut system,
+                rkn12.into_iter(),
+                hook,
+                path,
+                &mut done,
+            );
+        }
+        if let Some(first) = dop853.first() {
+            let mut system = RelativeLanes::<L>::new(first.problem.system);
+            drive_lanes::<12, L, Dop853Stages<12>, _, _>(
+                &mut system,
+                dop853.into_iter(),
+                hook,
+                path,
+                &mut done,
+            );
+        }
+    }
     for ((slot, trajectory), observer) in lane_slots.iter_mut().zip(trajectories).zip(observers) {
         let slot = slot.take().expect("every lane slot is filled once");
         let trajectory = trajectory.expect("every lane run ends");

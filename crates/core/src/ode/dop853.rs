@@ -4,6 +4,7 @@
 //! continuous extension that costs three more stages per step when it is used.
 
 use super::OdeSystem;
+use super::driver::lanes::{LaneStepper, LaneSystem};
 use super::driver::{
     ErrorWeights, Step, StepStart, Stepper, all_finite, compensated_sum, driven_method, weighted,
 };
@@ -11,6 +12,7 @@ use super::events::StepView;
 use super::settings::{AdaptiveOptions, PiController};
 use super::solution::{InterpolantKind, StepInterpolant};
 use crate::error::Result;
+use crate::simd::{Kernel, SimdPath};
 
 /// The published coefficients, as sparse rows: `(j, a)` means `a` times stage `j` (stage 0 is
 /// `f(t, y)`, stage 12 is `f(t + h, y_new)`, stages 13 to 15 serve the dense output only).
@@ -270,6 +272,8 @@ pub(crate) struct Stages<const N: usize> {
     carry_new: [f64; N],
     weights: ErrorWeights<N>,
     interpolant: StepInterpolant<N, 8>,
+    /// Whether the lanes computed the next interpolant's coefficients.
+    prepared: bool,
 }
 
 impl<const N: usize> Stages<N> {
@@ -283,6 +287,7 @@ impl<const N: usize> Stages<N> {
                 atol: [1.0; N],
             },
             interpolant: StepInterpolant::zero(InterpolantKind::Dop853),
+            prepared: false,
         }
     }
 
@@ -407,15 +412,7 @@ impl<const N: usize> Stepper<N> for Stages<N> {
             fifth += e5 * e5;
             third += e3 * e3;
         }
-        if fifth.is_infinite() || third.is_infinite() {
-            // A zero tolerance with a nonzero error (or an overflow): reject the step.
-            return Some(f64::INFINITY);
-        }
-        let mut denominator = fifth + 0.01 * third;
-        if denominator <= 0.0 {
-            denominator = 1.0;
-        }
-        Some(h.abs() * fifth / (N as f64 * denominator).sqrt())
+        Some(blended_error::<N>(h, fifth, third))
     }
 
     fn is_finite(&self, y_new: &[f64; N]) -> bool {
@@ -430,32 +427,37 @@ impl<const N: usize> Stepper<N> for Stages<N> {
         y_new: &[f64; N],
     ) -> StepView<'_, N> {
         let (t, h) = (step.t, step.h);
-        let mut state = [0.0; N];
-        self.combine(y, h, &A14, &mut state);
-        system.rhs(t + C[13] * h, &state, &mut self.k[13]);
-        self.combine(y, h, &A15, &mut state);
-        system.rhs(t + C[14] * h, &state, &mut self.k[14]);
-        self.combine(y, h, &A16, &mut state);
-        system.rhs(t + C[15] * h, &state, &mut self.k[15]);
-        let (d4, d5, d6, d7) = (
-            self.weighted(&D4),
-            self.weighted(&D5),
-            self.weighted(&D6),
-            self.weighted(&D7),
-        );
-        let (f, f_new) = (&self.k[0], &self.k[12]);
-        let c = &mut self.interpolant.coefficients;
-        for i in 0..N {
-            let difference = y_new[i] - y[i];
-            let start_slope = h * f[i] - difference;
-            c[0][i] = y[i];
-            c[1][i] = difference;
-            c[2][i] = start_slope;
-            c[3][i] = difference - h * f_new[i] - start_slope;
-            c[4][i] = h * d4[i];
-            c[5][i] = h * d5[i];
-            c[6][i] = h * d6[i];
-            c[7][i] = h * d7[i];
+        if self.prepared {
+            // Its coefficients were computed by the lanes (`LaneStepper::prepare_interpolants`).
+            self.prepared = false;
+        } else {
+            let mut state = [0.0; N];
+            self.combine(y, h, &A14, &mut state);
+            system.rhs(t + C[13] * h, &state, &mut self.k[13]);
+            self.combine(y, h, &A15, &mut state);
+            system.rhs(t + C[14] * h, &state, &mut self.k[14]);
+            self.combine(y, h, &A16, &mut state);
+            system.rhs(t + C[15] * h, &state, &mut self.k[15]);
+            let (d4, d5, d6, d7) = (
+                self.weighted(&D4),
+                self.weighted(&D5),
+                self.weighted(&D6),
+                self.weighted(&D7),
+            );
+            let (f, f_new) = (&self.k[0], &self.k[12]);
+            let c = &mut self.interpolant.coefficients;
+            for i in 0..N {
+                let difference = y_new[i] - y[i];
+                let start_slope = h * f[i] - difference;
+                c[0][i] = y[i];
+                c[1][i] = difference;
+                c[2][i] = start_slope;
+                c[3][i] = difference - h * f_new[i] - start_slope;
+                c[4][i] = h * d4[i];
+                c[5][i] = h * d5[i];
+                c[6][i] = h * d6[i];
+                c[7][i] = h * d7[i];
+            }
         }
         self.interpolant.t = t;
         self.interpolant.h = h;
@@ -466,6 +468,303 @@ impl<const N: usize> Stepper<N> for Stages<N> {
     fn accept<S: OdeSystem<N> + ?Sized>(&mut self, _system: &S, _step: Step, _y_new: &[f64; N]) {
         self.k[0] = self.k[12];
         self.carry = self.carry_new;
+    }
+}
+
+/// Hairer's blend of the weighted squared norms `fifth` and `third` of the fifth- and
+/// third-order estimates of a step `h` into its error (1 is the tolerance).
+#[inline(always)]
+fn blended_error<const N: usize>(h: f64, fifth: f64, third: f64) -> f64 {
+    if fifth.is_infinite() || third.is_infinite() {
+        // A zero tolerance with a nonzero error (or an overflow): reject the step.
+        return f64::INFINITY;
+    }
+    let mut denominator = fifth + 0.01 * third;
+    if denominator <= 0.0 {
+        denominator = 1.0;
+    }
+    h.abs() * fifth / (N as f64 * denominator).sqrt()
+}
+
+/// The lanes' stages and sums, kept between attempts.
+pub(crate) struct LaneScratch<const N: usize, const L: usize> {
+    /// Stage `s`'s derivative, component `i` of lane `l` at `[s][i][l]`.
+    k: [[[f64; L]; N]; 16],
+    /// The attempt's start and new state.
+    start: [[f64; L]; N],
+    new: [[f64; L]; N],
+    /// `sum b_j k_j` and the fifth-order estimate `sum e_j k_j`.
+    high: [[f64; L]; N],
+    estimate5: [[f64; L]; N],
+    /// The interpolants' coefficients, power `p` of component `i` of lane `l` at `[p][i][l]`.
+    coefficients: [[[f64; L]; N]; 8],
+}
+
+/// `sum(a_j k_j)` over one row, every component of every lane, into `out` ([`Stages::weighted`]
+/// lane by lane: the terms of each sum in the row's order).
+#[inline(always)]
+fn lane_weighted<const N: usize, const L: usize, const T: usize>(
+    k: &[[[f64; L]; N]; 16],
+    row: &[(usize, f64); T],
+    out: &mut [[f64; L]; N],
+) {
+    for (i, out) in out.iter_mut().enumerate() {
+        let mut sum = [0.0; L];
+        for &(j, a) in row {
+            for l in 0..L {
+                sum[l] += a * k[j][i][l];
+            }
+        }
+        *out = sum;
+    }
+}
+
+/// `y + h sum(a_j k_j)` over one row, every lane ([`Stages::combine`] lane by lane).
+#[inline(always)]
+fn lane_combine<const N: usize, const L: usize, const T: usize>(
+    k: &[[[f64; L]; N]; 16],
+    y: &[[f64; L]; N],
+    h: &[f64; L],
+    row: &[(usize, f64); T],
+) -> [[f64; L]; N] {
+    let mut sum = [[0.0; L]; N];
+    lane_weighted(k, row, &mut sum);
+    std::array::from_fn(|i| std::array::from_fn(|l| y[i][l] + h[l] * sum[i][l]))
+}
+
+/// The stages 1 to 11 of every lane's attempt and `sum b_j k_j`, compiled per instruction
+/// set ([`Stages::advance`] before its new state).
+struct LaneAdvance<'k, LS, const N: usize, const L: usize> {
+    scratch: &'k mut LaneScratch<N, L>,
+    system: &'k LS,
+    t: [f64; L],
+    h: [f64; L],
+}
+
+impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneAdvance<'_, LS, N, L> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        let Self {
+            scratch,
+            system,
+            t,
+            h,
+        } = self;
+        macro_rules! stage {
+            ($index:expr, $row:expr, $c:expr) => {
+                let state = lane_combine(&scratch.k, &scratch.start, &h, &$row);
+                let at: [f64; L] = std::array::from_fn(|l| t[l] + $c * h[l]);
+                system.rhs_lanes(&at, &state, &mut scratch.k[$index]);
+            };
+        }
+        stage!(1, A2, C[1]);
+        stage!(2, A3, C[2]);
+        stage!(3, A4, C[3]);
+        stage!(4, A5, C[4]);
+        stage!(5, A6, C[5]);
+        stage!(6, A7, C[6]);
+        stage!(7, A8, C[7]);
+        stage!(8, A9, C[8]);
+        stage!(9, A10, C[9]);
+        stage!(10, A11, C[10]);
+        let state = lane_combine(&scratch.k, &scratch.start, &h, &A12);
+        let end: [f64; L] = std::array::from_fn(|l| t[l] + h[l]);
+        system.rhs_lanes(&end, &state, &mut scratch.k[11]);
+        lane_weighted(&scratch.k, &B, &mut scratch.high);
+    }
+}
+
+/// `f` at every lane's new state (stage 12) and the fifth-order estimate, compiled per
+/// instruction set.
+struct LaneEnd<'k, LS, const N: usize, const L: usize> {
+    scratch: &'k mut LaneScratch<N, L>,
+    system: &'k LS,
+    t_new: [f64; L],
+}
+
+impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneEnd<'_, LS, N, L> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        let scratch = self.scratch;
+        let new = scratch.new;
+        self.system.rhs_lanes(&self.t_new, &new, &mut scratch.k[12]);
+        lane_weighted(&scratch.k, &E5, &mut scratch.estimate5);
+    }
+}
+
+/// The three interpolation stages of every lane and the coefficients of its interpolant
+/// ([`Stepper::interpolant`] lane by lane), compiled per instruction set.
+struct LaneInterpolants<'k, LS, const N: usize, const L: usize> {
+    scratch: &'k mut LaneScratch<N, L>,
+    system: &'k LS,
+    t: [f64; L],
+    h: [f64; L],
+}
+
+impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel
+    for LaneInterpolants<'_, LS, N, L>
+{
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        let Self {
+            scratch,
+            system,
+            t,
+            h,
+        } = self;
+        for (index, row) in [(13, &A14), (14, &A15), (15, &A16)] {
+            let state = lane_combine(&scratch.k, &scratch.start, &h, row);
+            let at: [f64; L] = std::array::from_fn(|l| t[l] + C[index] * h[l]);
+            system.rhs_lanes(&at, &state, &mut scratch.k[index]);
+        }
+        let mut d = [[[0.0; L]; N]; 4];
+        lane_weighted(&scratch.k, &D4, &mut d[0]);
+        lane_weighted(&scratch.k, &D5, &mut d[1]);
+        lane_weighted(&scratch.k, &D6, &mut d[2]);
+        lane_weighted(&scratch.k, &D7, &mut d[3]);
+        let (y, y_new) = (&scratch.start, &scratch.new);
+        let (f, f_new) = (&scratch.k[0], &scratch.k[12]);
+        let c = &mut scratch.coefficients;
+        for i in 0..N {
+            for l in 0..L {
+                let difference = y_new[i][l] - y[i][l];
+                let start_slope = h[l] * f[i][l] - difference;
+                c[0][i][l] = y[i][l];
+                c[1][i][l] = difference;
+                c[2][i][l] = start_slope;
+                c[3][i][l] = difference - h[l] * f_new[i][l] - start_slope;
+                for (power, d) in d.iter().enumerate() {
+                    c[4 + power][i][l] = h[l] * d[i][l];
+                }
+            }
+        }
+    }
+}
+
+impl<const N: usize> LaneStepper<N> for Stages<N> {
+    /// Stages 1 to 11 and `f` at the new state.
+    const EVALUATIONS_PER_ATTEMPT: usize = 12;
+    /// Stages 13 to 15.
+    const INTERPOLANT_EVALUATIONS: usize = 3;
+
+    type Scratch<const L: usize> = LaneScratch<N, L>;
+
+    fn fresh() -> Self {
+        Self::new()
+    }
+
+    fn scratch<const L: usize>() -> Box<LaneScratch<N, L>> {
+        Box::new(LaneScratch {
+            k: [[[0.0; L]; N]; 16],
+            start: [[0.0; L]; N],
+            new: [[0.0; L]; N],
+            high: [[0.0; L]; N],
+            estimate5: [[0.0; L]; N],
+            coefficients: [[[0.0; L]; N]; 8],
+        })
+    }
+
+    /// [`Stepper::attempt`] of every lane: the same sums in the same order, with lane `l` of
+    /// every quantity at `[..][l]`.
+    fn attempt_lanes<const L: usize, LS: LaneSystem<N, L>>(
+        path: SimdPath,
+        scratch: &mut LaneScratch<N, L>,
+        steppers: &mut [Self; L],
+        system: &LS,
+        steps: &[Step; L],
+        y: &[[f64; N]; L],
+        y_new: &mut [[f64; N]; L],
+    ) -> [Option<f64>; L] {
+        let h: [f64; L] = std::array::from_fn(|l| steps[l].h);
+        let t: [f64; L] = std::array::from_fn(|l| steps[l].t);
+        for (l, (stepper, y)) in steppers.iter().zip(y).enumerate() {
+            for (i, (&f, &value)) in stepper.k[0].iter().zip(y).enumerate() {
+                scratch.k[0][i][l] = f;
+                scratch.start[i][l] = value;
+            }
+        }
+        path.run(LaneAdvance {
+            scratch: &mut *scratch,
+            system,
+            t,
+            h,
+        });
+        for (l, stepper) in steppers.iter_mut().enumerate() {
+            let (h, y, y_new) = (h[l], &y[l], &mut y_new[l]);
+            for i in 0..N {
+                (y_new[i], stepper.carry_new[i]) =
+                    compensated_sum(y[i], h * scratch.high[i][l], stepper.carry[i]);
+                scratch.new[i][l] = y_new[i];
+            }
+        }
+        let t_new: [f64; L] = std::array::from_fn(|l| t[l] + h[l]);
+        path.run(LaneEnd {
+            scratch: &mut *scratch,
+            system,
+            t_new,
+        });
+        let k = &scratch.k;
+        std::array::from_fn(|l| {
+            let stepper = &mut steppers[l];
+            let (mut fifth, mut third) = (0.0, 0.0);
+            for (i, f) in stepper.k[12].iter_mut().enumerate() {
+                *f = k[12][i][l];
+                let scale = stepper.weights.scale(i, &y[l], &y_new[l]);
+                let e5 = weighted(scratch.estimate5[i][l], scale);
+                let e3 = weighted(
+                    scratch.high[i][l]
+                        - BHH[0] * k[0][i][l]
+                        - BHH[1] * k[8][i][l]
+                        - BHH[2] * k[11][i][l],
+                    scale,
+                );
+                fifth += e5 * e5;
+                third += e3 * e3;
+            }
+            Some(blended_error::<N>(h[l], fifth, third))
+        })
+    }
+
+    /// The interpolation stages and the coefficients of every lane at once (a lane not
+    /// `wanted` computes and keeps nothing).
+    fn prepare_interpolants<const L: usize, LS: LaneSystem<N, L>>(
+        path: SimdPath,
+        scratch: &mut LaneScratch<N, L>,
+        steppers: &mut [Self; L],
+        system: &LS,
+        steps: &[Step; L],
+        _y: &[[f64; N]; L],
+        _y_new: &[[f64; N]; L],
+        wanted: &[bool; L],
+    ) {
+        // `scratch` still holds the attempt: its start, new state and stages 0 to 12.
+        let t: [f64; L] = std::array::from_fn(|l| steps[l].t);
+        let h: [f64; L] = std::array::from_fn(|l| steps[l].h);
+        path.run(LaneInterpolants {
+            scratch: &mut *scratch,
+            system,
+            t,
+            h,
+        });
+        for (l, stepper) in steppers.iter_mut().enumerate() {
+            if wanted[l] {
+                let c = &mut stepper.interpolant.coefficients;
+                for (row, lanes) in c.iter_mut().zip(&scratch.coefficients) {
+                    for (value, lane) in row.iter_mut().zip(lanes) {
+                        *value = lane[l];
+                    }
+                }
+                stepper.interpolant.t = steps[l].t;
+                stepper.interpolant.h = steps[l].h;
+                stepper.prepared = true;
+            }
+        }
     }
 }
 

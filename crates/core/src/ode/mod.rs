@@ -61,6 +61,7 @@ pub(crate) mod settings;
 mod solution;
 
 pub use dop853::Dop853;
+pub(crate) use dop853::Stages as Dop853Stages;
 pub use dopri5::Dopri5;
 pub use driver::{
     Control, ErrorWeights, FixedGrid, FixedStep, INTERRUPT_INTERVAL, NoProgress, Problem, Progress,
