@@ -125,8 +125,10 @@ def test_the_cluster_gives_the_in_process_results(client: Any) -> None:
     assert remote.params == params
     # One report per chunk (7 of them), in runs, up to the total.
     assert calls[-1] == (n, n) and len(calls) == 7
-    # The default chunk size: several chunks per worker, the same results.
+    # The default chunk size: several chunks per worker, the same results; and lanes on the
+    # workers, the same results again.
     assert_same(ss.simulate_many(params, y0, span, client=client, **common), local)
+    assert_same(ss.simulate_many(params, y0, span, client=client, lanes=4, **common), local)
     # Each run's own reference motion (formulation="deviation") travels with its chunk.
     refs = [ss.radial(P, 7_000_002.0 + 50_000.0 * i) for i in range(5)]
     dev = {"formulation": "deviation", "reference": refs, **common}

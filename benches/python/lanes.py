@@ -1,12 +1,16 @@
 """Lanes: the Monte Carlo of ensemble.py in lanes of 1, 4 and 8 on every instruction set.
 
+``--mu 0.01`` makes it variant B's (friction: DOP853 under ``method="auto"``);
+``--method`` picks the method.
+
 Each instruction set runs in a child interpreter with SPRINGSAT_SIMD set (the variable is read
 when the lanes start); each child times simulate_many on one worker, interleaving the lane
 counts round by round, and checks that every lane count gives the final states of lanes=1 bit
 for bit. Prints a markdown table of the best time per run and the ratio to lanes=1 on the
 baseline, and writes it as JSON with --output.
 
-    python benches/python/lanes.py [--runs 1000] [--rounds 5] [--output lanes.json]
+    python benches/python/lanes.py [--runs 1000] [--rounds 5] [--mu 0.01] [--method auto]
+        [--extremes] [--output lanes.json]
 """
 
 from __future__ import annotations
@@ -24,8 +28,8 @@ import numpy as np
 import springsat as ss
 
 runs, rounds, rtol = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
-extremes = sys.argv[4] == "1"
-p = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0)
+extremes, mu, method = sys.argv[4] == "1", float(sys.argv[5]), sys.argv[6]
+p = ss.Params(k=0.001, mu=mu, m1=10.0, m2=10.0, l=2.0)
 eq = ss.radial(p, r1=7_000_002.0)
 rng = np.random.default_rng(0)
 starts = []
@@ -40,7 +44,7 @@ finals = {}
 for _ in range(rounds):
     for lanes in best:
         t0 = time.perf_counter()
-        ens = ss.simulate_many(p, starts, span, workers=1, lanes=lanes, method="auto",
+        ens = ss.simulate_many(p, starts, span, workers=1, lanes=lanes, method=method,
                                rtol=rtol, extremes=extremes)
         best[lanes] = min(best[lanes], time.perf_counter() - t0)
         finals[lanes] = np.asarray(ens.y_final).view(np.int64)
@@ -57,6 +61,8 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--rtol", type=float, default=1e-9)
     parser.add_argument("--extremes", action="store_true")
+    parser.add_argument("--mu", type=float, default=0.0, help="friction (B: 0.01)")
+    parser.add_argument("--method", default="auto", help="auto (RKN12 at mu = 0), dop853, rkn12")
     parser.add_argument("--output", default=None)
     args = parser.parse_args()
     import springsat as ss
@@ -66,7 +72,14 @@ def main() -> None:
     load = os.getloadavg()
     for path in ss._springsat._simd_paths():
         env = {**os.environ, "SPRINGSAT_SIMD": path}
-        argv = [str(args.runs), str(args.rounds), str(args.rtol), "1" if args.extremes else "0"]
+        argv = [
+            str(args.runs),
+            str(args.rounds),
+            str(args.rtol),
+            "1" if args.extremes else "0",
+            str(args.mu),
+            args.method,
+        ]
         out = subprocess.run(
             [sys.executable, "-c", CHILD, *argv], env=env, capture_output=True, text=True
         )
@@ -75,9 +88,10 @@ def main() -> None:
         rows.append(json.loads(out.stdout))
     base = rows[0]["us_per_run"]["1"]
     print(
-        f"{args.runs} runs of variant A, method auto (RKN12), rtol {args.rtol}, "
-        f"extremes {args.extremes}, one worker, best of {args.rounds}; load "
-        f"{load[0]:.2f} -> {os.getloadavg()[0]:.2f}, {time.time() - started:.0f} s"
+        f"{args.runs} runs of variant A's Monte Carlo with mu = {args.mu}, method "
+        f"{args.method}, rtol {args.rtol}, extremes {args.extremes}, one worker, best of "
+        f"{args.rounds}; load {load[0]:.2f} -> {os.getloadavg()[0]:.2f}, "
+        f"{time.time() - started:.0f} s"
     )
     print("| instruction set | lanes=1 | lanes=4 | lanes=8 | same bits |")
     print("|---|---|---|---|---|")
