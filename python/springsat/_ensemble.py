@@ -1071,7 +1071,8 @@ def simulate_many(
         else the baseline; the environment variable ``SPRINGSAT_SIMD`` = ``baseline``,
         ``avx2`` or ``avx512`` forces one). Lanes integrate the runs of the relative
         formulation by RKN12 or DOP853 (``method="rkn12"``, ``"dop853"`` or ``"auto"``);
-        the other runs go alone. The measured speed-up is in BENCHMARKS.md ("Lanes").
+        the other runs go alone. ``lanes=8`` suits RKN12 runs and ``lanes=4`` DOP853 runs
+        (measured in BENCHMARKS.md, "Lanes").
     progress : bool or callable, optional
         True: a tqdm progress bar (the ``progress`` extra); a callable: called as
         ``progress(done, total)`` (runs) from the calling thread at most every ~0.1 s and

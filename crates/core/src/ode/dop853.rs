@@ -496,6 +496,14 @@ pub(crate) struct LaneScratch<const N: usize, const L: usize> {
     /// `sum b_j k_j` and the fifth-order estimate `sum e_j k_j`.
     high: [[f64; L]; N],
     estimate5: [[f64; L]; N],
+    /// The summation carries before and after the attempt, the tolerances, and the
+    /// weighted squared norms of the fifth- and third-order estimates.
+    carry: [[f64; L]; N],
+    carry_new: [[f64; L]; N],
+    rtol: [[f64; L]; N],
+    atol: [[f64; L]; N],
+    fifth: [f64; L],
+    third: [f64; L],
     /// The interpolants' coefficients, power `p` of component `i` of lane `l` at `[p][i][l]`.
     coefficients: [[[f64; L]; N]; 8],
 }
@@ -544,6 +552,8 @@ struct LaneAdvance<'k, LS, const N: usize, const L: usize> {
 impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneAdvance<'_, LS, N, L> {
     type Output = ();
 
+    // Component `i` and lane `l` index several arrays in step: the indices say it best.
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn run(self) {
         let Self {
@@ -573,6 +583,15 @@ impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneAdvanc
         let end: [f64; L] = std::array::from_fn(|l| t[l] + h[l]);
         system.rhs_lanes(&end, &state, &mut scratch.k[11]);
         lane_weighted(&scratch.k, &B, &mut scratch.high);
+        for i in 0..N {
+            for l in 0..L {
+                (scratch.new[i][l], scratch.carry_new[i][l]) = compensated_sum(
+                    scratch.start[i][l],
+                    h[l] * scratch.high[i][l],
+                    scratch.carry[i][l],
+                );
+            }
+        }
     }
 }
 
@@ -587,12 +606,35 @@ struct LaneEnd<'k, LS, const N: usize, const L: usize> {
 impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneEnd<'_, LS, N, L> {
     type Output = ();
 
+    // Component `i` and lane `l` index several arrays in step: the indices say it best.
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     fn run(self) {
         let scratch = self.scratch;
         let new = scratch.new;
         self.system.rhs_lanes(&self.t_new, &new, &mut scratch.k[12]);
         lane_weighted(&scratch.k, &E5, &mut scratch.estimate5);
+        // The weighted squared norms of the attempt, each summed over the components in
+        // order, as the scalar attempt sums them.
+        let (mut fifth, mut third) = ([0.0; L], [0.0; L]);
+        let k = &scratch.k;
+        for i in 0..N {
+            for l in 0..L {
+                let (y, y_new) = (scratch.start[i][l], scratch.new[i][l]);
+                let scale = scratch.atol[i][l] + scratch.rtol[i][l] * y.abs().max(y_new.abs());
+                let e5 = weighted(scratch.estimate5[i][l], scale);
+                let e3 = weighted(
+                    scratch.high[i][l]
+                        - BHH[0] * k[0][i][l]
+                        - BHH[1] * k[8][i][l]
+                        - BHH[2] * k[11][i][l],
+                    scale,
+                );
+                fifth[l] += e5 * e5;
+                third[l] += e3 * e3;
+            }
+        }
+        (scratch.fifth, scratch.third) = (fifth, third);
     }
 }
 
@@ -666,12 +708,20 @@ impl<const N: usize> LaneStepper<N> for Stages<N> {
             new: [[0.0; L]; N],
             high: [[0.0; L]; N],
             estimate5: [[0.0; L]; N],
+            carry: [[0.0; L]; N],
+            carry_new: [[0.0; L]; N],
+            rtol: [[0.0; L]; N],
+            atol: [[0.0; L]; N],
+            fifth: [0.0; L],
+            third: [0.0; L],
             coefficients: [[[0.0; L]; N]; 8],
         })
     }
 
     /// [`Stepper::attempt`] of every lane: the same sums in the same order, with lane `l` of
     /// every quantity at `[..][l]`.
+    // Component `i` and lane `l` index several arrays in step: the indices say it best.
+    #[allow(clippy::needless_range_loop)]
     fn attempt_lanes<const L: usize, LS: LaneSystem<N, L>>(
         path: SimdPath,
         scratch: &mut LaneScratch<N, L>,
@@ -684,9 +734,12 @@ impl<const N: usize> LaneStepper<N> for Stages<N> {
         let h: [f64; L] = std::array::from_fn(|l| steps[l].h);
         let t: [f64; L] = std::array::from_fn(|l| steps[l].t);
         for (l, (stepper, y)) in steppers.iter().zip(y).enumerate() {
-            for (i, (&f, &value)) in stepper.k[0].iter().zip(y).enumerate() {
-                scratch.k[0][i][l] = f;
-                scratch.start[i][l] = value;
+            for i in 0..N {
+                scratch.k[0][i][l] = stepper.k[0][i];
+                scratch.start[i][l] = y[i];
+                scratch.carry[i][l] = stepper.carry[i];
+                scratch.rtol[i][l] = stepper.weights.rtol[i];
+                scratch.atol[i][l] = stepper.weights.atol[i];
             }
         }
         path.run(LaneAdvance {
@@ -695,40 +748,20 @@ impl<const N: usize> LaneStepper<N> for Stages<N> {
             t,
             h,
         });
-        for (l, stepper) in steppers.iter_mut().enumerate() {
-            let (h, y, y_new) = (h[l], &y[l], &mut y_new[l]);
-            for i in 0..N {
-                (y_new[i], stepper.carry_new[i]) =
-                    compensated_sum(y[i], h * scratch.high[i][l], stepper.carry[i]);
-                scratch.new[i][l] = y_new[i];
-            }
-        }
         let t_new: [f64; L] = std::array::from_fn(|l| t[l] + h[l]);
         path.run(LaneEnd {
             scratch: &mut *scratch,
             system,
             t_new,
         });
-        let k = &scratch.k;
-        std::array::from_fn(|l| {
-            let stepper = &mut steppers[l];
-            let (mut fifth, mut third) = (0.0, 0.0);
-            for (i, f) in stepper.k[12].iter_mut().enumerate() {
-                *f = k[12][i][l];
-                let scale = stepper.weights.scale(i, &y[l], &y_new[l]);
-                let e5 = weighted(scratch.estimate5[i][l], scale);
-                let e3 = weighted(
-                    scratch.high[i][l]
-                        - BHH[0] * k[0][i][l]
-                        - BHH[1] * k[8][i][l]
-                        - BHH[2] * k[11][i][l],
-                    scale,
-                );
-                fifth += e5 * e5;
-                third += e3 * e3;
+        for (l, (stepper, y_new)) in steppers.iter_mut().zip(y_new.iter_mut()).enumerate() {
+            for i in 0..N {
+                y_new[i] = scratch.new[i][l];
+                stepper.carry_new[i] = scratch.carry_new[i][l];
+                stepper.k[12][i] = scratch.k[12][i][l];
             }
-            Some(blended_error::<N>(h[l], fifth, third))
-        })
+        }
+        std::array::from_fn(|l| Some(blended_error::<N>(h[l], scratch.fifth[l], scratch.third[l])))
     }
 
     /// The interpolation stages and the coefficients of every lane at once (a lane not
