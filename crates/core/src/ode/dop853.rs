@@ -4,7 +4,7 @@
 //! continuous extension that costs three more stages per step when it is used.
 
 use super::OdeSystem;
-use super::driver::lanes::{LaneStepper, LaneSystem};
+use super::driver::lanes::{LaneStepper, LaneSystem, take_lane_interpolant};
 use super::driver::{
     ErrorWeights, Step, StepStart, Stepper, all_finite, compensated_sum, driven_method, weighted,
 };
@@ -225,6 +225,24 @@ pub(crate) mod tableau {
 
 use tableau::*;
 
+/// `$stage!(index, row)` for stages 1 to 10 with their rows, in order (stage 11, at `t + h`,
+/// and stage 12, `f` at the new state, follow apart): the one list of the stages, for one run
+/// and for lanes.
+macro_rules! each_stage {
+    ($stage:ident) => {
+        $stage!(1, A2);
+        $stage!(2, A3);
+        $stage!(3, A4);
+        $stage!(4, A5);
+        $stage!(5, A6);
+        $stage!(6, A7);
+        $stage!(7, A8);
+        $stage!(8, A9);
+        $stage!(9, A10);
+        $stage!(10, A11);
+    };
+}
+
 /// The Dormand–Prince 8(5,3) integrator (DOP853): adaptive steps, per-component tolerances,
 /// seventh-order dense output, events. The method of choice for tight tolerances.
 ///
@@ -339,16 +357,7 @@ impl<const N: usize> Stages<N> {
                 system.rhs(t + C[$index] * h, &state, &mut self.k[$index]);
             };
         }
-        stage!(1, A2);
-        stage!(2, A3);
-        stage!(3, A4);
-        stage!(4, A5);
-        stage!(5, A6);
-        stage!(6, A7);
-        stage!(7, A8);
-        stage!(8, A9);
-        stage!(9, A10);
-        stage!(10, A11);
+        each_stage!(stage);
         self.combine(y, h, &A12, &mut state);
         system.rhs(t + h, &state, &mut self.k[11]);
         let high = self.weighted(&B);
@@ -563,22 +572,13 @@ impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneAdvanc
             h,
         } = self;
         macro_rules! stage {
-            ($index:expr, $row:expr, $c:expr) => {
+            ($index:expr, $row:expr) => {
                 let state = lane_combine(&scratch.k, &scratch.start, &h, &$row);
-                let at: [f64; L] = std::array::from_fn(|l| t[l] + $c * h[l]);
+                let at: [f64; L] = std::array::from_fn(|l| t[l] + C[$index] * h[l]);
                 system.rhs_lanes(&at, &state, &mut scratch.k[$index]);
             };
         }
-        stage!(1, A2, C[1]);
-        stage!(2, A3, C[2]);
-        stage!(3, A4, C[3]);
-        stage!(4, A5, C[4]);
-        stage!(5, A6, C[5]);
-        stage!(6, A7, C[6]);
-        stage!(7, A8, C[7]);
-        stage!(8, A9, C[8]);
-        stage!(9, A10, C[9]);
-        stage!(10, A11, C[10]);
+        each_stage!(stage);
         let state = lane_combine(&scratch.k, &scratch.start, &h, &A12);
         let end: [f64; L] = std::array::from_fn(|l| t[l] + h[l]);
         system.rhs_lanes(&end, &state, &mut scratch.k[11]);
@@ -787,14 +787,12 @@ impl<const N: usize> LaneStepper<N> for Stages<N> {
         });
         for (l, stepper) in steppers.iter_mut().enumerate() {
             if wanted[l] {
-                let c = &mut stepper.interpolant.coefficients;
-                for (row, lanes) in c.iter_mut().zip(&scratch.coefficients) {
-                    for (value, lane) in row.iter_mut().zip(lanes) {
-                        *value = lane[l];
-                    }
-                }
-                stepper.interpolant.t = steps[l].t;
-                stepper.interpolant.h = steps[l].h;
+                take_lane_interpolant(
+                    &mut stepper.interpolant,
+                    &scratch.coefficients,
+                    l,
+                    &steps[l],
+                );
                 stepper.prepared = true;
             }
         }

@@ -4,7 +4,7 @@
 //! a polynomial dense output of degree 11.
 
 use super::OdeSystem;
-use super::driver::lanes::{LaneStepper, LaneSystem};
+use super::driver::lanes::{LaneStepper, LaneSystem, take_lane_interpolant};
 use super::driver::{
     ErrorWeights, Step, StepStart, Stepper, all_finite, compensated_sum, driven_method,
 };
@@ -658,6 +658,29 @@ pub(crate) mod tableau {
 
 use tableau::*;
 
+/// `$stage!(index, row)` for stages 1 to 16 with their published rows, in order: the one list
+/// of the stages, for one run and for lanes.
+macro_rules! each_stage {
+    ($stage:ident) => {
+        $stage!(1, ROW1);
+        $stage!(2, ROW2);
+        $stage!(3, ROW3);
+        $stage!(4, ROW4);
+        $stage!(5, ROW5);
+        $stage!(6, ROW6);
+        $stage!(7, ROW7);
+        $stage!(8, ROW8);
+        $stage!(9, ROW9);
+        $stage!(10, ROW10);
+        $stage!(11, ROW11);
+        $stage!(12, ROW12);
+        $stage!(13, ROW13);
+        $stage!(14, ROW14);
+        $stage!(15, ROW15);
+        $stage!(16, ROW16);
+    };
+}
+
 /// Dormand, El-Mikkawy and Prince's Runge–Kutta–Nyström pair RKN12(10), adaptive, for systems
 /// whose state is `[q, v]` (positions, then velocities, `N/2` each) with `q' = v` and
 /// `v' = a(t, q)` independent of `v`: no friction, no Coriolis force (checked at the start;
@@ -742,22 +765,7 @@ impl<const N: usize> Stages<N> {
                 self.stage(system, t, h, y, $index, &$row, &mut state);
             };
         }
-        stage!(1, ROW1);
-        stage!(2, ROW2);
-        stage!(3, ROW3);
-        stage!(4, ROW4);
-        stage!(5, ROW5);
-        stage!(6, ROW6);
-        stage!(7, ROW7);
-        stage!(8, ROW8);
-        stage!(9, ROW9);
-        stage!(10, ROW10);
-        stage!(11, ROW11);
-        stage!(12, ROW12);
-        stage!(13, ROW13);
-        stage!(14, ROW14);
-        stage!(15, ROW15);
-        stage!(16, ROW16);
+        each_stage!(stage);
     }
 
     /// Stage `index` from the published row `row` (its nonzero weights only, so that each
@@ -980,22 +988,7 @@ impl<LS: LaneSystem<N, L>, const N: usize, const L: usize> Kernel for LaneStages
                 lane_stage(system, &t, &h, start, $index, &$row, &mut state, k);
             };
         }
-        stage!(1, ROW1);
-        stage!(2, ROW2);
-        stage!(3, ROW3);
-        stage!(4, ROW4);
-        stage!(5, ROW5);
-        stage!(6, ROW6);
-        stage!(7, ROW7);
-        stage!(8, ROW8);
-        stage!(9, ROW9);
-        stage!(10, ROW10);
-        stage!(11, ROW11);
-        stage!(12, ROW12);
-        stage!(13, ROW13);
-        stage!(14, ROW14);
-        stage!(15, ROW15);
-        stage!(16, ROW16);
+        each_stage!(stage);
         // Stages::solutions, lane by lane: each sum still adds its terms in stage order.
         for i in 0..half {
             for (sum, weights) in out.iter_mut().zip([&B, &BP, &BT, &BPT]) {
@@ -1171,14 +1164,12 @@ impl<const N: usize> LaneStepper<N> for Stages<N> {
         });
         for (l, stepper) in steppers.iter_mut().enumerate() {
             if wanted[l] {
-                let c = &mut stepper.interpolant.coefficients;
-                for (row, lanes) in c.iter_mut().zip(&scratch.coefficients) {
-                    for (value, lane) in row.iter_mut().zip(lanes) {
-                        *value = lane[l];
-                    }
-                }
-                stepper.interpolant.t = steps[l].t;
-                stepper.interpolant.h = steps[l].h;
+                take_lane_interpolant(
+                    &mut stepper.interpolant,
+                    &scratch.coefficients,
+                    l,
+                    &steps[l],
+                );
                 stepper.prepared = true;
             }
         }

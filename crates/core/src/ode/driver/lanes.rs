@@ -11,6 +11,7 @@ use super::{
 use crate::error::Result;
 use crate::ode::events::StepObserver;
 use crate::ode::settings::validate_start;
+use crate::ode::solution::StepInterpolant;
 use crate::ode::{AdaptiveOptions, OdeSystem, Solution};
 use crate::simd::SimdPath;
 use std::cell::Cell;
@@ -304,4 +305,22 @@ fn end_lane<const N: usize, S: ?Sized, O: StepObserver<N> + ?Sized>(
     } = lane;
     let solution = finish(recorder, (status, progression.stats), &system, hook, t_span);
     done(id, Ok(solution));
+}
+
+/// Makes `interpolant` lane `l`'s of `coefficients` (power `p` of component `i` of lane `l` at
+/// `[p][i][l]`) over `step`: what [`LaneStepper::prepare_interpolants`] leaves each wanted
+/// lane's stepper.
+pub(crate) fn take_lane_interpolant<const N: usize, const K: usize, const L: usize>(
+    interpolant: &mut StepInterpolant<N, K>,
+    coefficients: &[[[f64; L]; N]; K],
+    l: usize,
+    step: &Step,
+) {
+    for (row, lanes) in interpolant.coefficients.iter_mut().zip(coefficients) {
+        for (value, lane) in row.iter_mut().zip(lanes) {
+            *value = lane[l];
+        }
+    }
+    interpolant.t = step.t;
+    interpolant.h = step.h;
 }
