@@ -3,13 +3,20 @@
 //! instructions of 1000 steps, repeatably on a busy machine.
 //!
 //! Arguments: `rk4 | dopri5 | dop853 | rkn12 | stormer | stormer-simulate | dop853-relative |
-//! rkn12-relative | rhs | rhs-relative` (all but the first three springsat only), then `springsat |
-//! ode_solvers`, then repetitions. `stormer-simulate` runs Störmer order 10 through
+//! rkn12-relative | dop853-rotating | dop853-deviation | rkn12-deviation | lanes-rkn12-1 |
+//! lanes-rkn12-4 | lanes-rkn12-8 | lanes-dop853-1 | lanes-dop853-4 | lanes-dop853-8 | rhs |
+//! rhs-relative | rhs-rotating | rhs-deviation` (all but the first three springsat only), then
+//! `springsat | ode_solvers`, then repetitions. `stormer-simulate` runs Störmer order 10 through
 //! `simulate`, as the criterion case `ten_orbits/A/stormer10-w-dt/0.16`; the `-relative` cases
 //! run the 10 orbits of variant A on the bare relative model at rtol 1e-10 with `simulate`'s
 //! default per-component tolerances, as the criterion case `ten_orbits/A/dop853-bare/1e-10`;
 //! `rhs` and `rhs-relative` evaluate the inertial or relative model's right-hand side 1000
 //! times in a dependent chain (the instructions of one evaluation, for the costs per stage).
+//! `-rotating` and `-deviation` run the same 10 orbits in the rotating formulation (at the
+//! radial motion's rate) and as the deviation from the radial motion, through `simulate` at
+//! rtol 1e-10 with the formulation's default absolute tolerances; `lanes-<method>-<L>` runs 16
+//! perturbed starts of variant A (B for dop853) over one orbit through `simulate_many` on one
+//! thread with `L` lanes (1: each run alone).
 //! It prints the accepted and rejected steps and the right-hand side's evaluations of all the
 //! repetitions together, to turn instruction counts into costs per step and per evaluation.
 //! Störmer's order goes through `black_box`, as `simulate` receives it at run time: a
@@ -95,8 +102,26 @@ fn main() {
                     .unwrap()
                     .stats
             }
+            ("dop853-rotating" | "dop853-deviation" | "rkn12-deviation", "springsat") => {
+                formulation_run(&problem, method)
+            }
+            (lanes, "springsat") if lanes.starts_with("lanes-") => lanes_run(lanes),
             ("rhs", "springsat") => chain(&model, y0),
             ("rhs-relative", "springsat") => chain(&relative, relative_y0),
+            ("rhs-rotating", "springsat") => {
+                let eq = springsat::radial(&problem.params, springsat_benches::R1).unwrap();
+                let rotating = springsat::model::Rotating::new(problem.params, eq.omega());
+                chain(&rotating, y0)
+            }
+            ("rhs-deviation", "springsat") => {
+                let eq = springsat::radial(&problem.params, springsat_benches::R1).unwrap();
+                let deviation =
+                    springsat::model::Deviation::new(problem.params, &eq.reference()).unwrap();
+                let mut start = [0.0; 12];
+                start[7] = 1e-3;
+                start[10] = -1e-3;
+                chain(&deviation, start)
+            }
             ("stormer", "springsat") => {
                 Stormer::new(1.0, std::hint::black_box(10))
                     .solve(&model, (0.0, span), y0, &Output::Steps, &[])
@@ -174,6 +199,79 @@ fn chain<S: OdeSystem<12>>(system: &S, y0: [f64; 12]) -> Stats {
     let mut stats = Stats::default();
     stats.rhs_evaluations = 1000;
     stats
+}
+
+/// The 10 orbits of variant A through `simulate` in the rotating or the deviation formulation
+/// (`dop853-rotating`, `dop853-deviation`, `rkn12-deviation`), at rtol 1e-10.
+fn formulation_run(problem: &Problem, case: &str) -> Stats {
+    let eq = springsat::radial(&problem.params, springsat_benches::R1).unwrap();
+    let (method, formulation) = match case {
+        "dop853-rotating" => (springsat::Method::Dop853, springsat::Formulation::Rotating),
+        "dop853-deviation" => (
+            springsat::Method::Dop853,
+            springsat::Formulation::Deviation(eq.reference()),
+        ),
+        _ => (
+            springsat::Method::Rkn12,
+            springsat::Formulation::Deviation(eq.reference()),
+        ),
+    };
+    let options = springsat::SimulationOptions::default()
+        .with_method(method)
+        .with_formulation(formulation)
+        .with_rotating_omega(eq.omega())
+        .with_rtol(1e-10)
+        .with_t_eval(vec![problem.span]);
+    let initial = springsat::Initial::Relative(problem.start);
+    springsat::simulate(&problem.params, &initial, (0.0, problem.span), &options)
+        .unwrap()
+        .stats
+}
+
+/// `lanes-<method>-<L>`: 16 starts near variant A's (B's for dop853) over one orbit through
+/// `simulate_many` on one thread in `L` lanes, at rtol 1e-10; the counts are summed over runs.
+fn lanes_run(case: &str) -> Stats {
+    let mut parts = case.split('-').skip(1);
+    let method = parts.next().unwrap_or("rkn12");
+    let lanes: usize = parts.next().and_then(|s| s.parse().ok()).unwrap_or(1);
+    let (variant, method) = if method == "dop853" {
+        (VARIANTS[1], springsat::Method::Dop853)
+    } else {
+        (VARIANTS[0], springsat::Method::Rkn12)
+    };
+    let problem = Problem::new(variant);
+    let runs: Vec<springsat::ensemble::Run> = (0..16)
+        .map(|i| {
+            let mut start = problem.start;
+            start.separation_velocity.x += 1e-5 * f64::from(i);
+            springsat::ensemble::Run {
+                params: problem.params,
+                initial: springsat::Initial::Relative(start),
+                formulation: None,
+            }
+        })
+        .collect();
+    let options = springsat::SimulationOptions::default()
+        .with_method(method)
+        .with_rtol(1e-10)
+        .with_t_eval(vec![problem.span / 10.0]);
+    let ensemble = springsat::ensemble::simulate_many(
+        &runs,
+        (0.0, problem.span / 10.0),
+        &options,
+        &springsat::ensemble::EnsembleOptions::default()
+            .with_threads(1)
+            .with_lanes(lanes),
+        &springsat::ensemble::Control::new(),
+    )
+    .unwrap();
+    let mut total = Stats::default();
+    for stats in &ensemble.stats {
+        total.accepted_steps += stats.accepted_steps;
+        total.rejected_steps += stats.rejected_steps;
+        total.rhs_evaluations += stats.rhs_evaluations;
+    }
+    total
 }
 
 /// `ode_solvers`' counts as springsat's.
