@@ -12,7 +12,7 @@ use crate::simulate::{Formulation, Frame};
 use crate::state::FlatState;
 
 /// The model a trajectory was integrated with, whatever its type.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub(crate) enum AnyModel {
     Relative(Relative),
     Inertial(Inertial),

@@ -38,6 +38,7 @@ use crate::error::{Error, Result};
 use crate::frames::inertial_to_rotating;
 use crate::model::{Attitude, Model, RelativeState, attitude, orbital_angles};
 use crate::ode::{Direction, Event};
+use crate::physics::Link;
 use crate::simulate::Frame;
 use crate::state::FlatState;
 
@@ -384,7 +385,7 @@ impl SatelliteEvent {
     }
 
     /// The integrator's event on `model`'s state, with output in `frame`.
-    pub(crate) fn ode_event<M: Model + Copy + Send + Sync + 'static>(
+    pub(crate) fn ode_event<M: Model + Clone + Send + Sync + 'static>(
         &self,
         model: M,
         frame: Frame,
@@ -400,14 +401,20 @@ impl SatelliteEvent {
                         model.lowest_radius_squared(t, y) - surface
                     })
                 }
-                BuiltinEvent::Slack if params.mu == 0.0 => {
+                BuiltinEvent::Slack
+                    if model
+                        .satellite()
+                        .capabilities()
+                        .velocity_dependent
+                        .is_none() =>
+                {
                     Event::new(name, move |t, y: &FlatState| model.extension(t, y))
                 }
                 BuiltinEvent::Slack => Event::new(name, move |t, y: &FlatState| {
                     let s = model.relative_state(t, y);
                     let rho = s.separation_vector.norm();
                     let rate = s.separation_vector.dot(&s.separation_velocity) / rho;
-                    params.k * model.extension(t, y) + params.mu * rate
+                    model.satellite().link.tension(model.extension(t, y), rate)
                 }),
                 BuiltinEvent::Separation(value) => {
                     let offset = value - params.l;
@@ -419,13 +426,16 @@ impl SatelliteEvent {
                 BuiltinEvent::Pitch(angle) => {
                     // A zero of sin(pitch - angle) with cos(pitch - angle) > 0 is the pitch
                     // at `angle`; the other zero is `angle + pi`.
-                    let pitch_minus = move |t: f64, y: &FlatState| {
+                    let pitch_minus = move |model: &M, t: f64, y: &FlatState| {
                         orbital_angles(&model.relative_state(t, y)).map(|(p, _)| p - angle)
                     };
+                    let accepting = model.clone();
                     Event::new(name, move |t, y: &FlatState| {
-                        pitch_minus(t, y).map_or(f64::NAN, f64::sin)
+                        pitch_minus(&model, t, y).map_or(f64::NAN, f64::sin)
                     })
-                    .accepting(move |t, y| pitch_minus(t, y).is_some_and(|x| x.cos() > 0.0))
+                    .accepting(move |t, y| {
+                        pitch_minus(&accepting, t, y).is_some_and(|x| x.cos() > 0.0)
+                    })
                 }
                 BuiltinEvent::Roll(angle) => Event::new(name, move |t, y: &FlatState| {
                     orbital_angles(&model.relative_state(t, y)).map_or(f64::NAN, |(_, r)| r - angle)

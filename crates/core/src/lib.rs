@@ -39,6 +39,7 @@ pub mod maps;
 pub mod model;
 pub mod ode;
 pub mod params;
+pub mod physics;
 pub mod roots;
 pub mod simd;
 pub mod simulate;

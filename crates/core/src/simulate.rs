@@ -51,6 +51,7 @@ use crate::ode::{
     Status, Stormer, Tolerance,
 };
 use crate::params::Params;
+use crate::physics::{AddedForces, Force, Satellite};
 use crate::state::{FlatState, State};
 
 /// Which equations of motion are integrated.
@@ -82,7 +83,32 @@ pub enum Formulation {
     Deviation(Reference),
 }
 
+/// What makes an acceleration of the motion of `params` in `formulation` with the added
+/// `forces` depend on the velocities, if anything: a force (the capabilities of
+/// [`Satellite`], then the added forces') or the frame.
+fn velocity_dependence(
+    params: &Params,
+    formulation: &Formulation,
+    forces: &AddedForces,
+) -> Option<String> {
+    if let Some(force) = Satellite::new(params).capabilities().velocity_dependent {
+        return Some(force.to_string());
+    }
+    if let Some(force) = forces.velocity_dependent() {
+        return Some(format!("the added force {force:?}"));
+    }
+    formulation
+        .frame_depends_on_velocity()
+        .then(|| "the rotating formulation's Coriolis force".to_string())
+}
+
 impl Formulation {
+    /// Whether the formulation's own frame terms depend on the velocities: the rotating
+    /// formulation's Coriolis force does; the other formulations are inertial.
+    pub const fn frame_depends_on_velocity(&self) -> bool {
+        matches!(self, Formulation::Rotating)
+    }
+
     /// The formulations' names, in the order of the enum (see [`Formulation::as_str`]).
     pub const NAMES: [&'static str; 4] = ["relative", "inertial", "rotating", "deviation"];
 
@@ -210,10 +236,24 @@ impl Method {
     }
 
     /// The method that runs for `params` in `formulation`: [`Method::Auto`]'s choice, any
-    /// other method itself.
+    /// other method itself. `Auto` asks the forces ([`Satellite::capabilities`]) and the
+    /// formulation's frame whether an acceleration depends on the velocities: RKN12 where
+    /// none does, DOP853 otherwise.
     pub fn resolved(self, params: &Params, formulation: &Formulation) -> Method {
+        self.resolved_with(params, formulation, &AddedForces::none())
+    }
+
+    /// [`Method::resolved`] for the model of `params` with the forces `forces` added
+    /// ([`SimulationOptions::forces`]): `Auto` takes DOP853 also when an added force depends
+    /// on the velocities.
+    pub fn resolved_with(
+        self,
+        params: &Params,
+        formulation: &Formulation,
+        forces: &AddedForces,
+    ) -> Method {
         match self {
-            Method::Auto if params.mu == 0.0 && *formulation != Formulation::Rotating => {
+            Method::Auto if velocity_dependence(params, formulation, forces).is_none() => {
                 Method::Rkn12
             }
             Method::Auto => Method::Dop853,
@@ -366,6 +406,9 @@ pub struct SimulationOptions {
     /// step, `max_steps + 1`, and a simulation above the limit is refused with an error
     /// naming `t_eval` or `max_steps`; raise this to allow it.
     pub max_output_points: usize,
+    /// Forces added to the model's own ([`crate::physics::Force`], a Rust user's); none by
+    /// default.
+    pub forces: AddedForces,
 }
 
 /// The default of [`SimulationOptions::max_output_points`]: ten million points, about 2.1 GB
@@ -399,11 +442,19 @@ impl Default for SimulationOptions {
             events: vec![SatelliteEvent::impact()],
             dense: false,
             max_output_points: DEFAULT_MAX_OUTPUT_POINTS,
+            forces: AddedForces::none(),
         }
     }
 }
 
 impl SimulationOptions {
+    /// These options with `force` added to the model's forces, [`SimulationOptions::forces`].
+    #[must_use]
+    pub fn with_force(mut self, force: impl Force) -> Self {
+        self.forces = self.forces.with(force);
+        self
+    }
+
     /// These options with the equations integrated, [`SimulationOptions::formulation`].
     #[must_use]
     pub fn with_formulation(mut self, formulation: Formulation) -> Self {
@@ -794,7 +845,7 @@ pub(crate) fn simulate_observed(
     let t0 = t_span.0;
     let mut trajectory = match formulation {
         Formulation::Relative => {
-            let model = Relative::new(*params);
+            let model = Relative::new(*params).with_forces(options.forces.clone());
             let y0 = start.relative.to_flat();
             run(
                 model,
@@ -808,7 +859,7 @@ pub(crate) fn simulate_observed(
             )
         }
         Formulation::Inertial => {
-            let model = Inertial::new(*params);
+            let model = Inertial::new(*params).with_forces(options.forces.clone());
             let y0 = start.inertial.to_flat();
             run(
                 model,
@@ -823,15 +874,8 @@ pub(crate) fn simulate_observed(
         }
         Formulation::Rotating => {
             let omega = rotating_rate(initial, options)?;
-            let model = Rotating::new(*params, omega);
-            let y0 = match initial {
-                // Already in these axes: no round trip through the inertial frame.
-                Initial::State {
-                    frame: Frame::Rotating { omega: w },
-                    state,
-                } if *w == omega => state.to_flat(),
-                _ => inertial_to_rotating(&start.inertial, omega, t0).to_flat(),
-            };
+            let model = Rotating::new(*params, omega).with_forces(options.forces.clone());
+            let y0 = rotating_start(initial, &start, omega, t0);
             run(
                 model,
                 (formulation, omega),
@@ -844,7 +888,7 @@ pub(crate) fn simulate_observed(
             )
         }
         Formulation::Deviation(reference) => {
-            let model = Deviation::new(*params, &reference)?;
+            let model = Deviation::new(*params, &reference)?.with_forces(options.forces.clone());
             let y0 = model.state_from_relative(t0, &start.relative);
             run(
                 model,
@@ -860,6 +904,18 @@ pub(crate) fn simulate_observed(
     }?;
     diagnose_fixed_step(params, &start.relative, options, &mut trajectory.status);
     Ok(trajectory)
+}
+
+/// The rotating formulation's start at `t0` in axes turning at `omega`.
+fn rotating_start(initial: &Initial, start: &StartState, omega: f64, t0: f64) -> FlatState {
+    match initial {
+        // Already in these axes: no round trip through the inertial frame.
+        Initial::State {
+            frame: Frame::Rotating { omega: w },
+            state,
+        } if *w == omega => state.to_flat(),
+        _ => inertial_to_rotating(&start.inertial, omega, t0).to_flat(),
+    }
 }
 
 /// The checks of a simulation's inputs that come before its model is made, in the order
@@ -882,7 +938,7 @@ fn checked_start(
     };
     // The span first, since the start time enters the frame conversions.
     validate_problem(t_span, &[0.0; 12], &output)?;
-    check_method(params, options.method, formulation)?;
+    check_method(params, options.method, formulation, &options.forces)?;
     check_atol(options.atol.as_ref(), &formulation)?;
     for (index, event) in options.events.iter().enumerate() {
         event.check(index)?;
@@ -893,17 +949,25 @@ fn checked_start(
     Ok((output, start))
 }
 
-/// A run of an ensemble that its lanes can integrate (relative formulation, RKN12 or DOP853,
-/// no dense output): its method, model, start, events and step control, checked as
+/// A run of an ensemble that its lanes can integrate (RKN12 or DOP853, no dense output) in
+/// the formulation `M`: its method, model, start, events and step control, checked as
 /// [`simulate_observed`] checks them.
-pub(crate) struct LaneRun {
+pub(crate) struct LaneRun<M> {
     /// [`Method::Rkn12`] or [`Method::Dop853`].
     pub(crate) method: Method,
-    pub(crate) model: Relative,
+    pub(crate) model: M,
     pub(crate) y0: FlatState,
     pub(crate) output: Output,
     pub(crate) events: Vec<Event<12>>,
     pub(crate) adaptive: AdaptiveOptions<12>,
+}
+
+/// A [`LaneRun`] of one of the formulations.
+pub(crate) enum AnyLaneRun {
+    Relative(LaneRun<Relative>),
+    Inertial(LaneRun<Inertial>),
+    Rotating(LaneRun<Rotating>),
+    Deviation(LaneRun<Deviation>),
 }
 
 /// The run for lanes, `None` if lanes cannot integrate it (it then runs alone), or the
@@ -914,32 +978,62 @@ pub(crate) fn lane_run(
     t_span: (f64, f64),
     options: &SimulationOptions,
     formulation: Formulation,
-) -> Result<Option<LaneRun>> {
-    let method = options.method.resolved(params, &formulation);
-    if formulation != Formulation::Relative
-        || options.dense
-        || !matches!(method, Method::Rkn12 | Method::Dop853)
-    {
+) -> Result<Option<AnyLaneRun>> {
+    let method = options
+        .method
+        .resolved_with(params, &formulation, &options.forces);
+    if options.dense || !matches!(method, Method::Rkn12 | Method::Dop853) {
         return Ok(None);
     }
     let (output, start) = checked_start(params, initial, t_span, options, formulation)?;
-    let model = Relative::new(*params);
-    let y0 = start.relative.to_flat();
-    let events = ode_events(model, options);
-    let adaptive = adaptive_options(&model, y0, options, &formulation)?;
-    Ok(Some(LaneRun {
-        method,
-        model,
-        y0,
-        output,
-        events,
-        adaptive,
+    let t0 = t_span.0;
+    fn laned<M: DefaultTolerances + Model + Clone + Send + Sync + 'static>(
+        method: Method,
+        model: M,
+        y0: FlatState,
+        output: Output,
+        options: &SimulationOptions,
+        formulation: &Formulation,
+    ) -> Result<LaneRun<M>> {
+        let events = ode_events(&model, options);
+        let adaptive = adaptive_options(&model, y0, options, formulation)?;
+        Ok(LaneRun {
+            method,
+            model,
+            y0,
+            output,
+            events,
+            adaptive,
+        })
+    }
+    Ok(Some(match formulation {
+        Formulation::Relative => {
+            let model = Relative::new(*params).with_forces(options.forces.clone());
+            let y0 = start.relative.to_flat();
+            AnyLaneRun::Relative(laned(method, model, y0, output, options, &formulation)?)
+        }
+        Formulation::Inertial => {
+            let model = Inertial::new(*params).with_forces(options.forces.clone());
+            let y0 = start.inertial.to_flat();
+            AnyLaneRun::Inertial(laned(method, model, y0, output, options, &formulation)?)
+        }
+        Formulation::Rotating => {
+            let omega = rotating_rate(initial, options)?;
+            let model = Rotating::new(*params, omega).with_forces(options.forces.clone());
+            let y0 = rotating_start(initial, &start, omega, t0);
+            AnyLaneRun::Rotating(laned(method, model, y0, output, options, &formulation)?)
+        }
+        Formulation::Deviation(reference) => {
+            let model = Deviation::new(*params, &reference)?.with_forces(options.forces.clone());
+            let y0 = model.state_from_relative(t0, &start.relative);
+            AnyLaneRun::Deviation(laned(method, model, y0, output, options, &formulation)?)
+        }
     }))
 }
 
 /// The trajectory of a [`LaneRun`] from its solution.
-pub(crate) fn lane_trajectory(
-    run: &LaneRun,
+pub(crate) fn lane_trajectory<M: Model>(
+    run: &LaneRun<M>,
     solution: Solution<12>,
     options: &SimulationOptions,
 ) -> Result<Trajectory> {
@@ -959,14 +1053,14 @@ pub(crate) fn mapped_observer<'o, M: Model>(
 }
 
 /// The integrator's events of the satellite events of `options`, for `model`.
-fn ode_events<M: Model + Copy + Send + Sync + 'static>(
-    model: M,
+fn ode_events<M: Model + Clone + Send + Sync + 'static>(
+    model: &M,
     options: &SimulationOptions,
 ) -> Vec<Event<12>> {
     options
         .events
         .iter()
-        .map(|e| e.ode_event(model, options.output_frame))
+        .map(|e| e.ode_event(model.clone(), options.output_frame))
         .collect()
 }
 
@@ -1232,17 +1326,18 @@ fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> 
 
 /// Störmer's method and RKN12 integrate `q'' = a(t, q)`: friction and the rotating frame's
 /// Coriolis force make the accelerations depend on the velocities.
-fn check_method(params: &Params, method: Method, formulation: Formulation) -> Result<()> {
+fn check_method(
+    params: &Params,
+    method: Method,
+    formulation: Formulation,
+    forces: &AddedForces,
+) -> Result<()> {
     let name = match method {
         Method::Stormer { .. } => "Störmer's method",
         Method::Rkn12 => "RKN12",
         _ => return Ok(()),
     };
-    let reason = if params.mu != 0.0 {
-        "friction (mu > 0)"
-    } else if formulation == Formulation::Rotating {
-        "the rotating formulation's Coriolis force"
-    } else {
+    let Some(reason) = velocity_dependence(params, &formulation, forces) else {
         return Ok(());
     };
     Err(Error::InvalidSetting {
@@ -1266,9 +1361,9 @@ fn run<M>(
     observer: Option<&mut dyn RunObserver>,
 ) -> Result<Trajectory>
 where
-    M: DefaultTolerances + Copy + Send + Sync + 'static,
+    M: DefaultTolerances + Clone + Send + Sync + 'static,
 {
-    let events = ode_events(model, options);
+    let events = ode_events(&model, options);
     let solution = match observer {
         None => solve(
             &model,
@@ -1326,7 +1421,9 @@ where
     M: DefaultTolerances,
     O: StepObserver<12> + ?Sized,
 {
-    let method = options.method.resolved(model.params(), formulation);
+    let method = options
+        .method
+        .resolved_with(model.params(), formulation, &options.forces);
     Ok(match method {
         Method::Dopri5 | Method::Dop853 | Method::Rkn12 | Method::Auto => {
             let adaptive = adaptive_options(model, y0, options, formulation)?;

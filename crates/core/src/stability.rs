@@ -51,69 +51,31 @@
 //! The full spectrum [`Stability::eigenvalues`] is the Schur form of the balanced 12x12
 //! matrix in the same coordinates (not refined: the double zero is a Jordan block).
 
-use nalgebra::{Complex, DMatrix, DVector, Matrix3, SMatrix, Vector3};
+use nalgebra::{Complex, DMatrix, DVector, Matrix3, Vector3};
 
 use crate::eigen::{balance, refine, schur_eigenvalues, start_values};
 use crate::equilibria::Equilibrium;
 use crate::error::{Error, Result};
+use crate::model::deviation::extension_from_reference;
+use crate::model::rotating::RotatingRelative;
+use crate::model::{Model, Rotating};
 use crate::params::Params;
-use crate::state::{FlatState, vec3_at};
+use crate::physics::{Dual, Link, Real, Satellite, Symmetry, Vec3};
+use crate::state::FlatState;
 
-/// A 12x12 matrix: the Jacobian of the 12-dimensional state `[r1, r2, v1, v2]`.
-pub type Matrix12 = SMatrix<f64, 12, 12>;
+pub use crate::state::Matrix12;
 
-/// The analytic Jacobian `d f / d y` (units of 1/s and 1/s^2 by block) of the rotating-frame
+/// The Jacobian `d f / d y` (units of 1/s and 1/s^2 by block) of the rotating-frame
 /// equations (20) ([`crate::model::Rotating`]) at any state `y = [r1, r2, v1, v2]` (m, m/s) for
-/// the frame rate `omega` (rad/s).
-///
-/// With `d = r1 - r2`, `rho = |d|` and `F = k (1 - l/rho) + mu (d'.d)/rho^2`, the force on `A1`
-/// is `-F d`, whose derivatives are `d(F d)/dd = F I + d (dF/dd)^T` with
-/// `dF/dd = k l d/rho^3 + mu (d'/rho^2 - 2 (d'.d) d/rho^4)` and `d(F d)/dd' = mu d d^T/rho^2`;
-/// gravity gives `-GM (I/r^3 - 3 r r^T/r^5)`, the frame `w^2 diag(1, 1, 0)` (centrifugal) and
-/// `2w [[0, 1, 0], [-1, 0, 0], [0, 0, 0]]` (Coriolis, on the velocities).
+/// the frame rate `omega` (rad/s): [`Model::jacobian`] of the rotating formulation, from its
+/// right-hand side on dual numbers.
 ///
 /// At an equilibrium of a stiff spring the tension `F` computed here from the absolute
 /// positions carries an error of about `k eps |r|` (as large as `F` itself from `k ~ 1e4`
-/// kg/s^2 at 7000 km); [`stability`] therefore does not use this matrix but builds its own
-/// from the equilibrium's separation and extension.
+/// kg/s^2 at 7000 km); [`stability`] therefore does not use this matrix but linearises in the
+/// equilibrium's own separation and extension.
 pub fn jacobian(params: &Params, omega: f64, y: &FlatState) -> Matrix12 {
-    let p = params;
-    let r1 = vec3_at(y, 0);
-    let r2 = vec3_at(y, 3);
-    let d = r1 - r2;
-    let d_dot = vec3_at(y, 6) - vec3_at(y, 9);
-    let rho2 = d.norm_squared();
-    let rho = rho2.sqrt();
-    let projection = d_dot.dot(&d);
-    let coupling = p.k * (rho - p.l) / rho + p.mu * projection / rho2;
-    let grad_f =
-        p.l * p.k / (rho2 * rho) * d + p.mu * (d_dot / rho2 - 2.0 * projection / (rho2 * rho2) * d);
-    let c_pos = Matrix3::identity() * coupling + d * grad_f.transpose();
-    let c_vel = (p.mu / rho2) * d * d.transpose();
-    let gravity = |r: &Vector3<f64>| {
-        let n2 = r.norm_squared();
-        let n = n2.sqrt();
-        -p.gm / (n2 * n) * (Matrix3::identity() - 3.0 / n2 * r * r.transpose())
-    };
-    let w = omega;
-    let centrifugal = Matrix3::from_diagonal(&Vector3::new(w * w, w * w, 0.0));
-    let coriolis = Matrix3::new(0.0, 2.0 * w, 0.0, -2.0 * w, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let mut j = Matrix12::zeros();
-    j.fixed_view_mut::<6, 6>(0, 6).fill_with_identity();
-    let blocks: [(usize, usize, Matrix3<f64>); 8] = [
-        (6, 0, gravity(&r1) + centrifugal - c_pos / p.m1),
-        (6, 3, c_pos / p.m1),
-        (9, 0, c_pos / p.m2),
-        (9, 3, gravity(&r2) + centrifugal - c_pos / p.m2),
-        (6, 6, coriolis - c_vel / p.m1),
-        (6, 9, c_vel / p.m1),
-        (9, 6, c_vel / p.m2),
-        (9, 9, coriolis - c_vel / p.m2),
-    ];
-    for (row, col, block) in blocks {
-        j.fixed_view_mut::<3, 3>(row, col).copy_from(&block);
-    }
-    j
+    Rotating::new(*params, omega).jacobian(0.0, y)
 }
 
 /// The overall verdict on a stationary motion's linear stability.
@@ -271,79 +233,121 @@ fn separation_axes(d: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::from_columns(&[e_d, e_a, e_b])
 }
 
+/// The stationary motion `eq` in the coordinates of the stability analysis, over any scalar:
+/// the centre of mass `R` and the separation's rate in the rotating frame, the separation's
+/// deviation `q` in its own axes `T` (stretch first), velocities over `w`, time in `1/w`.
+struct Linearised<'a> {
+    satellite: &'a Satellite<f64>,
+    eq: &'a Equilibrium,
+    axes: Matrix3<f64>,
+}
+
+impl Linearised<'_> {
+    /// `dx/dtau` at `x = [dR, q, dR'/w, q'/w]` (the derivative of the deviation from `eq`,
+    /// time in units of `1/w`): the rotating-frame equations (20) in these variables, the
+    /// separation's link force in its own axes from the equilibrium's extension (so that a
+    /// stiff link's stiffness sits in the stretch entries alone).
+    fn rhs<S: Real>(&self, x: &[S; 12]) -> [S; 12] {
+        let lift = |v: f64| S::constant(v);
+        let satellite = self.satellite.map(lift);
+        let w = lift(self.eq.omega());
+        let axes: [[S; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| lift(self.axes[(i, j)])));
+        let to_frame = |q: &Vec3<S>| {
+            Vec3(std::array::from_fn(|i| {
+                axes[i][0] * q.0[0] + axes[i][1] * q.0[1] + axes[i][2] * q.0[2]
+            }))
+        };
+        let to_axes = |v: &Vec3<S>| {
+            Vec3(std::array::from_fn(|j| {
+                axes[0][j] * v.0[0] + axes[1][j] * v.0[1] + axes[2][j] * v.0[2]
+            }))
+        };
+        let (d_r, q) = (Vec3::at(x, 0), Vec3::at(x, 3));
+        let (u, u_q) = (Vec3::at(x, 6), Vec3::at(x, 9));
+        let com = Vec3::from_vector(&self.eq.com()).map(lift) + d_r;
+        let d = Vec3::from_vector(&self.eq.separation_vector()).map(lift) + to_frame(&q);
+        let com_velocity = u.scale(w);
+        let d_dot = to_frame(&u_q).scale(w);
+        // The separation in its own axes: (|d_eq|, 0, 0) + q, its extension from the
+        // equilibrium's.
+        let zero = S::constant(0.0);
+        let d_eq_axes = Vec3::new(lift(self.eq.separation()), zero, zero);
+        let extension = extension_from_reference(
+            lift(self.eq.extension()),
+            satellite.link.natural_length(),
+            &d_eq_axes,
+            &q,
+        );
+        let accelerations = RotatingRelative::at(
+            &satellite,
+            w,
+            &com,
+            &com_velocity,
+            &d,
+            &d_dot,
+            &(d_eq_axes + q),
+            &u_q.scale(w),
+            extension,
+        );
+        let com_accel = accelerations.com;
+        let d_accel = to_axes(&accelerations.separation) + accelerations.link;
+        let w2 = w * w;
+        let mut out = [zero; 12];
+        u.put(&mut out, 0);
+        u_q.put(&mut out, 3);
+        (com_accel.scale(w2.recip())).put(&mut out, 6);
+        (d_accel.scale(w2.recip())).put(&mut out, 9);
+        out
+    }
+
+    /// The angular momentum about the planet's centre, `M R x (V + w z^ x R) + m_red d x
+    /// (d' + w z^ x d)` (rotating-frame components, kg m^2/s), at `x`.
+    fn angular_momentum<S: Real>(&self, x: &[S; 12]) -> Vec3<S> {
+        let lift = |v: f64| S::constant(v);
+        let m = &self.satellite.masses;
+        let (total, reduced) = (lift(m.m1 + m.m2), lift(m.m1 * m.m2 / (m.m1 + m.m2)));
+        let w = lift(self.eq.omega());
+        let axes: [[S; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| lift(self.axes[(i, j)])));
+        let to_frame = |q: &Vec3<S>| {
+            Vec3(std::array::from_fn(|i| {
+                axes[i][0] * q.0[0] + axes[i][1] * q.0[1] + axes[i][2] * q.0[2]
+            }))
+        };
+        let z = Vec3::new(lift(0.0), lift(0.0), lift(1.0));
+        let com = Vec3::from_vector(&self.eq.com()).map(lift) + Vec3::at(x, 0);
+        let d =
+            Vec3::from_vector(&self.eq.separation_vector()).map(lift) + to_frame(&Vec3::at(x, 3));
+        let com_velocity = Vec3::at(x, 6).scale(w) + z.cross(&com).scale(w);
+        let d_dot = to_frame(&Vec3::at(x, 9)).scale(w) + z.cross(&d).scale(w);
+        com.cross(&com_velocity).scale(total) + d.cross(&d_dot).scale(reduced)
+    }
+}
+
 fn linearise(p: &Params, eq: &Equilibrium) -> Linearisation {
-    let w = eq.omega();
-    let total = p.total_mass();
-    let m_red = p.reduced_mass();
-    let (fraction1, fraction2) = (p.m1 / total, p.m2 / total);
+    let satellite = Satellite::new(p);
     let com = eq.com();
     let d = eq.separation_vector();
-    let rho = eq.separation();
-    let r1 = com + fraction2 * d;
-    let r2 = com - fraction1 * d;
-    let gradient = |r: &Vector3<f64>| {
-        let n2 = r.norm_squared();
-        let n = n2.sqrt();
-        -p.gm / (n2 * n) * (Matrix3::identity() - 3.0 / n2 * r * r.transpose())
-    };
-    let (g1, g2) = (gradient(&r1), gradient(&r2));
     let t = separation_axes(&d);
-    let frame = Matrix3::from_diagonal(&Vector3::new(w * w, w * w, 0.0));
-    let coriolis = Matrix3::new(0.0, 2.0 * w, 0.0, -2.0 * w, 0.0, 0.0, 0.0, 0.0, 0.0);
-    // The spring and friction in the separation's axes: F = k e / rho from the extension
-    // itself; the stiffness along d is F + k l / rho (= k); the friction acts along d only.
-    let tension = p.k * eq.extension() / rho;
-    let spring = Matrix3::from_diagonal(&Vector3::new(tension + p.k * p.l / rho, tension, tension));
-    let friction = Matrix3::from_diagonal(&Vector3::new(p.mu, 0.0, 0.0));
-    let tidal = g1 - g2;
-    let blocks: [(usize, usize, Matrix3<f64>); 6] = [
-        // With the mass fractions c1 = m1/M, c2 = m2/M:
-        // dR'' = (frame + c1 G1 + c2 G2) dR + c1 c2 (G1 - G2) T dq + Coriolis dR'
-        (6, 0, frame + fraction1 * g1 + fraction2 * g2),
-        (6, 3, fraction1 * fraction2 * tidal * t),
-        (6, 6, coriolis),
-        // dq'' = T^T (G1 - G2) dR + T^T (frame + c2 G1 + c1 G2) T dq - spring dq / m_red
-        //        + (T^T Coriolis T - friction / m_red) dq'
-        (9, 0, t.transpose() * tidal),
-        (
-            9,
-            3,
-            t.transpose() * (frame + fraction2 * g1 + fraction1 * g2) * t - spring / m_red,
-        ),
-        (9, 9, t.transpose() * coriolis * t - friction / m_red),
-    ];
-    let mut a = DMatrix::zeros(12, 12);
-    for i in 0..6 {
-        a[(i, i + 6)] = 1.0;
-    }
-    for (row, col, block) in blocks {
-        // Units of 1/w: accelerations over w^2, velocities in units of w.
-        let scale = if col < 6 { 1.0 / (w * w) } else { 1.0 / w };
-        for i in 0..3 {
-            for j in 0..3 {
-                a[(row + i, col + j)] = block[(i, j)] * scale;
-            }
-        }
-    }
-    // L = M R x (V + w z^ x R) + m_red d x (d' + w z^ x d); at V = d' = 0,
-    // dL/dr = w m [[-z, 0, -x], [0, -z, -y], [2x, 2y, 0]] and dL/dv = m [r]x.
-    let dl_dr = |r: &Vector3<f64>, m: f64| {
-        w * m * Matrix3::new(-r.z, 0.0, -r.x, 0.0, -r.z, -r.y, 2.0 * r.x, 2.0 * r.y, 0.0)
+    let at = Linearised {
+        satellite: &satellite,
+        eq,
+        axes: t,
     };
-    let g_blocks = [
-        (0, dl_dr(&com, total)),
-        (3, dl_dr(&d, m_red) * t),
-        (6, total * com.cross_matrix() * w),
-        (9, m_red * d.cross_matrix() * t * w),
-    ];
-    let mut g = DMatrix::zeros(3, 12);
-    for (col, block) in g_blocks {
-        for i in 0..3 {
-            for j in 0..3 {
-                g[(i, col + j)] = block[(i, j)];
-            }
-        }
-    }
+    let seeded: [Dual<f64, 12>; 12] = std::array::from_fn(|i| Dual::variable(0.0, i));
+    let rates = at.rhs(&seeded);
+    let a = DMatrix::from_fn(12, 12, |row, column| rates[row].eps[column]);
+    // The conserved components of the angular momentum: all three in a spherical field, the
+    // axial one in an axisymmetric field.
+    let momentum = at.angular_momentum(&seeded);
+    let conserved: &[usize] = match satellite.capabilities().symmetry {
+        Symmetry::Spherical => &[0, 1, 2],
+        Symmetry::Axial => &[2],
+    };
+    let g = DMatrix::from_fn(conserved.len(), 12, |row, column| {
+        momentum.0[conserved[row]].eps[column]
+    });
     let mut vz = DVector::zeros(12);
     let turned_com = Vector3::z().cross(&com);
     let turned_d = t.transpose() * Vector3::z().cross(&d);
@@ -361,11 +365,12 @@ fn linearise(p: &Params, eq: &Equilibrium) -> Linearisation {
 /// their entries (up to the tidal coupling), so the spring's stiffness stays in one entry.
 fn reduce(lin: &Linearisation) -> DMatrix<f64> {
     let com_columns = [0usize, 1, 2, 6, 7, 8];
+    let conserved = lin.g.nrows();
     // Complete pivoting over the centre of mass's columns of G.
     let mut g = lin.g.clone();
-    let mut pivots: Vec<usize> = Vec::with_capacity(3);
-    let mut rows: Vec<usize> = vec![0, 1, 2];
-    for _ in 0..3 {
+    let mut pivots: Vec<usize> = Vec::with_capacity(conserved);
+    let mut rows: Vec<usize> = (0..conserved).collect();
+    for _ in 0..conserved {
         let mut best = (0usize, 0usize, 0.0);
         for &r in &rows {
             for &c in com_columns.iter().filter(|c| !pivots.contains(c)) {
@@ -386,14 +391,14 @@ fn reduce(lin: &Linearisation) -> DMatrix<f64> {
     }
     let free: Vec<usize> = (0..12).filter(|c| !pivots.contains(c)).collect();
     // x_P = -G_P^-1 G_N x_N.
-    let g_p = DMatrix::from_fn(3, 3, |i, j| lin.g[(i, pivots[j])]);
-    let g_n = DMatrix::from_fn(3, free.len(), |i, j| lin.g[(i, free[j])]);
+    let g_p = DMatrix::from_fn(conserved, conserved, |i, j| lin.g[(i, pivots[j])]);
+    let g_n = DMatrix::from_fn(conserved, free.len(), |i, j| lin.g[(i, free[j])]);
     let h = g_p
         .lu()
         .solve(&g_n)
-        .unwrap_or_else(|| DMatrix::zeros(3, free.len()));
+        .unwrap_or_else(|| DMatrix::zeros(conserved, free.len()));
     let j_nn = DMatrix::from_fn(free.len(), free.len(), |i, j| lin.a[(free[i], free[j])]);
-    let j_np = DMatrix::from_fn(free.len(), 3, |i, j| lin.a[(free[i], pivots[j])]);
+    let j_np = DMatrix::from_fn(free.len(), conserved, |i, j| lin.a[(free[i], pivots[j])]);
     let a_n = j_nn - j_np * h;
     // The representative with coordinate `fixed` of v_z zero.
     let v: Vec<f64> = free.iter().map(|&c| lin.vz[c]).collect();

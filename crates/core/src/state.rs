@@ -1,6 +1,6 @@
 //! The state of the two mass points and its flat layout.
 
-use nalgebra::Vector3;
+use nalgebra::{SMatrix, Vector3};
 
 use crate::error::{Error, Result};
 use crate::params::Params;
@@ -11,6 +11,10 @@ pub const DIM: usize = 12;
 /// A flat state `[r1, r2, v1, v2]` (m, m, m/s, m/s): the layout used by the integrators and
 /// by Python arrays of shape `(12,)` and `(n, 12)`.
 pub type FlatState = [f64; DIM];
+
+/// A `DIM x DIM` matrix over the flat state: a Jacobian `d f / d y`, or a state transition
+/// matrix.
+pub type Matrix12 = SMatrix<f64, DIM, DIM>;
 
 /// Positions (m) and velocities (m/s) of both points in one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,28 +1,28 @@
 //! The runs of an ensemble integrated in lanes ([`super::EnsembleOptions::lanes`]): a group of
-//! runs, those that lanes can integrate (relative formulation, RKN12 or DOP853) in `L` lanes
-//! per method that take the next run as each ends, the others one by one; every run the same
-//! bits as alone.
+//! runs, those that lanes can integrate (RKN12 or DOP853, any formulation) in `L` lanes per
+//! method and formulation that take the next run as each ends, the others one by one; every
+//! run the same bits as alone.
 
 use super::extremes::ExtremesObserver;
 use super::{Control, Slot, one_run};
-use crate::model::{Relative, RelativeLanes};
+use crate::model::{LanedModel, Model};
 use crate::ode::driver::lanes::{LaneJob, drive_lanes};
 use crate::ode::driver::{Hook, progress_hook};
 use crate::ode::events::{NoObserver, StepObserver, StepView};
 use crate::ode::{Dop853Stages, Problem, Rkn12Stages, Solution};
 use crate::simd::SimdPath;
 use crate::simulate::{
-    LaneRun, Mapped, Method, RunObserver, SimulationOptions, lane_run, lane_trajectory,
+    AnyLaneRun, LaneRun, Mapped, Method, RunObserver, SimulationOptions, lane_run, lane_trajectory,
     mapped_observer,
 };
 
 /// The observer of a run in a lane: nobody, or its extremes.
-enum LaneObserver<'o> {
+enum LaneObserver<'o, M> {
     Nobody(NoObserver),
-    Extremes(Mapped<'o, Relative>),
+    Extremes(Mapped<'o, M>),
 }
 
-impl StepObserver<12> for LaneObserver<'_> {
+impl<M: Model> StepObserver<12> for LaneObserver<'_, M> {
     fn needs_interpolant(&self) -> bool {
         match self {
             LaneObserver::Nobody(o) => StepObserver::<12>::needs_interpolant(o),
@@ -48,16 +48,16 @@ pub(super) fn run_group<const L: usize>(
     path: SimdPath,
     finished: &(dyn Fn() + Sync),
 ) {
-    let mut lane_slots = Vec::new();
-    let mut runs: Vec<LaneRun> = Vec::new();
+    let (mut relative, mut inertial, mut rotating, mut deviation) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for slot in slots {
         let run = slot.run;
         let formulation = run.formulation.unwrap_or(options.formulation);
         match lane_run(&run.params, &run.initial, t_span, options, formulation) {
-            Ok(Some(lane)) => {
-                runs.push(lane);
-                lane_slots.push(Some(slot));
-            }
+            Ok(Some(AnyLaneRun::Relative(lane))) => relative.push((slot, lane)),
+            Ok(Some(AnyLaneRun::Inertial(lane))) => inertial.push((slot, lane)),
+            Ok(Some(AnyLaneRun::Rotating(lane))) => rotating.push((slot, lane)),
+            Ok(Some(AnyLaneRun::Deviation(lane))) => deviation.push((slot, lane)),
             Ok(None) => {
                 one_run(slot, t_span, options, control);
                 finished();
@@ -71,6 +71,27 @@ pub(super) fn run_group<const L: usize>(
             }
         }
     }
+    run_laned::<L, _>(relative, t_span, options, control, path, finished);
+    run_laned::<L, _>(inertial, t_span, options, control, path, finished);
+    run_laned::<L, _>(rotating, t_span, options, control, path, finished);
+    run_laned::<L, _>(deviation, t_span, options, control, path, finished);
+}
+
+/// Runs the lane runs `entries` of the formulation `M` in lanes, those of each method in
+/// their own.
+fn run_laned<const L: usize, M: LanedModel>(
+    entries: Vec<(Slot<'_>, LaneRun<M>)>,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    control: &Control,
+    path: SimdPath,
+    finished: &(dyn Fn() + Sync),
+) {
+    if entries.is_empty() {
+        return;
+    }
+    let (lane_slots, runs): (Vec<_>, Vec<_>) = entries.into_iter().unzip();
+    let mut lane_slots: Vec<Option<Slot<'_>>> = lane_slots.into_iter().map(Some).collect();
     let mut trajectories: Vec<Option<crate::error::Result<crate::Trajectory>>> =
         (0..runs.len()).map(|_| None).collect();
     let mut observers: Vec<Option<ExtremesObserver>> = lane_slots
@@ -83,7 +104,7 @@ pub(super) fn run_group<const L: usize>(
         })
         .collect();
     {
-        let mut mapped: Vec<LaneObserver<'_>> = runs
+        let mut mapped: Vec<LaneObserver<'_, M>> = runs
             .iter()
             .zip(observers.iter_mut())
             .map(|(run, observer)| match observer {
@@ -96,8 +117,7 @@ pub(super) fn run_group<const L: usize>(
                 None => LaneObserver::Nobody(NoObserver),
             })
             .collect();
-        let mut jobs: [Vec<LaneJob<'_, Relative, LaneObserver<'_>, 12>>; 2] =
-            [Vec::new(), Vec::new()];
+        let mut jobs: [Vec<LaneJob<'_, M, LaneObserver<'_, M>, 12>>; 2] = [Vec::new(), Vec::new()];
         for (id, (run, observer)) in runs.iter().zip(mapped.iter_mut()).enumerate() {
             let job = LaneJob {
                 id,
@@ -125,7 +145,7 @@ pub(super) fn run_group<const L: usize>(
         };
         let [rkn12, dop853] = jobs;
         if let Some(first) = rkn12.first() {
-            let mut system = RelativeLanes::<L>::new(first.problem.system);
+            let mut system: M::Lanes<L> = first.problem.system.lanes();
             drive_lanes::<12, L, Rkn12Stages<12>, _, _>(
                 &mut system,
                 rkn12.into_iter(),
@@ -135,7 +155,7 @@ pub(super) fn run_group<const L: usize>(
             );
         }
         if let Some(first) = dop853.first() {
-            let mut system = RelativeLanes::<L>::new(first.problem.system);
+            let mut system: M::Lanes<L> = first.problem.system.lanes();
             drive_lanes::<12, L, Dop853Stages<12>, _, _>(
                 &mut system,
                 dop853.into_iter(),

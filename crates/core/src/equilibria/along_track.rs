@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use super::{Equilibrium, EquilibriumKind, finite_equilibrium, invalid, no_equilibrium};
 use crate::error::Result;
 use crate::params::Params;
+use crate::physics::{Gravity, Satellite};
 
 /// S1, the along-track stationary motion (paper eqs. 5, 21) on the circular orbit of radius
 /// `r` (m) in the plane `z = 0`: `w^2 = GM/r^3`, the spring unstressed (`|r1 - r2| = l`),
@@ -68,7 +69,7 @@ pub fn along_track(params: &Params, r: f64) -> Result<Equilibrium> {
                     ),
                 ));
             }
-            let omega = (params.gm / (r * r * r)).sqrt();
+            let omega = Satellite::new(params).gravity.circular_rate2(r).sqrt();
             let q = l / (2.0 * r);
             let d = Vector3::new(-l * q, l * (1.0 - q * q).sqrt(), 0.0);
             let r2 = Vector3::new(r, 0.0, 0.0);
@@ -98,7 +99,10 @@ pub fn along_track_with_omega(params: &Params, omega: f64) -> Result<Equilibrium
             if !omega.is_finite() || omega <= 0.0 {
                 return Err(invalid("omega", omega, "must be a positive finite number"));
             }
-            let mut eq = along_track(params, (params.gm / (omega * omega)).cbrt())?;
+            let radius = Satellite::new(params)
+                .gravity
+                .circular_radius(omega * omega);
+            let mut eq = along_track(params, radius)?;
             eq.omega = omega;
             Ok(eq)
         })(),

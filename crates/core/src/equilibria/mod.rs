@@ -49,9 +49,11 @@ pub use radial::{RadialThreshold, radial, radial_threshold};
 use nalgebra::Vector3;
 
 use crate::error::{Error, Result};
-use crate::model::{Reference, RelativeState, Rotating, tidal_difference};
+use crate::model::rotating::RotatingRelative;
+use crate::model::{Reference, RelativeState, Rotating};
 use crate::ode::OdeSystem;
 use crate::params::Params;
+use crate::physics::{Gravity, Link, Satellite, Vec3};
 use crate::state::State;
 
 /// Which of the three stationary motions.
@@ -345,35 +347,52 @@ impl Equilibrium {
         let y = state.to_flat();
         let mut f = [0.0; 12];
         Rotating::new(*p, self.omega).rhs(0.0, &y, &mut f);
+        let satellite = Satellite::new(p);
+        let (gravity, link) = (&satellite.gravity, &satellite.link);
         let d_abs = state.separation_vector();
         let rho_abs = d_abs.norm();
-        let spring_abs = (p.k * (rho_abs - p.l) / rho_abs).abs() * rho_abs;
+        let spring_abs = link
+            .coefficient(rho_abs - p.l, rho_abs, rho_abs * rho_abs, 0.0)
+            .abs()
+            * rho_abs;
         let mut absolute: f64 = 0.0;
         for (i, (r, m)) in [(state.r1, p.m1), (state.r2, p.m2)].into_iter().enumerate() {
             let a = Vector3::new(f[6 + 3 * i], f[7 + 3 * i], f[8 + 3 * i]).norm();
-            let scale = (p.gm / r.norm_squared())
+            let scale = gravity
+                .acceleration(&Vec3::from_vector(&r))
+                .norm()
                 .max(w2 * r.norm())
                 .max(spring_abs / m);
             absolute = absolute.max(a / scale);
         }
-        // Centre of mass and separation from the full-precision quantities.
-        let total = p.total_mass();
-        let d = self.separation_vector;
-        let r2 = self.com - (p.m1 / total) * d;
-        let tidal = tidal_difference(&r2, &d);
-        let frame = |v: &Vector3<f64>| Vector3::new(w2 * v.x, w2 * v.y, 0.0);
-        let gravity2 = -p.gm / (r2.norm_squared() * r2.norm()) * r2;
-        let com_accel = frame(&self.com) + gravity2 - (p.m1 / total) * p.gm * tidal;
-        let com = com_accel.norm() / (p.gm / self.com.norm_squared());
-        let rho = self.separation;
-        let coupling = p.k * self.extension / rho;
-        let spring = (coupling / p.reduced_mass()) * d;
-        let sep_accel = frame(&d) - p.gm * tidal - spring;
-        let sep_scale = (w2 * rho).max(p.gm * tidal.norm()).max(spring.norm());
+        // Centre of mass and separation from the full-precision quantities, at rest in the
+        // rotating frame.
+        let (com, d) = (
+            Vec3::from_vector(&self.com),
+            Vec3::from_vector(&self.separation_vector),
+        );
+        let rest = Vec3::zero();
+        let at = RotatingRelative::at(
+            &satellite,
+            self.omega,
+            &com,
+            &rest,
+            &d,
+            &rest,
+            &d,
+            &rest,
+            self.extension,
+        );
+        let com_scale = gravity.acceleration(&com).norm();
+        let separation = at.separation + at.link;
+        let sep_scale = (w2 * self.separation)
+            .max(at.tidal.norm())
+            .max(at.link.norm());
+        let (com, separation) = (at.com.norm() / com_scale, separation.norm() / sep_scale);
         Residuals {
             absolute,
             com,
-            separation: sep_accel.norm() / sep_scale,
+            separation,
         }
     }
 }

@@ -5,8 +5,9 @@ use nalgebra::{Matrix4, Vector3, Vector4};
 
 use super::{Equilibrium, EquilibriumKind, finite_equilibrium, invalid, no_equilibrium};
 use crate::error::{Error, Result};
-use crate::model::tidal_difference;
+use crate::model::rotating::RotatingRelative;
 use crate::params::Params;
+use crate::physics::{Gravity, Satellite, Vec3};
 
 /// The closed form (22) for equal masses `m`: `z1 = k l/(m w^2 + 2k)` and the extension
 /// `2 z1 - l = -l m w^2/(m w^2 + 2k)` computed without cancellation. Returns `(z1, extension)`.
@@ -21,21 +22,20 @@ fn equal_mass_normal(k: f64, l: f64, m: f64, omega: f64) -> (f64, f64) {
 /// (20): centre of mass (x, z) divided by `GM/X^2`, separation (x, z) divided by `w^2 l`.
 fn normal_residual(p: &Params, omega: f64, x: &Vector4<f64>) -> Vector4<f64> {
     let (com, d, rho, e) = normal_geometry(p, x);
-    let total = p.total_mass();
-    let r2 = com - (p.m1 / total) * d;
-    let tidal = tidal_difference(&r2, &d);
+    let satellite = Satellite::new(p);
+    let (com_v, d_v, rest) = (Vec3::from_vector(&com), Vec3::from_vector(&d), Vec3::zero());
+    let at = RotatingRelative::at(
+        &satellite, omega, &com_v, &rest, &d_v, &rest, &d_v, &rest, e,
+    );
     let w2 = omega * omega;
-    let gravity2 = -p.gm / (r2.norm_squared() * r2.norm()) * r2;
-    let com_accel = w2 * Vector3::new(com.x, 0.0, 0.0) + gravity2 - (p.m1 / total) * p.gm * tidal;
-    let spring = (p.k * e / rho / p.reduced_mass()) * d;
-    let sep_accel = w2 * Vector3::new(d.x, 0.0, 0.0) - p.gm * tidal - spring;
-    let com_scale = p.gm / com.norm_squared();
+    let (com_accel, sep_accel) = (at.com, at.separation + at.link);
+    let com_scale = satellite.gravity.acceleration(&com_v).norm();
     let sep_scale = w2 * p.l.max(rho);
     Vector4::new(
-        com_accel.x / com_scale,
-        com_accel.z / com_scale,
-        sep_accel.x / sep_scale,
-        sep_accel.z / sep_scale,
+        com_accel.x() / com_scale,
+        com_accel.z() / com_scale,
+        sep_accel.x() / sep_scale,
+        sep_accel.z() / sep_scale,
     )
 }
 
@@ -169,7 +169,7 @@ pub fn orbit_normal(params: &Params, omega: f64) -> Result<Equilibrium> {
             // Equal-mass solution with the same reduced mass (exact when m1 = m2).
             let m = 2.0 * p.reduced_mass();
             let (z1, extension) = equal_mass_normal(p.k, p.l, m, omega);
-            let radius = (p.gm / (omega * omega)).cbrt();
+            let radius = Satellite::new(p).gravity.circular_radius(omega * omega);
             let rho2 = radius * radius - z1 * z1;
             if rho2 <= 0.0 {
                 return Err(no_equilibrium(
@@ -259,11 +259,12 @@ pub fn orbit_normal_with_radius(params: &Params, radius: f64) -> Result<Equilibr
             // gives |R| = radius solves r^2 = radius^2 + z1(w)^2; z1 hardly depends on w, so a
             // fixed-point start is already close.
             let m = 2.0 * p.reduced_mass();
-            let mut omega0 = (p.gm / (radius * radius * radius)).sqrt();
+            let gravity = Satellite::new(p).gravity;
+            let mut omega0 = gravity.circular_rate2(radius).sqrt();
             for _ in 0..3 {
                 let (z1, _) = equal_mass_normal(p.k, p.l, m, omega0);
                 let r = (radius * radius + z1 * z1).sqrt();
-                omega0 = (p.gm / (r * r * r)).sqrt();
+                omega0 = gravity.circular_rate2(r).sqrt();
             }
             let (mut eq0, mut f0) = g(omega0)?;
             if f0.abs() <= 4.0 * f64::EPSILON {

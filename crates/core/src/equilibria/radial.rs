@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 use super::{Equilibrium, EquilibriumKind, finite_equilibrium, invalid, no_equilibrium};
 use crate::error::{Error, Result};
 use crate::params::Params;
+use crate::physics::{Central, Gravity, Satellite};
 use crate::roots::{Bracket, Search, bracketed_root};
 
 /// The radial balance of eq. (12) with `w^2` eliminated, for fixed `r1` (m):
@@ -13,7 +14,7 @@ use crate::roots::{Bracket, Search, bracketed_root};
 /// extension `e = r1 - r2 - l` (separation `s = l + e`). `1/r2^3 - 1/r1^3` is evaluated as
 /// `s (r1^2 + r1 r2 + r2^2)/(r1^3 r2^3)`, which has no cancellation.
 pub(super) struct RadialBalance {
-    gm: f64,
+    gravity: Central<f64>,
     m1: f64,
     m2: f64,
     l: f64,
@@ -23,7 +24,7 @@ pub(super) struct RadialBalance {
 impl RadialBalance {
     pub(super) fn new(p: &Params, r1: f64) -> Self {
         Self {
-            gm: p.gm,
+            gravity: Satellite::new(p).gravity,
             m1: p.m1,
             m2: p.m2,
             l: p.l,
@@ -36,10 +37,10 @@ impl RadialBalance {
         1.0 / (self.m1 * self.r1) + 1.0 / (self.m2 * r2)
     }
 
-    /// `B = GM (1/r2^3 - 1/r1^3)` from the separation `s`, 1/s^2.
+    /// `B = GM (1/r2^3 - 1/r1^3)` from the separation `s`, 1/s^2: the gravity's
+    /// [`Gravity::equatorial_rate2_difference`].
     pub(super) fn b(&self, s: f64) -> f64 {
-        let (r1, r2) = (self.r1, self.r1 - s);
-        self.gm * s * (r1 * r1 + r1 * r2 + r2 * r2) / (r1 * r1 * r1 * r2 * r2 * r2)
+        self.gravity.equatorial_rate2_difference(self.r1, s)
     }
 
     /// The stiffness (kg/s^2) for which the extension `e` (m) balances: `K(e) = B/(e A)`.
@@ -52,7 +53,9 @@ impl RadialBalance {
     pub(super) fn log_slope(&self, e: f64) -> f64 {
         let s = self.l + e;
         let r2 = self.r1 - s;
-        1.0 / e + 1.0 / (self.m2 * r2 * r2 * self.a(r2)) - 3.0 * self.gm / (r2.powi(4) * self.b(s))
+        1.0 / e
+            + 1.0 / (self.m2 * r2 * r2 * self.a(r2))
+            + self.gravity.circular_rate2_slope(r2) / self.b(s)
     }
 
     /// `g(e) = k e A - B` (1/s^2): negative for small extensions, zero at an equilibrium.
@@ -61,10 +64,12 @@ impl RadialBalance {
         k * e * self.a(self.r1 - s) - self.b(s)
     }
 
-    /// `w^2` from eq. (13), 1/s^2.
+    /// `w^2` from eq. (13), 1/s^2: the centre of mass's balance, `M w^2 R = m1 g(r1) + m2
+    /// g(r2)` with `g` the field's [`Gravity::equatorial_pull`].
     pub(super) fn omega2(&self, r2: f64) -> f64 {
         let (m1, m2, r1) = (self.m1, self.m2, self.r1);
-        self.gm * (m1 * r2 * r2 + m2 * r1 * r1) / (r1 * r1 * r2 * r2 * (m1 * r1 + m2 * r2))
+        let g = &self.gravity;
+        (m1 * g.equatorial_pull(r1) + m2 * g.equatorial_pull(r2)) / (m1 * r1 + m2 * r2)
     }
 }
 

@@ -1,12 +1,13 @@
 use nalgebra::Vector3;
 
 use super::reference::Reference;
-use super::relative::tidal_difference_and_base;
-use super::{Coefficients, Model, RelativeState, check_separation_step};
+use super::{Model, RelativeState, check_separation_step, dual_jacobian};
 use crate::error::Error;
 use crate::ode::OdeSystem;
 use crate::params::Params;
-use crate::state::{FlatState, State, put_vec3, vec3_at};
+use crate::physics::force::ForceScalar;
+use crate::physics::{AddedForces, Dual, Gravity, Link, Points, Real, Satellite, Vec3};
+use crate::state::{FlatState, Matrix12, State, vec3_at};
 
 /// The satellite as its deviation from a [`Reference`], a motion that turns rigidly about
 /// `Oz` at `omega` (usually a stationary motion's): centre of mass
@@ -26,10 +27,11 @@ use crate::state::{FlatState, State, put_vec3, vec3_at};
 /// deviation, `x = x0 + (2 d_ref . delta + |delta|^2) / (|d| + l + x0)`, never from a rounded
 /// `|d|`. Costs a sine, a cosine and a second Encke term per evaluation more than
 /// `Relative`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Deviation {
     params: Params,
-    coefficients: Coefficients,
+    satellite: Satellite<f64>,
+    forces: AddedForces,
     reference: Reference,
     /// `GM / |R_ref|^3`, 1/s^2.
     com_gravity: f64,
@@ -78,13 +80,15 @@ impl Deviation {
                 ),
             });
         }
-        let radius = com.norm();
-        let com_gravity = params.gm / (radius * radius * radius);
+        let satellite = Satellite::new(&params);
+        let gravity = &satellite.gravity;
+        let (_, com_gravity) = gravity.axial_rates(&Vec3::from_vector(&com));
         let omega = reference.omega();
         let direct = omega * omega - com_gravity;
         let mut model = Self {
             params,
-            coefficients: Coefficients::new(&params),
+            satellite,
+            forces: AddedForces::none(),
             reference: *reference,
             com_gravity,
             centripetal_excess: direct,
@@ -92,12 +96,13 @@ impl Deviation {
         let in_plane2 = com.x * com.x + com.y * com.y;
         // On the axis `Oz` the difference multiplies zero: the direct one serves.
         if reference.is_stationary() && in_plane2 > 0.0 {
-            let c = &model.coefficients;
-            let s = -c.mass_fraction1 * separation;
-            let (tidal, _) = tidal_difference_and_base(&(com + s), &separation);
-            let (r2_excess, _) = tidal_difference_and_base(&com, &s);
-            let pull = c.gm * (r2_excess + c.mass_fraction1 * tidal);
-            let balanced = (pull.x * com.x + pull.y * com.y) / in_plane2;
+            let m = &satellite.masses;
+            let s = -m.fraction1 * separation;
+            let (com_v, s_v) = (Vec3::from_vector(&com), Vec3::from_vector(&s));
+            let tidal = gravity.difference(&(com_v + s_v), &Vec3::from_vector(&separation));
+            let r2_excess = gravity.difference(&com_v, &s_v);
+            let pull = (r2_excess + tidal.scale(m.fraction1)).scale(gravity.gm());
+            let balanced = (pull.x() * com.x + pull.y() * com.y) / in_plane2;
             let limit = 16.0 * f64::EPSILON * com_gravity;
             let gap = (balanced - direct).abs();
             // A gap that is not a number (an overflow) fits no better than a large one.
@@ -118,6 +123,18 @@ impl Deviation {
             model.centripetal_excess = balanced;
         }
         Ok(model)
+    }
+
+    /// This model with the forces `forces` added to its own.
+    #[must_use]
+    pub fn with_forces(mut self, forces: AddedForces) -> Self {
+        self.forces = forces;
+        self
+    }
+
+    /// The forces added to the model's own.
+    pub(crate) fn forces(&self) -> &AddedForces {
+        &self.forces
     }
 
     /// The reference motion.
@@ -151,10 +168,12 @@ impl Deviation {
 
     #[inline]
     fn extension_of(&self, d_ref: &Vector3<f64>, delta: &Vector3<f64>) -> f64 {
-        let extension = self.reference.extension();
-        let length = self.params.l + extension;
-        let rho = (d_ref + delta).norm();
-        extension + (2.0 * d_ref.dot(delta) + delta.norm_squared()) / (rho + length)
+        extension_from_reference(
+            self.reference.extension(),
+            self.params.l,
+            &Vec3::from_vector(d_ref),
+            &Vec3::from_vector(delta),
+        )
     }
 
     /// Centre of mass and separation (inertial frame) at time `t` (s): the reference plus the
@@ -183,41 +202,23 @@ impl Deviation {
     }
 }
 
+impl Deviation {
+    /// The model's constants over the scalar `S` (lanes or dual numbers).
+    pub(crate) fn terms<S: Real>(&self, f: impl Fn(f64) -> S + Copy) -> DeviationTerms<S> {
+        DeviationTerms {
+            satellite: self.satellite.map(f),
+            com_gravity: f(self.com_gravity),
+            centripetal_excess: f(self.centripetal_excess),
+            omega: f(self.reference.omega()),
+            extension: f(self.reference.extension()),
+        }
+    }
+}
+
 impl OdeSystem<12> for Deviation {
     fn rhs(&self, t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
-        let c = &self.coefficients;
-        let reference = self.reference.state_at(t);
-        let com_deviation = vec3_at(y, 0);
-        let delta = vec3_at(y, 3);
-        let d = reference.separation_vector + delta;
-        let d_dot = reference.separation_velocity + vec3_at(y, 9);
-        let rho2 = d.norm_squared();
-        let rho = rho2.sqrt();
-        let x = self.extension_of(&reference.separation_vector, &delta);
-        let coupling = (c.k * x * rho + c.mu * d_dot.dot(&d)) / rho2;
-        // r2 = R - (m1/M) d = R_ref + s, with s small: its gravity is R_ref's plus an Encke term.
-        let s = com_deviation - c.mass_fraction1 * d;
-        let r2 = reference.com + s;
-        let (tidal, _) = tidal_difference_and_base(&r2, &d);
-        let (r2_excess, _) = tidal_difference_and_base(&reference.com, &s);
-        let r_ref = reference.com;
-        // -GM R_ref/|R_ref|^3 + omega^2 (x, y, 0): the reference's gravity less its own
-        // centripetal acceleration, with the large parts cancelled analytically.
-        let reference_residual = Vector3::new(
-            self.centripetal_excess * r_ref.x,
-            self.centripetal_excess * r_ref.y,
-            -self.com_gravity * r_ref.z,
-        );
-        let com_accel = reference_residual - c.gm * (r2_excess + c.mass_fraction1 * tidal);
-        let d_accel = -c.gm * tidal - (coupling * c.inv_reduced) * d;
-        let omega = self.reference.omega();
-        let w2 = omega * omega;
-        let d_ref = reference.separation_vector;
-        let delta_accel = d_accel + Vector3::new(w2 * d_ref.x, w2 * d_ref.y, 0.0);
-        dydt[0..3].copy_from_slice(&y[6..9]);
-        dydt[3..6].copy_from_slice(&y[9..12]);
-        put_vec3(dydt, 6, &com_accel);
-        put_vec3(dydt, 9, &delta_accel);
+        let reference = ReferenceAt::of(&self.reference, t);
+        deviation_rhs(&self.terms(|x| x), &self.forces, t, &reference, y, dydt);
     }
 
     fn check_step(
@@ -238,6 +239,18 @@ impl Model for Deviation {
         &self.params
     }
 
+    fn satellite(&self) -> &Satellite<f64> {
+        &self.satellite
+    }
+
+    fn jacobian(&self, t: f64, y: &FlatState) -> Matrix12 {
+        let terms = self.terms(Dual::constant);
+        let reference = ReferenceAt::of(&self.reference, t).map(Dual::constant);
+        dual_jacobian(y, |y, out| {
+            deviation_rhs(&terms, &self.forces, Dual::constant(t), &reference, y, out)
+        })
+    }
+
     fn to_inertial(&self, t: f64, y: &FlatState) -> State {
         self.relative_state(t, y).to_state(&self.params)
     }
@@ -248,10 +261,10 @@ impl Model for Deviation {
 
     fn radii(&self, t: f64, y: &FlatState) -> (f64, f64) {
         let s = self.relative_state(t, y);
-        let c = &self.coefficients;
+        let m = &self.satellite.masses;
         (
-            (s.com + c.mass_fraction2 * s.separation_vector).norm(),
-            (s.com - c.mass_fraction1 * s.separation_vector).norm(),
+            (s.com + m.fraction2 * s.separation_vector).norm(),
+            (s.com - m.fraction1 * s.separation_vector).norm(),
         )
     }
 
@@ -266,4 +279,130 @@ impl Model for Deviation {
     fn extension(&self, t: f64, y: &FlatState) -> f64 {
         Deviation::extension(self, t, y)
     }
+}
+
+/// What the deviation's right-hand side needs besides the satellite, over the scalar `S`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DeviationTerms<S> {
+    pub(crate) satellite: Satellite<S>,
+    /// `GM/|R_ref|^3`, 1/s^2.
+    pub(crate) com_gravity: S,
+    /// [`Deviation::centripetal_excess`], 1/s^2.
+    pub(crate) centripetal_excess: S,
+    /// The reference's rate, rad/s.
+    pub(crate) omega: S,
+    /// The reference's extension, m.
+    pub(crate) extension: S,
+}
+
+/// The reference's centre of mass, separation and the separation's rate at one time (m,
+/// m/s, inertial frame), over the scalar `S`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ReferenceAt<S> {
+    pub(crate) com: Vec3<S>,
+    pub(crate) com_velocity: Vec3<S>,
+    pub(crate) separation: Vec3<S>,
+    pub(crate) separation_velocity: Vec3<S>,
+}
+
+impl<S: Real> ReferenceAt<S> {
+    /// Every number mapped by `f`.
+    pub(crate) fn map<T: Real>(&self, f: impl Fn(S) -> T + Copy) -> ReferenceAt<T> {
+        ReferenceAt {
+            com: self.com.map(f),
+            com_velocity: self.com_velocity.map(f),
+            separation: self.separation.map(f),
+            separation_velocity: self.separation_velocity.map(f),
+        }
+    }
+}
+
+impl ReferenceAt<f64> {
+    /// `reference` at time `t` (s).
+    #[inline(always)]
+    pub(crate) fn of(reference: &Reference, t: f64) -> Self {
+        let at = reference.state_at(t);
+        Self {
+            com: Vec3::from_vector(&at.com),
+            com_velocity: Vec3::from_vector(&at.com_velocity),
+            separation: Vec3::from_vector(&at.separation_vector),
+            separation_velocity: Vec3::from_vector(&at.separation_velocity),
+        }
+    }
+}
+
+/// The deviation's equations over any scalar: the derivative `dydt` of the state
+/// `y = [Delta, delta, Delta', delta']` with the reference at `reference`.
+#[inline(always)]
+pub(crate) fn deviation_rhs<S: ForceScalar>(
+    terms: &DeviationTerms<S>,
+    forces: &AddedForces,
+    t: S,
+    reference: &ReferenceAt<S>,
+    y: &[S; 12],
+    dydt: &mut [S; 12],
+) {
+    let satellite = &terms.satellite;
+    let (m, gravity, link) = (&satellite.masses, &satellite.gravity, &satellite.link);
+    let gm = gravity.gm();
+    let com_deviation = Vec3::at(y, 0);
+    let delta = Vec3::at(y, 3);
+    let d_ref = reference.separation;
+    let d = d_ref + delta;
+    let d_dot = reference.separation_velocity + Vec3::at(y, 9);
+    let rho2 = d.norm_squared();
+    let rho = rho2.sqrt();
+    let x = extension_from_reference(terms.extension, link.natural_length(), &d_ref, &delta);
+    let coupling = link.coefficient(x, rho, rho2, d_dot.dot(&d));
+    // r2 = R - (m1/M) d = R_ref + s, with s small: its gravity is R_ref's plus an Encke term.
+    let s = com_deviation - d.scale(m.fraction1);
+    let r_ref = reference.com;
+    let r2 = r_ref + s;
+    let tidal = gravity.difference(&r2, &d);
+    let r2_excess = gravity.difference(&r_ref, &s);
+    // -GM R_ref/|R_ref|^3 + omega^2 (x, y, 0): the reference's gravity less its own
+    // centripetal acceleration, with the large parts cancelled analytically.
+    let reference_residual = Vec3::new(
+        terms.centripetal_excess * r_ref.x(),
+        terms.centripetal_excess * r_ref.y(),
+        -terms.com_gravity * r_ref.z(),
+    );
+    let mut com_accel = reference_residual - (r2_excess + tidal.scale(m.fraction1)).scale(gm);
+    let mut d_accel = tidal.scale(-gm) - d.scale(coupling * m.inv_reduced);
+    if !forces.is_empty() {
+        let com = r_ref + com_deviation;
+        let com_velocity = reference.com_velocity + Vec3::at(y, 6);
+        let points = Points {
+            positions: [com + d.scale(m.fraction2), r2],
+            velocities: [
+                com_velocity + d_dot.scale(m.fraction2),
+                com_velocity - d_dot.scale(m.fraction1),
+            ],
+            separation: d,
+            separation_velocity: d_dot,
+        };
+        let [a1, a2] = forces.accelerations(t, &points);
+        com_accel = com_accel + a1.scale(m.fraction1) + a2.scale(m.fraction2);
+        d_accel = d_accel + (a1 - a2);
+    }
+    let w2 = terms.omega * terms.omega;
+    let delta_accel = d_accel + Vec3::new(w2 * d_ref.x(), w2 * d_ref.y(), S::constant(0.0));
+    dydt[0..3].copy_from_slice(&y[6..9]);
+    dydt[3..6].copy_from_slice(&y[9..12]);
+    com_accel.put(dydt, 6);
+    delta_accel.put(dydt, 9);
+}
+
+/// The extension `|d_ref + delta| - l` (m) from the reference's own `extension` (m), without
+/// cancellation: `x0 + (2 d_ref . delta + |delta|^2) / (|d| + l + x0)`.
+#[inline(always)]
+pub(crate) fn extension_from_reference<S: Real>(
+    extension: S,
+    natural_length: S,
+    d_ref: &Vec3<S>,
+    delta: &Vec3<S>,
+) -> S {
+    let length = natural_length + extension;
+    let rho = (*d_ref + *delta).norm();
+    extension + (d_ref.dot(delta) * 2.0 + delta.norm_squared()) / (rho + length)
 }

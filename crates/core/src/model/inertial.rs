@@ -1,18 +1,21 @@
 use nalgebra::Vector3;
 
-use super::{Coefficients, Model, check_separation, check_separation_step, coupling_coefficient};
+use super::{Model, check_separation, check_separation_step, dual_jacobian, separation_coupling};
 use crate::ode::OdeSystem;
 use crate::params::Params;
-use crate::state::{FlatState, State, put_vec3, vec3_at};
+use crate::physics::force::ForceScalar;
+use crate::physics::{AddedForces, Dual, Gravity, Points, Real, Satellite, Vec3};
+use crate::state::{FlatState, Matrix12, State, vec3_at};
 
 /// Paper eq. (4) in the inertial frame `Oxyz`; state `[r1, r2, v1, v2]` (m, m/s).
 ///
 /// Positions are absolute: at 7000 km a double resolves about 1e-9 m of each, which bounds
 /// how well the separation `r1 - r2` is known. [`super::Relative`] does not have that limit.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Inertial {
     params: Params,
-    coefficients: Coefficients,
+    satellite: Satellite<f64>,
+    forces: AddedForces,
 }
 
 impl Inertial {
@@ -20,27 +23,28 @@ impl Inertial {
     pub fn new(params: Params) -> Self {
         Self {
             params,
-            coefficients: Coefficients::new(&params),
+            satellite: Satellite::new(&params),
+            forces: AddedForces::none(),
         }
+    }
+
+    /// This model with the forces `forces` added to its own.
+    #[must_use]
+    pub fn with_forces(mut self, forces: AddedForces) -> Self {
+        self.forces = forces;
+        self
+    }
+
+    /// The forces added to the model's own.
+    pub(crate) fn forces(&self) -> &AddedForces {
+        &self.forces
     }
 }
 
 impl OdeSystem<12> for Inertial {
     #[inline]
-    fn rhs(&self, _t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
-        let c = &self.coefficients;
-        let r1 = vec3_at(y, 0);
-        let r2 = vec3_at(y, 3);
-        let v1 = vec3_at(y, 6);
-        let v2 = vec3_at(y, 9);
-        let d = r1 - r2;
-        let coupling = coupling_coefficient(c, &d, &(v1 - v2));
-        let a1 = -(c.gm / cube(r1.norm())) * r1 - (coupling * c.inv_m1) * d;
-        let a2 = -(c.gm / cube(r2.norm())) * r2 + (coupling * c.inv_m2) * d;
-        put_vec3(dydt, 0, &v1);
-        put_vec3(dydt, 3, &v2);
-        put_vec3(dydt, 6, &a1);
-        put_vec3(dydt, 9, &a2);
+    fn rhs(&self, t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
+        inertial_rhs(&self.satellite, &self.forces, t, y, dydt);
     }
 
     #[inline]
@@ -68,6 +72,17 @@ impl Model for Inertial {
         &self.params
     }
 
+    fn satellite(&self) -> &Satellite<f64> {
+        &self.satellite
+    }
+
+    fn jacobian(&self, t: f64, y: &FlatState) -> Matrix12 {
+        let satellite = self.satellite.map(Dual::constant);
+        dual_jacobian(y, |y, out| {
+            inertial_rhs(&satellite, &self.forces, Dual::constant(t), y, out)
+        })
+    }
+
     fn to_inertial(&self, _t: f64, y: &FlatState) -> State {
         State::from_flat(y)
     }
@@ -92,7 +107,38 @@ impl Model for Inertial {
     }
 }
 
+/// Paper eq. (4) over any scalar: the derivative `dydt` of the state `y = [r1, r2, v1, v2]`
+/// (inertial frame) of `satellite`.
 #[inline(always)]
-pub(super) fn cube(x: f64) -> f64 {
-    x * x * x
+pub(crate) fn inertial_rhs<S: ForceScalar>(
+    satellite: &Satellite<S>,
+    forces: &AddedForces,
+    t: S,
+    y: &[S; 12],
+    dydt: &mut [S; 12],
+) {
+    let (m, gravity) = (&satellite.masses, &satellite.gravity);
+    let r1 = Vec3::at(y, 0);
+    let r2 = Vec3::at(y, 3);
+    let v1 = Vec3::at(y, 6);
+    let v2 = Vec3::at(y, 9);
+    let d = r1 - r2;
+    let coupling = separation_coupling(satellite, &d, &(v1 - v2));
+    let mut a1 = gravity.acceleration(&r1) - d.scale(coupling * m.inv_m1);
+    let mut a2 = gravity.acceleration(&r2) + d.scale(coupling * m.inv_m2);
+    if !forces.is_empty() {
+        let points = Points {
+            positions: [r1, r2],
+            velocities: [v1, v2],
+            separation: d,
+            separation_velocity: v1 - v2,
+        };
+        let [added1, added2] = forces.accelerations(t, &points);
+        a1 = a1 + added1;
+        a2 = a2 + added2;
+    }
+    v1.put(dydt, 0);
+    v2.put(dydt, 3);
+    a1.put(dydt, 6);
+    a2.put(dydt, 9);
 }

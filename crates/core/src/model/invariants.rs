@@ -1,16 +1,22 @@
 use nalgebra::Vector3;
 
 use crate::params::Params;
+use crate::physics::{Gravity, Link, Satellite, Vec3};
 use crate::state::State;
 
 /// Total energy `E = m1|v1|^2/2 + m2|v2|^2/2 - GM m1/|r1| - GM m2/|r2| + k (rho - l)^2/2` of an
 /// inertial state, J. Conserved for `mu = 0`; `dE/dt = -`[`dissipation_rate`] otherwise.
 pub fn energy(params: &Params, s: &State) -> f64 {
     let p = params;
+    let satellite = Satellite::new(p);
     let kinetic = 0.5 * (p.m1 * s.v1.norm_squared() + p.m2 * s.v2.norm_squared());
-    let gravity = -p.gm * (p.m1 / s.r1.norm() + p.m2 / s.r2.norm());
+    let points = [
+        (p.m1, Vec3::from_vector(&s.r1)),
+        (p.m2, Vec3::from_vector(&s.r2)),
+    ];
+    let gravity = satellite.gravity.potential_energy(&points);
     let extension = s.separation_vector().norm() - p.l;
-    kinetic + gravity + 0.5 * p.k * extension * extension
+    kinetic + gravity + satellite.link.potential_energy(extension)
 }
 
 /// Angular momentum `L = m1 r1 x v1 + m2 r2 x v2` of an inertial state about the planet's
@@ -35,5 +41,5 @@ pub fn dissipation_rate(params: &Params, s: &State) -> f64 {
         return 0.0;
     }
     let projection = d.dot(&s.relative_velocity());
-    params.mu * projection * projection / rho2
+    Satellite::new(params).link.dissipation(projection, rho2)
 }

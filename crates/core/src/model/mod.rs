@@ -15,19 +15,20 @@
 //! ([`simulate`](mod@crate::simulate)) choose its tolerances.
 
 mod attitude;
-mod deviation;
+pub(crate) mod deviation;
 mod inertial;
 mod invariants;
+mod lanes;
 mod reference;
 mod relative;
-mod rotating;
+pub(crate) mod rotating;
 
 pub use attitude::{Attitude, attitude, orbital_angles};
 pub use deviation::Deviation;
 pub use inertial::Inertial;
 pub use invariants::{angular_momentum, dissipation_rate, energy, jacobi_integral};
+pub(crate) use lanes::LanedModel;
 pub use reference::Reference;
-pub(crate) use relative::RelativeLanes;
 pub use relative::{Relative, RelativeState, tidal_difference};
 pub use rotating::Rotating;
 
@@ -35,7 +36,8 @@ use nalgebra::Vector3;
 
 use crate::ode::OdeSystem;
 use crate::params::Params;
-use crate::state::{FlatState, State};
+use crate::physics::{Dual, Link, Real, Satellite, Vec3};
+use crate::state::{FlatState, Matrix12, State};
 
 /// A formulation of the satellite's equations of motion: an ODE system of dimension 12
 /// whose state maps to and from the inertial positions and velocities of both points, and
@@ -46,11 +48,20 @@ pub trait Model: OdeSystem<12> {
     /// The physical parameters.
     fn params(&self) -> &Params;
 
+    /// The satellite's physics (forces and masses) that the formulation integrates: what a
+    /// method or an analysis asks about the forces ([`Satellite::capabilities`]).
+    fn satellite(&self) -> &Satellite<f64>;
+
     /// The inertial state of both points at time `t` (s) for the model's state `y`.
     fn to_inertial(&self, t: f64, y: &FlatState) -> State;
 
     /// The model's state at time `t` (s) for the inertial state `s`.
     fn state_from_inertial(&self, t: f64, s: &State) -> FlatState;
+
+    /// The Jacobian `d f / d y` of the formulation's right-hand side at time `t` (s) and
+    /// state `y` (units of 1/s and 1/s^2 by block), from the same right-hand side evaluated
+    /// on dual numbers: exact to rounding, never a difference quotient.
+    fn jacobian(&self, t: f64, y: &FlatState) -> Matrix12;
 
     /// Distances of `A1` and `A2` from the planet's centre, m, for the model's state `y` at
     /// time `t` (s).
@@ -89,57 +100,33 @@ pub(crate) fn norm3(y: &[f64], offset: usize) -> f64 {
     (y[offset] * y[offset] + y[offset + 1] * y[offset + 1] + y[offset + 2] * y[offset + 2]).sqrt()
 }
 
-/// The constants of the right-hand sides, derived once from the parameters so that the step
-/// loop does not divide by the masses on every evaluation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Coefficients {
-    pub(crate) gm: f64,
-    pub(crate) k: f64,
-    pub(crate) l: f64,
-    pub(crate) mu: f64,
-    /// `1 / m1`, `1 / m2`, 1/kg.
-    pub(crate) inv_m1: f64,
-    pub(crate) inv_m2: f64,
-    /// The mass fractions `m1 / M` and `m2 / M` (`M = m1 + m2`), dimensionless.
-    pub(crate) mass_fraction1: f64,
-    pub(crate) mass_fraction2: f64,
-    /// `1 / m_red`, 1/kg.
-    pub(crate) inv_reduced: f64,
+/// The Jacobian of `f` at `y`: `f` evaluated once on dual numbers seeded along every
+/// component of the state.
+#[inline]
+pub(crate) fn dual_jacobian(
+    y: &FlatState,
+    f: impl FnOnce(&[Dual<f64, 12>; 12], &mut [Dual<f64, 12>; 12]),
+) -> Matrix12 {
+    let seeded: [Dual<f64, 12>; 12] = std::array::from_fn(|i| Dual::variable(y[i], i));
+    let mut out = [Dual::constant(0.0); 12];
+    f(&seeded, &mut out);
+    Matrix12::from_fn(|row, column| out[row].eps[column])
 }
 
-impl Coefficients {
-    pub(crate) fn new(p: &Params) -> Self {
-        let total = p.total_mass();
-        Self {
-            gm: p.gm,
-            k: p.k,
-            l: p.l,
-            mu: p.mu,
-            inv_m1: 1.0 / p.m1,
-            inv_m2: 1.0 / p.m2,
-            mass_fraction1: p.m1 / total,
-            mass_fraction2: p.m2 / total,
-            inv_reduced: 1.0 / p.reduced_mass(),
-        }
-    }
-}
-
-/// The coefficient `F` of paper eq. (19): the force on `A1` from the spring and the friction
-/// is `-F d` and the force on `A2` is `+F d`, where `d = r1 - r2` and `d_dot = v1 - v2` (the
-/// projection `d_dot . d` is the same in every frame of the model). Unit: kg/s^2.
-///
-/// `k (1 - l/rho) + mu (d_dot . d)/rho^2` is computed as `(k (rho - l) rho + mu d_dot . d) /
-/// rho^2`: `rho - l` is exact when `rho` is near `l`, which keeps the spring force's digits
-/// when the extension is small, and one division serves both terms.
+/// The link's coefficient `F` of paper eq. (19) for the separation `d = r1 - r2` (m) and its
+/// rate `d_dot = v1 - v2` (m/s): the force on `A1` from the link is `-F d` and on `A2`
+/// `+F d` (kg/s^2; the projection `d_dot . d` is the same in every frame of the model). The
+/// extension is `|d| - l` of `d` itself, exact when `|d|` is near `l`.
 #[inline(always)]
-pub(crate) fn coupling_coefficient(
-    c: &Coefficients,
-    d: &Vector3<f64>,
-    d_dot: &Vector3<f64>,
-) -> f64 {
+pub(crate) fn separation_coupling<S: Real>(
+    satellite: &Satellite<S>,
+    d: &Vec3<S>,
+    d_dot: &Vec3<S>,
+) -> S {
     let rho2 = d.norm_squared();
     let rho = rho2.sqrt();
-    (c.k * (rho - c.l) * rho + c.mu * d_dot.dot(d)) / rho2
+    let link = &satellite.link;
+    link.coefficient(rho - link.natural_length(), rho, rho2, d_dot.dot(d))
 }
 
 /// The message of the failure when the separation vanishes (the model's singularity).

@@ -1,9 +1,12 @@
 use nalgebra::Vector3;
 
-use super::{Coefficients, Model, check_separation, check_separation_step, coupling_coefficient};
+use super::{Model, check_separation, check_separation_step, dual_jacobian, separation_coupling};
 use crate::ode::OdeSystem;
 use crate::params::Params;
-use crate::state::{FlatState, State, put_vec3, vec3_at};
+use crate::physics::force::ForceScalar;
+use crate::physics::gravity::encke;
+use crate::physics::{AddedForces, Dual, Gravity, Link, Points, Real, Satellite, Vec3};
+use crate::state::{FlatState, Matrix12, State, put_vec3, vec3_at};
 
 /// The satellite described by its centre of mass and its separation, in the inertial frame.
 ///
@@ -85,9 +88,14 @@ impl RelativeState {
         let kinetic = 0.5
             * (p.total_mass() * self.com_velocity.norm_squared()
                 + p.reduced_mass() * self.separation_velocity.norm_squared());
-        let gravity = -p.gm * (p.m1 / s.r1.norm() + p.m2 / s.r2.norm());
+        let satellite = Satellite::new(p);
+        let points = [
+            (p.m1, Vec3::from_vector(&s.r1)),
+            (p.m2, Vec3::from_vector(&s.r2)),
+        ];
+        let gravity = satellite.gravity.potential_energy(&points);
         let extension = self.separation_vector.norm() - p.l;
-        kinetic + gravity + 0.5 * p.k * extension * extension
+        kinetic + gravity + satellite.link.potential_energy(extension)
     }
 
     /// Angular momentum about the planet's centre, `M R x V + m_red d x d'`, kg m^2/s.
@@ -107,25 +115,11 @@ fn mass_fractions(params: &Params) -> (f64, f64) {
 /// The difference `(a + d)/|a + d|^3 - a/|a|^3` (1/m^2) computed without cancellation when
 /// `|d| << |a|` (Encke's method): with `q = (2 a.d + |d|^2)/|a|^2`, so that
 /// `|a + d|^2 = |a|^2 (1 + q)`, it equals `(d - a q (3 + 3q + q^2)/(1 + (1 + q)^(3/2))) / |a + d|^3`.
+/// The point-mass planet's [`crate::physics::Gravity::difference`] per unit `GM`.
 pub fn tidal_difference(a: &Vector3<f64>, d: &Vector3<f64>) -> Vector3<f64> {
-    tidal_difference_and_base(a, d).0
-}
-
-/// [`tidal_difference`] and `1/|a|^3`, which the centre of mass's gravity reuses.
-#[inline(always)]
-pub(crate) fn tidal_difference_and_base(a: &Vector3<f64>, d: &Vector3<f64>) -> (Vector3<f64>, f64) {
-    let a2 = a.norm_squared();
-    let a_norm = a2.sqrt();
-    let inv_a2 = 1.0 / a2;
-    let inv_a3 = inv_a2 / a_norm;
-    let q = (2.0 * a.dot(d) + d.norm_squared()) * inv_a2;
-    let one_plus_q = 1.0 + q;
-    // (1 + q)^(3/2) = |r1|^3 / |a|^3; one division gives both of its reciprocals below.
-    let power = one_plus_q * one_plus_q.sqrt();
-    let inv_both = 1.0 / (power * (1.0 + power));
-    let growth = q * (3.0 + q * (3.0 + q)) * power * inv_both;
-    let inv_r1_cubed = inv_a3 * (1.0 + power) * inv_both;
-    ((d - growth * a) * inv_r1_cubed, inv_a3)
+    encke(&Vec3::from_vector(a), &Vec3::from_vector(d))
+        .0
+        .to_vector()
 }
 
 /// The equations of motion in centre-of-mass and separation variables (inertial frame); state
@@ -136,10 +130,11 @@ pub(crate) fn tidal_difference_and_base(a: &Vector3<f64>, d: &Vector3<f64>) -> (
 /// coefficient of paper eq. (19). Every term of `d''` is computed from `d` itself, never from
 /// the difference of two large positions, so the separation and its extension keep full
 /// relative precision. The default formulation for simulations.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Relative {
     params: Params,
-    coefficients: Coefficients,
+    satellite: Satellite<f64>,
+    forces: AddedForces,
 }
 
 impl Relative {
@@ -147,28 +142,28 @@ impl Relative {
     pub fn new(params: Params) -> Self {
         Self {
             params,
-            coefficients: Coefficients::new(&params),
+            satellite: Satellite::new(&params),
+            forces: AddedForces::none(),
         }
+    }
+
+    /// This model with the forces `forces` added to its own.
+    #[must_use]
+    pub fn with_forces(mut self, forces: AddedForces) -> Self {
+        self.forces = forces;
+        self
+    }
+
+    /// The forces added to the model's own.
+    pub(crate) fn forces(&self) -> &AddedForces {
+        &self.forces
     }
 }
 
 impl OdeSystem<12> for Relative {
     #[inline]
-    fn rhs(&self, _t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
-        let c = &self.coefficients;
-        let com = vec3_at(y, 0);
-        let d = vec3_at(y, 3);
-        let com_velocity = vec3_at(y, 6);
-        let d_dot = vec3_at(y, 9);
-        let r2 = com - c.mass_fraction1 * d;
-        let (tidal, inv_r2_cubed) = tidal_difference_and_base(&r2, &d);
-        let coupling = coupling_coefficient(c, &d, &d_dot);
-        let com_accel = -c.gm * (inv_r2_cubed * r2 + c.mass_fraction1 * tidal);
-        let d_accel = -c.gm * tidal - (coupling * c.inv_reduced) * d;
-        put_vec3(dydt, 0, &com_velocity);
-        put_vec3(dydt, 3, &d_dot);
-        put_vec3(dydt, 6, &com_accel);
-        put_vec3(dydt, 9, &d_accel);
+    fn rhs(&self, t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
+        relative_rhs(&self.satellite, &self.forces, t, y, dydt);
     }
 
     #[inline]
@@ -193,6 +188,17 @@ impl Model for Relative {
         &self.params
     }
 
+    fn satellite(&self) -> &Satellite<f64> {
+        &self.satellite
+    }
+
+    fn jacobian(&self, t: f64, y: &FlatState) -> Matrix12 {
+        let satellite = self.satellite.map(Dual::constant);
+        dual_jacobian(y, |y, out| {
+            relative_rhs(&satellite, &self.forces, Dual::constant(t), y, out)
+        })
+    }
+
     fn to_inertial(&self, _t: f64, y: &FlatState) -> State {
         RelativeState::from_flat(y).to_state(&self.params)
     }
@@ -204,23 +210,23 @@ impl Model for Relative {
     #[inline]
     fn radii(&self, _t: f64, y: &FlatState) -> (f64, f64) {
         // Positions only: the impact event asks for these on every step.
-        let c = &self.coefficients;
+        let m = &self.satellite.masses;
         let com = vec3_at(y, 0);
         let d = vec3_at(y, 3);
         (
-            (com + c.mass_fraction2 * d).norm(),
-            (com - c.mass_fraction1 * d).norm(),
+            (com + m.fraction2 * d).norm(),
+            (com - m.fraction1 * d).norm(),
         )
     }
 
     #[inline]
     fn lowest_radius_squared(&self, _t: f64, y: &FlatState) -> f64 {
-        let c = &self.coefficients;
+        let m = &self.satellite.masses;
         let com = vec3_at(y, 0);
         let d = vec3_at(y, 3);
-        (com + c.mass_fraction2 * d)
+        (com + m.fraction2 * d)
             .norm_squared()
-            .min((com - c.mass_fraction1 * d).norm_squared())
+            .min((com - m.fraction1 * d).norm_squared())
     }
 
     fn separation_vector(&self, _t: f64, y: &FlatState) -> Vector3<f64> {
@@ -371,83 +377,43 @@ mod tests {
     }
 }
 
-/// [`Relative`] for `L` lanes at once (each lane its own parameters): the same operations in
-/// the same order as [`Relative`]'s `rhs`, so each lane's derivative is the same bits.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct RelativeLanes<const L: usize> {
-    gm: [f64; L],
-    k: [f64; L],
-    l: [f64; L],
-    mu: [f64; L],
-    mass_fraction1: [f64; L],
-    inv_reduced: [f64; L],
-}
-
-impl<const L: usize> RelativeLanes<L> {
-    /// Every lane the system `relative`.
-    pub(crate) fn new(relative: &Relative) -> Self {
-        let c = &relative.coefficients;
-        Self {
-            gm: [c.gm; L],
-            k: [c.k; L],
-            l: [c.l; L],
-            mu: [c.mu; L],
-            mass_fraction1: [c.mass_fraction1; L],
-            inv_reduced: [c.inv_reduced; L],
-        }
-    }
-}
-
-/// `(a0 b0 + a1 b1) + a2 b2`, the order of `Vector3::dot`.
+/// The relative equations over any scalar: the derivative `dydt` of the state
+/// `y = [R, d, V, d']` (inertial frame) of `satellite`.
 #[inline(always)]
-fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-impl<const L: usize> crate::ode::driver::lanes::LaneSystem<12, L> for RelativeLanes<L> {
-    type Scalar = Relative;
-
-    fn set_lane(&mut self, lane: usize, system: &Relative) {
-        let c = &system.coefficients;
-        self.gm[lane] = c.gm;
-        self.k[lane] = c.k;
-        self.l[lane] = c.l;
-        self.mu[lane] = c.mu;
-        self.mass_fraction1[lane] = c.mass_fraction1;
-        self.inv_reduced[lane] = c.inv_reduced;
+pub(crate) fn relative_rhs<S: ForceScalar>(
+    satellite: &Satellite<S>,
+    forces: &AddedForces,
+    t: S,
+    y: &[S; 12],
+    dydt: &mut [S; 12],
+) {
+    let m = &satellite.masses;
+    let gm = satellite.gravity.gm();
+    let com = Vec3::at(y, 0);
+    let d = Vec3::at(y, 3);
+    let com_velocity = Vec3::at(y, 6);
+    let d_dot = Vec3::at(y, 9);
+    let r2 = com - d.scale(m.fraction1);
+    let (pull2, difference) = satellite.gravity.pull_and_difference(&r2, &d);
+    let coupling = separation_coupling(satellite, &d, &d_dot);
+    let mut com_accel = (pull2 + difference.scale(m.fraction1)).scale(-gm);
+    let mut d_accel = difference.scale(-gm) - d.scale(coupling * m.inv_reduced);
+    if !forces.is_empty() {
+        let points = Points {
+            positions: [com + d.scale(m.fraction2), r2],
+            velocities: [
+                com_velocity + d_dot.scale(m.fraction2),
+                com_velocity - d_dot.scale(m.fraction1),
+            ],
+            separation: d,
+            separation_velocity: d_dot,
+        };
+        let [a1, a2] = forces.accelerations(t, &points);
+        com_accel = com_accel + a1.scale(m.fraction1) + a2.scale(m.fraction2);
+        d_accel = d_accel + (a1 - a2);
     }
-
-    #[inline(always)]
-    fn rhs_lanes(&self, _t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
-        for l in 0..L {
-            let at = |i: usize| [y[i][l], y[i + 1][l], y[i + 2][l]];
-            let (com, d, d_dot) = (at(0), at(3), at(9));
-            let (gm, mass_fraction1) = (self.gm[l], self.mass_fraction1[l]);
-            let r2 = [0, 1, 2].map(|i| com[i] - mass_fraction1 * d[i]);
-            // tidal_difference_and_base(r2, d)
-            let a2 = dot3(r2, r2);
-            let a_norm = a2.sqrt();
-            let inv_a2 = 1.0 / a2;
-            let inv_a3 = inv_a2 / a_norm;
-            let q = (2.0 * dot3(r2, d) + dot3(d, d)) * inv_a2;
-            let one_plus_q = 1.0 + q;
-            let power = one_plus_q * one_plus_q.sqrt();
-            let inv_both = 1.0 / (power * (1.0 + power));
-            let growth = q * (3.0 + q * (3.0 + q)) * power * inv_both;
-            let inv_r1_cubed = inv_a3 * (1.0 + power) * inv_both;
-            let tidal = [0, 1, 2].map(|i| (d[i] - growth * r2[i]) * inv_r1_cubed);
-            // coupling_coefficient(d, d_dot)
-            let rho2 = dot3(d, d);
-            let rho = rho2.sqrt();
-            let coupling =
-                (self.k[l] * (rho - self.l[l]) * rho + self.mu[l] * dot3(d_dot, d)) / rho2;
-            let spring = coupling * self.inv_reduced[l];
-            for i in 0..3 {
-                dydt[i][l] = y[6 + i][l];
-                dydt[3 + i][l] = y[9 + i][l];
-                dydt[6 + i][l] = -gm * (inv_a3 * r2[i] + mass_fraction1 * tidal[i]);
-                dydt[9 + i][l] = -gm * tidal[i] - spring * d[i];
-            }
-        }
-    }
+    com_velocity.put(dydt, 0);
+    d_dot.put(dydt, 3);
+    com_accel.put(dydt, 6);
+    d_accel.put(dydt, 9);
 }

@@ -1,0 +1,195 @@
+//! Every formulation in `L` lanes at once (each lane its own parameters, and its own
+//! reference or frame rate): the formulation's right-hand side written over any scalar,
+//! instantiated for [`Lanes`], so each lane's derivative is the bits of the run alone.
+
+use super::deviation::{DeviationTerms, ReferenceAt, deviation_rhs};
+use super::inertial::inertial_rhs;
+use super::relative::relative_rhs;
+use super::rotating::rotating_rhs;
+use super::{Deviation, Inertial, Model, Reference, Relative, Rotating};
+use crate::ode::driver::lanes::LaneSystem;
+use crate::physics::{AddedForces, Lanes, Real, Satellite, Vec3};
+
+/// A formulation whose right-hand side runs in lanes: its lane system for `L` lanes.
+pub(crate) trait LanedModel: Model + Sized {
+    /// The lane system.
+    type Lanes<const L: usize>: LaneSystem<12, L, Scalar = Self>;
+
+    /// The lane system with every lane this system.
+    fn lanes<const L: usize>(&self) -> Self::Lanes<L>;
+}
+
+/// `f(y, dydt)` over [`Lanes`] for the lanes' layout `y[i][lane]`.
+#[inline(always)]
+fn in_lanes<const L: usize>(
+    y: &[[f64; L]; 12],
+    dydt: &mut [[f64; L]; 12],
+    f: impl FnOnce(&[Lanes<L>; 12], &mut [Lanes<L>; 12]),
+) {
+    let mut out = [Lanes([0.0; L]); 12];
+    f(&y.map(Lanes), &mut out);
+    for (to, from) in dydt.iter_mut().zip(out) {
+        *to = from.0;
+    }
+}
+
+/// [`Relative`] in lanes.
+pub(crate) struct RelativeLanes<const L: usize> {
+    satellite: Satellite<Lanes<L>>,
+    forces: AddedForces,
+}
+
+impl LanedModel for Relative {
+    type Lanes<const L: usize> = RelativeLanes<L>;
+
+    fn lanes<const L: usize>(&self) -> RelativeLanes<L> {
+        RelativeLanes {
+            satellite: self.satellite().map(Lanes::constant),
+            forces: self.forces().clone(),
+        }
+    }
+}
+
+impl<const L: usize> LaneSystem<12, L> for RelativeLanes<L> {
+    type Scalar = Relative;
+
+    fn set_lane(&mut self, lane: usize, system: &Relative) {
+        self.satellite.set_lane(lane, system.satellite());
+        self.forces = system.forces().clone();
+    }
+
+    #[inline(always)]
+    fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
+        in_lanes(y, dydt, |y, out| {
+            relative_rhs(&self.satellite, &self.forces, Lanes(*t), y, out)
+        });
+    }
+}
+
+/// [`Inertial`] in lanes.
+pub(crate) struct InertialLanes<const L: usize> {
+    satellite: Satellite<Lanes<L>>,
+    forces: AddedForces,
+}
+
+impl LanedModel for Inertial {
+    type Lanes<const L: usize> = InertialLanes<L>;
+
+    fn lanes<const L: usize>(&self) -> InertialLanes<L> {
+        InertialLanes {
+            satellite: self.satellite().map(Lanes::constant),
+            forces: self.forces().clone(),
+        }
+    }
+}
+
+impl<const L: usize> LaneSystem<12, L> for InertialLanes<L> {
+    type Scalar = Inertial;
+
+    fn set_lane(&mut self, lane: usize, system: &Inertial) {
+        self.satellite.set_lane(lane, system.satellite());
+        self.forces = system.forces().clone();
+    }
+
+    #[inline(always)]
+    fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
+        in_lanes(y, dydt, |y, out| {
+            inertial_rhs(&self.satellite, &self.forces, Lanes(*t), y, out)
+        });
+    }
+}
+
+/// [`Rotating`] in lanes, each lane its own frame rate.
+pub(crate) struct RotatingLanes<const L: usize> {
+    satellite: Satellite<Lanes<L>>,
+    forces: AddedForces,
+    omega: Lanes<L>,
+}
+
+impl LanedModel for Rotating {
+    type Lanes<const L: usize> = RotatingLanes<L>;
+
+    fn lanes<const L: usize>(&self) -> RotatingLanes<L> {
+        RotatingLanes {
+            satellite: self.satellite().map(Lanes::constant),
+            forces: self.forces().clone(),
+            omega: Lanes::constant(self.omega),
+        }
+    }
+}
+
+impl<const L: usize> LaneSystem<12, L> for RotatingLanes<L> {
+    type Scalar = Rotating;
+
+    fn set_lane(&mut self, lane: usize, system: &Rotating) {
+        self.satellite.set_lane(lane, system.satellite());
+        self.omega.0[lane] = system.omega;
+        self.forces = system.forces().clone();
+    }
+
+    #[inline(always)]
+    fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
+        in_lanes(y, dydt, |y, out| {
+            rotating_rhs(&self.satellite, &self.forces, self.omega, t, y, out)
+        });
+    }
+}
+
+/// [`Deviation`] in lanes, each lane its own reference, turned to the lane's own time by the
+/// scalar [`Reference::state_at`].
+pub(crate) struct DeviationLanes<const L: usize> {
+    terms: DeviationTerms<Lanes<L>>,
+    forces: AddedForces,
+    references: [Reference; L],
+}
+
+impl LanedModel for Deviation {
+    type Lanes<const L: usize> = DeviationLanes<L>;
+
+    fn lanes<const L: usize>(&self) -> DeviationLanes<L> {
+        DeviationLanes {
+            terms: self.terms(Lanes::constant),
+            forces: self.forces().clone(),
+            references: [*self.reference(); L],
+        }
+    }
+}
+
+impl<const L: usize> LaneSystem<12, L> for DeviationLanes<L> {
+    type Scalar = Deviation;
+
+    fn set_lane(&mut self, lane: usize, system: &Deviation) {
+        let terms = system.terms(|x| x);
+        let to = &mut self.terms;
+        to.satellite.set_lane(lane, &terms.satellite);
+        to.com_gravity.0[lane] = terms.com_gravity;
+        to.centripetal_excess.0[lane] = terms.centripetal_excess;
+        to.omega.0[lane] = terms.omega;
+        to.extension.0[lane] = terms.extension;
+        self.references[lane] = *system.reference();
+        self.forces = system.forces().clone();
+    }
+
+    #[inline(always)]
+    fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
+        let zero = Vec3([Lanes([0.0; L]); 3]);
+        let mut reference = ReferenceAt {
+            com: zero,
+            com_velocity: zero,
+            separation: zero,
+            separation_velocity: zero,
+        };
+        for (lane, (r, &t)) in self.references.iter().zip(t).enumerate() {
+            let at = ReferenceAt::of(r, t);
+            for i in 0..3 {
+                reference.com.0[i].0[lane] = at.com.0[i];
+                reference.com_velocity.0[i].0[lane] = at.com_velocity.0[i];
+                reference.separation.0[i].0[lane] = at.separation.0[i];
+                reference.separation_velocity.0[i].0[lane] = at.separation_velocity.0[i];
+            }
+        }
+        in_lanes(y, dydt, |y, out| {
+            deviation_rhs(&self.terms, &self.forces, Lanes(*t), &reference, y, out)
+        });
+    }
+}
