@@ -209,9 +209,26 @@ def test_solution_shape_and_derived_arrays() -> None:
         assert states.base.flags.c_contiguous and states.T.flags.c_contiguous
     assert sol.nfev > 0
     assert sol.naccepted > 0
-    assert sol.nrejected >= 0
     assert sol.message
     assert sol.events == []
+
+
+def test_rejected_steps_are_counted() -> None:
+    # A first step of a whole orbit fails the error test: the control rejects it and
+    # retries shorter, and the counts say so; each attempt costs the method's evaluations.
+    y0 = inertial_states()[1]
+    for method, per_attempt in (("dopri5", 6), ("dop853", 12)):
+        plain = ss.simulate(P, y0, (0.0, 600.0), rtol=1e-10, method=method, events=())
+        forced = ss.simulate(
+            P, y0, (0.0, 600.0), rtol=1e-10, method=method, events=(), first_step=6000.0
+        )
+        assert plain.success and forced.success
+        assert forced.nrejected >= 1, method
+        attempts = forced.naccepted + forced.nrejected
+        # FSAL: one evaluation at the start and `per_attempt` for every attempt, plus the
+        # first-step estimate's when the step is not given.
+        assert forced.nfev == 1 + per_attempt * attempts, (method, forced.nfev, attempts)
+        assert plain.nfev == 2 + per_attempt * (plain.naccepted + plain.nrejected), method
 
 
 def test_energy_and_momentum() -> None:

@@ -143,12 +143,12 @@ fn main() {
                     .stats
             }
             ("rk4", "ode_solvers") => {
-                let mut s = ode_solvers::Rk4::new(ForOdeSolvers(model), 0.0, start, span, 1.0);
+                let mut s = ode_solvers::Rk4::new(ForOdeSolvers(model.clone()), 0.0, start, span, 1.0);
                 theirs(s.integrate().unwrap())
             }
             ("dopri5", "ode_solvers") => {
                 let mut s = ode_solvers::Dopri5::new(
-                    ForOdeSolvers(model),
+                    ForOdeSolvers(model.clone()),
                     0.0,
                     span,
                     1.0,
@@ -161,7 +161,7 @@ fn main() {
             }
             ("dop853", "ode_solvers") => {
                 let mut s = ode_solvers::Dop853::new(
-                    ForOdeSolvers(model),
+                    ForOdeSolvers(model.clone()),
                     0.0,
                     span,
                     1.0,

@@ -101,7 +101,8 @@ impl State {
         }
         for (name, r) in [("r1", &self.r1), ("r2", &self.r2)] {
             let radius = r.norm();
-            if radius <= params.planet_radius {
+            // Written so that a radius or a planet that is not a number is refused too.
+            if !(radius > params.planet_radius) {
                 return Err(Error::InvalidState {
                     name: name.to_string(),
                     rule: format!(

@@ -311,21 +311,96 @@ fn exercise(case: &Case, tally: &mut Tally) -> Result<(), TestCaseError> {
         }
     }
 
-    // Frames and invariants: pure functions, called for panics only (NaN in, NaN out).
+    // Frames and invariants: pure functions. A NaN among the inputs shows in the output (no
+    // silent number); inputs of moderate size (no product can overflow: components below
+    // 1e100, a rate and a time whose product is below 1e100) give finite outputs, and a
+    // frame's round trip gives back the state to rounding.
     let s = case.inertial;
-    let _ = point_to_inertial(&s.r1, &s.v1, case.frame_omega, case.t_end);
-    let _ = point_to_rotating(&s.r1, &s.v1, case.frame_omega, case.t_end);
-    let _ = rotating_to_inertial(&s, case.frame_omega, case.t_end);
-    let _ = inertial_to_rotating(&s, case.frame_omega, case.t_end);
-    let _ = (
+    let state_numbers = |s: &State| -> Vec<f64> {
+        [s.r1, s.r2, s.v1, s.v2]
+            .iter()
+            .flat_map(|v| v.iter().copied())
+            .collect()
+    };
+    let inputs = state_numbers(&s);
+    let (w, t) = (case.frame_omega, case.t_end);
+    let any_nan = |values: &[f64]| values.iter().any(|v| v.is_nan());
+    let moderate = |values: &[f64]| values.iter().all(|v| v.is_finite() && v.abs() < 1e100);
+    let frames_moderate = moderate(&inputs) && moderate(&[w, t, w * t]);
+    let rotated = inertial_to_rotating(&s, w, t);
+    let back = rotating_to_inertial(&rotated, w, t);
+    let (p_in, v_in) = point_to_inertial(&s.r1, &s.v1, w, t);
+    let (p_rot, v_rot) = point_to_rotating(&s.r1, &s.v1, w, t);
+    let frame_outputs: Vec<f64> = state_numbers(&rotated)
+        .into_iter()
+        .chain(p_in.iter().chain(&v_in).chain(&p_rot).chain(&v_rot).copied())
+        .collect();
+    if any_nan(&inputs) || w.is_nan() || t.is_nan() {
+        prop_assert!(any_nan(&state_numbers(&rotated)), "NaN in, a number out: {rotated:?}");
+    }
+    if frames_moderate {
+        prop_assert!(finite(&frame_outputs), "finite in, not finite out: {frame_outputs:?}");
+        let scale = inputs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        // Each component goes through two rotations and the frame's w x r terms: a few
+        // roundings of the largest of the position, the velocity and w |r|.
+        let allowed = 16.0 * f64::EPSILON * (scale + w.abs() * scale);
+        for (a, b) in inputs.iter().zip(state_numbers(&back)) {
+            prop_assert!((a - b).abs() <= allowed, "round trip {a:e} -> {b:e}");
+        }
+    }
+    let invariants = [
         energy(p, &s),
-        angular_momentum(p, &s),
         dissipation_rate(p, &s),
-    );
-    let _ = jacobi_integral(p, &s, case.frame_omega);
-    let _ = attitude(p, &case.start);
+        jacobi_integral(p, &s, w),
+    ];
+    let momentum = angular_momentum(p, &s);
+    let numbers_of_params = [p.gm, p.m1, p.m2, p.k, p.l, p.mu];
+    if any_nan(&inputs) {
+        prop_assert!(any_nan(&invariants[..1]) && momentum.iter().any(|v| v.is_nan()));
+    }
+    let separated = (s.r1 - s.r2).norm() > 1e-100 && s.r1.norm() > 1e-100 && s.r2.norm() > 1e-100;
+    let bounded = moderate(&inputs) && inputs.iter().all(|v| v.abs() < 1e30);
+    if bounded && separated && moderate(&numbers_of_params) && w.abs() < 1e30 && p.validate().is_ok() {
+        prop_assert!(finite(&invariants), "invariants not finite: {invariants:?}");
+        prop_assert!(finite(momentum.as_slice()), "momentum not finite: {momentum:?}");
+        prop_assert!(invariants[1] >= 0.0, "dissipation {} < 0", invariants[1]);
+    }
+    let a = attitude(p, &case.start);
+    let start_numbers: Vec<f64> = [
+        case.start.com,
+        case.start.separation_vector,
+        case.start.com_velocity,
+        case.start.separation_velocity,
+    ]
+    .iter()
+    .flat_map(|v| v.iter().copied())
+    .collect();
+    if any_nan(&start_numbers) {
+        let out = [
+            a.separation,
+            a.extension,
+            a.separation_rate,
+            a.pitch,
+            a.roll,
+            a.pitch_rate,
+            a.roll_rate,
+        ];
+        prop_assert!(any_nan(&out), "NaN in, numbers out: {a:?}");
+    }
     let _ = (case.start.energy(p), case.start.angular_momentum(p));
-    let _ = s.validate(p);
+    // validate: a state it accepts is finite, with separate points above the surface.
+    if s.validate(p).is_ok() {
+        prop_assert!(finite(&inputs), "validate accepted {s:?}");
+        prop_assert!(s.r1 != s.r2 && s.r1.norm() > p.planet_radius && s.r2.norm() > p.planet_radius);
+    } else {
+        prop_assert!(
+            !finite(&inputs)
+                || s.r1 == s.r2
+                || !(s.r1.norm() > p.planet_radius)
+                || !(s.r2.norm() > p.planet_radius),
+            "validate refused a valid state {s:?}"
+        );
+    }
 
     // A short simulation from a hostile start, or from an equilibrium.
     let initial = match (case.use_equilibrium, equilibria.first()) {

@@ -81,10 +81,10 @@ pub struct EnsembleOptions {
     /// instructions: 1 (the default) integrates each run alone; 4 or 8 integrate that many
     /// runs in lock-step, each with its own steps, which makes each run cheaper (measured in
     /// BENCHMARKS.md) and changes no result: every run is the same bits as alone, whatever
-    /// the lanes, the threads and the instruction set. Lanes integrate the runs of the
-    /// relative formulation by RKN12 or DOP853 ([`crate::Method::Rkn12`],
-    /// [`crate::Method::Dop853`], or [`crate::Method::Auto`], which resolves to one of them),
-    /// without dense output; the other runs go alone.
+    /// the lanes, the threads and the instruction set. Lanes integrate the runs by RKN12 or
+    /// DOP853 ([`crate::Method::Rkn12`], [`crate::Method::Dop853`], or
+    /// [`crate::Method::Auto`], which resolves to one of them) in any formulation, without
+    /// dense output; the other runs go alone.
     pub lanes: usize,
     /// The instruction set of the lanes; `None` takes [`SimdPath::detect`]'s (AVX2 where the
     /// processor has it, else the baseline, or the one the environment variable
