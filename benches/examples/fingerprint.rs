@@ -14,7 +14,9 @@
 //! soft and stiff springs, equal and unequal masses, output at every step or at given times,
 //! dense output, events), `lanes` (ensembles in SIMD lanes of 4 and 8 on every instruction
 //! set this machine has, against the runs alone) and `analysis` (the stationary motions and
-//! their stability). A line is `section name digest`; the last line counts the lines.
+//! their stability). A line is `section name digest`; the last line counts the lines. The
+//! environment variable `FINGERPRINT_SECTIONS` (a comma-separated list of `simulate`,
+//! `analysis` and `lanes`) runs only those sections, printing the same lines for them.
 
 use springsat::ensemble::{Control, EnsembleOptions, Run, simulate_many};
 use springsat::events::SatelliteEvent;
@@ -35,9 +37,20 @@ fn digest(text: &str) -> u64 {
     h
 }
 
+/// Prints the line `section name digest`, or with `FINGERPRINT_TEXT` set the text itself (to
+/// compare two builds' numbers where their bits may differ).
 fn print(lines: &mut usize, section: &str, name: &str, text: &str) {
     *lines += 1;
-    println!("{section} {name} {:016x}", digest(text));
+    if std::env::var_os("FINGERPRINT_TEXT").is_some() {
+        println!("{section} {name} {text}");
+    } else {
+        println!("{section} {name} {:016x}", digest(text));
+    }
+}
+
+/// Whether the section `name` runs (`FINGERPRINT_SECTIONS`).
+fn runs(name: &str) -> bool {
+    std::env::var("FINGERPRINT_SECTIONS").map_or(true, |v| v.split(',').any(|s| s == name))
 }
 
 fn main() {
@@ -56,12 +69,18 @@ fn main() {
                     ..Params::default()
                 };
                 let tag = format!("m{m1}-{m2}_k{k}_mu{mu}");
-                simulations(&mut lines, &p, &tag);
-                analysis(&mut lines, &p, &tag);
+                if runs("simulate") {
+                    simulations(&mut lines, &p, &tag);
+                }
+                if runs("analysis") {
+                    analysis(&mut lines, &p, &tag);
+                }
             }
         }
     }
-    lanes(&mut lines);
+    if runs("lanes") {
+        lanes(&mut lines);
+    }
     println!("lines {lines}");
 }
 
@@ -195,9 +214,27 @@ fn analysis(lines: &mut usize, p: &Params, tag: &str) {
         .into_iter()
         .flatten()
     {
-        st.push(format!("{:?}", stability(p, &eq)));
+        // Each mode as `re im tolerance`, then the whole spectrum as `re im`.
+        match stability(p, &eq) {
+            Ok(s) => {
+                for m in &s.modes {
+                    st.push(format!(
+                        "mode {:?} {:?} {:?} {}",
+                        m.eigenvalue.re, m.eigenvalue.im, m.tolerance, m.class
+                    ));
+                }
+                for z in &s.eigenvalues {
+                    st.push(format!("eigenvalue {:?} {:?}", z.re, z.im));
+                }
+                st.push(format!(
+                    "summary {:?} {:?} {} {}",
+                    s.growth_rate, s.decay_rate, s.n_neutral, s.verdict
+                ));
+            }
+            Err(e) => st.push(format!("error {e}")),
+        }
     }
-    print(lines, "stability", tag, &st.join("\n"));
+    print(lines, "stability", tag, &st.join(" | "));
 }
 
 fn lanes(lines: &mut usize) {

@@ -143,7 +143,8 @@ fn main() {
                     .stats
             }
             ("rk4", "ode_solvers") => {
-                let mut s = ode_solvers::Rk4::new(ForOdeSolvers(model.clone()), 0.0, start, span, 1.0);
+                let mut s =
+                    ode_solvers::Rk4::new(ForOdeSolvers(model.clone()), 0.0, start, span, 1.0);
                 theirs(s.integrate().unwrap())
             }
             ("dopri5", "ode_solvers") => {

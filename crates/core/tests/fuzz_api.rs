@@ -333,13 +333,25 @@ fn exercise(case: &Case, tally: &mut Tally) -> Result<(), TestCaseError> {
     let (p_rot, v_rot) = point_to_rotating(&s.r1, &s.v1, w, t);
     let frame_outputs: Vec<f64> = state_numbers(&rotated)
         .into_iter()
-        .chain(p_in.iter().chain(&v_in).chain(&p_rot).chain(&v_rot).copied())
+        .chain(
+            p_in.iter()
+                .chain(&v_in)
+                .chain(&p_rot)
+                .chain(&v_rot)
+                .copied(),
+        )
         .collect();
     if any_nan(&inputs) || w.is_nan() || t.is_nan() {
-        prop_assert!(any_nan(&state_numbers(&rotated)), "NaN in, a number out: {rotated:?}");
+        prop_assert!(
+            any_nan(&state_numbers(&rotated)),
+            "NaN in, a number out: {rotated:?}"
+        );
     }
     if frames_moderate {
-        prop_assert!(finite(&frame_outputs), "finite in, not finite out: {frame_outputs:?}");
+        prop_assert!(
+            finite(&frame_outputs),
+            "finite in, not finite out: {frame_outputs:?}"
+        );
         let scale = inputs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         // Each component goes through two rotations and the frame's w x r terms: a few
         // roundings of the largest of the position, the velocity and w |r|.
@@ -360,9 +372,17 @@ fn exercise(case: &Case, tally: &mut Tally) -> Result<(), TestCaseError> {
     }
     let separated = (s.r1 - s.r2).norm() > 1e-100 && s.r1.norm() > 1e-100 && s.r2.norm() > 1e-100;
     let bounded = moderate(&inputs) && inputs.iter().all(|v| v.abs() < 1e30);
-    if bounded && separated && moderate(&numbers_of_params) && w.abs() < 1e30 && p.validate().is_ok() {
+    if bounded
+        && separated
+        && moderate(&numbers_of_params)
+        && w.abs() < 1e30
+        && p.validate().is_ok()
+    {
         prop_assert!(finite(&invariants), "invariants not finite: {invariants:?}");
-        prop_assert!(finite(momentum.as_slice()), "momentum not finite: {momentum:?}");
+        prop_assert!(
+            finite(momentum.as_slice()),
+            "momentum not finite: {momentum:?}"
+        );
         prop_assert!(invariants[1] >= 0.0, "dissipation {} < 0", invariants[1]);
     }
     let a = attitude(p, &case.start);
@@ -391,7 +411,9 @@ fn exercise(case: &Case, tally: &mut Tally) -> Result<(), TestCaseError> {
     // validate: a state it accepts is finite, with separate points above the surface.
     if s.validate(p).is_ok() {
         prop_assert!(finite(&inputs), "validate accepted {s:?}");
-        prop_assert!(s.r1 != s.r2 && s.r1.norm() > p.planet_radius && s.r2.norm() > p.planet_radius);
+        prop_assert!(
+            s.r1 != s.r2 && s.r1.norm() > p.planet_radius && s.r2.norm() > p.planet_radius
+        );
     } else {
         prop_assert!(
             !finite(&inputs)

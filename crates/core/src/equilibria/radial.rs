@@ -55,7 +55,7 @@ impl RadialBalance {
         let r2 = self.r1 - s;
         1.0 / e
             + 1.0 / (self.m2 * r2 * r2 * self.a(r2))
-            + self.gravity.circular_rate2_slope(r2) / self.b(s)
+            + self.gravity.circular_rate2_slope_over(r2, self.b(s))
     }
 
     /// `g(e) = k e A - B` (1/s^2): negative for small extensions, zero at an equilibrium.
@@ -64,12 +64,10 @@ impl RadialBalance {
         k * e * self.a(self.r1 - s) - self.b(s)
     }
 
-    /// `w^2` from eq. (13), 1/s^2: the centre of mass's balance, `M w^2 R = m1 g(r1) + m2
-    /// g(r2)` with `g` the field's [`Gravity::equatorial_pull`].
+    /// `w^2` from eq. (13), 1/s^2: the gravity's [`Gravity::radial_pair_rate2`].
     pub(super) fn omega2(&self, r2: f64) -> f64 {
-        let (m1, m2, r1) = (self.m1, self.m2, self.r1);
-        let g = &self.gravity;
-        (m1 * g.equatorial_pull(r1) + m2 * g.equatorial_pull(r2)) / (m1 * r1 + m2 * r2)
+        self.gravity
+            .radial_pair_rate2(self.m1, self.r1, self.m2, r2)
     }
 }
 

@@ -68,8 +68,16 @@ pub trait Gravity<S: Real> {
     /// stretch per metre that a radial link balances.
     fn equatorial_rate2_difference(&self, r_outer: S, s: S) -> S;
 
-    /// `d circular_rate2 / dr` at `r` (m), 1/(s^2 m).
-    fn circular_rate2_slope(&self, r: S) -> S;
+    /// `(d circular_rate2 / dr)(r) / over` (1/(s^2 m) over `over`'s unit) at `r` (m).
+    fn circular_rate2_slope_over(&self, r: S, over: S) -> S;
+
+    /// The square of the rate (1/s^2) at which two masses `m1` and `m2` (kg) at `r1` and
+    /// `r2` (m) on one radius of the equatorial plane turn when the field alone holds their
+    /// centre of mass on its circle: `(m1 g(r1) + m2 g(r2)) / (m1 r1 + m2 r2)` with `g` the
+    /// [`Gravity::equatorial_pull`] (paper eq. 13 for the point mass).
+    fn radial_pair_rate2(&self, m1: S, r1: S, m2: S, r2: S) -> S {
+        (m1 * self.equatorial_pull(r1) + m2 * self.equatorial_pull(r2)) / (m1 * r1 + m2 * r2)
+    }
 
     /// The potential energy of masses `m_i` (kg) at `r_i` (m), J.
     fn potential_energy(&self, points: &[(S, Vec3<S>)]) -> S;
@@ -165,9 +173,17 @@ impl<S: Real> Gravity<S> for Central<S> {
         self.gm * s * (r1 * r1 + r1 * r2 + r2 * r2) / (r1 * r1 * r1 * r2 * r2 * r2)
     }
 
+    /// `-3 GM / (r^4 over)`, one division.
     #[inline(always)]
-    fn circular_rate2_slope(&self, r: S) -> S {
-        -(self.gm * 3.0) / (r * r * r * r)
+    fn circular_rate2_slope_over(&self, r: S, over: S) -> S {
+        let r2 = r * r;
+        -((self.gm * 3.0) / (r2 * r2 * over))
+    }
+
+    /// Paper eq. (13): `GM (m1 r2^2 + m2 r1^2) / (r1^2 r2^2 (m1 r1 + m2 r2))`.
+    #[inline(always)]
+    fn radial_pair_rate2(&self, m1: S, r1: S, m2: S, r2: S) -> S {
+        self.gm * (m1 * r2 * r2 + m2 * r1 * r1) / (r1 * r1 * r2 * r2 * (m1 * r1 + m2 * r2))
     }
 
     fn potential_energy(&self, points: &[(S, Vec3<S>)]) -> S {
