@@ -428,11 +428,9 @@ def test_store_resumes_from_the_chunks_written(
     assert calls == []
     np.testing.assert_array_equal(again.y, once.y)  # type: ignore[arg-type]
 
-    # A chunk whose arrays were written but not its completion mark (a crash in between)
-    # is run again.
-    import zarr
-
-    zarr.open_group(path, path="chunk0000001", mode="r+").attrs["springsat_complete"] = False
+    # A chunk whose arrays were written but not its record (a crash in between) is run
+    # again.
+    (path / "chunks" / "0000001" / "zarr.json").unlink()
     calls.clear()
     again = ss.simulate_many(P, y0, span, t_eval=grid, chunk_size=2, store=path, **OPTIONS)
     assert calls == [2]

@@ -125,12 +125,12 @@ def test_max_output_points_bounds_t_eval_and_can_be_raised() -> None:
     assert "max_output_points = 100" in str(info.value), info.value
     sol = ss.simulate(P, eq.relative_state(), (0.0, 10.0), t_eval=t_eval, max_output_points=101)
     assert sol.success and sol.t.shape == (101,)
-    # The chunk runner reads it through the same options: each run is refused, then allowed.
-    refused = ss._springsat._simulate_chunk(
-        [P], [eq.relative_state()], (0.0, 10.0), t_eval=t_eval, max_output_points=100
-    )
-    assert refused["status"].tolist() == [-1], refused["message"]
-    assert "t_eval" in refused["message"][0] and "max_output_points" in refused["message"][0]
+    # The chunk runner reads it through the same options; its grid is every run's, so the
+    # whole chunk is refused, before anything is allocated; then allowed.
+    with pytest.raises(ss.InvalidSettingError, match="`t_eval`.*max_output_points = 100"):
+        ss._springsat._simulate_chunk(
+            [P], [eq.relative_state()], (0.0, 10.0), t_eval=t_eval, max_output_points=100
+        )
     allowed = ss._springsat._simulate_chunk(
         [P], [eq.relative_state()], (0.0, 10.0), t_eval=t_eval, max_output_points=101
     )

@@ -11,19 +11,20 @@ threads, chunks or machines.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib
 import inspect
 import math
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any, NamedTuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from springsat import _springsat
+from springsat import _springsat, _store
 from springsat._springsat import (
     Equilibrium,
     InvalidSettingError,
@@ -33,6 +34,7 @@ from springsat._springsat import (
     SpringsatError,
     simulate,
 )
+from springsat.events import Event
 
 if TYPE_CHECKING:
     import xarray
@@ -64,13 +66,13 @@ _COMPONENTS = ("x1", "y1", "z1", "x2", "y2", "z2", "vx1", "vy1", "vz1", "vx2", "
 _RELATIVE_COMPONENTS = ("X", "Y", "Z", "dx", "dy", "dz", "VX", "VY", "VZ", "dvx", "dvy", "dvz")
 #: Options of simulate that simulate_many takes itself (not passed through by name).
 _OWN = ("t_eval",)
+#: Options of simulate that an ensemble does not take (simulate_many refuses them by name).
+_REFUSED = ("dense_output", "progress")
 #: Chunks per Dask worker when chunk_size is not given: several, so that a slow or lost
 #: worker delays a small part of the work and the others balance the load.
 _CHUNKS_PER_DASK_WORKER = 4
 #: Chunks of a store= run when chunk_size is not given (each a point to resume from).
 _STORE_CHUNKS = 100
-#: The layout version of a store written by simulate_many.
-_STORE_FORMAT = 1
 
 
 def _simulate_options() -> frozenset[str]:
@@ -81,7 +83,7 @@ def _simulate_options() -> frozenset[str]:
         for name, parameter in signature.parameters.items()
         if parameter.kind is inspect.Parameter.KEYWORD_ONLY
     }
-    return frozenset(names - set(_OWN))
+    return frozenset(names - set(_OWN) - set(_REFUSED))
 
 
 class EnsembleEvent(NamedTuple):
@@ -651,45 +653,6 @@ def _threads_per_task() -> int:
     return max(1, (os.cpu_count() or 1) // max(1, nthreads))
 
 
-def _merge(chunks: list[Chunk], event_names: list[str]) -> Chunk:
-    """The chunks' dicts, in run order, as one dict of the same layout."""
-    if len(chunks) == 1:
-        return chunks[0]
-    first = chunks[0]
-    out: Chunk = {"t": first["t"]}
-    for key in (
-        "y",
-        "relative",
-        *_SERIES_UNITS,
-        "length",
-        "t_final",
-        "y_final",
-        "relative_final",
-        "status",
-        "nfev",
-        "naccepted",
-        "nrejected",
-    ):
-        out[key] = None if first[key] is None else np.concatenate([c[key] for c in chunks])
-    out["message"] = [m for c in chunks for m in c["message"]]
-    out["events"] = [run for c in chunks for run in c["events"]]
-    names = list(dict.fromkeys([*event_names, *(n for c in chunks for n in c["first_event_t"])]))
-    out["first_event_t"] = {
-        name: np.concatenate(
-            [c["first_event_t"].get(name, np.full(len(c["status"]), np.nan)) for c in chunks]
-        )
-        for name in names
-    }
-    if first["extremes"] is None:
-        out["extremes"] = None
-    else:
-        out["extremes"] = {
-            name: np.concatenate([c["extremes"][name] for c in chunks])
-            for name in first["extremes"]
-        }
-    return out
-
-
 def _bounds(runs: int, chunk_size: int) -> list[tuple[int, int]]:
     return [(a, min(a + chunk_size, runs)) for a in range(0, runs, chunk_size)]
 
@@ -707,16 +670,14 @@ def _chunk_failure(index: int, bounds: tuple[int, int], error: BaseException) ->
 
 
 # ---------------------------------------------------------------------------------------
-# The store
+# The store's fingerprint
 
 
-#: Keywords that change the speed of a chunk, never its results (left out of a store's
-#: fingerprint, so that a store is resumed whatever they are).
-_SPEED_ONLY = frozenset({"lanes"})
-
-
-def _fingerprint(plan: _Plan, runs: int, chunk_size: int) -> str:
-    """A digest of every argument that determines the results and the chunks."""
+def _fingerprint(plan: _Plan, runs: int, settings: str, t: FloatArray) -> str:
+    """A digest of every argument that determines the results: the runs' parameters, starts
+    and references, the span, the output grid, and `settings` (the native check's text of
+    every other setting, each default filled in). One parameter set for every run and the
+    same set given N times give the same digest, as do the spellings of one setting."""
     digest = hashlib.sha256()
 
     def add(tag: str, value: Any) -> None:
@@ -734,190 +695,22 @@ def _fingerprint(plan: _Plan, runs: int, chunk_size: int) -> str:
         else:
             digest.update(repr(value).encode())
 
-    add("format", _STORE_FORMAT)
+    table = _params_table(plan.params)
+    if np.all(table == table[:1]):
+        table = table[:1]
+    references: list[Any] = [plan.reference] if plan.references is None else plan.references
+    if all(r is references[0] or r == references[0] for r in references):
+        references = references[:1]
+    add("format", _store.STORE_FORMAT)
     add("runs", runs)
-    add("chunk_size", chunk_size)
-    add("params", _params_table(plan.params))
+    add("params", table)
     add("initial", _rows(plan.initial))
     add("relative", isinstance(plan.initial, list))
     add("t_span", [float(plan.t_span[0]), float(plan.t_span[1])])
-    add("reference", plan.reference)
-    add("references", plan.references)
-    for key in sorted(plan.keywords):
-        if key in _SPEED_ONLY:
-            continue
-        value = plan.keywords[key]
-        if key == "atol" and isinstance(value, dict):
-            # Per-block tolerances by name: the same blocks and values, in any order.
-            value = [(str(name), float(v)) for name, v in sorted(value.items())]
-        elif key in ("t_eval", "atol") and value is not None:
-            value = np.asarray(value, dtype=np.float64)
-        add(f"option {key}", value)
+    add("references", references)
+    add("settings", settings)
+    add("t_eval", None if plan.keywords["t_eval"] is None else t)
     return digest.hexdigest()
-
-
-class _Store:
-    """A zarr store of an ensemble's chunks: one group per chunk, ``chunk<index>``.
-
-    The root's attributes ``springsat_ensemble`` hold the fingerprint of the arguments,
-    the number of runs and the chunk size; a chunk's group gets the attribute
-    ``springsat_complete`` only once all its arrays are written, so that a chunk
-    interrupted while being written is computed again on resume.
-    """
-
-    def __init__(self, path: str | os.PathLike[str], fingerprint: str, runs: int, size: int):
-        self.xr = _import_optional("xarray", "xarray", "simulate_many(store=...)")
-        self.zarr = _import_optional("zarr", "xarray", "simulate_many(store=...)")
-        self.path = os.fspath(path)
-        header = {
-            "format": _STORE_FORMAT,
-            "arguments": fingerprint,
-            "runs": runs,
-            "chunk_size": size,
-        }
-        if os.path.exists(self.path):
-            try:
-                root = self.zarr.open_group(self.path, mode="r+")
-                found = dict(root.attrs).get("springsat_ensemble")
-            except Exception as error:
-                raise InvalidSettingError(
-                    f"`store` {self.path!r} exists and is not a zarr store of simulate_many: "
-                    f"{error}"
-                ) from error
-            if not isinstance(found, dict) or "arguments" not in found:
-                raise InvalidSettingError(
-                    f"`store` {self.path!r} exists and was not written by simulate_many; "
-                    "choose a new path"
-                )
-            if found != header:
-                raise InvalidSettingError(
-                    f"`store` {self.path!r} holds an ensemble of different arguments (runs "
-                    f"{found.get('runs')}, chunk_size {found.get('chunk_size')}, fingerprint "
-                    f"{str(found.get('arguments'))[:12]}...; these are runs {runs}, chunk_size "
-                    f"{size}, {fingerprint[:12]}...): resume it with the arguments it was "
-                    "written with, or choose a new path"
-                )
-        else:
-            root = self.zarr.open_group(self.path, mode="w")
-            root.attrs["springsat_ensemble"] = header
-
-    @staticmethod
-    def _group(index: int) -> str:
-        return f"chunk{index:07d}"
-
-    def written(self) -> set[int]:
-        root = self.zarr.open_group(self.path, mode="r")
-        done = set()
-        for name, group in root.groups():
-            if name.startswith("chunk") and dict(group.attrs).get("springsat_complete"):
-                done.add(int(name[5:]))
-        return done
-
-    def write(self, index: int, start: int, chunk: Chunk) -> None:
-        dataset = _chunk_to_dataset(self.xr, chunk, start)
-        dataset.to_zarr(self.path, group=self._group(index), mode="w", consolidated=False)
-        group = self.zarr.open_group(self.path, path=self._group(index), mode="r+")
-        group.attrs["springsat_complete"] = True
-
-    def read(self, index: int) -> Chunk:
-        dataset = self.xr.open_zarr(self.path, group=self._group(index), consolidated=False)
-        return _dataset_to_chunk(dataset.load())
-
-
-def _chunk_to_dataset(xr: Any, chunk: Chunk, start: int) -> Any:
-    """A chunk's dict as an xarray Dataset that _dataset_to_chunk reads back bit for bit."""
-    runs = len(chunk["status"])
-    messages = list(dict.fromkeys(chunk["message"]))
-    code = {m: i for i, m in enumerate(messages)}
-    names = list(chunk["first_event_t"])
-    event_names = list(dict.fromkeys([*names, *(e[0] for run in chunk["events"] for e in run)]))
-    event_code = {n: i for i, n in enumerate(event_names)}
-    flat = [(i, e) for i, run in enumerate(chunk["events"]) for e in run]
-    data: dict[str, Any] = {
-        "t": ("time", np.asarray(chunk["t"], dtype=np.float64)),
-        "length": ("run", chunk["length"]),
-        "t_final": ("run", chunk["t_final"]),
-        "y_final": (("run", "component"), chunk["y_final"]),
-        "relative_final": (("run", "component"), chunk["relative_final"]),
-        "status": ("run", chunk["status"]),
-        "nfev": ("run", chunk["nfev"]),
-        "naccepted": ("run", chunk["naccepted"]),
-        "nrejected": ("run", chunk["nrejected"]),
-        "message_code": ("run", np.array([code[m] for m in chunk["message"]], dtype=np.int64)),
-        "first_event_t": (
-            ("run", "first_event"),
-            np.array([chunk["first_event_t"][n] for n in names]).T.reshape(runs, len(names)),
-        ),
-        "event_run": ("event", np.array([i for i, _ in flat], dtype=np.int64)),
-        "event_code": ("event", np.array([event_code[e[0]] for _, e in flat], dtype=np.int64)),
-        "event_t": ("event", np.array([e[1] for _, e in flat], dtype=np.float64)),
-        "event_y": (("event", "component"), np.array([e[2] for _, e in flat]).reshape(-1, 12)),
-        "event_relative": (
-            ("event", "component"),
-            np.array([e[3] for _, e in flat]).reshape(-1, 12),
-        ),
-    }
-    for key in ("y", "relative"):
-        if chunk[key] is not None:
-            data[key] = (("run", "component", "time"), chunk[key])
-    for key in _SERIES_UNITS:
-        if chunk[key] is not None:
-            data[key] = (("run", "time"), chunk[key])
-    if chunk["extremes"] is not None:
-        data["extremes"] = (
-            ("run", "quantity", "column"),
-            np.stack([chunk["extremes"][q] for q in EXTREME_QUANTITIES], axis=1),
-        )
-    attrs = {
-        "first_run": start,
-        "messages": messages,
-        "first_event_names": names,
-        "event_names": event_names,
-        "has_trajectories": chunk["y"] is not None,
-    }
-    return xr.Dataset(data, coords={"run": start + np.arange(runs)}, attrs=attrs)
-
-
-def _dataset_to_chunk(ds: Any) -> Chunk:
-    runs = ds.sizes["run"]
-    attrs = ds.attrs
-    messages = list(attrs["messages"])
-    event_names = list(attrs["event_names"])
-    chunk: Chunk = {"t": ds["t"].values}
-    for key in ("y", "relative", *_SERIES_UNITS):
-        chunk[key] = ds[key].values if key in ds else None
-    for key in (
-        "length",
-        "t_final",
-        "y_final",
-        "relative_final",
-        "status",
-        "nfev",
-        "naccepted",
-        "nrejected",
-    ):
-        chunk[key] = ds[key].values
-    chunk["message"] = [messages[int(c)] for c in ds["message_code"].values]
-    first = ds["first_event_t"].values
-    chunk["first_event_t"] = {
-        name: first[:, j].copy() for j, name in enumerate(attrs["first_event_names"])
-    }
-    events: list[list[Any]] = [[] for _ in range(runs)]
-    for run, code, t, y, rel in zip(
-        ds["event_run"].values,
-        ds["event_code"].values,
-        ds["event_t"].values,
-        ds["event_y"].values,
-        ds["event_relative"].values,
-    ):
-        events[int(run)].append((event_names[int(code)], float(t), y.copy(), rel.copy()))
-    chunk["events"] = events
-    if "extremes" in ds:
-        values = ds["extremes"].values
-        chunk["extremes"] = {q: values[:, j, :].copy() for j, q in enumerate(EXTREME_QUANTITIES)}
-    else:
-        chunk["extremes"] = None
-    return chunk
 
 
 # ---------------------------------------------------------------------------------------
@@ -1003,8 +796,10 @@ def _run_on_dask(
             if report is not None:
                 report(finished)
     except BaseException:
-        # Ctrl-C or a failed chunk: the chunks not yet computed are not started.
-        client.cancel(list(futures))
+        # Ctrl-C or a failed chunk: the chunks not yet computed are not started. A client
+        # that cannot cancel (closed meanwhile) must not hide the error being raised.
+        with contextlib.suppress(Exception):
+            client.cancel(list(futures))
         raise
 
 
@@ -1016,13 +811,56 @@ def _is_client(client: Any) -> bool:
     return isinstance(client, Client)
 
 
-def _default_chunk_size(runs: int, client: Any, store: Any) -> int:
+def _check_client(client: Any) -> None:
+    """Refuses what is not a Client, or a Client that is closed."""
+    if not _is_client(client):
+        raise InvalidSettingError(
+            f"`client` must be a dask.distributed.Client (pip install 'springsat[dask]'); "
+            f"got {type(client).__name__}"
+        )
+    status = str(getattr(client, "status", "running"))
+    if status in ("closing", "closed", "failed"):
+        raise InvalidSettingError(
+            f"`client` is {status}: give a running dask.distributed.Client (one not yet "
+            "closed, e.g. Client(cluster) inside its `with` block)"
+        )
+
+
+def _default_chunk_size(runs: int, client: Any) -> int:
+    """Runs per chunk without a store: one chunk in process, several per Dask worker."""
     if client is not None:
-        workers = max(1, len(client.nthreads()))
+        try:
+            workers = max(1, len(client.nthreads()))
+        except Exception as error:  # a client that lost its scheduler
+            raise InvalidSettingError(
+                f"`client` cannot reach its cluster ({type(error).__name__}: {error}): give "
+                "a running dask.distributed.Client, or chunk_size"
+            ) from error
         return max(1, math.ceil(runs / (_CHUNKS_PER_DASK_WORKER * workers)))
-    if store is not None:
-        return max(1, math.ceil(runs / _STORE_CHUNKS))
     return runs
+
+
+def _events_option(events: Any) -> Any:
+    """``events=`` as a list, as simulate reads it (one name or Event is a list of one);
+    callables refused, which simulate_many's runs cannot call (they run without the GIL)."""
+    if events is None:
+        return None
+    if isinstance(events, (str, Event)) or callable(events):
+        events = [events]
+    elif isinstance(events, (bytes, dict)) or not isinstance(events, Iterable):
+        raise TypeError(
+            f"`events` must be a sequence of events (names, springsat.events objects) or "
+            f"one of them; got {type(events).__name__}"
+        )
+    events = list(events)
+    for i, event in enumerate(events):
+        if callable(event) and not isinstance(event, Event):
+            raise TypeError(
+                f"`events[{i}]` is a callable; simulate_many's runs take built-in events "
+                "only (names and springsat.events objects, computed in Rust without Python): "
+                "use simulate for callables"
+            )
+    return events
 
 
 def simulate_many(
@@ -1038,6 +876,7 @@ def simulate_many(
     client: Any = None,
     chunk_size: int | None = None,
     store: str | os.PathLike[str] | None = None,
+    max_total_output_points: int | None = None,
     **simulate_options: Any,
 ) -> Ensemble:
     """Simulates N runs that share a time span and the options of :func:`simulate`.
@@ -1085,17 +924,33 @@ def simulate_many(
         running on a worker completes there: Dask cannot interrupt it).
     chunk_size : int, optional
         Runs per chunk (>= 1). Default: all runs in one chunk in process; with ``client``,
-        four chunks per Dask worker; with ``store``, a hundredth of the runs.
+        four chunks per Dask worker; with ``store``, a hundredth of the runs, wherever it
+        runs (and, for a store that exists, the store's own).
     store : str or os.PathLike, optional
-        A zarr directory (the ``xarray`` extra) to which each chunk is written as soon as it
-        is done, one group ``chunk<index>`` per chunk. Called again with the same
-        arguments and store, the chunks already written are read back instead of run; a
-        store written with other arguments is refused.
+        A directory on a local file system, a zarr 3 group (the ``xarray`` extra, for zarr)
+        to which each chunk is written as soon as it is done: one array per quantity, the
+        runs along its first axis, and a record per chunk with the digest of each of its
+        arrays. Called again with the same arguments and store (after Ctrl-C, a crash or a
+        killed process), the chunks done are read back, each checked against its digests,
+        instead of run: every run once, the same bits as a call without a store. A chunk
+        whose files were damaged or removed is run again, with a RuntimeWarning naming it.
+        Refused, naming the store: one written with other arguments (the settings compared
+        with their defaults filled in, so that spelling a default out changes nothing), by
+        another springsat version or in another format, a directory that is not a store,
+        and a store in use by another process (a call holds the store's lock until it
+        returns).
+    max_total_output_points : int, optional
+        The most output points of the ensemble, N times len(t_eval) (default ten million,
+        about 2.2 GB of results): above it, the call is refused before anything is run or
+        allocated, naming ``t_eval``; raise it to allow more. ``max_output_points`` bounds
+        each run's, as in simulate.
     **simulate_options
         Every keyword option of :func:`simulate` (method, rtol, atol, dt, formulation, frame,
         omega, first_step, max_step, max_steps, max_output_points, events, order, reference),
         applied to every run; ``reference`` may also be a sequence of N equilibria, one per
-        run.
+        run. ``events`` takes what simulate takes but callables (one event or a list of
+        built-in names and springsat.events objects); ``dense_output`` is refused (an
+        ensemble keeps no interpolants: ``extremes=True`` reads every step's).
 
     Returns
     -------
@@ -1106,23 +961,35 @@ def simulate_many(
     Raises
     ------
     SpringsatError
-        An :class:`InvalidSettingError` naming the argument: N differing between
-        ``params``, ``y0`` and ``reference``, ``workers`` or ``chunk_size`` below 1,
-        ``client`` not a Client, an unknown option, ``store`` holding other arguments; and
-        the errors of ``simulate`` for settings shared by every run. A run whose own
-        parameters or start are invalid does not raise: its ``status`` is -1 and its
-        ``message`` says why.
+        An :class:`InvalidSettingError` naming the argument, before any run starts (and,
+        with ``client``, before any task is sent): N differing between ``params``, ``y0``
+        and ``reference``, ``workers`` or ``chunk_size`` below 1, ``client`` not a Client or
+        closed, an unknown option, ``store`` refused (see ``store``); the errors of
+        ``simulate`` for settings shared by every run; an output above
+        ``max_output_points`` per run or ``max_total_output_points`` in all; and a method
+        that cannot integrate one of the runs (``"rkn12"`` or ``"stormer"`` with friction),
+        naming the first. A run whose own parameters or start are invalid does not raise:
+        its ``status`` is -1 and its ``message`` says why.
+    MemoryError
+        Results that do not fit in memory (never an abort of the process).
     TypeError
-        An argument of the wrong type.
+        An argument of the wrong type (``events`` holding a callable, ``method=None``).
     ImportError
-        ``progress=True`` without tqdm, ``store`` without xarray and zarr (the extras
-        ``progress`` and ``xarray``).
+        ``progress=True`` without tqdm, ``store`` without zarr (the extras ``progress`` and
+        ``xarray``).
     RuntimeError
         With ``client``: a chunk that failed otherwise (its worker lost more often than Dask
         allows, an error on the worker), naming the chunk and its runs.
     KeyboardInterrupt
         On Ctrl-C, which stops every run (and cancels the Dask tasks not yet finished).
     """
+    if "dense_output" in simulate_options:
+        raise InvalidSettingError(
+            "`dense_output` is not an option of simulate_many: an ensemble keeps no "
+            "interpolants. extremes=True gives each run's min and max over every step's "
+            "interpolant; for the whole trajectory of run i, simulate(ens.params[i], "
+            "ens.initial_state(i), ens.t_span, dense_output=True, ...) gives the same run"
+        )
     allowed = _simulate_options()
     unknown = sorted(set(simulate_options) - allowed)
     if unknown:
@@ -1143,37 +1010,30 @@ def simulate_many(
         initial = initial * runs if isinstance(initial, list) else np.repeat(initial, runs, 0)
     workers = _positive_int(workers, "workers", "threads of the native pool")
     chunk_size = _positive_int(chunk_size, "chunk_size", "runs per chunk")
-    if client is not None and not _is_client(client):
-        raise InvalidSettingError(
-            f"`client` must be a dask.distributed.Client (pip install 'springsat[dask]'); "
-            f"got {type(client).__name__}"
-        )
+    if client is not None:
+        _check_client(client)
     if store is not None and not isinstance(store, (str, os.PathLike)):
         raise TypeError(f"`store` must be a path (str or os.PathLike); got {type(store).__name__}")
     options = dict(simulate_options)
+    if "events" in options:
+        options["events"] = _events_option(options["events"])
     reference, references = _references(options.pop("reference", None), runs)
     event_names = _event_names(options.get("events"))
     if isinstance(lanes, bool) or not isinstance(lanes, int):
         raise TypeError(f"`lanes` must be an int (1, 4 or 8); got {type(lanes).__name__}")
     keywords = {"t_eval": t_eval, "extremes": bool(extremes), "lanes": lanes, **options}
+    if max_total_output_points is not None:
+        keywords["max_total_output_points"] = max_total_output_points
     plan = _Plan(params_list, initial, t_span, reference, references, keywords)
-    size = chunk_size or _default_chunk_size(runs, client, store)
-    bounds = _bounds(runs, size)
-
-    results: dict[int, Chunk] = {}
-    written: _Store | None = None
-    if store is not None:
-        written = _Store(store, _fingerprint(plan, runs, size), runs, size)
-        for index in sorted(written.written()):
-            results[index] = written.read(index)
-
-    def keep(index: int, chunk: Chunk) -> None:
-        if written is not None:
-            written.write(index, bounds[index][0], chunk)
-        results[index] = chunk
-
-    todo = [index for index in range(len(bounds)) if index not in results]
-    done_before = sum(bounds[i][1] - bounds[i][0] for i in results)
+    # Every setting the runs share, checked here for all N runs before any chunk runs (or
+    # is sent to a cluster): the errors a chunk would raise, and the output's size.
+    settings, t = _springsat._check_ensemble(
+        params_list,
+        runs,
+        t_span,
+        reference=reference if references is None else references,
+        **keywords,
+    )
     callback, bar = _progress_reporter(progress, runs)
     report: Callable[[int], None] | None = None
     if callback is not None:
@@ -1188,14 +1048,44 @@ def simulate_many(
                 report_to(done, runs)
 
     try:
-        if client is None:
-            _run_in_process(plan, bounds, todo, workers, report, done_before, keep)
-        else:
-            _run_on_dask(client, plan, bounds, todo, workers, report, done_before, keep)
+        with contextlib.ExitStack() as stack:
+            written: _store.Store | None = None
+            if store is None:
+                size = chunk_size or _default_chunk_size(runs, client)
+            else:
+                # A store's chunks are its own, wherever it runs: a hundredth of the runs
+                # unless chunk_size says otherwise (and the store's when it exists).
+                written = stack.enter_context(
+                    _store.Store(
+                        store,
+                        _fingerprint(plan, runs, settings, t),
+                        runs,
+                        chunk_size,
+                        max(1, math.ceil(runs / _STORE_CHUNKS)),
+                    )
+                )
+                size = written.chunk_size
+            bounds = _bounds(runs, size)
+            assembly = _store.Assembly(runs, bounds)
+            done: set[int] = set()
+            if written is not None:
+                done = written.read(assembly.put_flat, report)
+            done_before = sum(bounds[i][1] - bounds[i][0] for i in done)
+
+            def keep(index: int, chunk: Chunk) -> None:
+                if written is not None:
+                    written.write(index, chunk)
+                assembly.put(index, chunk)
+
+            todo = [index for index in range(len(bounds)) if index not in done]
+            if client is None:
+                _run_in_process(plan, bounds, todo, workers, report, done_before, keep)
+            else:
+                _run_on_dask(client, plan, bounds, todo, workers, report, done_before, keep)
+            merged = assembly.chunk(t)
     finally:
         if bar is not None:
             bar.close()
-    merged = _merge([results[i] for i in range(len(bounds))], event_names)
     all_params = params_list * runs if len(params_list) == 1 else params_list
     defaults = {
         name: parameter.default

@@ -31,6 +31,7 @@ __all__ = [
     "SpringsatError",
     "Stability",
     "__version__",
+    "_check_ensemble",
     "_simd_path",
     "_simd_paths",
     "_simulate_chunk",
@@ -277,6 +278,7 @@ def _simulate_chunk(
     workers: int | None = None,
     lanes: int | None = None,
     progress: Callable[[int, int], object] | None = None,
+    max_total_output_points: int | None = None,
     reference: Equilibrium | Sequence[Equilibrium] | None = None,
     method: _Method | str = "auto",
     rtol: float | None = None,
@@ -316,6 +318,8 @@ def _simulate_chunk(
     progress : callable, optional
         Called as ``progress(done, total)`` (runs) from the calling thread, at most every
         0.1 s and once at the end.
+    max_total_output_points : int, optional
+        The most output points of the chunk, N times len(t_eval) (None: ten million).
     reference : Equilibrium or sequence of N Equilibrium, optional
         With ``formulation="deviation"``: the stationary motion of every run, or of each.
     method, rtol, atol, dt, formulation, frame, omega, first_step, max_step, max_steps
@@ -336,17 +340,69 @@ def _simulate_chunk(
         str); ``"nfev"``, ``"naccepted"``, ``"nrejected"`` (N,) int64; ``"events"`` (per
         run, a list of (name, t, y (12,), relative (12,))); ``"first_event_t"`` (event name
         -> (N,) s, NaN where it did not occur); ``"extremes"`` (quantity -> (N, 4) columns
-        min, t_min, max, t_max) or None.
+        min, t_min, max, t_max) or None. ``"y"`` and ``"relative"`` are views of (N, n, 12)
+        buffers.
 
     Raises
     ------
     SpringsatError
-        Shared settings that break a rule, N that differs between params, y0 and
-        reference, workers < 1 (a run whose own input breaks a rule gets status -1).
+        Shared settings that break a rule, an output above max_output_points per run or
+        max_total_output_points in all, a method that cannot integrate one of the runs, N
+        that differs between params, y0 and reference, workers < 1 (a run whose own input
+        breaks a rule gets status -1), before anything is allocated.
+    MemoryError
+        Results that do not fit in memory.
     TypeError
         params, y0 or reference of the wrong type.
     KeyboardInterrupt
         On Ctrl-C, after every run has stopped.
+    """
+
+def _check_ensemble(
+    params: Sequence[Params],
+    runs: int,
+    t_span: Iterable[float],
+    *,
+    t_eval: ArrayLike | None = None,
+    extremes: bool = False,
+    lanes: int | None = None,
+    max_total_output_points: int | None = None,
+    reference: Equilibrium | Sequence[Equilibrium] | None = None,
+    method: _Method | str = "auto",
+    rtol: float | None = None,
+    atol: _Atol | None = None,
+    dt: float | None = None,
+    formulation: Literal["relative", "inertial", "rotating", "deviation"] = "relative",
+    frame: Literal["inertial", "rotating"] = "inertial",
+    omega: float | None = None,
+    first_step: float | None = None,
+    max_step: float | None = None,
+    max_steps: int | None = None,
+    max_output_points: int | None = None,
+    events: Sequence[str] | None = None,
+    order: int | None = None,
+) -> tuple[str, _FloatArray]:
+    """Check the settings of an ensemble of ``runs`` runs before any of it runs.
+
+    Everything the chunk runner would refuse for the whole ensemble, with its messages:
+    the shared settings, each run's output against ``max_output_points`` and the
+    ensemble's, ``runs`` times ``len(t_eval)``, against ``max_total_output_points`` (None:
+    ten million), and a method that cannot integrate one of the runs (RKN12 or Störmer's
+    method with friction, naming the first). The keywords are the chunk runner's.
+
+    Returns
+    -------
+    (str, numpy.ndarray)
+        A text describing every setting that changes the runs' results, each default
+        filled in (equal for two calls exactly when their runs give the same results), and
+        the output grid (n,) as the chunk runner returns it.
+
+    Raises
+    ------
+    SpringsatError
+        The setting that breaks its rule, named.
+    TypeError
+        An argument of the wrong type.
     """
 @final
 class Equilibrium:

@@ -1000,7 +1000,7 @@ fn adaptive_options<M: DefaultTolerances>(
 
 /// Refuses a simulation whose output would exceed [`SimulationOptions::max_output_points`]:
 /// `t_eval`'s length, or `max_steps + 1` with output at every step.
-fn check_output_size(options: &SimulationOptions) -> Result<()> {
+pub(crate) fn check_output_size(options: &SimulationOptions) -> Result<()> {
     let limit = options.max_output_points;
     let (name, points) = match &options.t_eval {
         Some(times) => ("t_eval", times.len()),
@@ -1232,7 +1232,11 @@ fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> 
 
 /// Störmer's method and RKN12 integrate `q'' = a(t, q)`: friction and the rotating frame's
 /// Coriolis force make the accelerations depend on the velocities.
-fn check_method(params: &Params, method: Method, formulation: Formulation) -> Result<()> {
+pub(crate) fn check_method(
+    params: &Params,
+    method: Method,
+    formulation: Formulation,
+) -> Result<()> {
     let name = match method {
         Method::Stormer { .. } => "Störmer's method",
         Method::Rkn12 => "RKN12",

@@ -62,7 +62,22 @@ pub fn values(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<usize>, Vec<f
         .try_readonly()
         .map_err(|e| PyValueError::new_err(format!("`{name}` cannot be read: {e}")))?;
     let view = readonly.as_array();
-    Ok((view.shape().to_vec(), view.iter().copied().collect()))
+    let mut out = reserved(view.len(), "a copy of an array argument")?;
+    out.extend(view.iter().copied());
+    Ok((view.shape().to_vec(), out))
+}
+
+/// An empty vector with room for `len` values, reserved fallibly: an allocation that fails
+/// is a `MemoryError` naming `what`, not an abort of the process.
+pub fn reserved<T>(len: usize, what: &'static str) -> PyResult<Vec<T>> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(len).map_err(|_| {
+        CoreError(springsat::Error::OutOfMemory {
+            what,
+            bytes: len.saturating_mul(std::mem::size_of::<T>()),
+        })
+    })?;
+    Ok(out)
 }
 
 /// States read from a `(12,)` or `(12, n)` array (scipy's layout: one column per state).

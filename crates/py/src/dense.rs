@@ -61,10 +61,12 @@ impl PyDenseTrajectory {
     fn attitudes(&self, t: &Bound<'_, PyAny>, pick: fn(&Attitude) -> f64) -> PyResult<Py<PyAny>> {
         let py = t.py();
         let (times, single) = self.times(t)?;
-        let values: Vec<f64> = times
-            .iter()
-            .map(|&t| self.inner.attitude(t).map_or(f64::NAN, |a| pick(&a)))
-            .collect();
+        let mut values = arrays::reserved(times.len(), "the values at the times `t`")?;
+        values.extend(
+            times
+                .iter()
+                .map(|&t| self.inner.attitude(t).map_or(f64::NAN, |a| pick(&a))),
+        );
         Ok(arrays::scalars_out(py, values, single).unbind())
     }
 
@@ -75,10 +77,8 @@ impl PyDenseTrajectory {
     ) -> PyResult<Py<PyAny>> {
         let py = t.py();
         let (times, single) = self.times(t)?;
-        let rows: Vec<[f64; 12]> = times
-            .iter()
-            .map(|&t| state(t).unwrap_or([f64::NAN; 12]))
-            .collect();
+        let mut rows = arrays::reserved(times.len(), "the states at the times `t`")?;
+        rows.extend(times.iter().map(|&t| state(t).unwrap_or([f64::NAN; 12])));
         if single {
             return Ok(arrays::vector(py, rows[0].to_vec()).into_any().unbind());
         }

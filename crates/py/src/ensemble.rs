@@ -5,26 +5,254 @@
 use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 
-use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{IntoPyArray, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
-use springsat::ensemble::{Control, Ensemble, EnsembleOptions, Extreme, Run, simulate_many};
+use springsat::ensemble::{
+    Control, Ensemble, EnsembleOptions, Extreme, Run, check_run_method, check_settings,
+    simulate_many,
+};
 use springsat::model::attitude;
 use springsat::state::DIM;
-use springsat::{Formulation, Frame, Initial, Params, State};
+use springsat::{Formulation, Frame, Initial, Method, Params, SimulationOptions, State};
 
 use crate::arrays;
 use crate::errors::{CoreError, invalid_setting};
 use crate::numbers::Real;
 use crate::params::PyParams;
 use crate::relative::PyRelativeState;
-use crate::simulate::{SIGNAL_POLL, formulation_of, options_of, span_of};
+use crate::simulate::{Name, SIGNAL_POLL, formulation_of, options_of, span_of};
 
 /// The least interval between two calls of `progress`.
 const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
+
+/// The keywords of simulate that every run of an ensemble shares, as pyo3 extracted them.
+struct SharedKeywords<'a, 'py> {
+    t_eval: Option<&'a Bound<'py, PyAny>>,
+    reference: Option<&'a Bound<'py, PyAny>>,
+    method: Name,
+    rtol: Option<Real>,
+    atol: Option<&'a Bound<'py, PyAny>>,
+    dt: Option<Real>,
+    formulation: Name,
+    frame: Name,
+    omega: Option<Real>,
+    first_step: Option<Real>,
+    max_step: Option<Real>,
+    max_steps: Option<&'a Bound<'py, PyAny>>,
+    max_output_points: Option<&'a Bound<'py, PyAny>>,
+    events: Option<&'a Bound<'py, PyAny>>,
+    order: Option<&'a Bound<'py, PyAny>>,
+}
+
+/// The settings of an ensemble: the shared options, the watched events' names, the
+/// references of the runs when each has its own, and the ensemble's own options.
+struct Settings<'a, 'py> {
+    options: SimulationOptions,
+    event_names: Vec<String>,
+    references: Option<Vec<Bound<'py, PyAny>>>,
+    formulation: &'a str,
+    ensemble: EnsembleOptions,
+}
+
+impl<'a, 'py> SharedKeywords<'a, 'py> {
+    /// The settings these keywords give, with `extremes`, `lanes` and the ensemble's limit of
+    /// output points.
+    fn settings(
+        &'a self,
+        extremes: bool,
+        lanes: Option<&Bound<'_, PyAny>>,
+        max_total_output_points: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Settings<'a, 'py>> {
+        // A sequence of references gives each run its own; one reference is every run's.
+        let references = self.reference.map(references_of).transpose()?.flatten();
+        let first_reference = references.as_ref().and_then(|r| r.first());
+        let (options, event_names) = options_of(
+            &self.method,
+            self.rtol.clone(),
+            self.atol,
+            self.dt.clone(),
+            self.t_eval,
+            &self.formulation,
+            &self.frame,
+            self.omega.clone(),
+            self.first_step.clone(),
+            self.max_step.clone(),
+            self.max_steps,
+            self.max_output_points,
+            self.events,
+            first_reference.or(self.reference),
+            self.order,
+        )?;
+        let mut ensemble = EnsembleOptions::default()
+            .with_extremes(extremes)
+            .with_lanes(lanes.map(lanes_of).transpose()?.unwrap_or(1));
+        if let Some(limit) = max_total_output_points {
+            ensemble = ensemble.with_max_total_output_points(total_limit_of(limit)?);
+        }
+        Ok(Settings {
+            options,
+            event_names,
+            references,
+            formulation: self.formulation.get("formulation")?,
+            ensemble,
+        })
+    }
+}
+
+impl Settings<'_, '_> {
+    /// Each of the `count` runs' formulation when each has its own reference (`None`: the
+    /// options' for every run).
+    fn formulations(&self, count: usize) -> PyResult<Option<Vec<Formulation>>> {
+        let Some(list) = &self.references else {
+            return Ok(None);
+        };
+        if list.len() != count {
+            return Err(invalid_setting(
+                "reference",
+                format!(
+                    "{} references for {count} runs: give one Equilibrium, or one per run",
+                    list.len()
+                ),
+            ));
+        }
+        let mut formulations = arrays::reserved(count, "the runs' formulations")?;
+        for reference in list {
+            formulations.push(formulation_of(self.formulation, Some(reference))?);
+        }
+        Ok(Some(formulations))
+    }
+}
+
+/// `max_total_output_points`: a non-negative int.
+fn total_limit_of(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let rule = format!(
+        "must be a non-negative integer that fits in {} bits",
+        usize::BITS
+    );
+    let n = crate::numbers::integer(obj, "max_total_output_points", &rule)?;
+    usize::try_from(n)
+        .map_err(|_| invalid_setting("max_total_output_points", format!("{n}, {rule}")))
+}
+
+/// Checks the settings of an ensemble of `runs` runs before any of it runs (the check of
+/// springsat.simulate_many, before its chunks are run or sent to a cluster): everything the
+/// chunk runner would refuse for the whole ensemble, with the chunk runner's messages.
+///
+/// params: a sequence of 1 or `runs` Params. runs: the number of runs N. t_span: (t0, t1), s.
+/// reference: one Equilibrium or a sequence of N. max_total_output_points: the most output
+/// points of the ensemble, N times len(t_eval) (None: the default, ten million). Every other
+/// keyword is the chunk runner's.
+///
+/// Returns (settings, t): a text that describes every setting which changes the runs'
+/// results, each default filled in (two calls give the same text exactly when their runs
+/// give the same results: for a store's fingerprint), and the output grid (n,) as the chunk
+/// runner returns it.
+///
+/// Raises SpringsatError naming the setting: those of the chunk runner, an output above
+/// max_output_points per run or max_total_output_points in all, and a method that cannot
+/// integrate one of the runs (RKN12 or Störmer's method with friction), naming the first.
+#[pyfunction]
+#[pyo3(
+    name = "_check_ensemble",
+    signature = (
+        params, runs, t_span, *, t_eval = None, extremes = false, lanes = None,
+        max_total_output_points = None, reference = None, method = Name::from("auto"),
+        rtol = None, atol = None, dt = None, formulation = Name::from("relative"),
+        frame = Name::from("inertial"), omega = None, first_step = None, max_step = None,
+        max_steps = None, max_output_points = None, events = None, order = None
+    ),
+    text_signature = "(params, runs, t_span, *, t_eval=None, extremes=False, lanes=None, \
+        max_total_output_points=None, reference=None, method='auto', rtol=None, atol=None, \
+        dt=None, formulation='relative', frame='inertial', omega=None, first_step=None, \
+        max_step=None, max_steps=None, max_output_points=None, events=None, order=None)"
+)]
+#[allow(clippy::too_many_arguments)] // simulate's keywords and the ensemble's own
+pub fn check_ensemble<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyAny>,
+    runs: usize,
+    t_span: &Bound<'py, PyAny>,
+    t_eval: Option<&Bound<'py, PyAny>>,
+    extremes: bool,
+    lanes: Option<&Bound<'py, PyAny>>,
+    max_total_output_points: Option<&Bound<'py, PyAny>>,
+    reference: Option<&Bound<'py, PyAny>>,
+    method: Name,
+    rtol: Option<Real>,
+    atol: Option<&Bound<'py, PyAny>>,
+    dt: Option<Real>,
+    formulation: Name,
+    frame: Name,
+    omega: Option<Real>,
+    first_step: Option<Real>,
+    max_step: Option<Real>,
+    max_steps: Option<&Bound<'py, PyAny>>,
+    max_output_points: Option<&Bound<'py, PyAny>>,
+    events: Option<&Bound<'py, PyAny>>,
+    order: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(String, Bound<'py, PyArray1<f64>>)> {
+    let t_span = span_of(t_span)?;
+    let keywords = SharedKeywords {
+        t_eval,
+        reference,
+        method,
+        rtol,
+        atol,
+        dt,
+        formulation,
+        frame,
+        omega,
+        first_step,
+        max_step,
+        max_steps,
+        max_output_points,
+        events,
+        order,
+    };
+    let settings = keywords.settings(extremes, lanes, max_total_output_points)?;
+    let formulations = settings.formulations(runs)?;
+    let all_params = params_of(params, runs)?;
+    let options = &settings.options;
+    check_settings(runs, t_span, options, &settings.ensemble).map_err(CoreError)?;
+    // One parameter set and one formulation for every run: its check is every run's.
+    let distinct = if all_params.len() > 1 || formulations.is_some() {
+        runs
+    } else {
+        runs.min(1)
+    };
+    for index in 0..distinct {
+        let formulation = formulations.as_ref().map(|f| f[index]);
+        check_run_method(
+            index,
+            &all_params[index.min(all_params.len() - 1)],
+            formulation,
+            options,
+        )
+        .map_err(CoreError)?;
+    }
+    let t = options.t_eval.clone().unwrap_or_default();
+    // The output grid is the caller's to hash (it may be long), and the output limit
+    // changes no result that it lets through.
+    let mut canonical = options
+        .clone()
+        .with_t_eval(None)
+        .with_max_output_points(springsat::DEFAULT_MAX_OUTPUT_POINTS);
+    if !matches!(
+        canonical.method,
+        Method::Rk4 { .. } | Method::Stormer { .. }
+    ) {
+        canonical.rtol = Some(canonical.rtol.unwrap_or(springsat::DEFAULT_RTOL));
+    }
+    let text = format!(
+        "springsat {} {canonical:?} extremes={extremes}",
+        springsat::VERSION
+    );
+    Ok((text, t.into_pyarray(py)))
+}
 
 /// Runs one chunk of an ensemble (the engine of springsat.simulate_many).
 ///
@@ -36,8 +264,9 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 /// extension, pitch and roll over every step's interpolant, with their times. workers:
 /// threads of the pool (None: every core). progress: a callable progress(done, total) (runs)
 /// called from this thread at most every 0.1 s and once at the end. reference: with
-/// formulation="deviation", one Equilibrium for every run or a sequence of N. Every other keyword
-/// is simulate's, shared by every run.
+/// formulation="deviation", one Equilibrium for every run or a sequence of N.
+/// max_total_output_points: the most output points of the chunk, N times len(t_eval) (None:
+/// the default, ten million). Every other keyword is simulate's, shared by every run.
 ///
 /// Returns a dict: "t" (n,); "y" and "relative" (N, 12, n), NaN after a run's last point,
 /// None without t_eval; "separation", "extension", "pitch", "roll" (N, n) NaN-padded, None
@@ -48,30 +277,35 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 /// int64; "events" (list of N lists of (name, t, y (12,), relative (12,))); "first_event_t"
 /// (dict event name -> (N,), NaN where it did not occur); "extremes" (dict "separation",
 /// "extension", "pitch", "roll" -> (N, 4) columns min, t_min, max, t_max; None unless
-/// extremes=True).
+/// extremes=True). "y" and "relative" are views of (N, n, 12) buffers (each state's 12
+/// numbers contiguous), as a Solution's are.
 ///
 /// lanes: 1 (each run alone; also None), 4 or 8 (runs integrated together in the processor's vector
 /// lanes; the same results bit for bit, faster: see simulate_many).
 ///
 /// A run whose own parameters or start break a rule gets status -1 and the message; the
-/// others run. Shared settings that break a rule, N that differs between params, y0 and
-/// reference, and workers < 1 raise SpringsatError naming the argument. The GIL is released;
-/// Ctrl-C stops every run and raises KeyboardInterrupt, as does an exception raised by
-/// progress (which is then raised).
+/// others run. Shared settings that break a rule, an output above max_output_points per run
+/// or max_total_output_points in all, a method that cannot integrate one of the runs, N that
+/// differs between params, y0 and reference, and workers < 1 raise SpringsatError naming
+/// the argument, before anything is allocated; results that do not fit in memory raise
+/// MemoryError. The GIL is released; Ctrl-C stops every run and raises KeyboardInterrupt, as
+/// does an exception raised by progress (which is then raised).
 #[pyfunction]
 #[pyo3(
     name = "_simulate_chunk",
     signature = (
         params, y0, t_span, *, t_eval = None, extremes = false, workers = None, lanes = None,
-        progress = None, reference = None, method = "auto", rtol = None,
-        atol = None, dt = None, formulation = "relative", frame = "inertial", omega = None,
+        progress = None, max_total_output_points = None, reference = None,
+        method = Name::from("auto"), rtol = None, atol = None, dt = None,
+        formulation = Name::from("relative"), frame = Name::from("inertial"), omega = None,
         first_step = None, max_step = None, max_steps = None, max_output_points = None,
         events = None, order = None
     ),
     text_signature = "(params, y0, t_span, *, t_eval=None, extremes=False, workers=None, \
-        lanes=None, progress=None, reference=None, method='auto', rtol=None, atol=None, dt=None, \
-        formulation='relative', frame='inertial', omega=None, first_step=None, max_step=None, \
-        max_steps=None, max_output_points=None, events=None, order=None)"
+        lanes=None, progress=None, max_total_output_points=None, reference=None, method='auto', \
+        rtol=None, atol=None, dt=None, formulation='relative', frame='inertial', omega=None, \
+        first_step=None, max_step=None, max_steps=None, max_output_points=None, events=None, \
+        order=None)"
 )]
 #[allow(clippy::too_many_arguments)] // simulate's keywords and the chunk's own
 pub fn simulate_chunk(
@@ -84,13 +318,14 @@ pub fn simulate_chunk(
     workers: Option<&Bound<'_, PyAny>>,
     lanes: Option<&Bound<'_, PyAny>>,
     progress: Option<Bound<'_, PyAny>>,
+    max_total_output_points: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
-    method: &str,
+    method: Name,
     rtol: Option<Real>,
     atol: Option<&Bound<'_, PyAny>>,
     dt: Option<Real>,
-    formulation: &str,
-    frame: &str,
+    formulation: Name,
+    frame: Name,
     omega: Option<Real>,
     first_step: Option<Real>,
     max_step: Option<Real>,
@@ -101,15 +336,13 @@ pub fn simulate_chunk(
 ) -> PyResult<Py<PyDict>> {
     // Real numbers and ints as simulate reads them (complex and bool refused, names given).
     let t_span = span_of(t_span)?;
-    // A sequence of references gives each run its own; one reference is every run's.
-    let references = reference.map(references_of).transpose()?.flatten();
-    let first_reference = references.as_ref().and_then(|r| r.first());
-    let (options, event_names) = options_of(
+    let keywords = SharedKeywords {
+        t_eval,
+        reference,
         method,
         rtol,
         atol,
         dt,
-        t_eval,
         formulation,
         frame,
         omega,
@@ -118,39 +351,26 @@ pub fn simulate_chunk(
         max_steps,
         max_output_points,
         events,
-        first_reference.or(reference),
         order,
-    )?;
-    let initials = initials_of(y0, options.output_frame)?;
-    let count = initials.len();
-    let all_params = params_of(params, count)?;
-    let formulations: Vec<Option<Formulation>> = match &references {
-        Some(list) if list.len() != count => {
-            return Err(invalid_setting(
-                "reference",
-                format!(
-                    "{} references for {count} runs: give one Equilibrium, or one per run",
-                    list.len()
-                ),
-            ));
-        }
-        Some(list) => list
-            .iter()
-            .map(|r| formulation_of(formulation, Some(r)).map(Some))
-            .collect::<PyResult<_>>()?,
-        None => vec![None; count],
     };
+    let settings = keywords.settings(extremes, lanes, max_total_output_points)?;
+    let initials = initials_of(y0, settings.options.output_frame)?;
+    let count = initials.len();
+    let formulations = settings.formulations(count)?;
+    let Settings {
+        options,
+        event_names,
+        ensemble,
+        ..
+    } = settings;
+    let all_params = params_of(params, count)?;
     let threads = crate::numbers::workers(workers)?;
-    let runs: Vec<Run> = initials
-        .into_iter()
-        .zip(formulations)
-        .enumerate()
-        .map(|(i, (initial, formulation))| Run {
-            params: all_params[i.min(all_params.len() - 1)],
-            initial,
-            formulation,
-        })
-        .collect();
+    let mut runs: Vec<Run> = arrays::reserved(count, "the chunk's runs")?;
+    runs.extend(initials.into_iter().enumerate().map(|(i, initial)| Run {
+        params: all_params[i.min(all_params.len() - 1)],
+        initial,
+        formulation: formulations.as_ref().map(|f| f[i]),
+    }));
     if let Some(callback) = &progress
         && !callback.is_callable()
     {
@@ -159,10 +379,7 @@ pub fn simulate_chunk(
             callback.get_type().name()?
         )));
     }
-    let ensemble_options = EnsembleOptions::default()
-        .with_threads(threads)
-        .with_extremes(extremes)
-        .with_lanes(lanes.map(lanes_of).transpose()?.unwrap_or(1));
+    let ensemble_options = ensemble.with_threads(threads);
     let progress = progress.map(Bound::unbind);
 
     let control = Control::new();
@@ -216,7 +433,7 @@ pub fn simulate_chunk(
     if let Some(callback) = &progress {
         callback.bind(py).call1((control.done(), count))?;
     }
-    chunk_dict(py, &runs, &ensemble, &event_names, options.t_eval.is_some())
+    chunk_dict(py, &runs, ensemble, &event_names, options.t_eval.is_some())
 }
 
 /// `params` as a list of 1 or `count` parameter sets.
@@ -324,85 +541,113 @@ fn initials_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Vec<Initial>> {
         .collect())
 }
 
-/// Run-major rows of 12 as an `(N, 12, n)` array (each run in scipy's layout).
-fn runs_by_component(values: &[[f64; DIM]], count: usize, n: usize) -> Array3<f64> {
-    Array3::from_shape_fn((count, DIM, n), |(i, c, j)| values[i * n + j][c])
+/// Run-major rows of 12, `n` per run, as an `(N, 12, n)` array in scipy's layout for each
+/// run: the transposed view of the `(N, n, 12)` buffer, moved into numpy without a copy.
+fn runs_by_component<'py>(
+    py: Python<'py>,
+    values: Vec<[f64; DIM]>,
+    count: usize,
+    n: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let array = Array3::from_shape_vec((count, n, DIM), values.into_flattened())
+        .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))?;
+    array.into_pyarray(py).call_method1("transpose", (0, 2, 1))
 }
 
+/// `len` values of `f(i)` in a vector reserved fallibly (a MemoryError naming `what`, not
+/// an abort).
+fn computed<T>(len: usize, what: &'static str, f: impl Fn(usize) -> T) -> PyResult<Vec<T>> {
+    let mut out = arrays::reserved(len, what)?;
+    out.extend((0..len).map(f));
+    Ok(out)
+}
+
+/// The chunk's dict of the ensemble's results (see simulate_chunk). Every array is
+/// allocated fallibly, and the core's buffers are moved into numpy or freed as they are
+/// converted, so that a chunk's results take at most about one and a half times their
+/// final size while they are converted.
 fn chunk_dict(
     py: Python<'_>,
     runs: &[Run],
-    ensemble: &Ensemble,
+    ensemble: Ensemble,
     event_names: &[String],
     trajectories: bool,
 ) -> PyResult<Py<PyDict>> {
     let count = runs.len();
     let n = ensemble.t.len();
+    let points = count * n;
     let dict = PyDict::new(py);
-    dict.set_item("t", ensemble.t.clone().into_pyarray(py))?;
+    let Ensemble {
+        t,
+        lengths,
+        y,
+        relative,
+        extension,
+        t_final,
+        y_final,
+        relative_final,
+        status,
+        stats,
+        events,
+        extremes,
+        ..
+    } = ensemble;
+    dict.set_item("t", t.into_pyarray(py))?;
     if trajectories {
-        let relative: Vec<[f64; DIM]> = ensemble.relative.iter().map(|r| r.to_flat()).collect();
-        dict.set_item(
-            "y",
-            runs_by_component(&ensemble.y, count, n).into_pyarray(py),
-        )?;
-        dict.set_item(
-            "relative",
-            runs_by_component(&relative, count, n).into_pyarray(py),
-        )?;
+        dict.set_item("y", runs_by_component(py, y, count, n)?)?;
         // Separation, pitch and roll from the relative states, as simulate's Solution has
         // them; the extension as the formulation computed it.
+        let mut flat = arrays::reserved(points, "the ensemble's relative states")?;
+        flat.extend(relative.iter().map(|r| r.to_flat()));
         let mut derived = [
-            Array2::from_elem((count, n), f64::NAN),
-            Array2::from_elem((count, n), f64::NAN),
-            Array2::from_elem((count, n), f64::NAN),
+            arrays::reserved(points, "the ensemble's separations")?,
+            arrays::reserved(points, "the ensemble's pitches")?,
+            arrays::reserved(points, "the ensemble's rolls")?,
         ];
+        for column in &mut derived {
+            column.resize(points, f64::NAN);
+        }
         for (i, run) in runs.iter().enumerate() {
-            for j in 0..ensemble.lengths[i] {
-                let a = attitude(&run.params, &ensemble.relative[i * n + j]);
-                derived[0][(i, j)] = a.separation;
-                derived[1][(i, j)] = a.pitch;
-                derived[2][(i, j)] = a.roll;
+            for j in 0..lengths[i] {
+                let a = attitude(&run.params, &relative[i * n + j]);
+                derived[0][i * n + j] = a.separation;
+                derived[1][i * n + j] = a.pitch;
+                derived[2][i * n + j] = a.roll;
             }
         }
+        drop(relative);
+        dict.set_item("relative", runs_by_component(py, flat, count, n)?)?;
+        let series = |values: Vec<f64>| -> PyResult<Bound<'_, PyAny>> {
+            Ok(Array2::from_shape_vec((count, n), values)
+                .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))?
+                .into_pyarray(py)
+                .into_any())
+        };
         let [separation, pitch, roll] = derived;
-        dict.set_item("separation", separation.into_pyarray(py))?;
-        let extension = Array2::from_shape_fn((count, n), |(i, j)| ensemble.extension[i * n + j]);
-        dict.set_item("extension", extension.into_pyarray(py))?;
-        dict.set_item("pitch", pitch.into_pyarray(py))?;
-        dict.set_item("roll", roll.into_pyarray(py))?;
+        dict.set_item("separation", series(separation)?)?;
+        dict.set_item("extension", series(extension)?)?;
+        dict.set_item("pitch", series(pitch)?)?;
+        dict.set_item("roll", series(roll)?)?;
     } else {
         for key in ["y", "relative", "separation", "extension", "pitch", "roll"] {
             dict.set_item(key, py.None())?;
         }
     }
-    let ints = |f: &dyn Fn(usize) -> i64| Array1::from_shape_fn(count, f).into_pyarray(py);
-    dict.set_item("length", ints(&|i| ensemble.lengths[i] as i64))?;
-    dict.set_item("t_final", ensemble.t_final.clone().into_pyarray(py))?;
-    let rows = |values: Vec<[f64; DIM]>| {
-        Array2::from_shape_fn((count, DIM), |(i, c)| values[i][c]).into_pyarray(py)
+    let ints = |f: &dyn Fn(usize) -> i64| -> PyResult<Bound<'_, numpy::PyArray1<i64>>> {
+        Ok(computed(count, "the ensemble's per-run numbers", f)?.into_pyarray(py))
     };
-    dict.set_item("y_final", rows(ensemble.y_final.clone()))?;
-    dict.set_item(
-        "relative_final",
-        rows(
-            ensemble
-                .relative_final
-                .iter()
-                .map(|r| r.to_flat())
-                .collect(),
-        ),
-    )?;
+    dict.set_item("length", ints(&|i| lengths[i] as i64)?)?;
+    dict.set_item("t_final", t_final.into_pyarray(py))?;
+    dict.set_item("y_final", arrays::matrix(py, y_final)?)?;
+    let relative_final = computed(count, "the ensemble's last states", |i| {
+        relative_final[i].to_flat()
+    })?;
+    dict.set_item("relative_final", arrays::matrix(py, relative_final)?)?;
     dict.set_item(
         "status",
-        ints(&|i| {
-            ensemble.status[i]
-                .as_ref()
-                .map_or(-1, |s| i64::from(s.code()))
-        }),
+        ints(&|i| status[i].as_ref().map_or(-1, |s| i64::from(s.code())))?,
     )?;
-    let messages: Vec<String> = ensemble
-        .status
+    let messages: Vec<String> = status
         .iter()
         .map(|s| match s {
             Ok(status) => status.to_string(),
@@ -410,14 +655,13 @@ fn chunk_dict(
         })
         .collect();
     dict.set_item("message", messages)?;
-    let stats = &ensemble.stats;
-    dict.set_item("nfev", ints(&|i| stats[i].rhs_evaluations as i64))?;
-    dict.set_item("naccepted", ints(&|i| stats[i].accepted_steps as i64))?;
-    dict.set_item("nrejected", ints(&|i| stats[i].rejected_steps as i64))?;
+    dict.set_item("nfev", ints(&|i| stats[i].rhs_evaluations as i64)?)?;
+    dict.set_item("naccepted", ints(&|i| stats[i].accepted_steps as i64)?)?;
+    dict.set_item("nrejected", ints(&|i| stats[i].rejected_steps as i64)?)?;
     let all_events = PyList::empty(py);
-    for events in &ensemble.events {
+    for run_events in &events {
         let list = PyList::empty(py);
-        for e in events {
+        for e in run_events {
             list.append((
                 e.name.as_str(),
                 e.t,
@@ -430,29 +674,30 @@ fn chunk_dict(
     dict.set_item("events", all_events)?;
     let first = PyDict::new(py);
     for name in event_names {
-        let times: Vec<f64> = ensemble
-            .first_event_times(name)
-            .into_iter()
-            .map(|t| t.unwrap_or(f64::NAN))
-            .collect();
+        let times = computed(count, "the ensemble's first event times", |i| {
+            events[i]
+                .iter()
+                .find(|e| &e.name == name)
+                .map_or(f64::NAN, |e| e.t)
+        })?;
         first.set_item(name, times.into_pyarray(py))?;
     }
     dict.set_item("first_event_t", first)?;
-    match &ensemble.extremes {
+    match &extremes {
         None => dict.set_item("extremes", py.None())?,
         Some(all) => {
             let extremes = PyDict::new(py);
             let columns = |pick: fn(&springsat::ensemble::Extremes) -> Extreme| {
-                Array2::from_shape_fn((count, 4), |(i, c)| {
+                let rows = computed(count, "the ensemble's extremes", |i| {
                     let e = pick(&all[i]);
-                    [e.min, e.t_min, e.max, e.t_max][c]
-                })
-                .into_pyarray(py)
+                    [e.min, e.t_min, e.max, e.t_max]
+                })?;
+                arrays::matrix(py, rows)
             };
-            extremes.set_item("separation", columns(|e| e.separation))?;
-            extremes.set_item("extension", columns(|e| e.extension))?;
-            extremes.set_item("pitch", columns(|e| e.pitch))?;
-            extremes.set_item("roll", columns(|e| e.roll))?;
+            extremes.set_item("separation", columns(|e| e.separation)?)?;
+            extremes.set_item("extension", columns(|e| e.extension)?)?;
+            extremes.set_item("pitch", columns(|e| e.pitch)?)?;
+            extremes.set_item("roll", columns(|e| e.roll)?)?;
             dict.set_item("extremes", extremes)?;
         }
     }

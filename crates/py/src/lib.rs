@@ -33,7 +33,7 @@ pub mod _springsat {
     #[pymodule_export]
     use crate::dense::PyDenseTrajectory;
     #[pymodule_export]
-    use crate::ensemble::{simd_path, simd_paths, simulate_chunk};
+    use crate::ensemble::{check_ensemble, simd_path, simd_paths, simulate_chunk};
     #[pymodule_export]
     use crate::equilibria::{
         PyEquilibrium, PyRadialRoot, PyRadialThreshold, PyStability, along_track, orbit_normal,

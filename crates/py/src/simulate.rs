@@ -28,6 +28,39 @@ use crate::relative::PyRelativeState;
 /// How often the integration, running without the GIL, asks Python about pending signals.
 pub(crate) const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
+/// A keyword argument that takes a name (`method`, `formulation`, `frame`) as pyo3 extracted
+/// it: the str, or the type of what was given instead. Extraction never fails;
+/// [`Name::get`] raises the TypeError naming the keyword, which pyo3 cannot put into the
+/// message itself.
+#[derive(Debug, Clone)]
+pub struct Name(Result<String, String>);
+
+impl From<&str> for Name {
+    fn from(name: &str) -> Self {
+        Self(Ok(name.to_string()))
+    }
+}
+
+impl Name {
+    /// The name given for `keyword`, or a TypeError naming it.
+    pub fn get(&self, keyword: &str) -> PyResult<&str> {
+        self.0.as_deref().map_err(|what| {
+            PyTypeError::new_err(format!("`{keyword}` must be a str (a name); got {what}"))
+        })
+    }
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Name {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        Ok(Self(match obj.cast::<PyString>() {
+            Ok(text) => Ok(text.to_cow()?.into_owned()),
+            Err(_) => Err(numbers::type_name(&obj)),
+        }))
+    }
+}
+
 /// An event that fired during a simulation.
 #[pyclass(frozen, module = "springsat._springsat", name = "SimulationEvent")]
 pub struct PyEvent {
@@ -641,13 +674,13 @@ pub(crate) fn initial_of(y0: &Bound<'_, PyAny>, frame: Frame) -> PyResult<Initia
 /// by simulate and the ensemble's chunk runner.
 #[allow(clippy::too_many_arguments)] // simulate's keywords, one each
 pub(crate) fn options_of(
-    method: &str,
+    method: &Name,
     rtol: Option<Real>,
     atol: Option<&Bound<'_, PyAny>>,
     dt: Option<Real>,
     t_eval: Option<&Bound<'_, PyAny>>,
-    formulation: &str,
-    frame: &str,
+    formulation: &Name,
+    frame: &Name,
     omega: Option<Real>,
     first_step: Option<Real>,
     max_step: Option<Real>,
@@ -657,6 +690,11 @@ pub(crate) fn options_of(
     reference: Option<&Bound<'_, PyAny>>,
     order: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(SimulationOptions, Vec<String>)> {
+    let (method, formulation, frame) = (
+        method.get("method")?,
+        formulation.get("formulation")?,
+        frame.get("frame")?,
+    );
     // Real numbers and ints as Python gives them (complex and bool refused, names given).
     let rtol = rtol.map(|v| v.setting("rtol")).transpose()?;
     let dt = dt.map(|v| v.setting("dt")).transpose()?;
@@ -777,8 +815,9 @@ pub(crate) fn options_of(
 #[pyfunction]
 #[pyo3(
     signature = (
-        params, y0, t_span, *, method = "auto", rtol = None, atol = None,
-        dt = None, t_eval = None, formulation = "relative", frame = "inertial", omega = None,
+        params, y0, t_span, *, method = Name::from("auto"), rtol = None, atol = None,
+        dt = None, t_eval = None, formulation = Name::from("relative"),
+        frame = Name::from("inertial"), omega = None,
         first_step = None, max_step = None, max_steps = None, max_output_points = None,
         events = None, reference = None, order = None, dense_output = false, progress = None
     ),
@@ -793,13 +832,13 @@ pub fn simulate(
     params: PyRef<'_, PyParams>,
     y0: &Bound<'_, PyAny>,
     t_span: &Bound<'_, PyAny>,
-    method: &str,
+    method: Name,
     rtol: Option<Real>,
     atol: Option<&Bound<'_, PyAny>>,
     dt: Option<Real>,
     t_eval: Option<&Bound<'_, PyAny>>,
-    formulation: &str,
-    frame: &str,
+    formulation: Name,
+    frame: Name,
     omega: Option<Real>,
     first_step: Option<Real>,
     max_step: Option<Real>,
@@ -814,13 +853,13 @@ pub fn simulate(
     let p = params.inner;
     let t_span = span_of(t_span)?;
     let (mut options, _) = options_of(
-        method,
+        &method,
         rtol,
         atol,
         dt,
         t_eval,
-        formulation,
-        frame,
+        &formulation,
+        &frame,
         omega,
         first_step,
         max_step,

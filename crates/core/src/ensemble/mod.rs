@@ -44,8 +44,8 @@ use crate::ode::{NoProgress, Progress, Stats, Status};
 use crate::params::Params;
 use crate::simd::SimdPath;
 use crate::simulate::{
-    Formulation, Initial, RunObserver, SimulationOptions, TrajectoryEvent, check_shared_settings,
-    simulate_observed,
+    Formulation, Initial, RunObserver, SimulationOptions, TrajectoryEvent, check_method,
+    check_output_size, check_shared_settings, simulate_observed,
 };
 use crate::state::FlatState;
 
@@ -90,7 +90,24 @@ pub struct EnsembleOptions {
     /// processor has it, else the baseline, or the one the environment variable
     /// `SPRINGSAT_SIMD` forces).
     pub simd: Option<SimdPath>,
+    /// The most output points the whole ensemble may hold: runs times output times
+    /// ([`DEFAULT_MAX_TOTAL_OUTPUT_POINTS`] by default; each point takes
+    /// [`ENSEMBLE_POINT_BYTES`] bytes). Checked before anything is allocated, as
+    /// [`SimulationOptions::max_output_points`] is for each run: an ensemble above it is
+    /// refused with an error naming `t_eval`; raise this to allow it.
+    pub max_total_output_points: usize,
 }
+
+/// The default of [`EnsembleOptions::max_total_output_points`]: ten million points, about
+/// 2 GB of results ([`ENSEMBLE_POINT_BYTES`] each), the same number as
+/// [`crate::DEFAULT_MAX_OUTPUT_POINTS`] for one run.
+pub const DEFAULT_MAX_TOTAL_OUTPUT_POINTS: usize = 10_000_000;
+
+/// The bytes one output point of one run takes in an [`Ensemble`]: the state in the output
+/// frame, the relative state and the extension (`96 + 96 + 8`).
+pub const ENSEMBLE_POINT_BYTES: usize = std::mem::size_of::<FlatState>()
+    + std::mem::size_of::<RelativeState>()
+    + std::mem::size_of::<f64>();
 
 impl Default for EnsembleOptions {
     fn default() -> Self {
@@ -99,6 +116,7 @@ impl Default for EnsembleOptions {
             extremes: false,
             lanes: 1,
             simd: None,
+            max_total_output_points: DEFAULT_MAX_TOTAL_OUTPUT_POINTS,
         }
     }
 }
@@ -122,6 +140,14 @@ impl EnsembleOptions {
     #[must_use]
     pub fn with_simd(mut self, simd: impl Into<Option<SimdPath>>) -> Self {
         self.simd = simd.into();
+        self
+    }
+
+    /// These options with the limit of the ensemble's output points,
+    /// [`EnsembleOptions::max_total_output_points`].
+    #[must_use]
+    pub fn with_max_total_output_points(mut self, points: usize) -> Self {
+        self.max_total_output_points = points;
         self
     }
 
@@ -258,10 +284,12 @@ impl Ensemble {
 /// ```
 ///
 /// # Errors
-/// [`Error::InvalidSetting`] when a setting shared by every run breaks a rule (the span, the
-/// output times or frame, the method's settings), when `ensemble.threads` is `Some(0)`, or
-/// when the output arrays (runs times output times) are too large to allocate (naming
-/// `t_eval`).
+/// [`Error::InvalidSetting`], before any run starts: the errors of [`check_settings`] (a
+/// setting shared by every run that breaks a rule, `ensemble.threads` of `Some(0)`, an
+/// output above [`SimulationOptions::max_output_points`] per run or above
+/// [`EnsembleOptions::max_total_output_points`] in all) and of [`check_run_method`] (a run
+/// the method cannot integrate, such as RKN12 with friction); and, naming `t_eval`, when the
+/// output arrays cannot be allocated.
 pub fn simulate_many(
     runs: &[Run],
     t_span: (f64, f64),
@@ -288,33 +316,10 @@ pub fn simulate_many_with_progress(
     control: &Control,
     progress: &dyn Progress,
 ) -> Result<Ensemble> {
-    if ensemble.threads == Some(0) {
-        return Err(Error::InvalidSetting {
-            name: "threads",
-            rule: "must be at least 1 (or None for every core)".into(),
-        });
+    let path = check_settings(runs.len(), t_span, options, ensemble)?;
+    for (index, run) in runs.iter().enumerate() {
+        check_run_method(index, &run.params, run.formulation, options)?;
     }
-    if !LANES.contains(&ensemble.lanes) {
-        return Err(Error::InvalidSetting {
-            name: "lanes",
-            rule: format!(
-                "must be 1 (each run alone), 4 or 8 (runs integrated together); got {}",
-                ensemble.lanes
-            ),
-        });
-    }
-    let path = match ensemble.simd {
-        Some(path) if !path.is_available() => {
-            return Err(Error::InvalidSetting {
-                name: "simd",
-                rule: format!("{} is not available on this processor", path.as_str()),
-            });
-        }
-        Some(path) => path,
-        None if ensemble.lanes > 1 => SimdPath::detect()?,
-        None => SimdPath::Baseline,
-    };
-    check_shared_settings(t_span, options)?;
     let t = options.t_eval.clone().unwrap_or_default();
     let n = t.len();
     // Without output times, none: the runs keep their last state only.
@@ -323,7 +328,7 @@ pub fn simulate_many_with_progress(
         ..options.clone()
     };
     let count = runs.len();
-    let points = count.checked_mul(n).ok_or_else(|| too_large(count, n))?;
+    let points = count * n; // at most max_total_output_points (check_settings)
     let mut result = Ensemble {
         y: filled(points, [f64::NAN; 12], count, n)?,
         relative: filled(points, nan_relative(), count, n)?,
@@ -414,6 +419,98 @@ pub fn simulate_many_with_progress(
         run_groups(slots, ensemble.threads, lanes, group)?;
     }
     Ok(result)
+}
+
+/// Checks the settings that an ensemble of `runs` runs over `t_span` (s) shares, before
+/// anything is computed or allocated: the threads, the lanes and their instruction set, the
+/// span and the options as [`simulate_many`] reads them, each run's output against
+/// [`SimulationOptions::max_output_points`] and the ensemble's, `runs` times the output
+/// times, against [`EnsembleOptions::max_total_output_points`]. Returns the instruction set
+/// the lanes run on.
+///
+/// # Errors
+/// [`Error::InvalidSetting`] naming the setting that breaks its rule (`threads`, `lanes`,
+/// `simd`, `t_eval` for an output above either limit, or the option of `options` at fault).
+pub fn check_settings(
+    runs: usize,
+    t_span: (f64, f64),
+    options: &SimulationOptions,
+    ensemble: &EnsembleOptions,
+) -> Result<SimdPath> {
+    if ensemble.threads == Some(0) {
+        return Err(Error::InvalidSetting {
+            name: "threads",
+            rule: "must be at least 1 (or None for every core)".into(),
+        });
+    }
+    if !LANES.contains(&ensemble.lanes) {
+        return Err(Error::InvalidSetting {
+            name: "lanes",
+            rule: format!(
+                "must be 1 (each run alone), 4 or 8 (runs integrated together); got {}",
+                ensemble.lanes
+            ),
+        });
+    }
+    let path = match ensemble.simd {
+        Some(path) if !path.is_available() => {
+            return Err(Error::InvalidSetting {
+                name: "simd",
+                rule: format!("{} is not available on this processor", path.as_str()),
+            });
+        }
+        Some(path) => path,
+        None if ensemble.lanes > 1 => SimdPath::detect()?,
+        None => SimdPath::Baseline,
+    };
+    // The sizes first: the checks after them copy the output times.
+    let n = options.t_eval.as_ref().map_or(0, Vec::len);
+    if options.t_eval.is_some() {
+        check_output_size(options)?;
+    }
+    let limit = ensemble.max_total_output_points;
+    let points = runs.checked_mul(n);
+    if points.is_none_or(|points| points > limit) {
+        let bytes = runs as f64 * n as f64 * ENSEMBLE_POINT_BYTES as f64;
+        return Err(Error::InvalidSetting {
+            name: "t_eval",
+            rule: format!(
+                "{runs} runs of {n} output times each make {:.3e} output points ({bytes:.3e} \
+                 bytes, {ENSEMBLE_POINT_BYTES} per point), above max_total_output_points = \
+                 {limit}: ask for fewer runs or output times (a study's finals, events and \
+                 extremes need no t_eval), or raise max_total_output_points",
+                runs as f64 * n as f64
+            ),
+        });
+    }
+    check_shared_settings(t_span, options)?;
+    Ok(path)
+}
+
+/// Checks that the method of `options` can integrate run `index` of parameters `params` in
+/// its formulation (`formulation`, or that of `options` for `None`): RKN12 and Störmer's
+/// method take no friction and not the rotating formulation. An ensemble takes one method
+/// for all its runs, so one run it cannot integrate refuses the whole ensemble.
+///
+/// # Errors
+/// [`Error::InvalidSetting`] naming `method` and the run.
+pub fn check_run_method(
+    index: usize,
+    params: &Params,
+    formulation: Option<Formulation>,
+    options: &SimulationOptions,
+) -> Result<()> {
+    let formulation = formulation.unwrap_or(options.formulation);
+    check_method(params, options.method, formulation).map_err(|error| match error {
+        Error::InvalidSetting { name, rule } => Error::InvalidSetting {
+            name,
+            rule: format!(
+                "run {index} (the first it cannot integrate): {rule}, or \"auto\", which \
+                 chooses for each run"
+            ),
+        },
+        other => other,
+    })
 }
 
 /// One run and its share of the results, written in place.
