@@ -292,3 +292,38 @@ def test_netcdf_without_the_extra_names_it(tmp_path: pathlib.Path) -> None:
     assert out.returncode == 1, out.stderr
     assert "springsat[xarray]" in out.stderr and "Traceback" not in out.stderr
     assert not (tmp_path / "run.nc").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (("simulate", "--output", "missing/run.npz"), "cannot write missing/run.npz (--output)"),
+        (("simulate", "--plot", "missing/run.png"), "cannot write missing/run.png (--plot)"),
+        (("simulate", "--plot", "x.zzz"), "matplotlib writes no format 'zzz'"),
+        (("map", "--output", "missing/map.csv"), "cannot write missing/map.csv (--output)"),
+        (("map", "--plot", "x.zzz"), "matplotlib writes no format 'zzz'"),
+        (("map", "--quantity", "omega"), "`--quantity`: 'omega' is not a quantity"),
+        (("simulate", "--orbits", "inf"), "`--orbits`: the span must be finite; got inf"),
+        (("simulate", "--seconds", "nan"), "`--seconds`: the span must be finite; got nan"),
+        (("--plot", "missing/motion.png"), "cannot write missing/motion.png (--plot)"),
+    ],
+)
+def test_what_cannot_be_written_is_refused_before_computing(
+    tmp_path: pathlib.Path, args: tuple[str, ...], needle: str
+) -> None:
+    pytest.importorskip("matplotlib")
+    out = run(*args, cwd=tmp_path)
+    assert out.returncode == 1, (out.stdout, out.stderr)
+    assert out.stderr.startswith("springsat: ") and needle in out.stderr, out.stderr
+    assert "Traceback" not in out.stderr and "Warning" not in out.stderr, out.stderr
+    # Refused before computing: nothing printed (each command prints its results once
+    # computed), nothing written.
+    assert out.stdout == "", out.stdout
+    assert not list(tmp_path.iterdir())
+
+
+def test_an_output_that_is_a_directory_is_refused_before_computing(tmp_path: pathlib.Path) -> None:
+    (tmp_path / "run.npz").mkdir()
+    out = run("simulate", "--output", "run.npz", cwd=tmp_path)
+    assert out.returncode == 1 and out.stdout == "", (out.stdout, out.stderr)
+    assert out.stderr == "springsat: cannot write run.npz (--output): it is a directory\n"

@@ -243,6 +243,9 @@ def test_deviation_formulation_takes_one_reference_per_run() -> None:
         ({"params": []}, "params"),
         ({"rtol": -1.0}, "rtol"),
         ({"method": "euler"}, "method"),
+        ({"dense_output": True}, "dense_output"),
+        ({"max_total_output_points": -1}, "max_total_output_points"),
+        ({"t_eval": GRID, "max_total_output_points": 26}, "t_eval"),
     ],
 )
 def test_bad_input_is_a_springsat_error_naming_it(arguments: dict[str, Any], name: str) -> None:
@@ -261,6 +264,11 @@ def test_bad_input_is_a_springsat_error_naming_it(arguments: dict[str, Any], nam
         ({"progress": 3}, "progress"),
         ({"y0": np.array(["a"] * 12)}, "y0"),
         ({"store": 3.0}, "store"),
+        ({"method": None}, "`method`"),
+        ({"formulation": None}, "`formulation`"),
+        ({"frame": 3}, "`frame`"),
+        ({"events": 3.0}, "`events`"),
+        ({"max_total_output_points": 1.5}, "max_total_output_points"),
     ],
 )
 def test_wrong_types_are_type_errors_naming_the_argument(
@@ -657,3 +665,59 @@ def test_equilibria_as_starts_are_their_relative_states() -> None:
     one = ss.simulate_many(params[:1] * 2, eqs[0], span, t_eval=grid)
     alone = ss.simulate(P, eqs[0], span, t_eval=grid)
     assert np.array_equal(one.y[1], alone.y)
+
+
+def test_settings_of_simulate_are_read_as_simulate_reads_them() -> None:
+    from springsat import events
+
+    start = EQ.relative_state()
+    # One Event, as simulate takes it, is a list of one.
+    start = kicked(1, scale=1.0)[0]  # 1 m/s off the circular orbit: a periapsis in an orbit
+    span = (0.0, PERIOD)
+    ens = ss.simulate_many(P, [start] * 2, span, events=events.periapsis(), **OPTIONS)
+    assert ens.event_names == ["periapsis"]
+    sol = ss.simulate(P, start, span, events=events.periapsis(), **OPTIONS)
+    assert len(sol.t_events[0]) >= 1
+    assert ens.first_event_t["periapsis"].tolist() == [sol.t_events[0][0]] * 2
+    # method=None is a TypeError naming method, in simulate too.
+    for f in (ss.simulate, ss.simulate_many):
+        with pytest.raises(TypeError, match="`method` must be a str"):
+            f(P, start, SPAN, method=None)
+    # dense_output: refused with what to do instead, not an unexpected keyword.
+    with pytest.raises(ss.InvalidSettingError, match=r"`dense_output`.*extremes=True"):
+        ss.simulate_many(P, [start], SPAN, dense_output=True)
+    assert "dense_output" not in _ensemble._simulate_options()
+
+
+def test_a_callable_event_is_refused_for_what_it_is() -> None:
+    def g(t: float, y: np.ndarray) -> float:
+        return float(y[0])
+
+    # Twice the same callable: the rule it breaks is being a callable, not its name.
+    for given in ([g, g], [g], g, ["impact", g]):
+        with pytest.raises(TypeError, match=r"`events\[\d\]` is a callable; simulate_many"):
+            ss.simulate_many(P, kicked(2), SPAN, events=given)
+
+
+def test_rkn12_with_friction_is_refused_up_front_naming_the_first_run_with_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    calls: list[int] = []
+    monkeypatch.setattr(_ensemble, "_run_chunk", lambda *a, **k: calls.append(1))
+    params = [P, P, P.replace(mu=0.01), P.replace(mu=0.02)]
+    for method in ("rkn12", "RKN12", "stormer"):
+        extra = {"dt": 10.0} if method == "stormer" else {}
+        with pytest.raises(ss.InvalidSettingError, match=r"`method`.*run 2 .*friction") as info:
+            ss.simulate_many(params, kicked(4), SPAN, method=method, chunk_size=1, **extra)
+        assert "auto" in str(info.value)
+    assert calls == []
+
+
+def test_the_total_output_is_checked_before_any_run() -> None:
+    # Each run's grid within max_output_points, all of them above the total: refused,
+    # naming t_eval and the limit; raised, they run.
+    grid = np.linspace(0.0, SPAN[1], 10)
+    with pytest.raises(ss.InvalidSettingError, match=r"`t_eval`.*3 runs of 10 output times"):
+        ss.simulate_many(P, kicked(3), SPAN, t_eval=grid, max_total_output_points=29)
+    ens = ss.simulate_many(P, kicked(3), SPAN, t_eval=grid, max_total_output_points=30)
+    assert ens.y is not None and ens.y.shape == (3, 12, 10)

@@ -140,51 +140,59 @@ def test_the_cluster_gives_the_in_process_results(client: Any) -> None:
 
 
 def test_the_cluster_writes_a_store_the_process_resumes(client: Any, tmp_path: Any) -> None:
-    pytest.importorskip("zarr")
     y0 = starts(6)
     span = (0.0, 0.25 * PERIOD)
-    common: dict[str, Any] = {"t_eval": np.linspace(0.0, span[1], 4), "chunk_size": 2, **OPTIONS}
+    common: dict[str, Any] = {"t_eval": np.linspace(0.0, span[1], 4), **OPTIONS}
     path = tmp_path / "cluster.zarr"
+    # Without chunk_size: the store's chunking (a hundredth of the runs, here 1 run per
+    # chunk), not the cluster's size, so that a process or another cluster resumes it.
     remote = ss.simulate_many(P, y0, span, client=client, store=path, **common)
+    assert len(list((path / "chunks").glob("*/zarr.json"))) == 6
     # Every chunk came back from the cluster and was written: the process reads them all.
     again = ss.simulate_many(P, y0, span, store=path, workers=1, **common)
     assert_same(again, remote)
     assert_same(remote, ss.simulate_many(P, y0, span, **common))
 
 
+class KillOnFirstChunk(distributed.WorkerPlugin):  # type: ignore[misc]
+    """Kills the process of the worker at `address` (SIGKILL) as it starts executing its
+    first chunk of an ensemble: a worker lost while the runs go on, at a moment chosen by
+    the event, not by a clock."""
+
+    def __init__(self, address: str) -> None:
+        self.address = address
+        self.worker: Any = None
+
+    def setup(self, worker: Any) -> None:
+        self.worker = worker
+
+    def transition(self, key: Any, start: str, finish: str, **kwargs: Any) -> None:
+        if (
+            finish == "executing"
+            and self.worker.address == self.address
+            and str(key).startswith("springsat-chunk-")
+        ):
+            os.kill(os.getpid(), signal.SIGKILL)
+
+
 def test_a_worker_killed_mid_run_loses_no_run(client: Any) -> None:
-    # 6 chunks of about 0.15 s each over the 2 workers; one worker is killed as soon as it
-    # computes a chunk. Its nanny starts a new worker, and Dask runs the chunk it held
-    # again: the results must be complete and those of the in-process run.
+    # 6 chunks of about 0.15 s each over the 2 workers; one worker kills itself as it
+    # starts computing a chunk. Its nanny starts a new worker (another address: it is not
+    # killed), and Dask runs the chunks it held again: the results must be complete and
+    # those of the in-process run.
     n = 48
     y0 = starts(n, seed=4)
     local = ss.simulate_many(P, y0, LONG_SPAN, workers=1, **LONG)
     pids = client.run(os.getpid)
     address, victim = sorted(pids.items())[0]
-    # Each kill is made while simulate_many runs (before `running` is set at its end).
-    killed: list[int] = []
-    running = threading.Event()
-
-    def kill() -> None:
-        deadline = time.monotonic() + 30.0
-        while not running.is_set() and time.monotonic() < deadline:
-            if client.processing().get(address):
-                os.kill(victim, signal.SIGKILL)
-                killed.append(victim)
-                return
-            time.sleep(0.02)
-
-    killer = threading.Thread(target=kill)
-    killer.start()
+    client.register_plugin(KillOnFirstChunk(address), name="springsat-kill")
     try:
         remote = ss.simulate_many(P, y0, LONG_SPAN, client=client, chunk_size=8, **LONG)
     finally:
-        running.set()
-        killer.join()
-    assert killed == [victim], "the worker was not killed while the runs went on"
+        client.unregister_worker_plugin("springsat-kill")
     assert_same(remote, local)
-    client.wait_for_workers(2, timeout=60)
-    assert victim not in client.run(os.getpid).values()
+    client.wait_for_workers(2)
+    assert victim not in client.run(os.getpid).values(), "the worker was not killed"
 
 
 class FailOnMarker(distributed.WorkerPlugin):  # type: ignore[misc]
@@ -232,10 +240,58 @@ def test_a_failing_chunk_is_named(client: Any) -> None:
             ss.simulate_many(params, starts(4), (0.0, 10.0), client=client, chunk_size=2)
     finally:
         client.unregister_worker_plugin("springsat-fail")
-    client.wait_for_workers(2, timeout=60)
-    # A setting every run shares is refused with its own class, naming the chunk.
-    with pytest.raises(ss.InvalidSettingError, match=r"chunk \d+ \(runs .*`rtol`"):
-        ss.simulate_many(P, starts(4), (0.0, 10.0), client=client, chunk_size=2, rtol=-1.0)
+    client.wait_for_workers(2)
+    # A failing chunk is raised even when the cleanup that cancels the others fails too.
+    params = [P] * 6
+    params[1] = P.replace(m1=10.125)
+    client.register_plugin(FailOnMarker(), name="springsat-fail")
+    real_cancel = client.cancel
+    left: list[Any] = []
+
+    def cancel(futures: list[Any], *args: Any, **kwargs: Any) -> None:
+        left.extend(futures)
+        raise RuntimeError("the cleanup failed")
+
+    client.cancel = cancel
+    try:
+        with pytest.raises(RuntimeError, match=r"chunk 0 \(runs 0 to 1\).*injected failure"):
+            ss.simulate_many(params, starts(6), (0.0, 10.0), client=client, chunk_size=2)
+    finally:
+        client.cancel = real_cancel
+        real_cancel(left)  # what the failed cleanup left, for the tests after this one
+        client.unregister_worker_plugin("springsat-fail")
+    assert left, "the cleanup was not called"
+
+
+def test_settings_are_checked_before_any_task_is_sent(
+    client: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    sent: list[Any] = []
+    monkeypatch.setattr(client, "submit", lambda *a, **k: sent.append(a))
+
+    def g(t: float, y: Any) -> float:
+        return float(y[0])
+
+    friction = [P, P.replace(mu=0.01)]
+    for call, error, needle in [
+        ({"rtol": -1.0}, ss.InvalidSettingError, "`rtol`"),
+        ({"method": "euler"}, ss.InvalidSettingError, "`method`"),
+        ({"events": [g]}, TypeError, r"`events\[0\]` is a callable"),
+        ({"params": friction, "method": "rkn12"}, ss.InvalidSettingError, "run 1 "),
+    ]:
+        params = call.pop("params", P)
+        with pytest.raises(error, match=needle) as info:
+            ss.simulate_many(params, starts(2), (0.0, 10.0), client=client, chunk_size=1, **call)
+        assert "chunk" not in str(info.value)
+    assert sent == []
+
+
+def test_a_closed_client_is_refused_naming_it(client: Any) -> None:
+    closed = distributed.Client(client.cluster)
+    closed.close()
+    for chunk_size in (None, 4):
+        with pytest.raises(ss.InvalidSettingError, match="`client` is closed"):
+            ss.simulate_many(P, starts(8), (0.0, 10.0), client=closed, chunk_size=chunk_size)
 
 
 @pytest.mark.skipif(threading.current_thread() is not threading.main_thread(), reason="signals")

@@ -127,7 +127,7 @@ def test_max_output_points_bounds_t_eval_and_can_be_raised() -> None:
     assert sol.success and sol.t.shape == (101,)
     # The chunk runner reads it through the same options; its grid is every run's, so the
     # whole chunk is refused, before anything is allocated; then allowed.
-    with pytest.raises(ss.InvalidSettingError, match="`t_eval`.*max_output_points = 100"):
+    with pytest.raises(ss.InvalidSettingError, match=r"`t_eval`.*max_output_points = 100"):
         ss._springsat._simulate_chunk(
             [P], [eq.relative_state()], (0.0, 10.0), t_eval=t_eval, max_output_points=100
         )
@@ -145,3 +145,71 @@ def test_max_output_points_is_read_like_max_steps(value: object, error: type) ->
     eq = ss.radial(P, R1)
     with pytest.raises(error, match="max_output_points"):
         ss.simulate(P, eq.relative_state(), (0.0, 1.0), max_output_points=value)
+
+
+#: The hostile trial's limit of address space for each case (6 GB), in a child process.
+LIMIT = (
+    "import resource\n"
+    "resource.setrlimit(resource.RLIMIT_AS, (6_000_000_000, 6_000_000_000))\n"
+    "import numpy as np, springsat as ss\n"
+    "p = ss.Params(); eq = ss.radial(p, 7000002.0)\n"
+)
+
+
+def run_limited(code: str) -> str:
+    """Runs `code` after LIMIT in a child process; its output (an abort fails the test)."""
+    run = subprocess.run(
+        [sys.executable, "-c", LIMIT + code], capture_output=True, text=True, timeout=100
+    )
+    assert run.returncode == 0, (run.returncode, run.stderr[-2000:])
+    return run.stdout
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize(
+    ("call", "expected"),
+    [
+        # The issue's reproducers: one run, and two, of 11 million output times each.
+        (
+            "ss.simulate_many(p, [eq], (0, 100), t_eval=np.linspace(0, 100, 11_000_000))",
+            "InvalidSettingError invalid setting `t_eval`: has 11000000 times",
+        ),
+        (
+            "ss.simulate_many(p, [eq] * 2, (0, 100), t_eval=np.linspace(0, 100, 11_000_000))",
+            "InvalidSettingError invalid setting `t_eval`: has 11000000 times",
+        ),
+        # Each run within max_output_points, all of them above the total limit.
+        (
+            "ss.simulate_many(p, [eq] * 3, (0, 100), t_eval=np.linspace(0, 100, 4_000_000))",
+            "InvalidSettingError invalid setting `t_eval`: 3 runs of 4000000 output times",
+        ),
+        # The total limit raised beyond what 6 GB hold: a MemoryError, not an abort.
+        (
+            "ss.simulate_many(p, [eq] * 30, (0, 100), t_eval=np.linspace(0, 100, 4_000_000),"
+            " max_total_output_points=10**9)",
+            "MemoryError out of memory: the ensemble's results",
+        ),
+        pytest.param(
+            "ss.simulate(p, eq, (0, 1.0), dense_output=True).sol(np.zeros(100_000_000))",
+            "MemoryError out of memory: the states at the times `t`",
+            marks=pytest.mark.slow,  # copies 0.8 GB of times: a few seconds
+        ),
+        # 4 GB of times, whose copy does not fit beside them.
+        (
+            "ss.simulate(p, eq, (0, 1.0), dense_output=True).sol.separation(np.zeros(500_000_000))",
+            "MemoryError out of memory: a copy of an array argument",
+        ),
+    ],
+)
+def test_outputs_too_large_are_errors_before_allocating_not_aborts(
+    call: str, expected: str
+) -> None:
+    code = (
+        "try:\n"
+        f"    {call}\n"
+        "    print('finished')\n"
+        "except (ss.SpringsatError, MemoryError) as e:\n"
+        "    print(type(e).__name__, e)\n"
+    )
+    out = run_limited(code)
+    assert out.startswith(expected), out

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import pathlib
 import sys
 from collections.abc import Sequence
@@ -394,6 +395,10 @@ def command_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) 
     eq = equilibrium_of(p, args.family, args.at)
     period = 2 * math.pi / eq.omega
     span = args.seconds if args.seconds is not None else args.orbits * period
+    if not math.isfinite(span):
+        option = "--seconds" if args.seconds is not None else "--orbits"
+        value = args.seconds if args.seconds is not None else args.orbits
+        raise Refusal(f"invalid setting `{option}`: the span must be finite; got {value}")
     if args.points < 2:
         parser.error(f"argument --points: {args.points} must be at least 2")
     t_eval = np.linspace(0.0, span, args.points)
@@ -727,11 +732,75 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Refusal(Exception):
+    """A command line refused before anything is computed: its message, after "springsat: "."""
+
+
+#: The quantities the map's figure shows (--quantity), as plot.stability_map takes them.
+MAP_QUANTITIES = ("auto", "decay_rate", "growth_rate")
+
+
+def check_writable(path: str, option: str) -> None:
+    """Refuses a file that cannot be written, by creating it (and removing it again if it
+    did not exist): the file system's own answer, whoever runs the command."""
+    existed = os.path.lexists(path)
+    if os.path.isdir(path):
+        raise Refusal(f"cannot write {path} ({option}): it is a directory")
+    try:
+        with open(path, "ab"):
+            pass
+    except OSError as error:
+        raise Refusal(f"cannot write {path} ({option}): {error.strerror}") from error
+    if not existed:
+        os.unlink(path)
+
+
+def check_plot(path: str, option: str) -> None:
+    """Refuses a figure that cannot be written: no matplotlib, a format it does not write,
+    or a file that cannot be created."""
+    try:
+        from matplotlib.backend_bases import FigureCanvasBase
+    except ImportError as error:
+        raise Refusal(
+            f"cannot write {path} ({option}): the figures need matplotlib: pip install "
+            "'springsat[plot]'"
+        ) from error
+    suffix = pathlib.Path(path).suffix.lower().lstrip(".")
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if suffix and suffix not in formats:
+        raise Refusal(
+            f"cannot write {path} ({option}): matplotlib writes no format {suffix!r}; end the "
+            f"name in one of {', '.join('.' + f for f in sorted(formats))}"
+        )
+    check_writable(path, option)
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Refuses, before anything is computed, the outputs the command could not write."""
+    if args.command is None:
+        if not args.no_plot:
+            check_plot(args.main_plot, "--plot")
+            check_writable(str(pathlib.Path(args.main_plot).with_name(MAP_PNG)), "--plot")
+        return
+    if args.command not in ("simulate", "map"):
+        return
+    if args.command == "map" and args.quantity not in MAP_QUANTITIES:
+        raise Refusal(
+            f"invalid setting `--quantity`: {args.quantity!r} is not a quantity of the map's "
+            f"figure; one of {', '.join(MAP_QUANTITIES)}"
+        )
+    if args.output is not None and pathlib.Path(args.output).suffix.lower() in OUTPUT_FORMATS:
+        check_writable(args.output, "--output")
+    if args.plot is not None:
+        check_plot(args.plot, "--plot")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line ``argv`` (default: the process's); returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        check_outputs(args)
         if args.command is None:
             main_job(ss.Params(), None if args.no_plot else args.main_plot)
         elif args.command == "table":
@@ -749,7 +818,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return command_simulate(args, args.command_parser)
         else:
             return command_map(args, args.command_parser)
-    except ss.SpringsatError as error:
+    except (ss.SpringsatError, Refusal) as error:
         print(f"springsat: {error}", file=sys.stderr)
         return 1
     except ImportError as error:

@@ -367,8 +367,8 @@ class Store:
                     "it): choose a new path"
                 )
             size = chunk_size or default
-            os.makedirs(self._file(RECORDS), exist_ok=True)
-            _atomic_write(self._file(RECORDS, "zarr.json"), _group_document({}))
+            # The root first: a directory without it holds nothing of a store (a kill
+            # before it leaves at most a temporary file, removed above).
             header = {
                 "format": STORE_FORMAT,
                 "springsat": __version__,
@@ -377,6 +377,8 @@ class Store:
                 "chunk_size": size,
             }
             _atomic_write(root, _group_document({"springsat_ensemble": header}))
+            os.makedirs(self._file(RECORDS), exist_ok=True)
+            _atomic_write(self._file(RECORDS, "zarr.json"), _group_document({}))
             return size
         try:
             with open(root, "rb") as file:

@@ -296,6 +296,82 @@ fn shared_settings_that_break_a_rule_are_errors() {
 }
 
 #[test]
+fn output_sizes_are_checked_for_the_whole_ensemble_before_it_runs() {
+    let runs = runs(3);
+    let grid: Vec<f64> = (0..5).map(|i| 2.0 * f64::from(i)).collect();
+    let options = SimulationOptions::default().with_t_eval(grid.clone());
+    let refuse = |options: &SimulationOptions, ensemble: &EnsembleOptions| {
+        simulate_many(&runs, (0.0, 8.0), options, ensemble, &Control::new()).unwrap_err()
+    };
+    // The grid above each run's limit refuses the ensemble (its grid is every run's), not
+    // each run after the whole output was allocated.
+    let error = refuse(
+        &options.clone().with_max_output_points(4),
+        &threads(1, false),
+    );
+    let text = error.to_string();
+    assert!(
+        matches!(error, Error::InvalidSetting { name: "t_eval", .. })
+            && text.contains("max_output_points = 4"),
+        "{text}"
+    );
+    // Each run within its limit, 3 runs x 5 times = 15 points above a total of 14.
+    let total = |points| threads(1, false).with_max_total_output_points(points);
+    let error = refuse(&options, &total(14));
+    let text = error.to_string();
+    assert!(
+        matches!(error, Error::InvalidSetting { name: "t_eval", .. })
+            && text.contains("3 runs of 5 output times")
+            && text.contains("max_total_output_points = 14"),
+        "{text}"
+    );
+    // At the limit they run; no grid holds no point, whatever the runs.
+    let ensemble = simulate_many(&runs, (0.0, 8.0), &options, &total(15), &Control::new())
+        .expect("15 points within a limit of 15");
+    assert_eq!(ensemble.lengths, vec![5; 3]);
+    let no_grid = SimulationOptions::default();
+    simulate_many(&runs, (0.0, 8.0), &no_grid, &total(0), &Control::new())
+        .expect("no output times: no output point");
+    assert_eq!(
+        springsat::ensemble::DEFAULT_MAX_TOTAL_OUTPUT_POINTS,
+        springsat::DEFAULT_MAX_OUTPUT_POINTS
+    );
+}
+
+#[test]
+fn a_method_that_cannot_integrate_a_run_refuses_the_ensemble_naming_the_run() {
+    // RKN12 takes no friction: runs 0 and 1 are without, run 2 is the first with.
+    let mut runs = runs(4);
+    runs[0].params.mu = 0.0;
+    runs[1].params.mu = 0.0;
+    let options = SimulationOptions::default().with_method(Method::Rkn12);
+    let error = simulate_many(
+        &runs,
+        (0.0, 10.0),
+        &options,
+        &threads(1, false),
+        &Control::new(),
+    )
+    .unwrap_err();
+    let text = error.to_string();
+    assert!(
+        matches!(error, Error::InvalidSetting { name: "method", .. }) && text.contains("run 2 "),
+        "{text}"
+    );
+    // "auto" chooses for each run: RKN12 for runs 0 and 1, DOP853 for the others.
+    let auto = SimulationOptions::default().with_method(Method::Auto);
+    let ensemble = simulate_many(
+        &runs,
+        (0.0, 10.0),
+        &auto,
+        &threads(1, false),
+        &Control::new(),
+    )
+    .expect("auto integrates every run");
+    assert!(ensemble.status.iter().all(Result::is_ok));
+}
+
+#[test]
 fn one_interrupt_stops_every_run() {
     // Runs of ten million steps each, and one interrupt, from inside whichever run first
     // reaches `t = 1000` s (an event function that never crosses zero but watches the time):

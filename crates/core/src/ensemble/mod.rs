@@ -288,8 +288,8 @@ impl Ensemble {
 /// setting shared by every run that breaks a rule, `ensemble.threads` of `Some(0)`, an
 /// output above [`SimulationOptions::max_output_points`] per run or above
 /// [`EnsembleOptions::max_total_output_points`] in all) and of [`check_run_method`] (a run
-/// the method cannot integrate, such as RKN12 with friction); and, naming `t_eval`, when the
-/// output arrays cannot be allocated.
+/// the method cannot integrate, such as RKN12 with friction). [`Error::OutOfMemory`] when
+/// the output arrays cannot be allocated.
 pub fn simulate_many(
     runs: &[Run],
     t_span: (f64, f64),
@@ -547,13 +547,14 @@ fn nan_relative() -> RelativeState {
     RelativeState::from_flat(&[f64::NAN; 12])
 }
 
+/// The error of an ensemble's results that cannot be allocated (`runs` runs of `n` output
+/// times).
 fn too_large(runs: usize, n: usize) -> Error {
-    Error::InvalidSetting {
-        name: "t_eval",
-        rule: format!(
-            "{runs} runs of {n} output times each need more memory than can be allocated; \
-             run them in chunks"
-        ),
+    Error::OutOfMemory {
+        what: "the ensemble's results (runs times output times)",
+        bytes: runs
+            .saturating_mul(n.max(1))
+            .saturating_mul(ENSEMBLE_POINT_BYTES),
     }
 }
 

@@ -1,0 +1,125 @@
+"""A study written to a store, in a process of its own that the store tests kill or block.
+
+``python store_child.py PATH [MODE]`` runs ``study(PATH)`` (the study of test_store.py) and
+prints "done" when it returns. MODE says where it stops, counted, not timed:
+
+* ``kill-write:K``: SIGKILL itself at the K-th file the store writes, before writing it;
+* ``kill-partial:K``: at the K-th, after writing the temporary file and before renaming it
+  (the temporary ``.partial`` file is left behind, as a kill inside a write leaves it);
+* ``kill-chunk:K``: as the K-th chunk's computation starts;
+* ``hold``: at the first progress report while a chunk computes (the store's lock held, the
+  native runs going on in their threads), print "holding" and wait for a line on stdin.
+
+Any refusal is printed as "refused: <message>" (exit status 3).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from typing import Any
+
+import numpy as np
+
+import springsat as ss
+from springsat import _ensemble, _store
+
+P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0, mu=1e-4)
+EQ = ss.radial(P, 7_000_002.0)
+PERIOD = 2 * np.pi / EQ.omega
+SPAN = (0.0, 0.5 * PERIOD)
+#: 7 runs in chunks of 2: 4 chunks, the last of one run.
+RUNS = 7
+CHUNK = 2
+
+
+def starts() -> np.ndarray:
+    """Kicked copies of the radial equilibrium, and one falling to the surface (run 4: an
+    impact event and an early stop, NaN after it)."""
+    rng = np.random.default_rng(5)
+    base = np.asarray(EQ.relative_state().to_state(P), dtype=float)
+    rows = []
+    for i in range(RUNS):
+        y = base.copy()
+        y[9:12] += rng.normal(0.0, 1e-3, 3)
+        if i == 4:
+            y[6:12] *= 0.5
+        rows.append(y)
+    return np.array(rows)
+
+
+def study(path: Any, **extra: Any) -> ss.Ensemble:
+    """The study: trajectories on a grid, extremes, and the impact event."""
+    options: dict[str, Any] = {
+        "t_eval": np.linspace(*SPAN, 6),
+        "extremes": True,
+        "method": "dop853",
+        "rtol": 1e-9,
+        "chunk_size": CHUNK,
+        **extra,
+    }
+    if path is not None:
+        options["store"] = path
+    return ss.simulate_many(P, starts(), SPAN, **options)
+
+
+def _kill() -> None:
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def main(path: str, mode: str) -> int:
+    kind, _, count = mode.partition(":")
+    calls = [0]
+    progress = None
+    if kind in ("kill-write", "kill-partial"):
+        real_write = _store._atomic_write
+
+        def write(target: str, data: Any) -> None:
+            calls[0] += 1
+            if calls[0] == int(count):
+                if kind == "kill-partial":
+                    real_replace = os.replace
+
+                    def replace(*_: Any) -> None:
+                        _kill()
+
+                    os.replace = replace  # type: ignore[assignment]
+                    try:
+                        real_write(target, data)
+                    finally:
+                        os.replace = real_replace
+                _kill()
+            real_write(target, data)
+
+        _store._atomic_write = write  # type: ignore[assignment]
+    elif kind == "kill-chunk":
+        real_chunk = _ensemble._run_chunk
+
+        def chunk(*args: Any, **kwargs: Any) -> Any:
+            calls[0] += 1
+            if calls[0] == int(count):
+                _kill()
+            return real_chunk(*args, **kwargs)
+
+        _ensemble._run_chunk = chunk  # type: ignore[assignment]
+    elif kind == "hold":
+        held = [False]
+
+        def progress(done: int, total: int) -> None:
+            if not held[0]:
+                held[0] = True
+                print("holding", flush=True)
+                sys.stdin.readline()
+
+    try:
+        study(path, progress=progress or False)
+    except ss.InvalidSettingError as error:
+        print(f"refused: {error}", flush=True)
+        return 3
+    print("done", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else ""))
