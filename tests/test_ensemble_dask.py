@@ -144,10 +144,11 @@ def test_the_cluster_writes_a_store_the_process_resumes(client: Any, tmp_path: A
     span = (0.0, 0.25 * PERIOD)
     common: dict[str, Any] = {"t_eval": np.linspace(0.0, span[1], 4), **OPTIONS}
     path = tmp_path / "cluster.zarr"
-    # Without chunk_size: the store's chunking (a hundredth of the runs, here 1 run per
-    # chunk), not the cluster's size, so that a process or another cluster resumes it.
+    # Without chunk_size: the store's chunking (a hundredth of the runs but at least 32,
+    # here one chunk), not the cluster's (4 chunks per worker, 1 run each), so that a
+    # process or another cluster resumes it.
     remote = ss.simulate_many(P, y0, span, client=client, store=path, **common)
-    assert len(list((path / "chunks").glob("*/zarr.json"))) == 6
+    assert [p.parent.name for p in (path / "chunks").glob("*/zarr.json")] == ["0000000"]
     # Every chunk came back from the cluster and was written: the process reads them all.
     again = ss.simulate_many(P, y0, span, store=path, workers=1, **common)
     assert_same(again, remote)

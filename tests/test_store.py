@@ -138,7 +138,7 @@ def writes(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
 def kill_points(writes: list[str]) -> Iterator[tuple[str, str]]:
     """(mode, what it interrupts): each kind of file at each kind of moment."""
     record = [i + 1 for i, name in enumerate(writes) if name.startswith("chunks/0")]
-    first_chunk_file = 1 + next(i for i, name in enumerate(writes) if "/c/" in name)
+    first_chunk_file = 1 + next(i for i, name in enumerate(writes) if "/c." in name)
     yield "kill-partial:1", "the first file (the root's header), inside its write"
     yield "kill-write:2", "before the records' group"
     yield f"kill-partial:{first_chunk_file - 1}", "the first array's metadata, inside its write"
@@ -275,32 +275,30 @@ def truncate(file: pathlib.Path, keep: int | None = None) -> None:
 
 
 DAMAGE = {
-    "a chunk's file removed": (lambda p: (p / "y" / "c" / "1" / "0" / "0").unlink(), [1], "y"),
+    "a chunk's file removed": (lambda p: (p / "y" / "c.1.0.0").unlink(), [1], "y"),
     "an array removed": (
         lambda p: __import__("shutil").rmtree(p / "separation"),
         [0, 1, 2, 3],
         "separation",
     ),
     "y_final's file removed": (
-        lambda p: (p / "y_final" / "c" / "2" / "0").unlink(),
+        lambda p: (p / "y_final" / "c.2.0").unlink(),
         [2],
         "y_final",
     ),
-    "nfev's file removed": (lambda p: (p / "nfev" / "c" / "0").unlink(), [0], "nfev"),
+    "nfev's file removed": (lambda p: (p / "nfev" / "c.0").unlink(), [0], "nfev"),
     "8 bytes flipped": (
-        lambda p: flip(p / "relative" / "c" / "2" / "0" / "0", 500),
+        lambda p: flip(p / "relative" / "c.2.0.0", 500),
         [2],
         "relative",
     ),
     "a file truncated": (
-        lambda p: truncate(p / "extremes" / "c" / "3" / "0" / "0"),
+        lambda p: truncate(p / "extremes" / "c.3.0.0"),
         [3],
         "extremes",
     ),
     "a file grown": (
-        lambda p: (p / "status" / "c" / "1").write_bytes(
-            (p / "status" / "c" / "1").read_bytes() + b"\0"
-        ),
+        lambda p: (p / "status" / "c.1").write_bytes((p / "status" / "c.1").read_bytes() + b"\0"),
         [1],
         "status",
     ),
@@ -457,15 +455,19 @@ def test_spelled_out_defaults_resume_the_same_store(
 
 
 def test_the_default_chunking_is_the_stores_wherever_it_runs(tmp_path: pathlib.Path) -> None:
-    # 250 runs: a hundredth each, 3 runs per chunk; resumed with or without chunk_size=3.
+    # A hundredth of the runs, at least 32: 250 runs in chunks of 32, 3300 in chunks of 33;
+    # resumed without chunk_size, or with the store's.
     p = ss.Params()
     eq = ss.radial(p, 7_000_002.0)
-    path = tmp_path / "s.zarr"
-    ens = ss.simulate_many([p] * 250, eq, (0.0, 1.0), store=path)
-    header = json.loads((path / "zarr.json").read_text())["attributes"]["springsat_ensemble"]
-    assert header["chunk_size"] == 3 and len(records(path)) == 84
-    again = ss.simulate_many([p] * 250, eq, (0.0, 1.0), store=path, chunk_size=3, workers=1)
-    np.testing.assert_array_equal(again.y_final, ens.y_final)
+    for runs, size, chunks in ((250, 32, 8), (3300, 33, 100)):
+        path = tmp_path / f"s{runs}.zarr"
+        ens = ss.simulate_many([p] * runs, eq, (0.0, 1.0), store=path)
+        header = json.loads((path / "zarr.json").read_text())["attributes"]
+        assert header["springsat_ensemble"]["chunk_size"] == size
+        assert len(records(path)) == chunks
+        for extra in ({}, {"chunk_size": size}):
+            again = ss.simulate_many([p] * runs, eq, (0.0, 1.0), store=path, workers=1, **extra)
+            np.testing.assert_array_equal(again.y_final, ens.y_final)
 
 
 def test_progress_moves_while_a_store_is_read(

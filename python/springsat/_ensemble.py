@@ -71,8 +71,11 @@ _REFUSED = ("dense_output", "progress")
 #: Chunks per Dask worker when chunk_size is not given: several, so that a slow or lost
 #: worker delays a small part of the work and the others balance the load.
 _CHUNKS_PER_DASK_WORKER = 4
-#: Chunks of a store= run when chunk_size is not given (each a point to resume from).
+#: Chunks of a store= run when chunk_size is not given (each a point to resume from)...
 _STORE_CHUNKS = 100
+#: ... of at least this many runs: enough to keep the threads and their lanes busy, and the
+#: store's files per run few (the measured costs of a chunk: BENCHMARKS.md, "Stores").
+_STORE_CHUNK_RUNS = 32
 
 
 def _simulate_options() -> frozenset[str]:
@@ -924,8 +927,8 @@ def simulate_many(
         running on a worker completes there: Dask cannot interrupt it).
     chunk_size : int, optional
         Runs per chunk (>= 1). Default: all runs in one chunk in process; with ``client``,
-        four chunks per Dask worker; with ``store``, a hundredth of the runs, wherever it
-        runs (and, for a store that exists, the store's own).
+        four chunks per Dask worker; with ``store``, a hundredth of the runs but at least
+        32, wherever it runs (and, for a store that exists, the store's own).
     store : str or os.PathLike, optional
         A directory on a local file system, a zarr 3 group (the ``xarray`` extra, for zarr)
         to which each chunk is written as soon as it is done: one array per quantity, the
@@ -1054,14 +1057,14 @@ def simulate_many(
                 size = chunk_size or _default_chunk_size(runs, client)
             else:
                 # A store's chunks are its own, wherever it runs: a hundredth of the runs
-                # unless chunk_size says otherwise (and the store's when it exists).
+                # (at least 32) unless chunk_size says otherwise, the store's when it exists.
                 written = stack.enter_context(
                     _store.Store(
                         store,
                         _fingerprint(plan, runs, settings, t),
                         runs,
                         chunk_size,
-                        max(1, math.ceil(runs / _STORE_CHUNKS)),
+                        max(_STORE_CHUNK_RUNS, math.ceil(runs / _STORE_CHUNKS)),
                     )
                 )
                 size = written.chunk_size

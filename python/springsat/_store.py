@@ -14,7 +14,7 @@ with numpy alone (zarr and xarray read it; springsat needs neither):
   number of runs and the chunk size.
 * one array per quantity (``y``, ``separation``, ``status``, ...; see ``RUN_ARRAYS``) of
   shape (N, ...), the runs along the first axis in zarr chunks of ``chunk_size`` runs (one
-  zarr chunk per chunk of the ensemble, one file ``<name>/c/<index>/0...`` each), in the
+  zarr chunk per chunk of the ensemble, one file ``<name>/c.<index>.0...`` each), in the
   simplest layout of the zarr 3 specification (a regular chunk grid, the ``bytes`` codec,
   little-endian, no compression), with xarray's dimension names;
 * ``chunks/<index>/zarr.json``: one group per chunk done, whose attribute
@@ -40,7 +40,6 @@ import json
 import os
 import re
 import time
-import uuid
 import warnings
 from collections.abc import Callable
 from typing import Any
@@ -193,7 +192,7 @@ def digest(value: NDArray[Any]) -> str:
     """The SHA-256 of an array's dtype, shape and values (in C order), as hex digits."""
     contiguous = np.ascontiguousarray(value)
     h = hashlib.sha256(f"{contiguous.dtype.str}{contiguous.shape}".encode())
-    h.update(memoryview(contiguous).cast("B"))
+    h.update(contiguous.data.cast("B"))
     return h.hexdigest()
 
 
@@ -242,7 +241,7 @@ def _decode_lists(encoded: dict[str, Any], runs: int) -> dict[str, list[Any]]:
 
 def _atomic_write(path: str, data: bytes | memoryview) -> None:
     """Writes `data` to `path` whole: to a temporary file beside it, then renamed."""
-    partial = f"{os.path.splitext(path)[0]}.{uuid.uuid4().hex}.partial"
+    partial = f"{os.path.splitext(path)[0]}.{os.urandom(16).hex()}.partial"
     try:
         with open(partial, "wb") as file:
             file.write(data)
@@ -256,7 +255,7 @@ def _atomic_write(path: str, data: bytes | memoryview) -> None:
 def _group_document(attributes: dict[str, Any]) -> bytes:
     """A zarr 3 group's metadata document (zarr.json) with these attributes."""
     document = {"zarr_format": 3, "node_type": "group", "attributes": attributes}
-    return json.dumps(document, indent=1, allow_nan=True).encode()
+    return json.dumps(document, allow_nan=True, separators=(",", ":")).encode()
 
 
 class StoreDamage(Exception):
@@ -275,7 +274,8 @@ class Store:
 
     The arrays are written as zarr 3 arrays of the simplest layout the specification has
     (a regular chunk grid, the ``bytes`` codec, little-endian, no compression, the default
-    chunk keys ``c/<i>/0/...``), by numpy, without zarr: one file per chunk of runs and
+    chunk keys with the separator ".", ``c.<i>.0...``), by numpy, without zarr: one file
+    per chunk of runs and
     array, read back whole. zarr and xarray read the store as any zarr 3 group.
     """
 
@@ -411,18 +411,18 @@ class Store:
                 f"{self.runs}, {fingerprint[:12]}...): resume it with the arguments it was "
                 "written with, or choose a new path"
             )
-        size = found.get("chunk_size")
-        if not isinstance(size, int) or isinstance(size, bool) or size < 1:
-            raise self._refuse(f"has a damaged header (chunk_size {size!r}): choose a new path")
-        if chunk_size is not None and chunk_size != size:
+        stored = found.get("chunk_size")
+        if not isinstance(stored, int) or isinstance(stored, bool) or stored < 1:
+            raise self._refuse(f"has a damaged header (chunk_size {stored!r}): choose a new path")
+        if chunk_size is not None and chunk_size != stored:
             raise self._refuse(
-                f"is chunked by {size} runs, and chunk_size is {chunk_size}: resume it with "
-                f"chunk_size={size} (or without chunk_size), or choose a new path"
+                f"is chunked by {stored} runs, and chunk_size is {chunk_size}: resume it with "
+                f"chunk_size={stored} (or without chunk_size), or choose a new path"
             )
         if not os.path.exists(self._file(RECORDS, "zarr.json")):
             os.makedirs(self._file(RECORDS), exist_ok=True)
             _atomic_write(self._file(RECORDS, "zarr.json"), _group_document({}))
-        return size
+        return stored
 
     # -- the arrays' files -----------------------------------------------------------
 
@@ -442,7 +442,7 @@ class Store:
                 "name": "regular",
                 "configuration": {"chunk_shape": list(self._chunk_shape(shape))},
             },
-            "chunk_key_encoding": {"name": "default", "configuration": {"separator": "/"}},
+            "chunk_key_encoding": {"name": "default", "configuration": {"separator": "."}},
             "fill_value": fill,
             "codecs": [{"name": "bytes", "configuration": {"endian": "little"}}],
             "attributes": {},
@@ -466,7 +466,8 @@ class Store:
         return True
 
     def _chunk_file(self, name: str, index: int, ndim: int) -> str:
-        return self._file(name, "c", str(index), *(["0"] * (ndim - 1)))
+        """The file of chunk `index` of array `name`: zarr's default key ``c.<index>.0...``."""
+        return self._file(name, ".".join(["c", str(index), *(["0"] * (ndim - 1))]))
 
     # -- reading ---------------------------------------------------------------------
 
@@ -582,7 +583,7 @@ class Store:
             path = self._chunk_file(name, index, len(shape))
             try:
                 with open(path, "rb") as file:
-                    got = file.readinto(memoryview(buffer).cast("B"))
+                    got = file.readinto(buffer.data.cast("B"))
                     extra = file.read(1)
             except OSError as error:
                 raise StoreDamage(
@@ -646,6 +647,4 @@ class Store:
             padded = np.full(chunk_shape, np.nan if value.dtype.kind == "f" else 0, value.dtype)
             padded[: value.shape[0]] = value
             value = padded
-        path = self._chunk_file(name, index, value.ndim)
-        os.makedirs(os.path.dirname(path), exist_ok=True)
-        _atomic_write(path, memoryview(value).cast("B"))
+        _atomic_write(self._chunk_file(name, index, value.ndim), value.data.cast("B"))

@@ -1,0 +1,160 @@
+"""The cost of ``simulate_many(store=...)``: a study written to a store, and read back.
+
+The study (issue "Where researchers work", item 5): a 100 kg + 5 kg device (m1 = 100 kg,
+m2 = 5 kg, l = 2 m, k = 0.01 N/m, friction mu = 1e-3 N s/m: ``method="auto"`` takes DOP853)
+released from its radial stationary motion at r1 = 7000002 m with A2's velocity kicked by
+N(0, 1 mm/s) per axis (seeded), 2000 runs over 5 orbits, a t_eval of 500 points,
+``extremes=True``, every core. Timed, in interleaved rounds:
+
+* ``memory``: ``simulate_many`` without a store;
+* ``store``: the same with ``store=`` a new directory (every chunk written, with its
+  digests);
+* ``reread``: the same call on the finished store (every chunk read back and checked
+  against its digests, nothing computed).
+
+Each store round is checked bit for bit against the in-memory run, and the re-read's
+progress reports are counted (they must move while it reads: more than one report before
+the last). Prints the medians and ranges, the ratios ``store / memory`` (target <= 1.5) and
+``memory / reread`` (target >= 5) of each round and their medians, and writes
+``store_results.json`` into ``--output`` (default: beside this file). ``--quick``: 200 runs,
+one round, a smoke run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import springsat as ss
+from springsat import _store
+
+HERE = Path(__file__).resolve().parent
+PARAMS = ss.Params(m1=100.0, m2=5.0, l=2.0, k=0.01, mu=1e-3)
+R1 = 7_000_002.0
+ORBITS = 5
+POINTS = 500
+KICK = 1e-3  # m/s, standard deviation of each component of A2's kick
+SEED = 21
+#: The quantities compared bit for bit between the rounds.
+KEYS = ("y", "relative", "separation", "pitch", "status", "nfev", "y_final", "t_final")
+
+
+def starts(runs: int) -> list[ss.RelativeState]:
+    """The equilibrium with A2's velocity kicked: V moves by (m2/M) dv, d' by -dv."""
+    eq = ss.radial(PARAMS, R1)
+    rng = np.random.default_rng(SEED)
+    out = []
+    for _ in range(runs):
+        dv = rng.normal(0.0, KICK, 3)
+        delta = np.zeros(12)
+        delta[6:9] = PARAMS.m2 / (PARAMS.m1 + PARAMS.m2) * dv
+        delta[9:12] = -dv
+        out.append(eq.relative_state().perturbed(delta))
+    return out
+
+
+def same(a: ss.Ensemble, b: ss.Ensemble) -> bool:
+    if a.extremes is None or b.extremes is None:
+        return False
+    return all(
+        np.array_equal(getattr(a, key), getattr(b, key), equal_nan=True) for key in KEYS
+    ) and all(np.array_equal(a.extremes[q], b.extremes[q]) for q in a.extremes)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--runs", type=int, default=2000)
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--quick", action="store_true", help="200 runs, one round")
+    parser.add_argument("--output", type=Path, default=HERE)
+    args = parser.parse_args()
+    runs, rounds = (200, 1) if args.quick else (args.runs, args.rounds)
+    y0 = starts(runs)
+    period = 2.0 * math.pi / ss.radial(PARAMS, R1).omega
+    span = (0.0, ORBITS * period)
+    common: dict[str, Any] = {"t_eval": np.linspace(*span, POINTS), "extremes": True}
+    scratch = Path(tempfile.mkdtemp(prefix="springsat-store-bench-"))
+    samples: dict[str, list[float]] = {"memory": [], "store": [], "reread": []}
+    reports: list[int] = []
+    try:
+        # A first call pays the imports and the pool's start, outside the rounds.
+        ss.simulate_many(PARAMS, y0[:8], span, **common)
+        for k in range(rounds):
+            path = scratch / f"round{k}.zarr"
+            t0 = time.perf_counter()
+            memory = ss.simulate_many(PARAMS, y0, span, **common)
+            t1 = time.perf_counter()
+            stored = ss.simulate_many(PARAMS, y0, span, store=path, **common)
+            t2 = time.perf_counter()
+            calls: list[int] = []
+            reread = ss.simulate_many(
+                PARAMS, y0, span, store=path, progress=lambda d, n, c=calls: c.append(d), **common
+            )
+            t3 = time.perf_counter()
+            if not (same(stored, memory) and same(reread, memory)):
+                sys.exit(f"round {k}: the store's results differ from the in-memory run's")
+            reports.append(len(calls))
+            samples["memory"].append(t1 - t0)
+            samples["store"].append(t2 - t1)
+            samples["reread"].append(t3 - t2)
+            size = sum(f.stat().st_size for f in path.rglob("*") if f.is_file())
+            files = sum(1 for f in path.rglob("*") if f.is_file())
+            shutil.rmtree(path)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    store_ratio = [s / m for s, m in zip(samples["store"], samples["memory"])]
+    reread_ratio = [m / r for m, r in zip(samples["memory"], samples["reread"])]
+    median = {key: statistics.median(values) for key, values in samples.items()}
+    print(
+        f"{runs} runs, {ORBITS} orbits, {POINTS} points, extremes, {os.cpu_count()} cores, "
+        f"{rounds} rounds; store {size / 1e6:.0f} MB in {files} files; load "
+        f"{os.getloadavg()[0]:.1f}"
+    )
+    print("| call | median, s | range, s |")
+    print("|---|---|---|")
+    for key, values in samples.items():
+        print(f"| {key} | {median[key]:.2f} | {min(values):.2f} to {max(values):.2f} |")
+    print(
+        f"store / memory: median {statistics.median(store_ratio):.2f} (rounds "
+        f"{', '.join(f'{r:.2f}' for r in store_ratio)}); memory / reread: median "
+        f"{statistics.median(reread_ratio):.1f} (rounds "
+        f"{', '.join(f'{r:.1f}' for r in reread_ratio)}); progress reports while re-reading: "
+        f"{reports} (one per {_store.REPORT_INTERVAL} s at most, and the last)"
+    )
+    result = {
+        "runs": runs,
+        "orbits": ORBITS,
+        "points": POINTS,
+        "rounds": rounds,
+        "samples": samples,
+        "store_over_memory": store_ratio,
+        "memory_over_reread": reread_ratio,
+        "reread_reports": reports,
+        "store_bytes": size,
+        "store_files": files,
+        "springsat": ss.__version__,
+        "python": platform.python_version(),
+        "machine": platform.processor() or platform.machine(),
+        "cores": os.cpu_count(),
+        "load": os.getloadavg()[0],
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+    }
+    args.output.mkdir(parents=True, exist_ok=True)
+    name = "store_results_quick.json" if args.quick else "store_results.json"
+    (args.output / name).write_text(json.dumps(result, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
