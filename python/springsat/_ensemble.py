@@ -930,10 +930,10 @@ def simulate_many(
         four chunks per Dask worker; with ``store``, a hundredth of the runs but at least
         32, wherever it runs (and, for a store that exists, the store's own).
     store : str or os.PathLike, optional
-        A directory on a local file system, a zarr 3 group (the ``xarray`` extra, for zarr)
-        to which each chunk is written as soon as it is done: one array per quantity, the
-        runs along its first axis, and a record per chunk with the digest of each of its
-        arrays. Called again with the same arguments and store (after Ctrl-C, a crash or a
+        A directory on a local file system, a zarr 3 group (written with numpy; zarr and
+        xarray open it) to which each chunk is written as soon as it is done: one array per
+        quantity, the runs along its first axis, and a record per chunk with the digest of
+        each of its arrays. Called again with the same arguments and store (after Ctrl-C, a crash or a
         killed process), the chunks done are read back, each checked against its digests,
         instead of run: every run once, the same bits as a call without a store. A chunk
         whose files were damaged or removed is run again, with a RuntimeWarning naming it.
@@ -978,8 +978,7 @@ def simulate_many(
     TypeError
         An argument of the wrong type (``events`` holding a callable, ``method=None``).
     ImportError
-        ``progress=True`` without tqdm, ``store`` without zarr (the extras ``progress`` and
-        ``xarray``).
+        ``progress=True`` without tqdm (the extra ``progress``).
     RuntimeError
         With ``client``: a chunk that failed otherwise (its worker lost more often than Dask
         allows, an error on the worker), naming the chunk and its runs.
