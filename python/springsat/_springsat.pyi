@@ -205,7 +205,8 @@ class DenseTrajectory:
     scalar t (s) and (12, m) for m times; ``relative(t)`` the relative state [R, d, V, d']
     (inertial); ``separation``, ``extension`` (m), ``pitch``, ``roll`` (rad) a float or an
     (m,) array. Values at a ``t_eval`` time of the same run are that output's, bit for bit.
-    A time outside ``[t_min, t_max]`` (s) raises InvalidSettingError naming ``t``.
+    A time outside ``[t_min, t_max]`` (s) raises InvalidSettingError naming ``t``; more
+    times than the memory holds the results of, MemoryError.
     """
 
     def __call__(self, t: ArrayLike) -> _FloatArray: ...

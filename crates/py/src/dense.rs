@@ -25,7 +25,8 @@ use crate::params::PyParams;
 /// array, from the formulation's own state at its precision. The values at the times of a
 /// ``t_eval`` output of the same run are that output's, bit for bit. A time outside
 /// [t_min, t_max] (the run's start and its last state, forward or backward) is an
-/// InvalidSettingError naming ``t``.
+/// InvalidSettingError naming ``t``; more times than the memory holds the results of, a
+/// MemoryError (never an abort).
 #[pyclass(frozen, module = "springsat._springsat", name = "DenseTrajectory")]
 pub struct PyDenseTrajectory {
     pub(crate) inner: DenseTrajectory,
