@@ -110,7 +110,7 @@ def flatten(chunk: Chunk) -> tuple[Arrays, Layout]:
         if value is None:
             layout["absent"].append(key)
         elif isinstance(value, dict):
-            names = [str(name) for name in value]
+            names = list(value)
             layout["keys"][key] = names
             if names:
                 arrays[key] = np.stack([np.asarray(value[name]) for name in names], axis=1)
