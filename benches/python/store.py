@@ -87,22 +87,28 @@ def main() -> None:
     common: dict[str, Any] = {"t_eval": np.linspace(*span, POINTS), "extremes": True}
     scratch = Path(tempfile.mkdtemp(prefix="springsat-store-bench-"))
     samples: dict[str, list[float]] = {"memory": [], "store": [], "reread": []}
+    # The CPU time of this process (every thread) per call: less sensitive to the
+    # machine's load than the wall time, which is the target's measure.
+    cpu: dict[str, list[float]] = {"memory": [], "store": [], "reread": []}
     reports: list[int] = []
     try:
         # A first call pays the imports and the pool's start, outside the rounds.
         ss.simulate_many(PARAMS, y0[:8], span, **common)
         for k in range(rounds):
             path = scratch / f"round{k}.zarr"
-            t0 = time.perf_counter()
+            c0, t0 = time.process_time(), time.perf_counter()
             memory = ss.simulate_many(PARAMS, y0, span, **common)
-            t1 = time.perf_counter()
+            c1, t1 = time.process_time(), time.perf_counter()
             stored = ss.simulate_many(PARAMS, y0, span, store=path, **common)
-            t2 = time.perf_counter()
+            c2, t2 = time.process_time(), time.perf_counter()
             calls: list[int] = []
             reread = ss.simulate_many(
                 PARAMS, y0, span, store=path, progress=lambda d, n, c=calls: c.append(d), **common
             )
-            t3 = time.perf_counter()
+            c3, t3 = time.process_time(), time.perf_counter()
+            cpu["memory"].append(c1 - c0)
+            cpu["store"].append(c2 - c1)
+            cpu["reread"].append(c3 - c2)
             if not (same(stored, memory) and same(reread, memory)):
                 sys.exit(f"round {k}: the store's results differ from the in-memory run's")
             reports.append(len(calls))
@@ -122,10 +128,13 @@ def main() -> None:
         f"{rounds} rounds; store {size / 1e6:.0f} MB in {files} files; load "
         f"{os.getloadavg()[0]:.1f}"
     )
-    print("| call | median, s | range, s |")
-    print("|---|---|---|")
+    print("| call | wall, median, s | wall, range, s | CPU, median, s |")
+    print("|---|---|---|---|")
     for key, values in samples.items():
-        print(f"| {key} | {median[key]:.2f} | {min(values):.2f} to {max(values):.2f} |")
+        print(
+            f"| {key} | {median[key]:.2f} | {min(values):.2f} to {max(values):.2f} | "
+            f"{statistics.median(cpu[key]):.2f} |"
+        )
     print(
         f"store / memory: median {statistics.median(store_ratio):.2f} (rounds "
         f"{', '.join(f'{r:.2f}' for r in store_ratio)}); memory / reread: median "
@@ -133,12 +142,16 @@ def main() -> None:
         f"{', '.join(f'{r:.1f}' for r in reread_ratio)}); progress reports while re-reading: "
         f"{reports} (one per {_store.REPORT_INTERVAL} s at most, and the last)"
     )
+    cpu_store = statistics.median(s / m for s, m in zip(cpu["store"], cpu["memory"]))
+    cpu_reread = statistics.median(m / r for m, r in zip(cpu["memory"], cpu["reread"]))
+    print(f"CPU time: store / memory {cpu_store:.2f}, memory / reread {cpu_reread:.1f}")
     result = {
         "runs": runs,
         "orbits": ORBITS,
         "points": POINTS,
         "rounds": rounds,
         "samples": samples,
+        "cpu": cpu,
         "store_over_memory": store_ratio,
         "memory_over_reread": reread_ratio,
         "reread_reports": reports,
