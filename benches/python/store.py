@@ -18,6 +18,16 @@ the last). Prints the medians and ranges, the ratios ``store / memory`` (target 
 ``memory / reread`` (target >= 5) of each round and their medians, and writes
 ``store_results.json`` into ``--output`` (default: beside this file). ``--quick``: 200 runs,
 one round, a smoke run.
+
+Two more parts, each on request:
+
+* ``--chunk-sizes 2,16,32``: the in-memory call in one chunk, in chunks (``chunk_size=``,
+  no store) and with a store, for each chunk size (two rounds): what a chunk costs in the
+  computation and in the store;
+* ``--layouts``: the study's arrays (random values of the same shapes, chunks of 20 runs)
+  written and read as the store writes them (one file per chunk and array, with numpy) and
+  through zarr (one uncompressed zarr 3 array per quantity, one zarr call per chunk and
+  array, each array read whole), and the SHA-256 of every chunk.
 """
 
 from __future__ import annotations
@@ -79,7 +89,16 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--quick", action="store_true", help="200 runs, one round")
     parser.add_argument("--output", type=Path, default=HERE)
+    parser.add_argument("--chunk-sizes", default="", help="e.g. 2,16,32: chunks' costs")
+    parser.add_argument("--layouts", action="store_true", help="numpy files against zarr")
     args = parser.parse_args()
+    if args.layouts:
+        layouts(args.runs)
+        return
+    if args.chunk_sizes:
+        sizes = [int(c) for c in args.chunk_sizes.split(",")]
+        chunk_sizes(200 if args.quick else args.runs, sizes)
+        return
     runs, rounds = (200, 1) if args.quick else (args.runs, args.rounds)
     y0 = starts(runs)
     period = 2.0 * math.pi / ss.radial(PARAMS, R1).omega
@@ -102,9 +121,11 @@ def main() -> None:
             stored = ss.simulate_many(PARAMS, y0, span, store=path, **common)
             c2, t2 = time.process_time(), time.perf_counter()
             calls: list[int] = []
-            reread = ss.simulate_many(
-                PARAMS, y0, span, store=path, progress=lambda d, n, c=calls: c.append(d), **common
-            )
+
+            def count(done: int, _total: int, calls: list[int] = calls) -> None:
+                calls.append(done)
+
+            reread = ss.simulate_many(PARAMS, y0, span, store=path, progress=count, **common)
             c3, t3 = time.process_time(), time.perf_counter()
             cpu["memory"].append(c1 - c0)
             cpu["store"].append(c2 - c1)
@@ -167,6 +188,105 @@ def main() -> None:
     args.output.mkdir(parents=True, exist_ok=True)
     name = "store_results_quick.json" if args.quick else "store_results.json"
     (args.output / name).write_text(json.dumps(result, indent=1) + "\n")
+
+
+def chunk_sizes(runs: int, sizes: list[int]) -> None:
+    """Each chunk size: in memory in one chunk, in chunks, and with a store (two rounds)."""
+    y0 = starts(runs)
+    span = (0.0, ORBITS * 2.0 * math.pi / ss.radial(PARAMS, R1).omega)
+    common: dict[str, Any] = {"t_eval": np.linspace(*span, POINTS), "extremes": True}
+    ss.simulate_many(PARAMS, y0[:8], span, **common)
+    scratch = Path(tempfile.mkdtemp(prefix="springsat-store-bench-"))
+    print(f"{runs} runs; load {os.getloadavg()[0]:.1f}")
+    print("| chunk_size | in chunks / in one | store / in one | in one, s |")
+    print("|---|---|---|---|")
+    try:
+        for k in range(2):
+            for size in sizes:
+                t0 = time.perf_counter()
+                ss.simulate_many(PARAMS, y0, span, **common)
+                t1 = time.perf_counter()
+                ss.simulate_many(PARAMS, y0, span, chunk_size=size, **common)
+                t2 = time.perf_counter()
+                path = scratch / f"{k}-{size}.zarr"
+                ss.simulate_many(PARAMS, y0, span, chunk_size=size, store=path, **common)
+                t3 = time.perf_counter()
+                shutil.rmtree(path)
+                one = t1 - t0
+                print(f"| {size} | {(t2 - t1) / one:.2f} | {(t3 - t2) / one:.2f} | {one:.2f} |")
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def layouts(runs: int, chunk: int = 20, repeats: int = 3) -> None:
+    """The study's arrays written and read with numpy as the store does, and through zarr."""
+    import zarr
+
+    shapes: dict[str, tuple[int, ...]] = {
+        "y": (12, POINTS),
+        "relative": (12, POINTS),
+        **{name: (POINTS,) for name in ("separation", "extension", "pitch", "roll")},
+        **{name: () for name in ("length", "t_final", "status", "nfev", "naccepted")},
+        "nrejected": (),
+        "y_final": (12,),
+        "relative_final": (12,),
+        "extremes": (4, 4),
+        "first_event_t": (1,),
+    }
+    rng = np.random.default_rng(1)
+    data = {name: rng.normal(size=(runs, *shape)) for name, shape in shapes.items()}
+    chunks = range(runs // chunk)
+    scratch = Path(tempfile.mkdtemp(prefix="springsat-store-bench-"))
+    mb = sum(a.nbytes for a in data.values()) / 1e6
+    print(
+        f"{len(data)} arrays, {runs} runs in chunks of {chunk}: {len(data) * len(chunks)} "
+        f"files, {mb:.0f} MB; load {os.getloadavg()[0]:.1f}"
+    )
+    try:
+        for k in range(repeats):
+            store = _store.Store(scratch / f"n{k}", "bench", runs, chunk, chunk)
+            t0 = time.perf_counter()
+            for i in chunks:
+                for name, values in data.items():
+                    store._write_array(name, i, values[i * chunk : (i + 1) * chunk])
+            t1 = time.perf_counter()
+            for i in chunks:
+                for name, values in data.items():
+                    buffer = np.empty((chunk, *shapes[name]))
+                    with open(store._chunk_file(name, i, values.ndim), "rb") as file:
+                        file.readinto(buffer.data.cast("B"))
+            t2 = time.perf_counter()
+            for i in chunks:
+                for values in data.values():
+                    _store.digest(values[i * chunk : (i + 1) * chunk])
+            t3 = time.perf_counter()
+            store.close()
+            group = zarr.open_group(scratch / f"z{k}", mode="w")
+            arrays = {
+                name: group.create_array(
+                    name,
+                    shape=values.shape,
+                    chunks=(chunk, *values.shape[1:]),
+                    dtype="f8",
+                    compressors=None,
+                )
+                for name, values in data.items()
+            }
+            t4 = time.perf_counter()
+            for i in chunks:
+                for name, values in data.items():
+                    rows = slice(i * chunk, (i + 1) * chunk)
+                    arrays[name][rows] = values[rows]
+            t5 = time.perf_counter()
+            for array in arrays.values():
+                array[:]
+            t6 = time.perf_counter()
+            print(
+                f"numpy files: write {t1 - t0:.2f} s, read {t2 - t1:.2f} s; zarr: write "
+                f"{t5 - t4:.2f} s, read {t6 - t5:.2f} s; SHA-256 of every chunk {t3 - t2:.2f} s"
+            )
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 if __name__ == "__main__":
