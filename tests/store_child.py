@@ -7,8 +7,11 @@ prints "done" when it returns. MODE says where it stops, counted, not timed:
 * ``kill-partial:K``: at the K-th, after writing the temporary file and before renaming it
   (the temporary ``.partial`` file is left behind, as a kill inside a write leaves it);
 * ``kill-chunk:K``: as the K-th chunk's computation starts;
-* ``hold``: at the first progress report while a chunk computes (the store's lock held, the
-  native runs going on in their threads), print "holding" and wait for a line on stdin.
+* ``hold``: at the first progress report (the store's lock held), print "holding" and wait
+  for a line on stdin;
+* ``hold-mid``: the long study (``LONG``, one thread), holding as ``hold`` at the first
+  report of an odd count of runs but the last: one run of a chunk of two done, the other
+  being computed in the native runner's thread.
 
 Any refusal is printed as "refused: <message>" (exit status 3).
 """
@@ -28,7 +31,8 @@ from springsat import _ensemble, _store
 P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0, mu=1e-4)
 EQ = ss.radial(P, 7_000_002.0)
 PERIOD = 2 * np.pi / EQ.omega
-SPAN = (0.0, 0.5 * PERIOD)
+#: The long study of mode "hold-mid": runs of about 0.3 s each, one thread.
+LONG: dict[str, Any] = {"orbits": 300, "rtol": 1e-12}
 #: 7 runs in chunks of 2: 4 chunks, the last of one run.
 RUNS = 7
 CHUNK = 2
@@ -49,10 +53,11 @@ def starts() -> np.ndarray:
     return np.array(rows)
 
 
-def study(path: Any, **extra: Any) -> ss.Ensemble:
-    """The study: trajectories on a grid, extremes, and the impact event."""
+def study(path: Any, orbits: float = 0.5, **extra: Any) -> ss.Ensemble:
+    """The study: trajectories on a grid, extremes, and the impact event, over `orbits`."""
+    span = (0.0, orbits * PERIOD)
     options: dict[str, Any] = {
-        "t_eval": np.linspace(*SPAN, 6),
+        "t_eval": np.linspace(*span, 6),
         "extremes": True,
         "method": "dop853",
         "rtol": 1e-9,
@@ -61,7 +66,7 @@ def study(path: Any, **extra: Any) -> ss.Ensemble:
     }
     if path is not None:
         options["store"] = path
-    return ss.simulate_many(P, starts(), SPAN, **options)
+    return ss.simulate_many(P, starts(), span, **options)
 
 
 def _kill() -> None:
@@ -103,17 +108,19 @@ def main(path: str, mode: str) -> int:
             return real_chunk(*args, **kwargs)
 
         _ensemble._run_chunk = chunk  # type: ignore[assignment]
-    elif kind == "hold":
+    elif kind in ("hold", "hold-mid"):
         held = [False]
 
         def progress(done: int, total: int) -> None:
-            if not held[0]:
+            mid = done % 2 == 1 and done < total
+            if not held[0] and (kind == "hold" or mid):
                 held[0] = True
                 print("holding", flush=True)
                 sys.stdin.readline()
 
+    extra: dict[str, Any] = {"workers": 1, **LONG} if kind == "hold-mid" else {}
     try:
-        study(path, progress=progress or False)
+        study(path, progress=progress or False, **extra)
     except ss.InvalidSettingError as error:
         print(f"refused: {error}", flush=True)
         return 3

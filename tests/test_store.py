@@ -182,20 +182,21 @@ def test_a_study_killed_at_any_point_resumes_to_every_run_once_bit_for_bit(
         assert counted.sizes == [], what
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(120)
-def test_a_kill_while_a_chunk_computes_loses_nothing(
-    tmp_path: pathlib.Path, reference: ss.Ensemble
-) -> None:
-    # The child prints "holding" from its progress callback while a chunk's native runs go
-    # on in their threads; it is killed there.
+def test_a_kill_while_a_chunk_computes_loses_nothing(tmp_path: pathlib.Path) -> None:
+    # The child prints "holding" from its progress callback when one run of a chunk of two
+    # is done and the other is being integrated in the native runner's thread; it is killed
+    # there, in the middle of the native computation.
     path = tmp_path / "s.zarr"
-    holder = child(path, "hold")
+    holder = child(path, "hold-mid")
     assert holder.stdout is not None
     assert holder.stdout.readline().strip() == "holding"
     holder.kill()
     holder.communicate(timeout=60)
     assert holder.returncode == -9
-    assert_same(resume(path), reference)
+    assert records(path) == [], "the kill came after a chunk was written"
+    assert_same(resume(path, **store_child.LONG), store_child.study(None, **store_child.LONG))
 
 
 @pytest.mark.timeout(120)
@@ -410,6 +411,7 @@ def test_the_partial_file_of_a_killed_write_is_removed_and_zarr_reads_the_store_
         assert tuple(group["separation"].metadata.dimension_names) == ("run", "time")
 
 
+@pytest.mark.slow  # xarray's import and its dask-backed arrays: a few seconds
 def test_xarray_opens_the_store_as_the_ensembles_dataset(
     finished: pathlib.Path, reference: ss.Ensemble
 ) -> None:

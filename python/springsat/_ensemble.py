@@ -933,15 +933,15 @@ def simulate_many(
         A directory on a local file system, a zarr 3 group (written with numpy; zarr and
         xarray open it) to which each chunk is written as soon as it is done: one array per
         quantity, the runs along its first axis, and a record per chunk with the digest of
-        each of its arrays. Called again with the same arguments and store (after Ctrl-C, a crash or a
-        killed process), the chunks done are read back, each checked against its digests,
-        instead of run: every run once, the same bits as a call without a store. A chunk
-        whose files were damaged or removed is run again, with a RuntimeWarning naming it.
-        Refused, naming the store: one written with other arguments (the settings compared
-        with their defaults filled in, so that spelling a default out changes nothing), by
-        another springsat version or in another format, a directory that is not a store,
-        and a store in use by another process (a call holds the store's lock until it
-        returns).
+        each of its arrays. Called again with the same arguments and store (after Ctrl-C, a
+        crash or a killed process), the chunks done are read back, each checked against its
+        digests, instead of run: every run once, the same bits as a call without a store. A
+        chunk whose files were damaged or removed is run again, with a RuntimeWarning
+        naming it. Refused, naming the store: one written with other arguments (the
+        settings compared with their defaults filled in, so that spelling a default out
+        changes nothing), by another springsat version or in another format, a directory
+        that is not a store, and a store in use by another process (a call holds the
+        store's lock until it returns).
     max_total_output_points : int, optional
         The most output points of the ensemble, N times len(t_eval) (default ten million,
         about 2.2 GB of results): above it, the call is refused before anything is run or

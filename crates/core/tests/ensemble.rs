@@ -303,8 +303,8 @@ fn output_sizes_are_checked_for_the_whole_ensemble_before_it_runs() {
     let refuse = |options: &SimulationOptions, ensemble: &EnsembleOptions| {
         simulate_many(&runs, (0.0, 8.0), options, ensemble, &Control::new()).unwrap_err()
     };
-    // The grid above each run's limit refuses the ensemble (its grid is every run's), not
-    // each run after the whole output was allocated.
+    // A grid above each run's limit refuses the ensemble before anything is allocated (the
+    // grid is every run's).
     let error = refuse(
         &options.clone().with_max_output_points(4),
         &threads(1, false),
