@@ -1094,7 +1094,7 @@ fn adaptive_options<M: DefaultTolerances>(
 
 /// Refuses a simulation whose output would exceed [`SimulationOptions::max_output_points`]:
 /// `t_eval`'s length, or `max_steps + 1` with output at every step.
-fn check_output_size(options: &SimulationOptions) -> Result<()> {
+pub(crate) fn check_output_size(options: &SimulationOptions) -> Result<()> {
     let limit = options.max_output_points;
     let (name, points) = match &options.t_eval {
         Some(times) => ("t_eval", times.len()),
@@ -1326,7 +1326,7 @@ fn rotating_rate(initial: &Initial, options: &SimulationOptions) -> Result<f64> 
 
 /// Störmer's method and RKN12 integrate `q'' = a(t, q)`: friction and the rotating frame's
 /// Coriolis force make the accelerations depend on the velocities.
-fn check_method(
+pub(crate) fn check_method(
     params: &Params,
     method: Method,
     formulation: Formulation,
