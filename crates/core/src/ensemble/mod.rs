@@ -501,16 +501,18 @@ pub fn check_run_method(
     options: &SimulationOptions,
 ) -> Result<()> {
     let formulation = formulation.unwrap_or(options.formulation);
-    check_method(params, options.method, formulation, &options.forces).map_err(|error| match error {
-        Error::InvalidSetting { name, rule } => Error::InvalidSetting {
-            name,
-            rule: format!(
-                "run {index} (the first it cannot integrate): {rule}, or \"auto\", which \
+    check_method(params, options.method, formulation, &options.forces).map_err(
+        |error| match error {
+            Error::InvalidSetting { name, rule } => Error::InvalidSetting {
+                name,
+                rule: format!(
+                    "run {index} (the first it cannot integrate): {rule}, or \"auto\", which \
                  chooses for each run"
-            ),
+                ),
+            },
+            other => other,
         },
-        other => other,
-    })
+    )
 }
 
 /// One run and its share of the results, written in place.

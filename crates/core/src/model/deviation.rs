@@ -6,7 +6,8 @@ use crate::error::Error;
 use crate::ode::OdeSystem;
 use crate::params::Params;
 use crate::physics::force::ForceScalar;
-use crate::physics::{AddedForces, Dual, Gravity, Link, Points, Real, Satellite, Vec3};
+use crate::model::relative::added_relative;
+use crate::physics::{AddedForces, Dual, Gravity, Link, Real, Satellite, Vec3};
 use crate::state::{FlatState, Matrix12, State, vec3_at};
 
 /// The satellite as its deviation from a [`Reference`], a motion that turns rigidly about
@@ -372,18 +373,15 @@ pub(crate) fn deviation_rhs<S: ForceScalar>(
     if !forces.is_empty() {
         let com = r_ref + com_deviation;
         let com_velocity = reference.com_velocity + Vec3::at(y, 6);
-        let points = Points {
-            positions: [com + d.scale(m.fraction2), r2],
-            velocities: [
-                com_velocity + d_dot.scale(m.fraction2),
-                com_velocity - d_dot.scale(m.fraction1),
-            ],
-            separation: d,
-            separation_velocity: d_dot,
-        };
-        let [a1, a2] = forces.accelerations(t, &points);
-        com_accel = com_accel + a1.scale(m.fraction1) + a2.scale(m.fraction2);
-        d_accel = d_accel + (a1 - a2);
+        added_relative(
+            &m.fraction1,
+            &m.fraction2,
+            forces,
+            t,
+            &[com, d, com_velocity, d_dot],
+            &mut com_accel,
+            &mut d_accel,
+        );
     }
     let w2 = terms.omega * terms.omega;
     let delta_accel = d_accel + Vec3::new(w2 * d_ref.x(), w2 * d_ref.y(), S::constant(0.0));

@@ -42,7 +42,7 @@ impl Inertial {
 }
 
 impl OdeSystem<12> for Inertial {
-    #[inline]
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
         inertial_rhs(&self.satellite, &self.forces, t, y, dydt);
     }
@@ -107,6 +107,28 @@ impl Model for Inertial {
     }
 }
 
+/// The added forces' accelerations onto `a1` and `a2`, at the points `[r1, r2, v1, v2]`
+/// (inertial frame): out of the right-hand side's line, which stays lean without them.
+#[cold]
+#[inline(never)]
+fn added_inertial<S: ForceScalar>(
+    forces: &AddedForces,
+    t: S,
+    [r1, r2, v1, v2]: &[Vec3<S>; 4],
+    a1: &mut Vec3<S>,
+    a2: &mut Vec3<S>,
+) {
+    let points = Points {
+        positions: [*r1, *r2],
+        velocities: [*v1, *v2],
+        separation: *r1 - *r2,
+        separation_velocity: *v1 - *v2,
+    };
+    let [added1, added2] = forces.accelerations(t, &points);
+    *a1 = *a1 + added1;
+    *a2 = *a2 + added2;
+}
+
 /// Paper eq. (4) over any scalar: the derivative `dydt` of the state `y = [r1, r2, v1, v2]`
 /// (inertial frame) of `satellite`.
 #[inline(always)]
@@ -127,15 +149,7 @@ pub(crate) fn inertial_rhs<S: ForceScalar>(
     let mut a1 = gravity.acceleration(&r1) - d.scale(coupling * m.inv_m1);
     let mut a2 = gravity.acceleration(&r2) + d.scale(coupling * m.inv_m2);
     if !forces.is_empty() {
-        let points = Points {
-            positions: [r1, r2],
-            velocities: [v1, v2],
-            separation: d,
-            separation_velocity: v1 - v2,
-        };
-        let [added1, added2] = forces.accelerations(t, &points);
-        a1 = a1 + added1;
-        a2 = a2 + added2;
+        added_inertial(forces, t, &[r1, r2, v1, v2], &mut a1, &mut a2);
     }
     v1.put(dydt, 0);
     v2.put(dydt, 3);

@@ -161,7 +161,7 @@ impl Relative {
 }
 
 impl OdeSystem<12> for Relative {
-    #[inline]
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
         relative_rhs(&self.satellite, &self.forces, t, y, dydt);
     }
@@ -377,6 +377,36 @@ mod tests {
     }
 }
 
+/// The added forces' accelerations onto the centre of mass's and the separation's, at the
+/// relative state `[R, d, V, d']` with the mass fractions `m1/M`, `m2/M` (inertial frame):
+/// out of the right-hand side's line, which stays lean without them.
+#[allow(clippy::too_many_arguments)] // the relative state's parts, as the caller has them
+#[cold]
+#[inline(never)]
+pub(crate) fn added_relative<S: ForceScalar>(
+    fraction1: &S,
+    fraction2: &S,
+    forces: &AddedForces,
+    t: S,
+    [com, d, com_velocity, d_dot]: &[Vec3<S>; 4],
+    com_accel: &mut Vec3<S>,
+    d_accel: &mut Vec3<S>,
+) {
+    let (f1, f2) = (*fraction1, *fraction2);
+    let points = Points {
+        positions: [*com + d.scale(f2), *com - d.scale(f1)],
+        velocities: [
+            *com_velocity + d_dot.scale(f2),
+            *com_velocity - d_dot.scale(f1),
+        ],
+        separation: *d,
+        separation_velocity: *d_dot,
+    };
+    let [a1, a2] = forces.accelerations(t, &points);
+    *com_accel = *com_accel + a1.scale(f1) + a2.scale(f2);
+    *d_accel = *d_accel + (a1 - a2);
+}
+
 /// The relative equations over any scalar: the derivative `dydt` of the state
 /// `y = [R, d, V, d']` (inertial frame) of `satellite`.
 #[inline(always)]
@@ -399,18 +429,15 @@ pub(crate) fn relative_rhs<S: ForceScalar>(
     let mut com_accel = (pull2 + difference.scale(m.fraction1)).scale(-gm);
     let mut d_accel = difference.scale(-gm) - d.scale(coupling * m.inv_reduced);
     if !forces.is_empty() {
-        let points = Points {
-            positions: [com + d.scale(m.fraction2), r2],
-            velocities: [
-                com_velocity + d_dot.scale(m.fraction2),
-                com_velocity - d_dot.scale(m.fraction1),
-            ],
-            separation: d,
-            separation_velocity: d_dot,
-        };
-        let [a1, a2] = forces.accelerations(t, &points);
-        com_accel = com_accel + a1.scale(m.fraction1) + a2.scale(m.fraction2);
-        d_accel = d_accel + (a1 - a2);
+        added_relative(
+            &m.fraction1,
+            &m.fraction2,
+            forces,
+            t,
+            &[com, d, com_velocity, d_dot],
+            &mut com_accel,
+            &mut d_accel,
+        );
     }
     com_velocity.put(dydt, 0);
     d_dot.put(dydt, 3);

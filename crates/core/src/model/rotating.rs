@@ -48,7 +48,7 @@ impl Rotating {
 }
 
 impl OdeSystem<12> for Rotating {
-    #[inline]
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
         rotating_rhs(&self.satellite, &self.forces, self.omega, t, y, dydt);
     }
@@ -120,6 +120,40 @@ fn frame_and_gravity<S: Real>(satellite: &Satellite<S>, w: S, r: &Vec3<S>, v: &V
     )
 }
 
+/// The added forces' accelerations onto `a1` and `a2` (frame components) at the points
+/// `[r1, r2, v1, v2]` in axes turning at `omega`: out of the right-hand side's line, which
+/// stays lean without them.
+#[cold]
+#[inline(never)]
+fn added_rotating<S: ForceScalar>(
+    forces: &AddedForces,
+    omega: S,
+    t: impl TimeOf<S>,
+    [r1, r2, v1, v2]: &[Vec3<S>; 4],
+    a1: &mut Vec3<S>,
+    a2: &mut Vec3<S>,
+) {
+    // The added forces act in the inertial frame: the points turned there at `t`, the
+    // accelerations turned back.
+    let (cos, sin) = t.turn(omega);
+    let to_inertial =
+        |v: &Vec3<S>| Vec3::new(cos * v.x() - sin * v.y(), sin * v.x() + cos * v.y(), v.z());
+    let to_rotating =
+        |v: &Vec3<S>| Vec3::new(cos * v.x() + sin * v.y(), cos * v.y() - sin * v.x(), v.z());
+    let z = Vec3::new(S::constant(0.0), S::constant(0.0), S::constant(1.0));
+    let inertial_velocity = |r: &Vec3<S>, v: &Vec3<S>| to_inertial(&(*v + z.cross(r).scale(omega)));
+    let (w1, w2) = (inertial_velocity(r1, v1), inertial_velocity(r2, v2));
+    let points = Points {
+        positions: [to_inertial(r1), to_inertial(r2)],
+        velocities: [w1, w2],
+        separation: to_inertial(&(*r1 - *r2)),
+        separation_velocity: w1 - w2,
+    };
+    let [added1, added2] = forces.accelerations(t.time(), &points);
+    *a1 = *a1 + to_rotating(&added1);
+    *a2 = *a2 + to_rotating(&added2);
+}
+
 /// Paper eq. (20) over any scalar: the derivative `dydt` of the state `y = [r1, r2, v1, v2]`
 /// in axes turning at `omega` (rad/s) about `Oz`, of `satellite`.
 #[inline(always)]
@@ -141,26 +175,7 @@ pub(crate) fn rotating_rhs<S: ForceScalar>(
     let mut a1 = frame_and_gravity(satellite, omega, &r1, &v1) - d.scale(coupling * m.inv_m1);
     let mut a2 = frame_and_gravity(satellite, omega, &r2, &v2) + d.scale(coupling * m.inv_m2);
     if !forces.is_empty() {
-        // The added forces act in the inertial frame: the points turned there at `t`, the
-        // accelerations turned back.
-        let (cos, sin) = t.turn(omega);
-        let to_inertial =
-            |v: &Vec3<S>| Vec3::new(cos * v.x() - sin * v.y(), sin * v.x() + cos * v.y(), v.z());
-        let to_rotating =
-            |v: &Vec3<S>| Vec3::new(cos * v.x() + sin * v.y(), cos * v.y() - sin * v.x(), v.z());
-        let z = Vec3::new(S::constant(0.0), S::constant(0.0), S::constant(1.0));
-        let inertial_velocity =
-            |r: &Vec3<S>, v: &Vec3<S>| to_inertial(&(*v + z.cross(r).scale(omega)));
-        let (w1, w2) = (inertial_velocity(&r1, &v1), inertial_velocity(&r2, &v2));
-        let points = Points {
-            positions: [to_inertial(&r1), to_inertial(&r2)],
-            velocities: [w1, w2],
-            separation: to_inertial(&d),
-            separation_velocity: w1 - w2,
-        };
-        let [added1, added2] = forces.accelerations(t.time(), &points);
-        a1 = a1 + to_rotating(&added1);
-        a2 = a2 + to_rotating(&added2);
+        added_rotating(forces, omega, t, &[r1, r2, v1, v2], &mut a1, &mut a2);
     }
     v1.put(dydt, 0);
     v2.put(dydt, 3);
