@@ -46,14 +46,17 @@ pub(crate) fn start_values(a: &DMatrix<f64>, what: &'static str) -> Result<Vec<C
 
 /// Diagonal balancing (the Parlett-Reinsch iteration in radix 2): scales row `i` by `1/s_i`
 /// and column `i` by `s_i`, powers of two (exact), until every row and column have comparable
-/// off-diagonal 1-norms. Returns the balanced matrix `S^-1 A S`; the eigenvalues are unchanged.
+/// off-diagonal 1-norms. Returns the balanced matrix `S^-1 A S` and the scaling `s`
+/// (`S = diag(s)`): the eigenvalues are unchanged, and an eigenvector `x` of the balanced
+/// matrix is the eigenvector `S x` of `A` (exactly: products by powers of two do not round).
 ///
 /// Every loop is bounded whatever the entries: at most [`BALANCE_SWEEPS`] sweeps, and the
 /// scaling of one row by at most [`BALANCE_DOUBLINGS`] factors of two (the whole exponent
 /// range of doubles); a row or column whose norm is zero or not finite is left as it is (the
 /// caller refuses a matrix with a non-finite entry before it gets here).
-pub(crate) fn balance(mut a: DMatrix<f64>) -> DMatrix<f64> {
+pub(crate) fn balance_with_scaling(mut a: DMatrix<f64>) -> (DMatrix<f64>, DVector<f64>) {
     let n = a.nrows();
+    let mut scaling = DVector::from_element(n, 1.0);
     for _sweep in 0..BALANCE_SWEEPS {
         let mut converged = true;
         for i in 0..n {
@@ -81,6 +84,7 @@ pub(crate) fn balance(mut a: DMatrix<f64>) -> DMatrix<f64> {
             }
             if (c + r) / f < 0.95 * total && f.is_finite() && f > 0.0 {
                 converged = false;
+                scaling[i] *= f;
                 for j in 0..n {
                     a[(i, j)] /= f;
                     a[(j, i)] *= f;
@@ -91,7 +95,7 @@ pub(crate) fn balance(mut a: DMatrix<f64>) -> DMatrix<f64> {
             break;
         }
     }
-    a
+    (a, scaling)
 }
 
 /// The most sweeps of [`balance`].
@@ -145,30 +149,45 @@ fn inverse_iteration(a: &DMatrix<f64>, z: Complex<f64>) -> Option<DVector<Comple
     Some(x)
 }
 
-/// One eigenvalue refined by Newton's method on the eigenpair: a start `z0` (from the Schur
-/// form) and the residual `(A - z I) x`, whose every entry carries only the rounding of its
-/// own terms, so that the fixed point is as accurate as the matrix entries allow (module
-/// documentation of [`crate::stability`]). Newton may not move the estimate by more than a
-/// tenth of `spacing` (the distance to the nearest other estimate). Returns the eigenvalue,
-/// the first-order error bound of [`bound`] for entries of relative rounding `rounding`, and
-/// `false` if Newton's method failed (the start is then returned).
-pub(crate) fn refine(
+/// An eigenpair of a real matrix refined by [`refine_pair`].
+#[derive(Debug, Clone)]
+pub(crate) struct Eigenpair {
+    /// The eigenvalue.
+    pub value: Complex<f64>,
+    /// A right eigenvector for it, scaled to largest entry 1.
+    pub vector: DVector<Complex<f64>>,
+    /// The first-order rounding-error bound of [`bound`] (infinite when it is not found).
+    pub error: f64,
+}
+
+/// One eigenpair refined by Newton's method: a start `z0` (from the Schur form) and the
+/// residual `(A - z I) x`, whose every entry carries only the rounding of its own terms, so
+/// that the fixed point is as accurate as the matrix entries allow (module documentation of
+/// [`crate::stability`]). Newton may not move the estimate by more than a tenth of `spacing`
+/// (the distance to the nearest other estimate). Returns the eigenvalue, its eigenvector
+/// (Newton's fixed point `x`, largest entry 1), the first-order error bound of [`bound`] for
+/// entries of relative rounding `rounding`. Where Newton's method fails the start is the
+/// value, its vector the inverse iteration's at the start, or where that fails too (a shifted matrix exactly singular twice over) the right singular vector
+/// of `A - z I` for its least singular value.
+pub(crate) fn refine_pair(
     a: &DMatrix<f64>,
     z0: Complex<f64>,
     spacing: f64,
     rounding: f64,
-) -> (Complex<f64>, f64, bool) {
+) -> Eigenpair {
     let n = a.nrows();
-    let fallback = |z: Complex<f64>| (z, bound(a, z, rounding).unwrap_or(f64::INFINITY), false);
+    let fallback = |z: Complex<f64>| Eigenpair {
+        value: z,
+        vector: inverse_iteration(a, z).unwrap_or_else(|| null_vector(a, z)),
+        error: bound(a, z, rounding).unwrap_or(f64::INFINITY),
+    };
     let Some(mut x) = inverse_iteration(a, z0) else {
         return fallback(z0);
     };
     let mut z = z0;
     let mut last_step = f64::INFINITY;
     for _ in 0..12 {
-        let j = (0..n)
-            .max_by(|&p, &q| x[p].norm().total_cmp(&x[q].norm()))
-            .unwrap_or(0);
+        let j = largest_entry(&x);
         let scale = x[j];
         x /= scale;
         let r = residual(a, z, &x);
@@ -193,12 +212,64 @@ pub(crate) fn refine(
     }
     // Newton may not leave the start's neighbourhood: within a tenth of the distance to the
     // nearest other eigenvalue estimate (else it found another root).
-    if !(z.re.is_finite() && z.im.is_finite()) || (z - z0).norm() > 0.1 * spacing {
+    let finite = x.iter().all(|v| v.re.is_finite() && v.im.is_finite());
+    if !(z.re.is_finite() && z.im.is_finite() && finite) || (z - z0).norm() > 0.1 * spacing {
         return fallback(z0);
     }
     match bound(a, z, rounding) {
-        Some(b) => (z, b, true),
+        Some(error) => {
+            let j = largest_entry(&x);
+            let scale = x[j];
+            x /= scale;
+            Eigenpair {
+                value: z,
+                vector: x,
+                error,
+            }
+        }
         None => fallback(z0),
+    }
+}
+
+/// The index of the entry of largest modulus.
+fn largest_entry(x: &DVector<Complex<f64>>) -> usize {
+    (0..x.len())
+        .max_by(|&p, &q| x[p].norm().total_cmp(&x[q].norm()))
+        .unwrap_or(0)
+}
+
+/// The right singular vector of `A - z I` for its least singular value (scaled to largest
+/// entry 1), at most [`schur_iterations`] sweeps; the first unit vector if the decomposition
+/// does not converge.
+fn null_vector(a: &DMatrix<f64>, z: Complex<f64>) -> DVector<Complex<f64>> {
+    let n = a.nrows();
+    let mut unit = DVector::from_element(n, Complex::new(0.0, 0.0));
+    if n > 0 {
+        unit[0] = Complex::new(1.0, 0.0);
+    }
+    let Some(svd) = nalgebra::linalg::SVD::try_new(
+        shifted(a, z),
+        false,
+        true,
+        f64::EPSILON,
+        schur_iterations(n),
+    ) else {
+        return unit;
+    };
+    let (Some(v_t), values) = (svd.v_t, svd.singular_values) else {
+        return unit;
+    };
+    let least = (0..values.len())
+        .min_by(|&p, &q| values[p].total_cmp(&values[q]))
+        .unwrap_or(0);
+    // The rows of V^H are the conjugated right singular vectors.
+    let mut x = DVector::from_fn(n, |i, _| v_t[(least, i)].conj());
+    let big = x[largest_entry(&x)];
+    if big.norm() > 0.0 && big.re.is_finite() && big.im.is_finite() {
+        x /= big;
+        x
+    } else {
+        unit
     }
 }
 
@@ -261,7 +332,7 @@ mod tests {
     #[test]
     fn balancing_scales_by_powers_of_two_and_keeps_the_eigenvalues() {
         let a = graded();
-        let b = balance(a.clone());
+        let (b, s) = balance_with_scaling(a.clone());
         // Diagonal similarity: the diagonal is unchanged and each entry is scaled by a power
         // of two, b_ij = a_ij s_j / s_i, so the products of symmetric pairs are unchanged.
         for i in 0..3 {
@@ -271,6 +342,7 @@ mod tests {
                     let ratio = b[(i, j)] / a[(i, j)];
                     assert_eq!(ratio, 2f64.powi(ratio.log2().round() as i32), "{ratio}");
                     assert_eq!(b[(i, j)] * b[(j, i)], a[(i, j)] * a[(j, i)]);
+                    assert_eq!(b[(i, j)], a[(i, j)] * s[j] / s[i]);
                 }
             }
         }
@@ -284,19 +356,29 @@ mod tests {
 
     #[test]
     fn refinement_reaches_the_eigenvalue_within_its_bound() {
-        let a = balance(graded());
+        let a = balance_with_scaling(graded()).0;
         let rounding = 8.0 * 5.0 * f64::EPSILON;
         for exact in [1.0, 2.0, 3.0] {
             let start = Complex::new(exact * (1.0 + 1e-7), 1e-9);
-            let (z, error, converged) = refine(&a, start, 1.0, rounding);
-            assert!(converged, "{exact}");
+            let pair = refine_pair(&a, start, 1.0, rounding);
+            let (z, error) = (pair.value, pair.error);
+            // The eigenvector: (A - z I) x = 0 to rounding, x of largest entry 1.
+            let residual = residual(&a, z, &pair.vector).norm();
+            assert!(
+                residual < 1e-12 * a.norm(),
+                "{exact}: residual {residual:e}"
+            );
+            assert_eq!(
+                pair.vector[largest_entry(&pair.vector)],
+                Complex::new(1.0, 0.0)
+            );
             let miss = (z - Complex::new(exact, 0.0)).norm();
             assert!(miss <= error, "{exact}: off by {miss:e}, bound {error:e}");
             // The bound is a rounding bound: a few hundred eps here, not a loose figure.
             assert!(error < 1e-11, "{exact}: bound {error:e}");
         }
         // A start nearer another eigenvalue than a tenth of the spacing is not moved.
-        let (z, _, converged) = refine(&a, Complex::new(1.5, 0.0), 0.1, rounding);
-        assert!(!converged && z == Complex::new(1.5, 0.0), "{z} {converged}");
+        let pair = refine_pair(&a, Complex::new(1.5, 0.0), 0.1, rounding);
+        assert_eq!(pair.value, Complex::new(1.5, 0.0), "{pair:?}");
     }
 }

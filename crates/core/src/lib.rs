@@ -63,7 +63,10 @@ pub use simulate::{
     SimulationOptions, Trajectory, TrajectoryEvent, simulate, simulate_with,
     simulate_with_interrupt, simulate_with_progress,
 };
-pub use stability::{EQUILIBRIUM_RESIDUAL_LIMIT, Mode, ModeClass, Stability, Verdict, stability};
+pub use stability::{
+    EQUILIBRIUM_RESIDUAL_LIMIT, Mode, ModeClass, ModeName, ModeRate, RateStatus, Stability,
+    Verdict, stability,
+};
 pub use state::State;
 
 /// The version of this crate.

@@ -48,16 +48,18 @@
 //! its own tolerance, so a friction that damps the stretch at `mu / (2 m_red)` is detected for
 //! `mu > ~320 eps m_red w_s` (5e-9 kg/s at `k = 1e9`, default masses). The verdict is unstable
 //! when a mode grows; [`Stability::tolerance`] is the largest mode tolerance.
-//! The full spectrum [`Stability::eigenvalues`] is the Schur form of the balanced 12x12
-//! matrix in the same coordinates (not refined: the double zero is a Jordan block).
+//! The full spectrum [`Stability::eigenvalues`] is the eight refined modes and the orbit's
+//! four exact eigenvalues; [`modes`] gives their eigenvectors, names and per-mode rates.
 
 use nalgebra::{Complex, DMatrix, DVector, Matrix3, SMatrix, Vector3};
 
-use crate::eigen::{balance, refine, schur_eigenvalues, start_values};
+pub mod modes;
+
 use crate::equilibria::Equilibrium;
 use crate::error::{Error, Result};
 use crate::params::Params;
 use crate::state::{FlatState, vec3_at};
+pub use modes::{Eigenvectors, ModeName, ModeRate, RateStatus};
 
 /// A 12x12 matrix: the Jacobian of the 12-dimensional state `[r1, r2, v1, v2]`.
 pub type Matrix12 = SMatrix<f64, 12, 12>;
@@ -186,14 +188,39 @@ pub struct Mode {
     /// The bound on the rounding error of [`Mode::eigenvalue`], 1/s (module documentation):
     /// the real part is judged against it.
     pub tolerance: f64,
+    /// The part of the satellite it moves, from its eigenvector ([`modes`]).
+    pub name: ModeName,
 }
 
 /// The linear stability of a stationary motion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stability {
-    /// All 12 eigenvalues of the Jacobian of eq. (20) at the equilibrium, 1/s, including the
-    /// orbit's neutral modes (sorted by real part, then imaginary part).
+    /// All 12 eigenvalues of the Jacobian of eq. (20) at the equilibrium, 1/s: the 8
+    /// [`Stability::modes`] and the orbit's 4 [`Stability::orbit_eigenvalues`] (exact),
+    /// sorted by real part, then imaginary part (the two zeros in the order of their columns
+    /// in [`Stability::eigenvectors`]).
     pub eigenvalues: Vec<Complex<f64>>,
+    /// The rounding-error bound of each of [`Stability::eigenvalues`], 1/s: the mode's
+    /// [`Mode::tolerance`], `0.0` for the orbit's four (exact by the planet's symmetry, not
+    /// computed).
+    pub eigenvalue_tolerances: Vec<f64>,
+    /// The eigenvectors, column `j` for `eigenvalues[j]`, in the coordinates
+    /// `[dR, dd, dR', dd']` of the rotating frame (m, m/s); the second zero's column is the
+    /// Jordan block's generalised vector ([`modes`]).
+    pub eigenvectors: Eigenvectors,
+    /// The name of each of [`Stability::eigenvalues`], from its eigenvector ([`modes`]): the
+    /// orbit's four and the epicycle are [`ModeName::Orbit`].
+    pub mode_names: Vec<ModeName>,
+    /// The share of its name in each eigenvector's mass-weighted norm
+    /// `M |dR|^2 + m_red |dd|^2` (between 0 and 1; near 1/2 the name is ambiguous).
+    pub mode_shares: Vec<f64>,
+    /// The in-plane libration's frequency and rate ([`modes`]); `None` for the orbit-normal
+    /// family, which has no pitch.
+    pub pitch: Option<ModeRate>,
+    /// The out-of-plane libration's frequency and rate ([`modes`]).
+    pub roll: Option<ModeRate>,
+    /// The spring's frequency and rate ([`modes`]).
+    pub stretch: Option<ModeRate>,
     /// The 8 modes left when the orbit's neutral modes are removed (see the module's
     /// documentation), sorted by real part, largest first.
     pub modes: Vec<Mode>,
@@ -206,7 +233,8 @@ pub struct Stability {
     /// dies out as `exp(-decay_rate t)` at the slowest; `0.0` when no mode is damped.
     /// Friction also damps the centre of mass's epicycle (frequency `w`), through the tidal
     /// coupling, at about `(|d|/|R|)^2 mu / m_red`: where that exceeds its tolerance (soft
-    /// springs, large separations) it is the slowest damped mode. Without friction, a
+    /// springs, large separations) it is the slowest damped mode, at the level of rounding
+    /// for most: the libration's damping is [`Stability::pitch`]'s. Without friction, a
     /// growing mode's mirror `-lambda` counts as damped.
     pub decay_rate: f64,
     /// The number of modes that are neither growing nor damped ([`ModeClass::Neutral`],
@@ -354,60 +382,6 @@ fn linearise(p: &Params, eq: &Equilibrium) -> Linearisation {
     Linearisation { a, g, vz }
 }
 
-/// The 8x8 map induced on `ker G / span(v_z)`, by elimination rather than projection: three
-/// centre-of-mass coordinates (pivots of `G`, complete pivoting) are solved for from `G x = 0`,
-/// and one more (the largest component of `v_z` among the centre of mass's positions) is set
-/// to zero to pick the representative of each class. The separation's rows and columns keep
-/// their entries (up to the tidal coupling), so the spring's stiffness stays in one entry.
-fn reduce(lin: &Linearisation) -> DMatrix<f64> {
-    let com_columns = [0usize, 1, 2, 6, 7, 8];
-    // Complete pivoting over the centre of mass's columns of G.
-    let mut g = lin.g.clone();
-    let mut pivots: Vec<usize> = Vec::with_capacity(3);
-    let mut rows: Vec<usize> = vec![0, 1, 2];
-    for _ in 0..3 {
-        let mut best = (0usize, 0usize, 0.0);
-        for &r in &rows {
-            for &c in com_columns.iter().filter(|c| !pivots.contains(c)) {
-                if g[(r, c)].abs() > best.2 {
-                    best = (r, c, g[(r, c)].abs());
-                }
-            }
-        }
-        let (r, c, _) = best;
-        pivots.push(c);
-        rows.retain(|&q| q != r);
-        for &q in &rows {
-            let factor = g[(q, c)] / g[(r, c)];
-            for j in 0..12 {
-                g[(q, j)] -= factor * g[(r, j)];
-            }
-        }
-    }
-    let free: Vec<usize> = (0..12).filter(|c| !pivots.contains(c)).collect();
-    // x_P = -G_P^-1 G_N x_N.
-    let g_p = DMatrix::from_fn(3, 3, |i, j| lin.g[(i, pivots[j])]);
-    let g_n = DMatrix::from_fn(3, free.len(), |i, j| lin.g[(i, free[j])]);
-    let h = g_p
-        .lu()
-        .solve(&g_n)
-        .unwrap_or_else(|| DMatrix::zeros(3, free.len()));
-    let j_nn = DMatrix::from_fn(free.len(), free.len(), |i, j| lin.a[(free[i], free[j])]);
-    let j_np = DMatrix::from_fn(free.len(), 3, |i, j| lin.a[(free[i], pivots[j])]);
-    let a_n = j_nn - j_np * h;
-    // The representative with coordinate `fixed` of v_z zero.
-    let v: Vec<f64> = free.iter().map(|&c| lin.vz[c]).collect();
-    let fixed = (0..free.len())
-        .filter(|&i| free[i] < 3)
-        .max_by(|&p, &q| v[p].abs().total_cmp(&v[q].abs()))
-        .unwrap_or(0);
-    let kept: Vec<usize> = (0..free.len()).filter(|&i| i != fixed).collect();
-    DMatrix::from_fn(kept.len(), kept.len(), |i, j| {
-        let (r, c) = (kept[i], kept[j]);
-        a_n[(r, c)] - v[r] * a_n[(fixed, c)] / v[fixed]
-    })
-}
-
 /// The largest residual of eq. (20) that [`stability`] accepts for its equilibrium, relative
 /// to the largest term of the equation ([`crate::equilibria::Residuals`]'s `com` and
 /// `separation` figures): a hundred times the bound that the three families' own
@@ -529,51 +503,8 @@ pub fn stability(params: &Params, eq: &Equilibrium) -> Result<Stability> {
     check_equilibrium(p, eq)?;
     let lin = linearise(p, eq);
     check_linearisation(p, eq, &lin)?;
-    let reduced = balance(reduce(&lin));
-    if !reduced.iter().all(|v| v.is_finite()) {
-        return Err(Error::NotConverged {
-            what: "elimination of the orbit's neutral modes",
-            iterations: 1,
-            reason: "the reduced matrix has a non-finite entry".into(),
-        });
-    }
-    let mut full: Vec<Complex<f64>> = schur_eigenvalues(balance(lin.a.clone()), JACOBIAN_SCHUR)?
-        .into_iter()
-        .map(|z| z * w)
-        .collect();
-    full.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
-    let starts = start_values(&reduced, JACOBIAN_SCHUR)?;
-    let rounding = ENTRY_ROUNDING * (reduced.nrows() as f64 + 2.0) * f64::EPSILON;
-    let mut modes: Vec<Mode> = Vec::with_capacity(starts.len());
-    for (i, &z0) in starts.iter().enumerate() {
-        let spacing = starts
-            .iter()
-            .enumerate()
-            .filter(|&(j, _)| j != i)
-            .map(|(_, z)| (z - z0).norm())
-            .fold(f64::INFINITY, f64::min);
-        let (z, error, _) = refine(&reduced, z0, spacing, rounding);
-        let eigenvalue = z * w;
-        let tolerance = error * w;
-        let class = if eigenvalue.re > tolerance {
-            ModeClass::Growing
-        } else if eigenvalue.re < -tolerance {
-            ModeClass::Damped
-        } else {
-            ModeClass::Neutral
-        };
-        modes.push(Mode {
-            eigenvalue,
-            class,
-            tolerance,
-        });
-    }
-    modes.sort_by(|a, b| {
-        b.eigenvalue
-            .re
-            .total_cmp(&a.eigenvalue.re)
-            .then(b.eigenvalue.im.total_cmp(&a.eigenvalue.im))
-    });
+    let analysis = modes::analyse(p, eq, &lin)?;
+    let modes = analysis.modes;
     let growth_rate = modes
         .iter()
         .map(|m| m.eigenvalue.re)
@@ -591,7 +522,14 @@ pub fn stability(params: &Params, eq: &Equilibrium) -> Result<Stability> {
     let tolerance = modes.iter().map(|m| m.tolerance).fold(0.0, f64::max);
     let stable = modes.iter().all(|m| m.class != ModeClass::Growing);
     Ok(Stability {
-        eigenvalues: full,
+        eigenvalues: analysis.eigenvalues,
+        eigenvalue_tolerances: analysis.tolerances,
+        eigenvectors: analysis.eigenvectors,
+        mode_names: analysis.names,
+        mode_shares: analysis.shares,
+        pitch: analysis.pitch,
+        roll: analysis.roll,
+        stretch: analysis.stretch,
         modes,
         orbit_eigenvalues: [
             Complex::new(0.0, 0.0),

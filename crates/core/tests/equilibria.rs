@@ -432,36 +432,18 @@ fn the_full_spectrum_is_the_modes_plus_the_orbits_neutral_ones() {
         let s = stability(&p, &eq).unwrap();
         assert_eq!(s.eigenvalues.len(), 12);
         assert_eq!(s.modes.len(), 8);
-        let w = eq.omega();
         let mut rest = s.eigenvalues.clone();
         for m in &s.modes {
-            let distance = |z: &Complex<f64>| (z - m.eigenvalue).norm();
-            let i = (0..rest.len())
-                .min_by(|&a, &b| distance(&rest[a]).total_cmp(&distance(&rest[b])))
-                .unwrap();
-            assert!(
-                distance(&rest[i]) < 1e-6 * w,
-                "{:?}: {} vs {:?}",
-                eq.kind(),
-                m.eigenvalue,
-                s.eigenvalues
-            );
+            let i = rest.iter().position(|z| *z == m.eigenvalue).unwrap();
             rest.remove(i);
         }
-        // What is left is the double zero (split by rounding to ~sqrt(eps |J|)) and +-i w.
+        // What is left is the orbit's four, exactly (the double zero of the Jordan block and
+        // +-i w); tests/modes.rs holds all twelve against the Schur form of another
+        // linearisation.
         rest.sort_by(|a, b| a.im.total_cmp(&b.im));
-        assert!(
-            (rest[0] - Complex::new(0.0, -w)).norm() < 1e-6 * w,
-            "{rest:?}"
-        );
-        assert!(
-            rest[1].norm() < 1e-5 * w && rest[2].norm() < 1e-5 * w,
-            "{rest:?}"
-        );
-        assert!(
-            (rest[3] - Complex::new(0.0, w)).norm() < 1e-6 * w,
-            "{rest:?}"
-        );
+        let mut orbit = s.orbit_eigenvalues.to_vec();
+        orbit.sort_by(|a, b| a.im.total_cmp(&b.im));
+        assert_eq!(rest, orbit, "{:?}", eq.kind());
     }
 }
 
