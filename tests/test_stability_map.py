@@ -1,6 +1,7 @@
 """springsat.stability_map: each cell against ss.stability of the same parameters, existence
 against radial_threshold, broadcasting, the NaN marker, errors, pickling, xarray, friction, a
-simulation's decay against decay_rate, the figure, Ctrl-C."""
+simulation's decay against decay_rate and pitch_decay_rate, the figure (its default quantity,
+unsorted, constant and empty axes), Ctrl-C."""
 
 from __future__ import annotations
 
@@ -18,6 +19,9 @@ import springsat as ss
 
 R1 = 7_000_002.0
 FLOATS = ("omega", "separation", "extension", "growth_rate", "decay_rate")
+MODES = ("pitch", "roll", "stretch")
+MODE_FLOATS = tuple(f"{m}_{q}" for m in MODES for q in ("frequency", "decay_rate"))
+MODE_FIELDS = (*MODE_FLOATS, *(f"{m}_rate_status" for m in MODES))
 FAMILY_CALLS: dict[str, Any] = {
     "radial": lambda p, at: ss.radial(p, r1=at),
     "along_track": lambda p, at: ss.along_track(p, r=at),
@@ -43,6 +47,8 @@ def assert_cells_equal_serial_calls(m: ss.StabilityMap) -> None:
             assert not m.exists[index], index
             assert m.message[index] == str(error)
             assert m.status[index] == STATUS_OF_ERROR[type(error)]
+            for mode in MODES:
+                assert getattr(m, f"{mode}_rate_status")[index] == "absent"
             continue
         assert m.exists[index], (index, m.message[index])
         assert m.status[index] == "exists" and m.message[index] == ""
@@ -53,6 +59,9 @@ def assert_cells_equal_serial_calls(m: ss.StabilityMap) -> None:
         assert m.decay_rate[index] == st.decay_rate
         assert m.n_neutral[index] == st.n_neutral
         assert m.stable[index] == st.stable
+        for name in MODE_FIELDS:
+            ours, theirs = getattr(m, name)[index], getattr(st, name)
+            assert ours == theirs or (ours != ours and theirs != theirs), (index, name)
 
 
 def test_each_radial_cell_equals_stability_of_its_parameters() -> None:
@@ -134,6 +143,19 @@ def test_nan_only_where_the_motion_does_not_exist() -> None:
     np.testing.assert_array_equal(m.n_neutral[~m.exists], -1)
     assert (m.n_neutral[m.exists] >= 0).all() and (m.n_neutral[m.exists] <= 8).all()
     assert not m.stable[~m.exists].any()
+    # Per mode: NaN exactly where there is no number (no motion, undetermined, absent).
+    for mode in MODES:
+        status = getattr(m, f"{mode}_rate_status")
+        rate = getattr(m, f"{mode}_decay_rate")
+        assert set(status.ravel()) <= {"determined", "undetermined", "exactly_neutral", "absent"}
+        np.testing.assert_array_equal(status[~m.exists], "absent")
+        np.testing.assert_array_equal(
+            np.isnan(rate), np.isin(status, ["undetermined", "absent"]), err_msg=mode
+        )
+        np.testing.assert_array_equal(
+            np.isnan(getattr(m, f"{mode}_frequency")), ~m.exists, err_msg=mode
+        )
+    np.testing.assert_array_equal(m.roll_rate_status[m.exists], "exactly_neutral")
 
 
 @pytest.mark.parametrize(
@@ -180,7 +202,15 @@ def test_workers_give_identical_maps() -> None:
     two = ss.stability_map(ss.Params(mu=0.1), "radial", workers=2, **grid)
     every = ss.stability_map(ss.Params(mu=0.1), "radial", **grid)
     for other in (two, every):
-        for name in (*FLOATS, "n_neutral", "stable", "exists", "status_code", "message"):
+        for name in (
+            *FLOATS,
+            *MODE_FIELDS,
+            "n_neutral",
+            "stable",
+            "exists",
+            "status_code",
+            "message",
+        ):
             np.testing.assert_array_equal(getattr(one, name), getattr(other, name), err_msg=name)
 
 
@@ -188,8 +218,9 @@ def test_pickles_and_copies() -> None:
     m = ss.stability_map(ss.Params(mu=1e-3), "radial", k=[[1e-5], [1e-3]], at=[R1, 2e7])
     for clone in (pickle.loads(pickle.dumps(m)), copy.deepcopy(m), copy.copy(m)):
         assert clone.family == m.family and clone.params == m.params and clone.shape == m.shape
-        for name in (*FLOATS, "n_neutral", "stable", "exists", "status", "message", "at"):
+        for name in (*FLOATS, *MODE_FIELDS, "n_neutral", "stable", "exists", "status", "at"):
             np.testing.assert_array_equal(getattr(clone, name), getattr(m, name), err_msg=name)
+        np.testing.assert_array_equal(clone.message, m.message)
     assert repr(m) == "StabilityMap(family='radial', shape=(2, 2), exists=3/4, stable=3)"
 
 
@@ -210,6 +241,10 @@ def test_to_xarray() -> None:
         assert ds[name].dims == ("k", "at")
         assert ds[name].attrs["units"]
     assert ds["decay_rate"].attrs["units"] == "1/s" and ds["omega"].attrs["units"] == "rad/s"
+    for name in MODE_FIELDS:
+        np.testing.assert_array_equal(ds[name].values, getattr(m, name))
+    assert ds["pitch_frequency"].attrs["units"] == "rad/s"
+    assert ds["pitch_decay_rate"].attrs["units"] == "1/s"
     np.testing.assert_array_equal(ds["status"].values, m.status)
     assert ds.attrs["family"] == "radial" and ds.attrs["params_mu"] == 1e-3
     # Selecting by value works like any labelled array.
@@ -266,6 +301,8 @@ def test_decay_rate_matches_a_simulation() -> None:
     # 1.9e-5); the integration error (rtol 1e-10) is below both.
     assert residual < 5e-5
     assert -slope == pytest.approx(st.decay_rate, rel=1e-4)
+    # The decay measured is the pitch libration's: the same number by its name.
+    assert st.pitch_decay_rate == st.decay_rate and st.pitch_rate_status == "determined"
 
 
 def test_stability_map_figure() -> None:
@@ -281,21 +318,145 @@ def test_stability_map_figure() -> None:
     assert axes.get_xlabel() == "r1 (m)" and axes.get_ylabel() == "k (kg/s^2)"
     labels = [text.get_text() for text in axes.get_legend().get_texts()]
     assert "threshold k*(r1)" in labels and "no stationary motion" in labels
+    # By default: the pitch libration's damping time where stable, the roll's neutrality
+    # said in the legend.
     assert len(fig.axes) == 2  # the colour bar
-    # A map with stable and unstable cells gets the boundary between them as a contour.
+    assert "pitch damping time" in fig.axes[1].get_ylabel()
+    assert "orbits" in fig.axes[1].get_ylabel()
+    assert any(label.startswith("roll: exactly neutral in every cell") for label in labels)
+    # The colours are the damping times in orbits, omega / (2 pi pitch_decay_rate).
+    from matplotlib.collections import QuadMesh
+
+    meshes = [c for c in axes.collections if isinstance(c, QuadMesh)]
+    drawn = np.ma.filled(meshes[-1].get_array(), np.nan).reshape(m.shape)
+    expected = np.where(m.exists, m.omega / (2 * np.pi * m.pitch_decay_rate), np.nan)
+    np.testing.assert_allclose(drawn, expected, rtol=1e-15)
+    # A map with stable and unstable cells gets the boundary between them as a contour, and
+    # the growth rate where unstable.
     from matplotlib.contour import ContourSet
 
     assert not any(isinstance(c, ContourSet) for c in axes.collections)
     mixed = copy.deepcopy(m)
     mixed.stable[:, 0] = False
-    fig = plot.stability_map(mixed, "decay_rate")
+    mixed.growth_rate[:, 0] = 1e-5
+    fig = plot.stability_map(mixed)
     assert any(isinstance(c, ContourSet) for c in fig.axes[0].collections)
+    assert any("growth rate" in a.get_ylabel() for a in fig.axes[1:])
+    fig = plot.stability_map(mixed, "decay_rate")
+    assert "slowest decay rate" in fig.axes[1].get_ylabel()
     # Along-track maps are unstable everywhere: growth rate, no threshold line.
     unstable = ss.stability_map(ss.Params(), "along_track", l=[1.0, 10.0], at=[[7e6], [1e7]])
     fig = plot.stability_map(unstable)
-    assert "growth rate" in fig.axes[1].get_ylabel()
+    assert len(fig.axes) == 2 and "growth rate" in fig.axes[1].get_ylabel()
+    assert fig.axes[0].get_xlim()[0] > 0  # l > 0: no negative edge
     with pytest.raises(ss.SpringsatError, match="2-d"):
         plot.stability_map(ss.stability_map(ss.Params(), "radial", at=[R1, 1e7]))
+    with pytest.raises(ss.SpringsatError, match=r"`quantity`.*pitch_decay_rate.*'omega'"):
+        plot.stability_map(m, "omega")
+
+
+def test_stability_map_figure_marks_what_has_no_number() -> None:
+    pytest.importorskip("matplotlib")
+    from springsat import plot
+
+    # Rigid links with light friction: the pitch's damping (about 6 c / kappa^2 w) is below
+    # its rounding-error bound in every cell, hatched, never a colour.
+    stiff = ss.stability_map(
+        ss.Params(mu=1e-4), "radial", k=np.logspace(3, 9, 4)[:, None], at=[7e6, 2e7, 4e7]
+    )
+    assert (stiff.pitch_rate_status == "undetermined").all()
+    fig = plot.stability_map(stiff)
+    axes = fig.axes[0]
+    labels = [text.get_text() for text in axes.get_legend().get_texts()]
+    assert "pitch damping below rounding" in labels
+    assert len(fig.axes) == 1  # no colour bar: nothing has a number to draw
+    assert any(c.get_hatch() for c in axes.collections)
+    # Without friction the pitch is exactly neutral: white, said so.
+    free = ss.stability_map(ss.Params(), "radial", k=[[1e-3], [1e-2]], at=[7e6, 2e7])
+    labels = [t.get_text() for t in plot.stability_map(free).axes[0].get_legend().get_texts()]
+    assert "pitch not damped (no friction)" in labels
+    # One mode's rate: the stretch is determined, the roll exactly neutral.
+    fig = plot.stability_map(stiff, "stretch_decay_rate")
+    assert fig.axes[1].get_ylabel() == "stretch decay rate (1/s)"
+    labels = [
+        t.get_text()
+        for t in plot.stability_map(stiff, "roll_decay_rate").axes[0].get_legend().get_texts()
+    ]
+    assert "roll exactly neutral" in labels
+    # Neutral-mode markers are small and hollow: the cell's colour shows through.
+    m = ss.stability_map(
+        ss.Params(mu=1e-3), "radial", k=np.logspace(-5.5, -1, 8)[:, None], at=[6.6e6, 2e7, 4e7]
+    )
+    assert len(np.unique(m.n_neutral[m.exists])) > 1
+    fig = plot.stability_map(m, neutral=True)
+    markers = [line for line in fig.axes[0].get_lines() if line.get_marker() not in ("None", "")]
+    assert markers and all(line.get_markerfacecolor() == "none" for line in markers)
+    assert all(line.get_markersize() <= 4 for line in markers)
+
+
+@pytest.mark.parametrize(
+    "grid",
+    [
+        {"k": np.array([1e-2, 1e-5, 1e-3, 1e-1])[:, None], "at": [7e6, 1e7, 2e7, 4e7]},
+        {"k": np.array([1e-5, 1e-3, 1e-2, 1e-1])[:, None], "at": [2e7, 7e6, 4e7, 1e7]},
+        {"k": np.array([1e-2, 1e-5, 1e-3, 1e-1])[:, None], "at": [2e7, 7e6, 4e7, 1e7]},
+    ],
+)
+def test_an_unsorted_grid_is_drawn_sorted(grid: dict[str, Any]) -> None:
+    # Issue 21's reproducers: cells misplaced and a negative r1 axis before. The figure of an
+    # unsorted grid is the figure of the sorted one: the same cells at the same places.
+    pytest.importorskip("matplotlib")
+    import warnings
+
+    from springsat import plot
+
+    p = ss.Params(mu=1e-3)
+    sorted_grid = {key: np.sort(np.asarray(value), axis=0) for key, value in grid.items()}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = plot.stability_map(ss.stability_map(p, "radial", **grid))
+        reference = plot.stability_map(ss.stability_map(p, "radial", **sorted_grid))
+    ax, ref = fig.axes[0], reference.axes[0]
+    assert ax.get_xlim() == ref.get_xlim() and ax.get_ylim() == ref.get_ylim()
+    assert ax.get_xlim()[0] > 0 and ax.get_ylim()[0] > 0
+    drawn = [c for c in ax.collections if c.get_array() is not None]
+    expected = [c for c in ref.collections if c.get_array() is not None]
+    assert len(drawn) == len(expected) > 0
+    for a, b in zip(drawn, expected, strict=True):
+        np.testing.assert_array_equal(
+            np.ma.getmaskarray(a.get_array()), np.ma.getmaskarray(b.get_array())
+        )
+        np.testing.assert_array_equal(
+            np.ma.filled(a.get_array(), 0), np.ma.filled(b.get_array(), 0)
+        )
+        np.testing.assert_array_equal(a.get_coordinates(), b.get_coordinates())
+    line, ref_line = ax.get_lines()[0], ref.get_lines()[0]  # the threshold
+    np.testing.assert_array_equal(line.get_xydata(), ref_line.get_xydata())
+
+
+def test_a_constant_or_empty_axis_is_refused_clearly() -> None:
+    # Issue 21's reproducers: `springsat map --at 7e6 7e6 3` drew an empty figure with
+    # matplotlib warnings, an empty grid raised IndexError.
+    pytest.importorskip("matplotlib")
+    from springsat import plot
+
+    p = ss.Params(mu=1e-3)
+    constant = ss.stability_map(p, "radial", k=np.logspace(-4, -2, 3)[:, None], at=[7e6] * 3)
+    with pytest.raises(ss.InvalidSettingError, match=r"axis 1, `at` \(r1\).*7000000\.0 3 times"):
+        plot.stability_map(constant)
+    repeated = ss.stability_map(p, "radial", k=np.array([1e-3, 1e-2, 1e-3])[:, None], at=[7e6, 1e7])
+    with pytest.raises(ss.InvalidSettingError, match=r"axis 0, `k`.*0\.001 2 times"):
+        plot.stability_map(repeated)
+    for shape in ((0, 1), (2, 0)):
+        empty = ss.stability_map(
+            p, "radial", k=np.empty((shape[0], 1)), at=np.linspace(7e6, 1e7, shape[1])
+        )
+        with pytest.raises(ss.InvalidSettingError, match=r"no cells \(shape"):
+            plot.stability_map(empty)
+    # One value along an axis is one row or column.
+    single = ss.stability_map(p, "radial", k=np.logspace(-4, -2, 3)[:, None], at=[7e6])
+    fig = plot.stability_map(single)
+    assert fig.axes[0].get_xlim()[0] < 7e6 < fig.axes[0].get_xlim()[1]
 
 
 @pytest.mark.timeout(60)

@@ -169,11 +169,11 @@ MAP_MU = 1e-3
 
 
 def stability_map(p: ss.Params, plot: str | None) -> None:
-    """The radial family over k and r1 (12 x 6 cells) with friction, and its figure."""
+    """The radial family over k and r1 (12 x 6 cells) with friction, and its figure: the
+    pitch libration's damping time where the motion is stable, its growth where not."""
     k = np.logspace(-5.5, -1.0, 12)
     r1 = np.linspace(6.6e6, 4.2e7, 6)
     m = ss.stability_map(p.replace(mu=MAP_MU), "radial", k=k[:, None], at=r1)
-    rates = m.decay_rate[m.exists]
     print(
         f"\nStability map of S3 over k = {k[0]:.1e} .. {k[-1]:.1e} kg/s^2 and"
         f" r1 = {r1[0]:.2e} .. {r1[-1]:.2e} m ({m.exists.size} cells), mu = {MAP_MU:g} kg/s:"
@@ -181,9 +181,21 @@ def stability_map(p: ss.Params, plot: str | None) -> None:
     statuses = ", ".join(
         f"{name} {count}" for name, count in zip(*np.unique(m.status, return_counts=True))
     )
+    print(f"  cells by status: {statuses}; {int(m.stable.sum())} spectrally stable")
+    damped = m.exists & (m.pitch_rate_status == "determined") & (m.pitch_decay_rate > 0)
+    if damped.any():
+        orbits = m.omega[damped] / (2 * math.pi * m.pitch_decay_rate[damped])
+        print(
+            f"  pitch libration damped in {int(damped.sum())} cells, damping time"
+            f" {orbits.min():.3g} .. {orbits.max():.3g} orbits (e-folding of its amplitude)"
+        )
+    undetermined = int(np.sum(m.exists & (m.pitch_rate_status == "undetermined")))
+    if undetermined:
+        print(f"  pitch damping below its rounding-error bound (undetermined) in {undetermined}")
+    rolls = m.roll_rate_status[m.exists]
     print(
-        f"  cells by status: {statuses}; {int(m.stable.sum())} spectrally stable;"
-        f" slowest decay rates {rates.min():.2e} .. {rates.max():.2e} 1/s"
+        f"  roll exactly neutral in {int(np.sum(rolls == 'exactly_neutral'))} of {rolls.size}"
+        " cells (friction along the line exerts no torque on it)"
     )
     if plot is None:
         return
@@ -192,10 +204,9 @@ def stability_map(p: ss.Params, plot: str | None) -> None:
 
         fig = ssplot.stability_map(
             m,
-            "decay_rate",
             title=(
                 f"Radial stationary motion S3 with friction mu = {MAP_MU:g} kg/s\n"
-                f"slowest decay rate of its damped modes (l = {p.l:g} m, m1 = m2 = {p.m1:g} kg)"
+                f"pitch libration's damping time (l = {p.l:g} m, m1 = m2 = {p.m1:g} kg)"
             ),
         )
         path = pathlib.Path(plot).with_name(MAP_PNG)
@@ -481,6 +492,9 @@ def write_map(path: str, suffix: str, m: ss.StabilityMap) -> None:
     columns["decay_rate"] = m.decay_rate.ravel()
     columns["n_neutral"] = m.n_neutral.ravel()
     columns["status"] = m.status.ravel()
+    for mode in ("pitch", "roll", "stretch"):
+        for quantity in ("frequency", "decay_rate", "rate_status"):
+            columns[f"{mode}_{quantity}"] = getattr(m, f"{mode}_{quantity}").ravel()
     if suffix == ".csv":
         names = list(columns)
         with open(path, "w", encoding="utf-8") as file:

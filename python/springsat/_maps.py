@@ -9,6 +9,7 @@ import numpy as np
 
 from springsat._springsat import (
     _CELL_STATUS_NAMES,
+    _RATE_STATUS_NAMES,
     InvalidParameterError,
     InvalidSettingError,
     Params,
@@ -39,6 +40,16 @@ PARAM_UNITS: dict[str, str] = {
 }
 #: The cell statuses, indexed by the native code (the core's names).
 STATUS_NAMES: tuple[str, ...] = tuple(_CELL_STATUS_NAMES)
+#: A mode's rate status, indexed by the native code (the core's names and "absent").
+RATE_STATUS_NAMES: tuple[str, ...] = tuple(_RATE_STATUS_NAMES)
+#: The named modes of the separation that a map summarises (Stability.pitch_* and so on).
+MODES: tuple[str, ...] = ("pitch", "roll", "stretch")
+#: What each mode is.
+MODE_MEANINGS: dict[str, str] = {
+    "pitch": "in-plane libration",
+    "roll": "out-of-plane libration",
+    "stretch": "the spring",
+}
 #: The map's per-cell quantities: (units, meaning).
 QUANTITIES: dict[str, tuple[str, str]] = {
     "omega": ("rad/s", "orbital rate of the stationary motion"),
@@ -50,6 +61,16 @@ QUANTITIES: dict[str, tuple[str, str]] = {
     "stable": ("1", "spectrally stable (no growing mode); False where none exists"),
     "exists": ("1", "the stationary motion exists and its stability was computed"),
 }
+for _mode in MODES:
+    QUANTITIES[f"{_mode}_frequency"] = (
+        "rad/s",
+        f"{_mode} ({MODE_MEANINGS[_mode]}): frequency of its least damped eigenvalue",
+    )
+    QUANTITIES[f"{_mode}_decay_rate"] = (
+        "1/s",
+        f"{_mode} ({MODE_MEANINGS[_mode]}): -Re of its least damped eigenvalue (negative:"
+        " grows); 0 where exactly neutral, NaN where undetermined or absent",
+    )
 
 
 class StabilityMap:
@@ -87,8 +108,21 @@ class StabilityMap:
         ``Stability.n_neutral``; -1 where the motion does not exist.
     stable : ndarray of bool
         ``Stability.stable``; False where the motion does not exist.
+    pitch_frequency, roll_frequency, stretch_frequency : ndarray of float64
+        ``Stability.pitch_frequency`` and so on, rad/s: the in-plane libration's, the
+        out-of-plane libration's and the spring's (NaN where the mode is absent: the
+        orbit-normal family has no pitch).
+    pitch_decay_rate, roll_decay_rate, stretch_decay_rate : ndarray of float64
+        ``Stability.pitch_decay_rate`` and so on, 1/s: positive when damped, negative when the
+        mode grows, 0.0 where it is exactly neutral, NaN where it is undetermined or absent.
+    pitch_rate_status, roll_rate_status, stretch_rate_status : ndarray of str
+        ``Stability.pitch_rate_status`` and so on: "determined", "undetermined" (the rate is
+        below its rounding-error bound: no number), "exactly_neutral" (zero by the model's
+        symmetry: the roll under friction along the line) or "absent" (no such mode, or no
+        motion in the cell).
 
-    The float arrays are NaN exactly where ``exists`` is False (NaN is the no-value marker).
+    The float arrays are NaN where ``exists`` is False (NaN is the no-value marker); the
+    per-mode ones also where the mode's rate is undetermined or the mode absent.
     """
 
     family: str
@@ -105,6 +139,15 @@ class StabilityMap:
     decay_rate: NDArray[np.float64]
     n_neutral: NDArray[np.int64]
     stable: NDArray[np.bool_]
+    pitch_frequency: NDArray[np.float64]
+    pitch_decay_rate: NDArray[np.float64]
+    pitch_rate_status: NDArray[np.str_]
+    roll_frequency: NDArray[np.float64]
+    roll_decay_rate: NDArray[np.float64]
+    roll_rate_status: NDArray[np.str_]
+    stretch_frequency: NDArray[np.float64]
+    stretch_decay_rate: NDArray[np.float64]
+    stretch_rate_status: NDArray[np.str_]
 
     def __init__(
         self,
@@ -127,6 +170,13 @@ class StabilityMap:
             setattr(self, name, np.asarray(cells[name], dtype=np.float64).reshape(shape))
         self.n_neutral = np.asarray(cells["n_neutral"], dtype=np.int64).reshape(shape)
         self.stable = np.asarray(cells["stable"], dtype=bool).reshape(shape)
+        names = np.asarray(RATE_STATUS_NAMES)
+        for mode in MODES:
+            for quantity in ("frequency", "decay_rate"):
+                key = f"{mode}_{quantity}"
+                setattr(self, key, np.asarray(cells[key], dtype=np.float64).reshape(shape))
+            codes = np.asarray(cells[f"{mode}_rate_status"], dtype=np.int64).reshape(shape)
+            setattr(self, f"{mode}_rate_status", names[codes])
 
     @property
     def coordinate(self) -> str:
@@ -209,6 +259,15 @@ class StabilityMap:
             self.message.astype(str),
             {"long_name": "the core's error message where the motion does not exist"},
         )
+        for mode in MODES:
+            data[f"{mode}_rate_status"] = (
+                dims,
+                getattr(self, f"{mode}_rate_status"),
+                {
+                    "long_name": f"what is known of the {mode}'s rate: "
+                    + ", ".join(RATE_STATUS_NAMES)
+                },
+            )
         attrs: dict[str, Any] = {
             "family": self.family,
             "at": f"{self.coordinate} ({FAMILIES[self.family][1]}): {FAMILIES[self.family][2]}",

@@ -151,14 +151,33 @@ def _length_unit(values: NDArray[np.float64]) -> tuple[float, str]:
 # Stability maps
 # ---------------------------------------------------------------------------------------------
 
-__all__ += ["stability_map"]
+__all__ += ["STABILITY_MAP_QUANTITIES", "stability_map"]
 
 if TYPE_CHECKING:
     from springsat._maps import StabilityMap
 
 
+#: What :func:`stability_map` can draw (its ``quantity``).
+STABILITY_MAP_QUANTITIES: tuple[str, ...] = (
+    "auto",
+    "growth_rate",
+    "decay_rate",
+    "pitch_decay_rate",
+    "roll_decay_rate",
+    "stretch_decay_rate",
+)
+
+#: Colours and hatches of the cells that carry no number.
+_NO_MOTION = "0.82"
+_HATCH = "////"
+_HATCH_FACE = "0.94"
+_HATCH_EDGE = "0.45"
+
+
 def _cell_edges(centres: NDArray[np.float64], log: bool) -> NDArray[np.float64]:
-    """Edges between and around cell centres (midpoints; geometric on a log axis)."""
+    """Edges between and around increasing cell centres (midpoints; geometric on a log
+    axis). On a linear axis of positive values the first edge stays above zero (at least
+    half the first centre)."""
     values = np.log10(centres) if log else np.asarray(centres, dtype=float)
     if len(values) == 1:
         half = 0.5 if log else max(abs(float(values[0])) * 0.05, 0.5)
@@ -166,13 +185,82 @@ def _cell_edges(centres: NDArray[np.float64], log: bool) -> NDArray[np.float64]:
     else:
         middle = 0.5 * (values[1:] + values[:-1])
         edges = np.concatenate([[2 * values[0] - middle[0]], middle, [2 * values[-1] - middle[-1]]])
-    return np.asarray(10.0**edges if log else edges)
+    if log:
+        return np.asarray(10.0**edges)
+    if values[0] > 0 and edges[0] <= 0:
+        edges[0] = 0.5 * values[0]
+    return np.asarray(edges)
 
 
 def _is_log_axis(values: NDArray[np.float64]) -> bool:
-    """A positive, monotonic axis spanning more than a factor 30 is drawn logarithmic."""
+    """A positive axis spanning more than a factor 30 is drawn logarithmic."""
     v = np.asarray(values, dtype=float)
     return bool(len(v) > 1 and np.all(v > 0) and v.max() / v.min() > 30.0)
+
+
+def _map_axes(
+    m: StabilityMap,
+) -> tuple[list[NDArray[np.float64]], list[NDArray[np.intp]], list[str]]:
+    """Each axis's values in increasing order, the order that sorts the map's cells along it,
+    and its label: the coordinate that :meth:`StabilityMap.dims` names, a single value given
+    along an axis of one cell, else the cell index. Refuses an empty map and an axis with
+    repeated values."""
+    import springsat as ss
+    from springsat._maps import FAMILIES, PARAM_UNITS
+
+    if 0 in m.shape:
+        raise ss.InvalidSettingError(
+            f"invalid setting `m`: the map has no cells (shape {m.shape}); plot.stability_map"
+            " needs at least one cell along each axis"
+        )
+    values: list[NDArray[np.float64]] = []
+    orders: list[NDArray[np.intp]] = []
+    labels: list[str] = []
+    for axis, name in enumerate(m.dims()):
+        if name not in m.inputs and m.shape[axis] == 1:
+            # A single row or column: named by a single value given along it, if any.
+            name = next(
+                (
+                    key
+                    for key, value in m.inputs.items()
+                    if value.size == 1 and value.ndim >= len(m.shape) - axis
+                ),
+                name,
+            )
+        if name in m.inputs:
+            raw = np.asarray(m.inputs[name], dtype=float).reshape(-1)
+            if name == "at":
+                coordinate, units, _ = FAMILIES[m.family]
+                label, what = f"{coordinate} ({units})", f"`at` ({coordinate})"
+            else:
+                label, what = f"{name} ({PARAM_UNITS[name]})", f"`{name}`"
+        else:
+            raw = np.arange(m.shape[axis], dtype=float)
+            label, what = f"cell index along axis {axis}", f"axis {axis}"
+        order = np.argsort(raw, kind="stable")
+        ordered = raw[order]
+        repeated = ordered[1:][np.diff(ordered) == 0.0]
+        if repeated.size:
+            value = float(repeated[0])
+            count = int(np.sum(raw == value))
+            raise ss.InvalidSettingError(
+                f"invalid setting `m`: its axis {axis}, {what}, has repeated values"
+                f" ({value!r} {count} times): each row or column of the heat map needs its own"
+                " value; give each value once (a single value is drawn as one row or column)"
+            )
+        values.append(ordered)
+        orders.append(order)
+        labels.append(label)
+    return values, orders, labels
+
+
+def _mesh(ax: Any, x: Any, y: Any, mask: Any, **style: Any) -> Any:
+    """Cells where ``mask`` holds, in one flat colour or hatch (``style`` for ``pcolor``)."""
+    from matplotlib.colors import ListedColormap
+
+    face = style.pop("facecolor", "white")
+    data = np.where(mask, 1.0, np.nan)  # NaN cells are not drawn
+    return ax.pcolor(x, y, data, cmap=ListedColormap([face]), **style)
 
 
 def stability_map(
@@ -181,7 +269,7 @@ def stability_map(
     *,
     title: str | None = None,
     threshold: bool = True,
-    neutral: bool = True,
+    neutral: bool = False,
     ax: Any = None,
 ) -> Any:
     """A heat map of a two-dimensional :class:`springsat.StabilityMap`.
@@ -190,13 +278,30 @@ def stability_map(
     ----------
     m : StabilityMap
         A map whose two axes each have a coordinate varying along it alone (``at`` or a grid
-        key, :meth:`StabilityMap.dims`); an axis without one is drawn by cell index.
-    quantity : {"auto", "decay_rate", "growth_rate"}
-        The colour, on a logarithmic scale, 1/s: ``growth_rate`` of the unstable cells
-        (the stable ones white), or ``decay_rate`` (the slowest damping among the damped
-        modes; the cells without one white). "auto" picks the growth rate when a cell is
-        unstable, else the decay rate when a cell has a damped mode. Cells where the motion
-        does not exist are light grey.
+        key, :meth:`StabilityMap.dims`); an axis without one is drawn by cell index. The axes
+        are drawn in increasing order whatever the order of the grid (the cells move with
+        their values).
+    quantity : {"auto", "growth_rate", "decay_rate", "pitch_decay_rate", "roll_decay_rate", \
+"stretch_decay_rate"}
+        What the colour shows, on logarithmic scales:
+
+        - ``"auto"`` (the default): what a designer asks of each cell. Where the motion is
+          unstable, its growth rate (1/s); where it is stable, the pitch libration's damping
+          time, the e-folding time of its amplitude ``1 / pitch_decay_rate``, in orbits of
+          the motion (``omega / (2 pi pitch_decay_rate)``). Stable cells whose pitch rate is
+          undetermined (below its rounding-error bound) are hatched, those where the pitch
+          is exactly neutral (no friction) white; the legend states the roll's rate, which a
+          damper along the line leaves exactly neutral in the radial and along-track
+          families.
+        - ``"growth_rate"``: the unstable cells' growth rates (the stable ones white).
+        - ``"decay_rate"``: ``StabilityMap.decay_rate``, the slowest damping among all damped
+          modes, the centre of mass's epicycle included (at the level of rounding in most
+          cells: the boundary where it crosses its bound is not physics).
+        - ``"pitch_decay_rate"``, ``"roll_decay_rate"``, ``"stretch_decay_rate"``: that
+          mode's decay rate (1/s) where it is determined and damped; cells where it grows,
+          is undetermined, exactly neutral or absent are drawn as such.
+
+        Cells where the motion does not exist are light grey.
     title : str, optional
         The axes' title.
     threshold : bool
@@ -204,7 +309,7 @@ def stability_map(
         family's existence threshold k*(r1) from :func:`springsat.radial_threshold`.
     neutral : bool
         Mark the cells whose number of neutral modes (``n_neutral``) differs from the map's
-        most common one, a marker per value.
+        most common one, a small hollow marker per value (the colour stays visible).
     ax : matplotlib Axes, optional
         Where to draw; a new Figure otherwise.
 
@@ -213,9 +318,17 @@ def stability_map(
     matplotlib.figure.Figure
         The figure drawn on. The boundary between stable and unstable cells, when the map
         has both, is a solid black contour.
+
+    Raises
+    ------
+    InvalidSettingError
+        A map that is not 2-d, has no cells, or has an axis with repeated values (each row
+        and column of the heat map needs its own value); an unknown ``quantity``.
     """
     plt = _pyplot()
     from matplotlib.colors import LogNorm
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     import springsat as ss
 
@@ -223,82 +336,119 @@ def stability_map(
         raise ss.InvalidSettingError(
             f"invalid setting `m`: plot.stability_map draws a 2-d map; this one has shape {m.shape}"
         )
-    if quantity == "auto":
-        unstable = (m.exists & ~m.stable).any()
-        damped = (m.exists & (np.nan_to_num(m.decay_rate) > 0)).any()
-        quantity = "decay_rate" if damped and not unstable else "growth_rate"
-    if quantity not in ("decay_rate", "growth_rate"):
+    if quantity not in STABILITY_MAP_QUANTITIES:
         raise ss.InvalidSettingError(
-            f"invalid setting `quantity`: must be 'auto', 'decay_rate' or 'growth_rate';"
-            f" got {quantity!r}"
+            "invalid setting `quantity`: must be one of "
+            + ", ".join(map(repr, STABILITY_MAP_QUANTITIES))
+            + f"; got {quantity!r}"
         )
-    dims = m.dims()
-    axes_values: list[NDArray[np.float64]] = []
-    labels: list[str] = []
-    for axis, name in enumerate(dims):
-        if name in m.inputs:
-            axes_values.append(np.asarray(m.inputs[name]).reshape(-1))
-            if name == "at":
-                from springsat._maps import FAMILIES
+    (y_values, x_values), (y_order, x_order), (y_label, x_label) = _map_axes(m)
 
-                coordinate, units, _ = FAMILIES[m.family]
-                labels.append(f"{coordinate} ({units})")
-            else:
-                from springsat._maps import PARAM_UNITS
+    def cells(values: Any) -> Any:
+        """A per-cell array in the drawn order: rows up the y axis, columns along x."""
+        return np.asarray(values)[np.ix_(y_order, x_order)]
 
-                labels.append(f"{name} ({PARAM_UNITS[name]})")
-        else:
-            axes_values.append(np.arange(m.shape[axis], dtype=float))
-            labels.append(f"cell index along axis {axis}")
-    # Rows of the map go up the y axis, its columns along the x axis.
-    y_values, x_values = axes_values
     y_log, x_log = _is_log_axis(y_values), _is_log_axis(x_values)
     if ax is None:
         fig, ax = plt.subplots(figsize=(8.0, 5.5), constrained_layout=True)
     else:
         fig = ax.figure
-    values = np.asarray(getattr(m, quantity), dtype=float)
-    # Coloured: the unstable cells' growth rates, or the damped cells' decay rates.
-    positive = m.exists & (~m.stable if quantity == "growth_rate" else values > 0)
-    rate = np.where(positive, values, np.nan)  # NaN cells are not drawn
     ax.set_facecolor("white")
     x_edges, y_edges = _cell_edges(x_values, x_log), _cell_edges(y_values, y_log)
-    # Light grey where the motion does not exist; white where the rate is not positive.
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
-
+    exists, stable = cells(m.exists), cells(m.stable)
     handles: list[Any] = []
-    if not m.exists.all():
-        ax.pcolormesh(
-            x_edges,
-            y_edges,
-            np.where(m.exists, np.nan, 1.0),
-            cmap=ListedColormap(["0.82"]),
-        )
-        handles.append(Patch(facecolor="0.82", label="no stationary motion"))
-    if (m.exists & ~positive).any():
-        blank = "stable (no growing mode)" if quantity == "growth_rate" else "no damped mode"
-        handles.append(Patch(facecolor="white", edgecolor="0.5", label=blank))
-    if positive.any():
+    if not exists.all():
+        _mesh(ax, x_edges, y_edges, ~exists, facecolor=_NO_MOTION)
+        handles.append(Patch(facecolor=_NO_MOTION, label="no stationary motion"))
+
+    def colour(values: Any, where: Any, cmap: str, label: str) -> None:
+        """``values`` where ``where`` holds and they are positive, on a log scale with its
+        colour bar."""
+        where = where & (np.nan_to_num(values) > 0)
+        if not where.any():
+            return
+        shown = np.where(where, values, np.nan)  # NaN cells are not drawn
         mesh = ax.pcolormesh(
             x_edges,
             y_edges,
-            rate,
-            cmap="viridis",
-            norm=LogNorm(vmin=float(np.nanmin(rate)), vmax=float(np.nanmax(rate))),
+            shown,
+            cmap=cmap,
+            norm=LogNorm(vmin=float(np.nanmin(shown)), vmax=float(np.nanmax(shown))),
         )
-        name = "slowest decay rate" if quantity == "decay_rate" else "growth rate"
-        fig.colorbar(mesh, ax=ax, label=f"{name} (1/s)")
-    existing = m.stable[m.exists]
-    if existing.any() and not existing.all():
+        fig.colorbar(mesh, ax=ax, label=label)
+
+    def blank(where: Any, label: str) -> None:
+        if where.any():
+            handles.append(Patch(facecolor="white", edgecolor="0.5", label=label))
+
+    def hatched(where: Any, label: str, edge: str = _HATCH_EDGE) -> None:
+        if where.any():
+            _mesh(
+                ax,
+                x_edges,
+                y_edges,
+                where,
+                facecolor=_HATCH_FACE,
+                hatch=_HATCH,
+                edgecolor=edge,
+                linewidth=0.0,
+            )
+            handles.append(Patch(facecolor=_HATCH_FACE, edgecolor=edge, hatch=_HATCH, label=label))
+
+    unstable = exists & ~stable
+    if quantity in ("auto", "growth_rate"):
+        colour(cells(m.growth_rate), unstable, "YlOrRd", "growth rate, unstable cells (1/s)")
+    if quantity == "auto":
+        status = cells(m.pitch_rate_status)
+        rate = cells(m.pitch_decay_rate)
+        damped = exists & stable & (status == "determined") & (np.nan_to_num(rate) > 0)
+        orbits = cells(m.omega) / (2.0 * np.pi * np.where(damped, rate, 1.0))
+        colour(orbits, damped, "viridis", "pitch damping time, stable cells (orbits)")
+        hatched(exists & stable & (status == "undetermined"), "pitch damping below rounding")
+        blank(exists & stable & (status == "exactly_neutral"), "pitch not damped (no friction)")
+        blank(exists & stable & (status == "absent"), "stable, no pitch mode")
+    elif quantity == "growth_rate":
+        blank(exists & stable, "stable (no growing mode)")
+    elif quantity == "decay_rate":
+        rate = cells(m.decay_rate)
+        damped = exists & (np.nan_to_num(rate) > 0)
+        colour(rate, damped, "viridis", "slowest decay rate, any mode (1/s)")
+        blank(exists & ~damped, "no damped mode")
+    else:
+        mode = quantity.removesuffix("_decay_rate")
+        status = cells(getattr(m, f"{mode}_rate_status"))
+        rate = cells(getattr(m, quantity))
+        determined = exists & (status == "determined")
+        damped = determined & (np.nan_to_num(rate) > 0)
+        colour(rate, damped, "viridis", f"{mode} decay rate (1/s)")
+        hatched(determined & ~damped, f"{mode} grows", edge="tab:red")
+        hatched(exists & (status == "undetermined"), f"{mode} rate below rounding")
+        blank(exists & (status == "exactly_neutral"), f"{mode} exactly neutral")
+        blank(exists & (status == "absent"), f"no {mode} mode")
+    if quantity != "roll_decay_rate" and exists.any():
+        roll = cells(m.roll_rate_status)[exists]
+        neutral_rolls = int(np.sum(roll == "exactly_neutral"))
+        if neutral_rolls == roll.size:
+            text = (
+                "roll: exactly neutral in every cell\n"
+                "(friction along the line exerts no torque on it)"
+            )
+        elif neutral_rolls:
+            text = f"roll: exactly neutral in {neutral_rolls} of {roll.size} cells"
+        else:
+            text = ""
+        if text:
+            handles.append(Line2D([], [], linestyle="none", label=text))
+    if stable[exists].any() and not stable[exists].all():
         ax.contour(
             x_values,
             y_values,
-            np.where(m.exists, m.stable, np.nan).astype(float),
+            np.where(exists, stable, np.nan).astype(float),
             levels=[0.5],
             colors="black",
             linewidths=1.5,
         )
+    dims = m.dims()
     if (
         threshold
         and m.family == "radial"
@@ -327,33 +477,43 @@ def stability_map(
         (line,) = ax.plot(r1, k_star, color="tab:red", linewidth=2.0, label="threshold k*(r1)")
         handles.append(line)
     if neutral:
-        counts = m.n_neutral[m.exists]
-        if counts.size and len(np.unique(counts)) > 1:
-            usual = np.bincount(counts).argmax()
-            markers = iter(("x", "+", "o", "s", "^", "v", "D", "*", "."))
-            for value in np.unique(counts):
+        counts = cells(m.n_neutral)
+        present = counts[exists]
+        if present.size and len(np.unique(present)) > 1:
+            usual = np.bincount(present).argmax()
+            markers = iter(("o", "s", "^", "v", "D", "x", "+", "*", "."))
+            for value in np.unique(present):
                 if value == usual:
                     continue
-                rows, cols = np.nonzero(m.exists & (m.n_neutral == value))
+                rows, cols = np.nonzero(exists & (counts == value))
                 (points,) = ax.plot(
                     x_values[cols],
                     y_values[rows],
                     linestyle="none",
                     marker=next(markers, "."),
-                    color="white",
-                    markeredgecolor="black",
-                    markersize=6,
+                    markerfacecolor="none",
+                    markeredgecolor="white",
+                    markeredgewidth=0.8,
+                    markersize=3.5,
                     label=f"n_neutral = {value} (elsewhere {usual})",
                 )
                 handles.append(points)
     if handles:
-        ax.legend(handles=handles, loc="upper right", fontsize="small", framealpha=0.9)
+        # Below the axes, so that it hides no cell.
+        ax.legend(
+            handles=handles,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.12),
+            ncol=2,
+            fontsize="small",
+            frameon=False,
+        )
     ax.set_xscale("log" if x_log else "linear")
     ax.set_yscale("log" if y_log else "linear")
     ax.set_xlim(x_edges[0], x_edges[-1])
     ax.set_ylim(y_edges[0], y_edges[-1])
-    ax.set_xlabel(labels[1])
-    ax.set_ylabel(labels[0])
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(y_label)
     if title:
         ax.set_title(title)
     return fig

@@ -34,7 +34,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::equilibria::{Equilibrium, EquilibriumKind, along_track, orbit_normal, radial};
 use crate::error::{Error, Result};
 use crate::params::Params;
-use crate::stability::stability;
+use crate::stability::{ModeRate, stability};
 
 /// One cell of a map: the parameters and the family's coordinate `at` ([`radial`]'s `r1`
 /// in m, [`along_track`]'s `r` in m, or [`orbit_normal`]'s `omega` in rad/s).
@@ -64,6 +64,12 @@ pub struct CellValues {
     pub n_neutral: usize,
     /// [`crate::Stability::stable`].
     pub stable: bool,
+    /// [`crate::Stability::pitch`]: the in-plane libration's frequency and rate.
+    pub pitch: Option<ModeRate>,
+    /// [`crate::Stability::roll`]: the out-of-plane libration's.
+    pub roll: Option<ModeRate>,
+    /// [`crate::Stability::stretch`]: the spring's.
+    pub stretch: Option<ModeRate>,
 }
 
 /// Why a cell has or has not a stationary motion, from its outcome.
@@ -183,11 +189,17 @@ pub fn coordinate_name(family: EquilibriumKind) -> &'static str {
 /// # Examples
 /// ```
 /// use springsat::maps::stability_cell;
-/// use springsat::{EquilibriumKind, Params};
+/// use springsat::{EquilibriumKind, Params, RateStatus};
 ///
 /// let p = Params { mu: 1e-3, ..Params::default() };
 /// let cell = stability_cell(EquilibriumKind::Radial, &p, 7_000_002.0)?;
 /// assert!(cell.stable && cell.decay_rate > 0.0); // friction damps the radial motion
+/// let pitch = cell.pitch.expect("the radial motion has a pitch");
+/// assert_eq!(pitch.status, RateStatus::Determined);
+/// let orbits = cell.omega / (2.0 * std::f64::consts::PI * pitch.decay_rate.unwrap());
+/// println!("the pitch libration's amplitude falls by e in {orbits:.0} orbits");
+/// // A damper along the line exerts no force on the out-of-plane libration.
+/// assert_eq!(cell.roll.unwrap().status, RateStatus::ExactlyNeutral);
 /// # Ok::<(), springsat::Error>(())
 /// ```
 ///
@@ -205,6 +217,9 @@ pub fn stability_cell(family: EquilibriumKind, params: &Params, at: f64) -> Resu
         decay_rate: s.decay_rate,
         n_neutral: s.n_neutral,
         stable: s.stable,
+        pitch: s.pitch,
+        roll: s.roll,
+        stretch: s.stretch,
     })
 }
 

@@ -42,6 +42,9 @@ fn same(
             assert_eq!(v.decay_rate, s.decay_rate);
             assert_eq!(v.n_neutral, s.n_neutral);
             assert_eq!(v.stable, s.stable);
+            assert_eq!(v.pitch, s.pitch);
+            assert_eq!(v.roll, s.roll);
+            assert_eq!(v.stretch, s.stretch);
         }
         (Err(a), Err(b)) => {
             // The same error (by its message: a NaN input makes `==` false).

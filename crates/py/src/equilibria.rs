@@ -1,7 +1,8 @@
 //! The stationary motions, the radial family's roots and threshold, linear stability.
 
 use nalgebra::Vector3;
-use numpy::{Complex64, PyArray1, PyArrayMethods};
+use numpy::ndarray::Array2;
+use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use springsat::State;
@@ -9,7 +10,7 @@ use springsat::equilibria::{
     Equilibrium, EquilibriumKind, EquilibriumParts, RadialRoot, RootClass,
 };
 use springsat::model::Reference;
-use springsat::stability::{ModeClass, Verdict};
+use springsat::stability::{ModeClass, ModeName, ModeRate, RateStatus, Verdict};
 
 use crate::arrays;
 use crate::errors::CoreError;
@@ -341,19 +342,89 @@ impl PyRadialThreshold {
     }
 }
 
+/// The name of a mode's rate status in Python: the core's [`RateStatus`] names, and
+/// `absent` for a mode the motion does not have (the orbit-normal family's pitch) or, in a
+/// map, a cell without a motion; indexed by the codes of the maps' arrays.
+pub(crate) const RATE_STATUS_NAMES: [&str; 4] = [
+    RateStatus::ALL[0].as_str(),
+    RateStatus::ALL[1].as_str(),
+    RateStatus::ALL[2].as_str(),
+    "absent",
+];
+
+/// The code of `absent` in [`RATE_STATUS_NAMES`].
+pub(crate) const ABSENT: u8 = 3;
+
+/// A mode's frequency (rad/s), decay rate (1/s) and rate status code as Python gets them:
+/// NaN (the no-value marker) for the rate when it is undetermined and for both when the mode
+/// is absent.
+pub(crate) fn rate_fields(rate: Option<ModeRate>) -> (f64, f64, u8) {
+    match rate {
+        None => (f64::NAN, f64::NAN, ABSENT),
+        Some(r) => (
+            r.frequency,
+            r.decay_rate.unwrap_or(f64::NAN),
+            r.status.code(),
+        ),
+    }
+}
+
 /// Linear stability of a stationary motion (eigenvalues of the Jacobian of eq. 20).
 ///
-/// Attributes: eigenvalues, all 12, complex128 array, 1/s (the motion goes as exp(lambda t));
-/// modes, the 8 eigenvalues left without the orbit's neutral ones, largest real part first;
-/// mode_classes, "growing", "neutral" or "damped" for each; growth_rate, the largest real
-/// part of a mode, 1/s; decay_rate, the slowest decay rate among the damped modes (the least
-/// -Re lambda), 1/s, positive, 0.0 when no mode is damped; n_neutral, the number of modes
-/// neither growing nor damped (of the 8; 8 for a stable motion without friction); tolerance
-/// on real parts, 1/s; stable (no growing mode); verdict, "unstable" or "spectrally_stable".
+/// Attributes: eigenvalues, all 12, complex128 array, 1/s (the motion goes as exp(lambda t)):
+/// the 8 modes and the orbit's 4 exact ones (0, 0, +-i omega), by real part then imaginary
+/// part; eigenvalue_tolerances, (12,), each one's rounding-error bound, 1/s (0 for the
+/// orbit's four); eigenvectors, (12, 12) complex128, column j for eigenvalues[j], in the
+/// rotating frame's [dR, dd, dR', dd'] (centre of mass and separation r1 - r2, m, and their
+/// rotating-frame rates, m/s), position part of unit norm (the second zero's column is the
+/// Jordan block's generalised vector g, J g = the first zero's column); mode_names, one per
+/// eigenvalue, "orbit" (centre of mass), "pitch" (in-plane libration), "roll" (out-of-plane
+/// libration) or "stretch" (the spring), from the eigenvector; mode_shares, (12,), the share
+/// of that name in the eigenvector's mass-weighted norm M |dR|^2 + m_red |dd|^2 (near 1/2 the
+/// name is ambiguous). pitch_frequency (rad/s), pitch_decay_rate (1/s, negative when the
+/// pitch grows) and pitch_rate_status, of the pitch's eigenvalue of largest real part; the
+/// same for roll and stretch. A rate status is "determined", "undetermined" (its real part is
+/// within its bound: the rate is NaN), "exactly_neutral" (zero by the model's symmetry, 0.0:
+/// the roll under friction along the line, every stable mode without friction) or "absent"
+/// (the orbit-normal family has no pitch: NaN). modes, the 8 eigenvalues left without the
+/// orbit's neutral ones, largest real part first; mode_classes, "growing", "neutral" or
+/// "damped" for each; growth_rate, the largest real part of a mode, 1/s; decay_rate, the
+/// slowest decay rate among the damped modes (the least -Re lambda), 1/s, positive, 0.0 when
+/// no mode is damped (often the centre of mass's epicycle at the level of rounding: the
+/// libration's is pitch_decay_rate); n_neutral, the number of modes neither growing nor
+/// damped (of the 8; 8 for a stable motion without friction); tolerance on real parts, 1/s;
+/// stable (no growing mode); verdict, "unstable" or "spectrally_stable". docs/PHYSICS.md
+/// (section 7) says how the names are given and where they are ambiguous.
 #[pyclass(frozen, module = "springsat._springsat", name = "Stability")]
 pub struct PyStability {
     #[pyo3(get)]
     eigenvalues: Py<PyArray1<Complex64>>,
+    #[pyo3(get)]
+    eigenvalue_tolerances: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    eigenvectors: Py<PyArray2<Complex64>>,
+    #[pyo3(get)]
+    mode_names: Vec<&'static str>,
+    #[pyo3(get)]
+    mode_shares: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    pitch_frequency: f64,
+    #[pyo3(get)]
+    pitch_decay_rate: f64,
+    #[pyo3(get)]
+    pitch_rate_status: &'static str,
+    #[pyo3(get)]
+    roll_frequency: f64,
+    #[pyo3(get)]
+    roll_decay_rate: f64,
+    #[pyo3(get)]
+    roll_rate_status: &'static str,
+    #[pyo3(get)]
+    stretch_frequency: f64,
+    #[pyo3(get)]
+    stretch_decay_rate: f64,
+    #[pyo3(get)]
+    stretch_rate_status: &'static str,
     #[pyo3(get)]
     modes: Py<PyArray1<Complex64>>,
     #[pyo3(get)]
@@ -372,14 +443,42 @@ pub struct PyStability {
     verdict: &'static str,
 }
 
+/// The keys of a pickled Stability: its attribute names.
+const STABILITY_KEYS: [&str; 22] = [
+    "eigenvalues",
+    "eigenvalue_tolerances",
+    "eigenvectors",
+    "mode_names",
+    "mode_shares",
+    "pitch_frequency",
+    "pitch_decay_rate",
+    "pitch_rate_status",
+    "roll_frequency",
+    "roll_decay_rate",
+    "roll_rate_status",
+    "stretch_frequency",
+    "stretch_decay_rate",
+    "stretch_rate_status",
+    "modes",
+    "mode_classes",
+    "growth_rate",
+    "decay_rate",
+    "n_neutral",
+    "tolerance",
+    "stable",
+    "verdict",
+];
+
 #[pymethods]
 impl PyStability {
     fn __repr__(&self) -> String {
         format!(
-            "Stability(verdict={}, growth_rate={}, decay_rate={}, tolerance={})",
+            "Stability(verdict={}, growth_rate={}, decay_rate={}, pitch_decay_rate={}, \
+             tolerance={})",
             str_repr(self.verdict),
             float_repr(self.growth_rate),
             float_repr(self.decay_rate),
+            float_repr(self.pitch_decay_rate),
             float_repr(self.tolerance)
         )
     }
@@ -388,31 +487,56 @@ impl PyStability {
     /// attribute names, as ``__reduce__`` makes it): for pickling.
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let s = StateDict::new(
-            state,
-            "Stability",
-            &[
-                "eigenvalues",
-                "modes",
-                "mode_classes",
-                "growth_rate",
-                "decay_rate",
-                "n_neutral",
-                "tolerance",
-                "stable",
-                "verdict",
-            ],
-            &[],
-        )?;
+        let py = state.py();
+        let s = StateDict::new(state, "Stability", &STABILITY_KEYS, &[])?;
+        let wrong = |key: &str, what: &str| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "`state['{key}']` of Stability._from_state must be {what}"
+            ))
+        };
         let complex = |key: &str| -> PyResult<Py<PyArray1<Complex64>>> {
             let value = s.get(key)?;
-            let array = value.cast::<PyArray1<Complex64>>().map_err(|_| {
-                pyo3::exceptions::PyTypeError::new_err(format!(
-                    "`state['{key}']` of Stability._from_state must be a 1-d complex128 array"
-                ))
-            })?;
+            let array = value
+                .cast::<PyArray1<Complex64>>()
+                .map_err(|_| wrong(key, "a 1-d complex128 array"))?;
             Ok(array.clone().unbind())
         };
+        let eigenvectors = {
+            let value = s.get("eigenvectors")?;
+            let array = value
+                .cast::<PyArray2<Complex64>>()
+                .ok()
+                .filter(|a| a.shape() == [12, 12])
+                .ok_or_else(|| wrong("eigenvectors", "a (12, 12) complex128 array"))?;
+            array.clone().unbind()
+        };
+        let reals = |key: &str| -> PyResult<Py<PyArray1<f64>>> {
+            let array = s.array(key, &[Some(12)])?;
+            let values: Vec<f64> = array.try_readonly()?.as_array().iter().copied().collect();
+            Ok(arrays::vector(py, values).unbind())
+        };
+        let names =
+            |key: &str, length: usize, all: &[&'static str]| -> PyResult<Vec<&'static str>> {
+                let texts: Vec<String> = s.extract(key, "a list of str")?;
+                if texts.len() != length {
+                    return Err(wrong(key, &format!("a list of {length} str")));
+                }
+                texts
+                    .iter()
+                    .map(|t| {
+                        all.iter().copied().find(|n| n == t).ok_or_else(|| {
+                            crate::errors::invalid_setting(
+                                "state",
+                                format!(
+                                    "key '{key}' of Stability holds {}, must be one of {}",
+                                    str_repr(t),
+                                    all.join(", ")
+                                ),
+                            )
+                        })
+                    })
+                    .collect()
+            };
         let classes: Vec<String> = s.extract("mode_classes", "a list of str")?;
         let mode_classes = classes
             .iter()
@@ -425,8 +549,22 @@ impl PyStability {
                 )
             })
             .collect::<PyResult<_>>()?;
+        let status = |key: &str| s.name(key, RATE_STATUS_NAMES);
         Ok(Self {
             eigenvalues: complex("eigenvalues")?,
+            eigenvalue_tolerances: reals("eigenvalue_tolerances")?,
+            eigenvectors,
+            mode_names: names("mode_names", 12, &ModeName::ALL.map(ModeName::as_str))?,
+            mode_shares: reals("mode_shares")?,
+            pitch_frequency: s.float("pitch_frequency")?,
+            pitch_decay_rate: s.float("pitch_decay_rate")?,
+            pitch_rate_status: status("pitch_rate_status")?,
+            roll_frequency: s.float("roll_frequency")?,
+            roll_decay_rate: s.float("roll_decay_rate")?,
+            roll_rate_status: status("roll_rate_status")?,
+            stretch_frequency: s.float("stretch_frequency")?,
+            stretch_decay_rate: s.float("stretch_decay_rate")?,
+            stretch_rate_status: status("stretch_rate_status")?,
             modes: complex("modes")?,
             mode_classes,
             growth_rate: s.float("growth_rate")?,
@@ -442,6 +580,19 @@ impl PyStability {
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let state = PyDict::new(py);
         state.set_item("eigenvalues", self.eigenvalues.bind(py))?;
+        state.set_item("eigenvalue_tolerances", self.eigenvalue_tolerances.bind(py))?;
+        state.set_item("eigenvectors", self.eigenvectors.bind(py))?;
+        state.set_item("mode_names", &self.mode_names)?;
+        state.set_item("mode_shares", self.mode_shares.bind(py))?;
+        state.set_item("pitch_frequency", self.pitch_frequency)?;
+        state.set_item("pitch_decay_rate", self.pitch_decay_rate)?;
+        state.set_item("pitch_rate_status", self.pitch_rate_status)?;
+        state.set_item("roll_frequency", self.roll_frequency)?;
+        state.set_item("roll_decay_rate", self.roll_decay_rate)?;
+        state.set_item("roll_rate_status", self.roll_rate_status)?;
+        state.set_item("stretch_frequency", self.stretch_frequency)?;
+        state.set_item("stretch_decay_rate", self.stretch_decay_rate)?;
+        state.set_item("stretch_rate_status", self.stretch_rate_status)?;
         state.set_item("modes", self.modes.bind(py))?;
         state.set_item("mode_classes", &self.mode_classes)?;
         state.set_item("growth_rate", self.growth_rate)?;
@@ -560,8 +711,24 @@ pub fn stability(
     eq: PyRef<'_, PyEquilibrium>,
 ) -> PyResult<PyStability> {
     let s = springsat::stability::stability(&params.inner, &eq.inner).map_err(CoreError)?;
+    let vectors = Array2::from_shape_fn((12, 12), |(i, j)| s.eigenvectors[(i, j)]);
+    let [pitch, roll, stretch] = [s.pitch, s.roll, s.stretch].map(rate_fields);
+    let status = |code: u8| RATE_STATUS_NAMES[usize::from(code)];
     Ok(PyStability {
         eigenvalues: PyArray1::from_vec(py, s.eigenvalues.clone()).unbind(),
+        eigenvalue_tolerances: arrays::vector(py, s.eigenvalue_tolerances.clone()).unbind(),
+        eigenvectors: vectors.into_pyarray(py).unbind(),
+        mode_names: s.mode_names.iter().map(|n| n.as_str()).collect(),
+        mode_shares: arrays::vector(py, s.mode_shares.clone()).unbind(),
+        pitch_frequency: pitch.0,
+        pitch_decay_rate: pitch.1,
+        pitch_rate_status: status(pitch.2),
+        roll_frequency: roll.0,
+        roll_decay_rate: roll.1,
+        roll_rate_status: status(roll.2),
+        stretch_frequency: stretch.0,
+        stretch_decay_rate: stretch.1,
+        stretch_rate_status: status(stretch.2),
         modes: PyArray1::from_vec(py, s.modes.iter().map(|m| m.eigenvalue).collect()).unbind(),
         mode_classes: s.modes.iter().map(|m| m.class.as_str()).collect(),
         growth_rate: s.growth_rate,

@@ -63,6 +63,11 @@ pub mod _springsat {
         // The names of the cell statuses of a stability map, indexed by their codes.
         let names = springsat::maps::CellStatus::ALL.map(springsat::maps::CellStatus::as_str);
         m.add("_CELL_STATUS_NAMES", names.to_vec())?;
+        // The names of a mode's rate status in a stability map, indexed by their codes.
+        m.add(
+            "_RATE_STATUS_NAMES",
+            crate::equilibria::RATE_STATUS_NAMES.to_vec(),
+        )?;
         Ok(())
     }
 }

@@ -14,6 +14,7 @@ use springsat::EquilibriumKind;
 use springsat::maps::{Cell, CellStatus, MapOptions, stability_cells};
 
 use crate::arrays;
+use crate::equilibria::{ABSENT, rate_fields};
 use crate::errors::{CoreError, invalid_setting};
 use crate::params::PyParams;
 
@@ -83,7 +84,11 @@ fn cells_of(params: &Bound<'_, PyAny>, at: &Bound<'_, PyAny>) -> PyResult<Vec<Ce
 /// the family, 2 not converged, 3 invalid parameter, 4 failed), "message" (list of str: the
 /// core's error message, "" where the motion exists), "omega" (rad/s), "separation" and
 /// "extension" (m), "growth_rate" and "decay_rate" (1/s), all float64 and NaN where the
-/// motion does not exist, "n_neutral" (int64, -1 there) and "stable" (bool, False there).
+/// motion does not exist, "n_neutral" (int64, -1 there) and "stable" (bool, False there); for
+/// each of pitch, roll and stretch "<mode>_frequency" (rad/s) and "<mode>_decay_rate" (1/s),
+/// float64, NaN where the rate is undetermined or the mode absent (as Stability's), and
+/// "<mode>_rate_status" (int64 codes into `_RATE_STATUS_NAMES`: 0 determined, 1 undetermined,
+/// 2 exactly neutral, 3 absent, which a cell without a motion is too).
 /// Raises InvalidSettingError for an unknown family, workers < 1 or lengths that differ.
 #[pyfunction]
 #[pyo3(name = "_stability_cells", signature = (params, family, at, *, workers = None))]
@@ -148,6 +153,14 @@ pub fn stability_cells_py<'py>(
     let mut columns: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(n));
     let mut n_neutral = Vec::with_capacity(n);
     let mut stable = Vec::with_capacity(n);
+    // Per mode (pitch, roll, stretch): frequency, decay rate, status code.
+    let mut rates: [(Vec<f64>, Vec<f64>, Vec<i64>); 3] = std::array::from_fn(|_| {
+        (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        )
+    });
     for outcome in outcomes {
         // Every cell was computed: the interrupt is only set together with `interruption`.
         let outcome = outcome.unwrap_or_else(|| {
@@ -173,6 +186,12 @@ pub fn stability_cells_py<'py>(
                 }
                 n_neutral.push(i64::try_from(v.n_neutral).unwrap_or(i64::MAX));
                 stable.push(v.stable);
+                for (slot, rate) in rates.iter_mut().zip([v.pitch, v.roll, v.stretch]) {
+                    let (frequency, decay_rate, code) = rate_fields(rate);
+                    slot.0.push(frequency);
+                    slot.1.push(decay_rate);
+                    slot.2.push(i64::from(code));
+                }
             }
             Err(error) => {
                 exists.push(false);
@@ -182,6 +201,11 @@ pub fn stability_cells_py<'py>(
                 }
                 n_neutral.push(-1);
                 stable.push(false);
+                for slot in &mut rates {
+                    slot.0.push(nan);
+                    slot.1.push(nan);
+                    slot.2.push(i64::from(ABSENT));
+                }
             }
         }
     }
@@ -201,5 +225,11 @@ pub fn stability_cells_py<'py>(
     }
     out.set_item("n_neutral", PyArray1::from_vec(py, n_neutral))?;
     out.set_item("stable", PyArray1::from_vec(py, stable))?;
+    for (name, (frequency, decay_rate, code)) in ["pitch", "roll", "stretch"].into_iter().zip(rates)
+    {
+        out.set_item(format!("{name}_frequency"), arrays::vector(py, frequency))?;
+        out.set_item(format!("{name}_decay_rate"), arrays::vector(py, decay_rate))?;
+        out.set_item(format!("{name}_rate_status"), PyArray1::from_vec(py, code))?;
+    }
     Ok(out)
 }
