@@ -30,7 +30,8 @@
 //!   to zero: the induced 8x8 map keeps the separation's rows as they were (an orthonormal
 //!   projection would smear the stiff entry over every row).
 //! - **Balancing, Schur, Newton.** The 8x8 matrix `A` is balanced (Parlett-Reinsch, radix 2,
-//!   exact); its Schur form gives starting values, good to `eps |A| ~ eps w_s`; each eigenpair
+//!   exact); its Schur form (of each block, where it splits exactly: [`modes`]) gives
+//!   starting values, good to `eps |A| ~ eps w_s`; each eigenpair
 //!   is then refined by Newton's method on `(A - z I) x = 0`. The residual's entry `i` is
 //!   rounded by at most `(n + 1) eps ((|A| + |z|) |x|)_i`: for a libration the stretch
 //!   component of `x` is `O(w^2/w_s^2)`, so the stiff entry contributes `O(1)` and the
@@ -468,11 +469,17 @@ fn check_linearisation(params: &Params, eq: &Equilibrium, lin: &Linearisation) -
 ///
 /// # Examples
 /// ```
-/// use springsat::{Error, Params, Verdict, along_track, radial, stability};
+/// use springsat::{Error, ModeName, Params, RateStatus, Verdict, along_track, radial, stability};
 ///
 /// let p = Params::default();
 /// let s3 = radial(&p, 7_000_002.0)?;
-/// assert_eq!(stability(&p, &s3)?.verdict, Verdict::SpectrallyStable);
+/// let st3 = stability(&p, &s3)?;
+/// assert_eq!(st3.verdict, Verdict::SpectrallyStable);
+/// // Each eigenvalue is named from its eigenvector; the roll librates at twice the rate.
+/// assert_eq!(st3.mode_names.iter().filter(|&&n| n == ModeName::Roll).count(), 2);
+/// let roll = st3.roll.expect("the radial motion has a roll");
+/// assert!((roll.frequency / s3.omega() - 2.0).abs() < 1e-6);
+/// assert_eq!(roll.status, RateStatus::ExactlyNeutral);
 /// let s1 = along_track(&p, 7.0e6)?;
 /// let st = stability(&p, &s1)?;
 /// assert_eq!(st.verdict, Verdict::Unstable);

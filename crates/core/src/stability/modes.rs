@@ -23,9 +23,11 @@
 //! Newton fixed points of [`super`]), lifted back: the three centre-of-mass coordinates that
 //! the reduction solved for from `G x = 0` are computed again from it, and the component
 //! along the rotation `v` that the quotient leaves open is the one for which `J x = lambda x`
-//! (the reduced eigenvector is a representative with one coordinate set to zero). Each
-//! column is therefore an eigenvector of `J` that does not change the angular momentum,
-//! which is what sets the modes apart from the orbit's tilt where they share its frequency.
+//! (the reduced eigenvector is a representative with one coordinate set to zero; for a mode
+//! whose eigenvalue is within its bound of zero, at a family's fold, that representative is
+//! kept). Each column is therefore an eigenvector of `J` that does not change the angular
+//! momentum, which is what sets the modes apart from the orbit's tilt where they share its
+//! frequency.
 //!
 //! Where the reduced matrix splits exactly into blocks (the in-plane and the out-of-plane
 //! motion of the two families whose equilibria lie in the orbit plane, by their mirror
