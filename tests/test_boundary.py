@@ -260,8 +260,14 @@ def test_reprs_use_pythons_words() -> None:
         f"RadialThreshold({fields(threshold, 'k separation extension r2 fold')})"
     )
     assert repr(EQ) == f"Equilibrium({fields(EQ, 'kind omega r1 r2 separation extension')})"
+    names = "verdict growth_rate decay_rate pitch_decay_rate tolerance"
     st = ss.stability(P, EQ)
-    assert repr(st) == f"Stability({fields(st, 'verdict growth_rate decay_rate tolerance')})"
+    assert repr(st) == f"Stability({fields(st, names)})"
+    # An undetermined rate (a rigid link's pitch) prints as Python prints NaN.
+    stiff = P.replace(k=1e6, mu=1e-2)
+    st = ss.stability(stiff, ss.radial(stiff, r1=R1))
+    assert st.pitch_rate_status == "undetermined"
+    assert repr(st) == f"Stability({fields(st, names)})" and "pitch_decay_rate=nan" in repr(st)
     y0 = ref.circular_state(P, 7.0e6, sep=2.5)
     y0[6:12] *= 0.5
     event = ss.simulate(P, y0, (0.0, 6000.0)).events[0]

@@ -187,6 +187,10 @@ def test_a_named_eigenvector_moves_as_its_eigenvalue_says(
     small, com_small = started_on(p, eq, name, 5e-4, orbits)
     assert large <= 3.0 * 1e-3, (family, name, large)
     linear_part = 2.0 * small - large
+    print(
+        f"{family} {name}: relative error {large:.3e} at 1e-3, {small:.3e} at 5e-4,"
+        f" linear part {linear_part:.2e}, centre of mass {com_large:.1e} m"
+    )
     assert abs(linear_part) <= 1e-5, (family, name, large, small)
     if name != "orbit":
         # The centre of mass stays on its orbit as predicted: a separation mode is no tilt

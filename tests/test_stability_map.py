@@ -353,6 +353,9 @@ def test_stability_map_figure() -> None:
         plot.stability_map(ss.stability_map(ss.Params(), "radial", at=[R1, 1e7]))
     with pytest.raises(ss.SpringsatError, match=r"`quantity`.*pitch_decay_rate.*'omega'"):
         plot.stability_map(m, "omega")
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
 
 
 def test_stability_map_figure_marks_what_has_no_number() -> None:
@@ -392,6 +395,9 @@ def test_stability_map_figure_marks_what_has_no_number() -> None:
     markers = [line for line in fig.axes[0].get_lines() if line.get_marker() not in ("None", "")]
     assert markers and all(line.get_markerfacecolor() == "none" for line in markers)
     assert all(line.get_markersize() <= 4 for line in markers)
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
 
 
 @pytest.mark.parametrize(
@@ -408,10 +414,13 @@ def test_an_unsorted_grid_is_drawn_sorted(grid: dict[str, Any]) -> None:
     pytest.importorskip("matplotlib")
     import warnings
 
+    import matplotlib.pyplot as plt
+
     from springsat import plot
 
     p = ss.Params(mu=1e-3)
     sorted_grid = {key: np.sort(np.asarray(value), axis=0) for key, value in grid.items()}
+    plt.close("all")  # the figures of other tests, which would warn that many are open
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         fig = plot.stability_map(ss.stability_map(p, "radial", **grid))
@@ -432,6 +441,8 @@ def test_an_unsorted_grid_is_drawn_sorted(grid: dict[str, Any]) -> None:
         np.testing.assert_array_equal(a.get_coordinates(), b.get_coordinates())
     line, ref_line = ax.get_lines()[0], ref.get_lines()[0]  # the threshold
     np.testing.assert_array_equal(line.get_xydata(), ref_line.get_xydata())
+    plt.close(fig)
+    plt.close(reference)
 
 
 def test_a_constant_or_empty_axis_is_refused_clearly() -> None:
@@ -457,6 +468,10 @@ def test_a_constant_or_empty_axis_is_refused_clearly() -> None:
     single = ss.stability_map(p, "radial", k=np.logspace(-4, -2, 3)[:, None], at=[7e6])
     fig = plot.stability_map(single)
     assert fig.axes[0].get_xlim()[0] < 7e6 < fig.axes[0].get_xlim()[1]
+    assert fig.axes[0].get_xlabel() == "r1 (m)"
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
 
 
 @pytest.mark.timeout(60)
