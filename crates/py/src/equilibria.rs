@@ -380,9 +380,9 @@ pub(crate) fn rate_fields(rate: Option<ModeRate>) -> (f64, f64, u8) {
 /// Jordan block's generalised vector g, J g = the first zero's column); mode_names, one per
 /// eigenvalue, "orbit" (centre of mass), "pitch" (in-plane libration), "roll" (out-of-plane
 /// libration) or "stretch" (the spring), from the eigenvector; mode_shares, (12,), the share
-/// of that name in the eigenvector's mass-weighted norm M |dR|^2 + m_red |dd|^2 (near 1/2 the
-/// name is ambiguous). pitch_frequency (rad/s), pitch_decay_rate (1/s, negative when the
-/// pitch grows) and pitch_rate_status, of the pitch's eigenvalue of largest real part; the
+/// of that name in the eigenvector's mass-weighted squared norm, M dR^2 + m_red dd^2 (near
+/// 1/2 the name is ambiguous). pitch_frequency (rad/s), pitch_decay_rate (1/s, negative when
+/// the pitch grows) and pitch_rate_status, of the pitch's eigenvalue of largest real part; the
 /// same for roll and stretch. A rate status is "determined", "undetermined" (its real part is
 /// within its bound: the rate is NaN), "exactly_neutral" (zero by the model's symmetry, 0.0:
 /// the roll under friction along the line, every stable mode without friction) or "absent"
