@@ -21,10 +21,31 @@
 //! ```
 
 // The one place where the crate calls functions compiled for instruction sets the target's
-// baseline lacks, after checking that the processor has them.
+// baseline lacks, after checking that the processor has them, and where it views the lanes'
+// arrays `[[f64; L]; N]` as `[Lanes<L>; N]` (the same layout, by `repr(transparent)`).
 #![allow(unsafe_code)]
 
 use crate::error::{Error, Result};
+use crate::physics::Lanes;
+
+/// The lanes' layout `y[i][lane]` as the physics layer's scalar: `N` numbers of `L` lanes,
+/// without a copy.
+#[inline(always)]
+pub(crate) fn as_lanes<const L: usize, const N: usize>(y: &[[f64; L]; N]) -> &[Lanes<L>; N] {
+    // SAFETY: `Lanes<L>` is `#[repr(transparent)]` over `[f64; L]`, so `[Lanes<L>; N]` and
+    // `[[f64; L]; N]` have the same size, alignment and valid bit patterns; the borrow is
+    // carried over unchanged.
+    unsafe { &*(y as *const [[f64; L]; N]).cast::<[Lanes<L>; N]>() }
+}
+
+/// [`as_lanes`] for writing.
+#[inline(always)]
+pub(crate) fn as_lanes_mut<const L: usize, const N: usize>(
+    y: &mut [[f64; L]; N],
+) -> &mut [Lanes<L>; N] {
+    // SAFETY: as in `as_lanes`; the exclusive borrow is carried over unchanged.
+    unsafe { &mut *(y as *mut [[f64; L]; N]).cast::<[Lanes<L>; N]>() }
+}
 
 /// The environment variable that forces a [`SimdPath`].
 pub const SIMD_ENVIRONMENT_VARIABLE: &str = "SPRINGSAT_SIMD";

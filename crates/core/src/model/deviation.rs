@@ -3,10 +3,10 @@ use nalgebra::Vector3;
 use super::reference::Reference;
 use super::{Model, RelativeState, check_separation_step, dual_jacobian};
 use crate::error::Error;
+use crate::model::relative::add_relative;
 use crate::ode::OdeSystem;
 use crate::params::Params;
 use crate::physics::force::ForceScalar;
-use crate::model::relative::added_relative;
 use crate::physics::{AddedForces, Dual, Gravity, Link, Real, Satellite, Vec3};
 use crate::state::{FlatState, Matrix12, State, vec3_at};
 
@@ -217,6 +217,7 @@ impl Deviation {
 }
 
 impl OdeSystem<12> for Deviation {
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64; 12], dydt: &mut [f64; 12]) {
         let reference = ReferenceAt::of(&self.reference, t);
         deviation_rhs(&self.terms(|x| x), &self.forces, t, &reference, y, dydt);
@@ -368,27 +369,23 @@ pub(crate) fn deviation_rhs<S: ForceScalar>(
         terms.centripetal_excess * r_ref.y(),
         -terms.com_gravity * r_ref.z(),
     );
-    let mut com_accel = reference_residual - (r2_excess + tidal.scale(m.fraction1)).scale(gm);
-    let mut d_accel = tidal.scale(-gm) - d.scale(coupling * m.inv_reduced);
-    if !forces.is_empty() {
-        let com = r_ref + com_deviation;
-        let com_velocity = reference.com_velocity + Vec3::at(y, 6);
-        added_relative(
-            &m.fraction1,
-            &m.fraction2,
-            forces,
-            t,
-            &[com, d, com_velocity, d_dot],
-            &mut com_accel,
-            &mut d_accel,
-        );
-    }
+    let com_accel = reference_residual - (r2_excess + tidal.scale(m.fraction1)).scale(gm);
+    let d_accel = tidal.scale(-gm) - d.scale(coupling * m.inv_reduced);
     let w2 = terms.omega * terms.omega;
     let delta_accel = d_accel + Vec3::new(w2 * d_ref.x(), w2 * d_ref.y(), S::constant(0.0));
     dydt[0..3].copy_from_slice(&y[6..9]);
     dydt[3..6].copy_from_slice(&y[9..12]);
     com_accel.put(dydt, 6);
     delta_accel.put(dydt, 9);
+    if !forces.is_empty() {
+        let state = [
+            reference.com + Vec3::at(y, 0),
+            reference.separation + Vec3::at(y, 3),
+            reference.com_velocity + Vec3::at(y, 6),
+            reference.separation_velocity + Vec3::at(y, 9),
+        ];
+        add_relative([m.fraction1, m.fraction2], forces, t, state, dydt);
+    }
 }
 
 /// The extension `|d_ref + delta| - l` (m) from the reference's own `extension` (m), without

@@ -107,26 +107,22 @@ impl Model for Inertial {
     }
 }
 
-/// The added forces' accelerations onto `a1` and `a2`, at the points `[r1, r2, v1, v2]`
+/// Adds the added forces' accelerations of `A1` and `A2` to `dydt` at the state `y`
 /// (inertial frame): out of the right-hand side's line, which stays lean without them.
 #[cold]
 #[inline(never)]
-fn added_inertial<S: ForceScalar>(
-    forces: &AddedForces,
-    t: S,
-    [r1, r2, v1, v2]: &[Vec3<S>; 4],
-    a1: &mut Vec3<S>,
-    a2: &mut Vec3<S>,
-) {
+fn add_inertial<S: ForceScalar>(forces: &AddedForces, t: S, y: &[S; 12], dydt: &mut [S; 12]) {
+    let (r1, r2) = (Vec3::at(y, 0), Vec3::at(y, 3));
+    let (v1, v2) = (Vec3::at(y, 6), Vec3::at(y, 9));
     let points = Points {
-        positions: [*r1, *r2],
-        velocities: [*v1, *v2],
-        separation: *r1 - *r2,
-        separation_velocity: *v1 - *v2,
+        positions: [r1, r2],
+        velocities: [v1, v2],
+        separation: r1 - r2,
+        separation_velocity: v1 - v2,
     };
     let [added1, added2] = forces.accelerations(t, &points);
-    *a1 = *a1 + added1;
-    *a2 = *a2 + added2;
+    (Vec3::at(dydt, 6) + added1).put(dydt, 6);
+    (Vec3::at(dydt, 9) + added2).put(dydt, 9);
 }
 
 /// Paper eq. (4) over any scalar: the derivative `dydt` of the state `y = [r1, r2, v1, v2]`
@@ -146,13 +142,13 @@ pub(crate) fn inertial_rhs<S: ForceScalar>(
     let v2 = Vec3::at(y, 9);
     let d = r1 - r2;
     let coupling = separation_coupling(satellite, &d, &(v1 - v2));
-    let mut a1 = gravity.acceleration(&r1) - d.scale(coupling * m.inv_m1);
-    let mut a2 = gravity.acceleration(&r2) + d.scale(coupling * m.inv_m2);
-    if !forces.is_empty() {
-        added_inertial(forces, t, &[r1, r2, v1, v2], &mut a1, &mut a2);
-    }
+    let a1 = gravity.acceleration(&r1) - d.scale(coupling * m.inv_m1);
+    let a2 = gravity.acceleration(&r2) + d.scale(coupling * m.inv_m2);
     v1.put(dydt, 0);
     v2.put(dydt, 3);
     a1.put(dydt, 6);
     a2.put(dydt, 9);
+    if !forces.is_empty() {
+        add_inertial(forces, t, y, dydt);
+    }
 }

@@ -9,6 +9,7 @@ use super::rotating::rotating_rhs;
 use super::{Deviation, Inertial, Model, Reference, Relative, Rotating};
 use crate::ode::driver::lanes::LaneSystem;
 use crate::physics::{AddedForces, Lanes, Real, Satellite, Vec3};
+use crate::simd::{as_lanes, as_lanes_mut};
 
 /// A formulation whose right-hand side runs in lanes: its lane system for `L` lanes.
 pub(crate) trait LanedModel: Model + Sized {
@@ -17,20 +18,6 @@ pub(crate) trait LanedModel: Model + Sized {
 
     /// The lane system with every lane this system.
     fn lanes<const L: usize>(&self) -> Self::Lanes<L>;
-}
-
-/// `f(y, dydt)` over [`Lanes`] for the lanes' layout `y[i][lane]`.
-#[inline(always)]
-fn in_lanes<const L: usize>(
-    y: &[[f64; L]; 12],
-    dydt: &mut [[f64; L]; 12],
-    f: impl FnOnce(&[Lanes<L>; 12], &mut [Lanes<L>; 12]),
-) {
-    let mut out = [Lanes([0.0; L]); 12];
-    f(&y.map(Lanes), &mut out);
-    for (to, from) in dydt.iter_mut().zip(out) {
-        *to = from.0;
-    }
 }
 
 /// [`Relative`] in lanes.
@@ -60,9 +47,13 @@ impl<const L: usize> LaneSystem<12, L> for RelativeLanes<L> {
 
     #[inline(always)]
     fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
-        in_lanes(y, dydt, |y, out| {
-            relative_rhs(&self.satellite, &self.forces, Lanes(*t), y, out)
-        });
+        relative_rhs(
+            &self.satellite,
+            &self.forces,
+            Lanes(*t),
+            as_lanes(y),
+            as_lanes_mut(dydt),
+        );
     }
 }
 
@@ -93,9 +84,13 @@ impl<const L: usize> LaneSystem<12, L> for InertialLanes<L> {
 
     #[inline(always)]
     fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
-        in_lanes(y, dydt, |y, out| {
-            inertial_rhs(&self.satellite, &self.forces, Lanes(*t), y, out)
-        });
+        inertial_rhs(
+            &self.satellite,
+            &self.forces,
+            Lanes(*t),
+            as_lanes(y),
+            as_lanes_mut(dydt),
+        );
     }
 }
 
@@ -129,9 +124,8 @@ impl<const L: usize> LaneSystem<12, L> for RotatingLanes<L> {
 
     #[inline(always)]
     fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
-        in_lanes(y, dydt, |y, out| {
-            rotating_rhs(&self.satellite, &self.forces, self.omega, t, y, out)
-        });
+        let (y, dydt) = (as_lanes(y), as_lanes_mut(dydt));
+        rotating_rhs(&self.satellite, &self.forces, self.omega, t, y, dydt);
     }
 }
 
@@ -188,8 +182,7 @@ impl<const L: usize> LaneSystem<12, L> for DeviationLanes<L> {
                 reference.separation_velocity.0[i].0[lane] = at.separation_velocity.0[i];
             }
         }
-        in_lanes(y, dydt, |y, out| {
-            deviation_rhs(&self.terms, &self.forces, Lanes(*t), &reference, y, out)
-        });
+        let (y, dydt) = (as_lanes(y), as_lanes_mut(dydt));
+        deviation_rhs(&self.terms, &self.forces, Lanes(*t), &reference, y, dydt);
     }
 }

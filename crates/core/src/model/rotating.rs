@@ -120,19 +120,20 @@ fn frame_and_gravity<S: Real>(satellite: &Satellite<S>, w: S, r: &Vec3<S>, v: &V
     )
 }
 
-/// The added forces' accelerations onto `a1` and `a2` (frame components) at the points
-/// `[r1, r2, v1, v2]` in axes turning at `omega`: out of the right-hand side's line, which
-/// stays lean without them.
+/// Adds the added forces' accelerations of `A1` and `A2` (frame components) to `dydt` at
+/// the state `y = [r1, r2, v1, v2]` in axes turning at `omega`: out of the right-hand
+/// side's line, which stays lean without them.
 #[cold]
 #[inline(never)]
-fn added_rotating<S: ForceScalar>(
+fn add_rotating<S: ForceScalar>(
     forces: &AddedForces,
     omega: S,
     t: impl TimeOf<S>,
-    [r1, r2, v1, v2]: &[Vec3<S>; 4],
-    a1: &mut Vec3<S>,
-    a2: &mut Vec3<S>,
+    y: &[S; 12],
+    dydt: &mut [S; 12],
 ) {
+    let (r1, r2) = (&Vec3::at(y, 0), &Vec3::at(y, 3));
+    let (v1, v2) = (&Vec3::at(y, 6), &Vec3::at(y, 9));
     // The added forces act in the inertial frame: the points turned there at `t`, the
     // accelerations turned back.
     let (cos, sin) = t.turn(omega);
@@ -150,8 +151,8 @@ fn added_rotating<S: ForceScalar>(
         separation_velocity: w1 - w2,
     };
     let [added1, added2] = forces.accelerations(t.time(), &points);
-    *a1 = *a1 + to_rotating(&added1);
-    *a2 = *a2 + to_rotating(&added2);
+    (Vec3::at(dydt, 6) + to_rotating(&added1)).put(dydt, 6);
+    (Vec3::at(dydt, 9) + to_rotating(&added2)).put(dydt, 9);
 }
 
 /// Paper eq. (20) over any scalar: the derivative `dydt` of the state `y = [r1, r2, v1, v2]`
@@ -172,15 +173,15 @@ pub(crate) fn rotating_rhs<S: ForceScalar>(
     let v2 = Vec3::at(y, 9);
     let d = r1 - r2;
     let coupling = separation_coupling(satellite, &d, &(v1 - v2));
-    let mut a1 = frame_and_gravity(satellite, omega, &r1, &v1) - d.scale(coupling * m.inv_m1);
-    let mut a2 = frame_and_gravity(satellite, omega, &r2, &v2) + d.scale(coupling * m.inv_m2);
-    if !forces.is_empty() {
-        added_rotating(forces, omega, t, &[r1, r2, v1, v2], &mut a1, &mut a2);
-    }
+    let a1 = frame_and_gravity(satellite, omega, &r1, &v1) - d.scale(coupling * m.inv_m1);
+    let a2 = frame_and_gravity(satellite, omega, &r2, &v2) + d.scale(coupling * m.inv_m2);
     v1.put(dydt, 0);
     v2.put(dydt, 3);
     a1.put(dydt, 6);
     a2.put(dydt, 9);
+    if !forces.is_empty() {
+        add_rotating(forces, omega, t, y, dydt);
+    }
 }
 
 /// The accelerations of the centre of mass and of the separation in axes turning at `w`

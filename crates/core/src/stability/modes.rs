@@ -651,8 +651,14 @@ pub(super) fn analyse(params: &Params, eq: &Equilibrium, lin: &Linearisation) ->
         .iter()
         .position(|&k| reduction.free[k] == FRICTION_COORDINATE)
         .and_then(|row| split.iter().position(|b| b.contains(&row)));
+    // Every force conservative (the capabilities of the satellite's physics), or a block the
+    // damper does not reach.
+    let all_conservative = crate::physics::Satellite::new(params)
+        .capabilities()
+        .non_conservative
+        .is_none();
     let conservative =
-        |block: usize| params.mu == 0.0 || (in_plane && Some(block) != friction_block);
+        |block: usize| all_conservative || (in_plane && Some(block) != friction_block);
     let exactly_neutral = |i: usize| {
         let m = &raw[i];
         conservative(m.block)
