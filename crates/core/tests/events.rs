@@ -290,9 +290,18 @@ fn periapsis_and_apoapsis_are_the_radial_velocity_through_zero() {
             .map(|e| e.t)
             .collect()
     };
-    // R.V rounds to ~1e-16 * |R| |V| ~ 5e-6 m^2/s and rises at ~V^2 = 6e7 m^2/s^2.
+    // R.V rounds to ~1e-16 * |R| |V| ~ 5e-6 m^2/s and rises at ~V^2 = 6e7 m^2/s^2. The
+    // start is a periapsis too: R.V is zero there exactly (R along x, V along y) and rises,
+    // so the periapsis occurs at t = 0 (scipy's rule), which no sign change shows.
+    let start = trajectory.events.first().unwrap();
+    assert_eq!((start.name.as_str(), start.t), ("periapsis", 0.0));
     for (name, expected) in [("periapsis", peri), ("apoapsis", apo)] {
         let got = by_name(name);
+        let got = if name == "periapsis" {
+            &got[1..]
+        } else {
+            &got[..]
+        };
         assert_eq!(got.len(), 1, "{name}");
         assert!(
             (got[0] - expected[0]).abs() <= 1e-12 + T_ULPS,
@@ -420,8 +429,24 @@ fn closures_on_the_state_and_the_attitude_agree_with_the_builtins() {
         for other in [&on_attitude, &on_relative] {
             assert!((other.events[i].t - b.t).abs() <= 1e-11 + T_ULPS, "{i}");
         }
-        // From absolute positions at 7000 km, rounded to ~1e-9 m, at ~1e-3 m/s: ~1e-6 s.
-        assert!((on_state.events[i].t - b.t).abs() <= 1e-5, "{i}");
+        // From absolute positions at 7000 km, rounded to ~1e-9 m, over the separation's
+        // rate at the crossing (~1e-3 m/s, down to ~1e-5 m/s where |d| grazes the value
+        // and two crossings ~1 s apart lie inside one step), with a tenfold margin.
+        let rate = builtin
+            .dense
+            .as_ref()
+            .unwrap()
+            .attitude(b.t)
+            .unwrap()
+            .separation_rate
+            .abs();
+        let bound = 1e-8 / rate;
+        assert!(
+            (on_state.events[i].t - b.t).abs() <= bound,
+            "{i}: {} vs {} (bound {bound:e} s)",
+            on_state.events[i].t,
+            b.t
+        );
     }
     assert_eq!(on_state.events[0].name, "separation from [r1, r2]");
 }

@@ -24,16 +24,50 @@ pub enum Direction {
 /// The signature of an event function `g(t, y)`.
 pub type EventFunction<const N: usize> = dyn Fn(f64, &[f64; N]) -> f64 + Send + Sync;
 
-/// An event: the integration notes when `g(t, y)` changes sign, and stops there if the
-/// event is terminal.
+/// An event: the integration finds the zeros of `g(t, y)` (its sign changes in the counted
+/// [`Direction`]) on every step's interpolant, and stops at one if the event is terminal.
 ///
-/// The sign change is detected between accepted steps and its time located on the step's
-/// dense output to about 1e-14 relative in time (the dense output's own accuracy, close to
-/// the tolerance asked of the integrator, is what bounds the state at the event). A function
-/// that starts at exactly zero does not fire until it has left zero and come back. Two sign
-/// changes within one step (a function grazing zero between the step's ends) cancel and are
-/// not seen, as in scipy; bound the step (`max_step`) below the time such a graze lasts when
-/// it matters.
+/// # Where the zeros are found
+/// On each accepted step that is searched (every step, unless the event's screen proves the
+/// step free of zeros: the built-in events of [`crate::events`] have one), `g` is evaluated on
+/// the step's interpolant at `M + 1` equally spaced times, the step's ends included, `M` set
+/// by the interpolant's degree ([`sample_intervals`]: 4 for the cubic Hermite interpolant of
+/// Rk4, 5 for Dopri5's quartic, 8 for Dop853's degree 7, 12 for the polynomials of Störmer,
+/// Adams and Rkn12). Then
+/// - each sample that is nearer zero than both its neighbours, all three on one side of zero,
+///   starts a search for the extremum of `g` between the neighbours (Brent's minimisation, at
+///   most [`EXTREMUM_EVALUATIONS`] evaluations); at the step's ends, whose other neighbour
+///   lies in the adjacent step, the sample at `2^-20` of the step inwards says whether `g`
+///   turns inside the step. An extremum beyond zero adds a sample there;
+/// - each sign change between neighbouring samples in the counted direction is a zero,
+///   located on the interpolant by [`crate::roots::bracketed_root`] (Illinois' regula falsi)
+///   to 4 ulps of the time, at most 200 evaluations.
+///
+/// The guarantee: every zero of `g` on the interpolant is found, however close to another
+/// one, when `g` has at most one extremum (a local maximum or minimum in time) in any two
+/// consecutive sampling intervals (`2h/M`, `h` the step) and none within `h/2^20` of the
+/// step's ends. Zeros farther apart than `h/M` are found from the samples' signs alone,
+/// whatever the extrema. So two zeros closer than `h/M` are missed only when `g` turns twice
+/// within `2h/M` (a wiggle on a shorter time scale than the step resolves) or turns within
+/// `h/2^20` of a step's end. A dip through zero between two samples, however short, is
+/// found: it is an isolated extremum.
+///
+/// The cost of a searched step: the interpolant (for Dop853, three more evaluations of the
+/// system; for Rkn12, 34; free for the others), `M - 1` evaluations of `g`, one or two more at
+/// the ends, about 10 to 20 per extremum and per zero found; BENCHMARKS.md has the measured
+/// figures.
+///
+/// # At the start
+/// A non-terminal event whose function is exactly zero at `t0` occurs at `t0` (scipy's
+/// rule) when `g` leaves zero in the counted direction (a rising event when `g` becomes
+/// positive, a falling one when it becomes negative, either for [`Direction::Any`]; a `g`
+/// that stays zero through the first step counts in every direction). A terminal event never
+/// ends a run at its start: a zero at `t0` is no occurrence of it.
+///
+/// # Terminal events
+/// A terminal event stops the integration at its first occurrence inside a step (in the
+/// direction of integration) that reaches its count; the occurrences of other events after
+/// it did not happen.
 pub struct Event<const N: usize> {
     name: String,
     function: Box<EventFunction<N>>,
@@ -42,10 +76,57 @@ pub struct Event<const N: usize> {
     terminal: Option<usize>,
     /// A filter of the located zeros: a zero where it returns false is not an occurrence.
     accept: Option<Box<EventFunctionFilter<N>>>,
+    /// A proof, from a step's two ends, that the function has no zero inside the step.
+    screen: Option<Box<dyn Screen<N>>>,
 }
 
 /// The signature of an event's filter of its zeros, `accept(t, y)`.
 pub type EventFunctionFilter<const N: usize> = dyn Fn(f64, &[f64; N]) -> bool + Send + Sync;
+
+/// The most evaluations of an event function that one search for its extremum between two
+/// samples makes.
+pub const EXTREMUM_EVALUATIONS: usize = 60;
+
+/// The numbers a [`Screen`] keeps of one end of a step.
+pub(crate) const SUMMARY_WIDTH: usize = 24;
+
+/// What a [`Screen`] keeps of one end of a step.
+pub(crate) type Summary = [f64; SUMMARY_WIDTH];
+
+/// A proof that an event function has no zero inside a step, from what is known at the
+/// step's two ends (no interpolant): a step it clears is not searched, and builds no
+/// interpolant for the event. It must never clear a step in which the function has a zero
+/// (up to the integration's own error and rounding).
+pub(crate) trait Screen<const N: usize>: Send + Sync {
+    /// What the screen needs of the state `y` at time `t`, an end of a step.
+    fn summarize(&self, t: f64, y: &[f64; N]) -> Summary;
+
+    /// Whether the function has certainly no zero in the closed step between the ends
+    /// `start` and `end` (their [`Screen::summarize`]), at whose ends its values are
+    /// `g_start` and `g_end`, of one sign and not zero.
+    fn clears(&self, start: &Summary, end: &Summary, g_start: f64, g_end: f64) -> bool;
+}
+
+/// The sampling intervals `M` per step of an interpolant ([`Event`]): one more than its
+/// degree, so that a higher-order method, whose steps span more of the motion, samples each
+/// step more often.
+pub fn sample_intervals(kind: InterpolantKind) -> usize {
+    match kind {
+        InterpolantKind::Hermite => 4,
+        InterpolantKind::Dopri5 => 5,
+        InterpolantKind::Dop853 => 8,
+        InterpolantKind::Polynomial => 12,
+    }
+}
+
+/// The largest [`sample_intervals`].
+const MAX_SAMPLE_INTERVALS: usize = 12;
+
+/// The samples of one step, with the extrema's added: at most two per interval.
+const MAX_SAMPLES: usize = 2 * MAX_SAMPLE_INTERVALS + 2;
+
+/// How far inside a step (as a fraction of it) the ends' turning test looks.
+const END_PROBE: f64 = 1.0 / 1_048_576.0;
 
 impl<const N: usize> Event<N> {
     /// A non-terminal event named `name` (used in messages) with function `g(t, y)`, counting
@@ -60,6 +141,7 @@ impl<const N: usize> Event<N> {
             direction: Direction::Any,
             terminal: None,
             accept: None,
+            screen: None,
         }
     }
 
@@ -84,6 +166,12 @@ impl<const N: usize> Event<N> {
         accept: impl Fn(f64, &[f64; N]) -> bool + Send + Sync + 'static,
     ) -> Self {
         self.accept = Some(Box::new(accept));
+        self
+    }
+
+    /// This event, with a screen that clears the steps where its function has no zero.
+    pub(crate) fn screened(mut self, screen: impl Screen<N> + 'static) -> Self {
+        self.screen = Some(Box::new(screen));
         self
     }
 
@@ -127,6 +215,16 @@ impl<const N: usize> Event<N> {
             Direction::Falling => falling,
         }
     }
+
+    /// Whether a function that is zero at the start and next takes the value `next` (0 if it
+    /// stays zero) leaves zero in a counted direction.
+    fn leaves_zero_counted(&self, next: f64) -> bool {
+        match self.direction {
+            Direction::Any => true,
+            Direction::Rising => next >= 0.0,
+            Direction::Falling => next <= 0.0,
+        }
+    }
 }
 
 impl<const N: usize> fmt::Debug for Event<N> {
@@ -135,6 +233,7 @@ impl<const N: usize> fmt::Debug for Event<N> {
             .field("name", &self.name)
             .field("direction", &self.direction)
             .field("terminal", &self.terminal)
+            .field("screened", &self.screen.is_some())
             .finish_non_exhaustive()
     }
 }
@@ -157,6 +256,211 @@ pub(crate) fn locate_zero(g: impl Fn(f64) -> f64, a: f64, ga: f64, b: f64, gb: f
         fb: gb,
     };
     crate::roots::bracketed_root(g, bracket, &search).bracket.b
+}
+
+/// The least value of `f` on `[a, b]` found from the point `x` inside, where `f(x) = fx` is
+/// below `f(a)` and `f(b)` (so that a minimum lies between them): Brent's minimisation
+/// (golden sections and parabolic steps), stopping at the first value at or below zero, at a
+/// bracket of `1e-9 (b - a)`, or after [`EXTREMUM_EVALUATIONS`] evaluations. Returns the
+/// point of the least value found and that value.
+fn descend(f: impl Fn(f64) -> f64, (mut a, mut b): (f64, f64), x: f64, fx: f64) -> (f64, f64) {
+    const GOLDEN: f64 = 0.381_966_011_250_105_1;
+    let tolerance = 1e-9 * (b - a);
+    let (mut x, mut w, mut v) = (x, x, x);
+    let (mut fx, mut fw, mut fv) = (fx, fx, fx);
+    // The last two moves.
+    let (mut d, mut e) = (0.0_f64, 0.0_f64);
+    for _ in 0..EXTREMUM_EVALUATIONS {
+        if fx <= 0.0 {
+            break;
+        }
+        let middle = 0.5 * (a + b);
+        if (x - middle).abs() <= 2.0 * tolerance - 0.5 * (b - a) {
+            break;
+        }
+        let mut parabolic = false;
+        if e.abs() > tolerance {
+            // The parabola through x, w and v.
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            let before_last = e;
+            e = d;
+            if p.abs() < (0.5 * q * before_last).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < 2.0 * tolerance || b - u < 2.0 * tolerance {
+                    d = tolerance.copysign(middle - x);
+                }
+                parabolic = true;
+            }
+        }
+        if !parabolic {
+            e = if x >= middle { a - x } else { b - x };
+            d = GOLDEN * e;
+        }
+        let u = if d.abs() >= tolerance {
+            x + d
+        } else {
+            x + tolerance.copysign(d)
+        };
+        let fu = f(u);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
+        }
+    }
+    (x, fx)
+}
+
+/// A located zero of one event inside the step being recorded.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    t: f64,
+    index: usize,
+}
+
+/// Pushes onto `found` the zeros of `event` (its `index`) on the step `step` from
+/// `(t_old, g_old)` to `(t_new, g_new)` (see [`Event`] for how they are found), and, when
+/// `zero_at_start` (a non-terminal event zero at the run's start, on its first step), the
+/// start itself if the function leaves zero in a counted direction.
+#[allow(clippy::too_many_arguments)] // the step's ends and what to do with its zeros
+fn zeros_in_step<const N: usize>(
+    event: &Event<N>,
+    index: usize,
+    step: &StepView<'_, N>,
+    (t_old, g_old): (f64, f64),
+    (t_new, g_new): (f64, f64),
+    zero_at_start: bool,
+    found: &mut Vec<Candidate>,
+) {
+    let m = sample_intervals(step.kind()).min(MAX_SAMPLE_INTERVALS);
+    let h = t_new - t_old;
+    // Times as fractions of the step; 1 is the step's end exactly.
+    let time = |theta: f64| {
+        if theta == 1.0 {
+            t_new
+        } else {
+            t_old + theta * h
+        }
+    };
+    let g = |theta: f64| {
+        let t = time(theta);
+        event.value(t, &step.evaluate(t))
+    };
+    let mut thetas = [0.0; MAX_SAMPLES];
+    let mut values = [0.0; MAX_SAMPLES];
+    for j in 0..=m {
+        thetas[j] = j as f64 / m as f64;
+        values[j] = if j == 0 {
+            g_old
+        } else if j == m {
+            g_new
+        } else {
+            g(thetas[j])
+        };
+    }
+    let mut count = m + 1;
+    // The extrema beyond zero, as extra samples: (theta, value) in the order found.
+    let mut extra = [(0.0, 0.0); MAX_SAMPLE_INTERVALS + 1];
+    let mut extras = 0;
+    let same_side = |a: f64, b: f64| (a > 0.0 && b > 0.0) || (a < 0.0 && b < 0.0);
+    for j in 0..=m {
+        let here = values[j];
+        if here == 0.0 {
+            continue;
+        }
+        let sign = here.signum();
+        // The function on this sample's side of zero: its minimum nearest zero.
+        let toward = |theta: f64| sign * g(theta);
+        let bracket = if j == 0 || j == m {
+            let (neighbour, inward) = if j == 0 {
+                (1, END_PROBE)
+            } else {
+                (m - 1, -END_PROBE)
+            };
+            if !(same_side(here, values[neighbour]) && here.abs() < values[neighbour].abs()) {
+                continue;
+            }
+            let probe = thetas[j] + inward;
+            let near = toward(probe);
+            if near >= here.abs() {
+                continue;
+            }
+            let interval = if j == 0 {
+                (thetas[0], thetas[1])
+            } else {
+                (thetas[m - 1], thetas[m])
+            };
+            (interval, probe, near)
+        } else {
+            let (left, right) = (values[j - 1], values[j + 1]);
+            if !(same_side(here, left)
+                && same_side(here, right)
+                && here.abs() < left.abs()
+                && here.abs() <= right.abs())
+            {
+                continue;
+            }
+            ((thetas[j - 1], thetas[j + 1]), thetas[j], here.abs())
+        };
+        let (interval, inside, value) = bracket;
+        let (theta, least) = descend(toward, interval, inside, value);
+        if least <= 0.0 {
+            extra[extras] = (theta, sign * least);
+            extras += 1;
+        }
+    }
+    for &(theta, value) in &extra[..extras] {
+        // Into its place, keeping the samples in order of time.
+        let at = thetas[..count].partition_point(|&s| s < theta);
+        thetas.copy_within(at..count, at + 1);
+        values.copy_within(at..count, at + 1);
+        thetas[at] = theta;
+        values[at] = value;
+        count += 1;
+    }
+    if zero_at_start {
+        let next = values[1..count]
+            .iter()
+            .copied()
+            .find(|&v| v != 0.0)
+            .unwrap_or(0.0);
+        if event.leaves_zero_counted(next) {
+            found.push(Candidate { t: t_old, index });
+        }
+    }
+    let at_time = |t: f64| event.value(t, &step.evaluate(t));
+    for pair in 0..count - 1 {
+        let (before, after) = (values[pair], values[pair + 1]);
+        if !event.crosses(before, after) {
+            continue;
+        }
+        let (a, b) = (time(thetas[pair]), time(thetas[pair + 1]));
+        let t = locate_zero(at_time, a, before, b, after);
+        found.push(Candidate { t, index });
+    }
 }
 
 /// One accepted step's interpolant: the state anywhere in the step, at the integrator's
@@ -265,6 +569,16 @@ pub(crate) struct Recorder<'a, const N: usize, O: StepObserver<N> + ?Sized = NoO
     previous_values: Vec<f64>,
     /// Each event function's value at the state of the step being recorded.
     new_values: Vec<f64>,
+    /// Each screened event's summary of the last accepted state, and of the new one.
+    previous_summaries: Vec<Summary>,
+    new_summaries: Vec<Summary>,
+    /// Whether each event's zeros are searched for in the step being recorded.
+    searched: Vec<bool>,
+    /// Whether each non-terminal event's function is zero at the start, until the first
+    /// step is recorded.
+    zero_at_start: Vec<bool>,
+    /// The zeros located in the step being recorded (its capacity reserved at the start).
+    candidates: Vec<Candidate>,
     /// How many times each event has occurred so far.
     occurrences: Vec<usize>,
     t: Vec<f64>,
@@ -274,9 +588,7 @@ pub(crate) struct Recorder<'a, const N: usize, O: StepObserver<N> + ?Sized = NoO
     /// Set when the output could not grow (an allocation failed): nothing more is recorded
     /// and the solution's status says so.
     out_of_memory: bool,
-    /// The time and state of the last accepted step's end (the start before any step). Kept
-    /// by the steps without an interpolant only for output times: with every step recorded,
-    /// it is the last point.
+    /// The time and state of the last accepted step's end (the start before any step).
     last_t: f64,
     last_y: [f64; N],
     observer: &'a mut O,
@@ -295,13 +607,34 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
     ) -> Self {
         let (t0, _) = t_span;
         let always_interpolate = dense.is_some() || observer.needs_interpolant();
+        let previous_values: Vec<f64> = events.iter().map(|e| e.value(t0, y0)).collect();
+        let zero_at_start = events
+            .iter()
+            .zip(&previous_values)
+            .map(|(e, &g)| g == 0.0 && !e.is_terminal())
+            .collect();
+        let previous_summaries: Vec<Summary> = events
+            .iter()
+            .map(|e| {
+                e.screen
+                    .as_ref()
+                    .map_or([0.0; SUMMARY_WIDTH], |s| s.summarize(t0, y0))
+            })
+            .collect();
+        // At most one zero per pair of neighbouring samples, and the start's.
+        let per_event = MAX_SAMPLES;
         let mut recorder = Self {
             output,
             next_time: 0,
             forward: t_span.1 > t0,
             events,
-            previous_values: events.iter().map(|e| e.value(t0, y0)).collect(),
+            previous_values,
             new_values: vec![0.0; events.len()],
+            new_summaries: previous_summaries.clone(),
+            previous_summaries,
+            searched: vec![false; events.len()],
+            zero_at_start,
+            candidates: Vec::with_capacity(events.len() * per_event),
             occurrences: vec![0; events.len()],
             t: Vec::new(),
             y: Vec::new(),
@@ -352,25 +685,35 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
         self.out_of_memory.then_some(self.t.len())
     }
 
-    /// Evaluates the events at the end `(t_new, y_new)` of an accepted step and says whether
-    /// the step must build its interpolant: for an event that changed sign, a dense solution,
-    /// or an output time inside the step (one at its end takes the end state). Otherwise the
-    /// integrator skips that work (for Dop853, three evaluations of the system). Call it once
-    /// per accepted step, then [`Recorder::step`] or [`Recorder::push_step`].
+    /// Evaluates the events at the end `(t_new, y_new)` of an accepted step, decides which
+    /// of them the step must search for zeros (those whose values at the step's ends are not
+    /// of one strict sign, or whose screen does not clear the step: see [`Event`]), and says
+    /// whether the step must build its interpolant: for an event searched, a dense
+    /// solution, or an output time inside the step (one at its end takes the end state).
+    /// Otherwise the integrator skips that work (for Dop853, three evaluations of the
+    /// system). Call it once per accepted step, then [`Recorder::step`] or
+    /// [`Recorder::push_step`].
     #[inline]
     pub(crate) fn needs_interpolant_for(&mut self, t_new: f64, y_new: &[f64; N]) -> bool {
-        if !self.events.is_empty() {
-            let mut crossing = false;
-            for (index, event) in self.events.iter().enumerate() {
-                let after = event.value(t_new, y_new);
-                self.new_values[index] = after;
-                crossing |= event.crosses(self.previous_values[index], after);
-            }
-            if crossing {
-                return true;
-            }
+        let mut search = false;
+        for (index, event) in self.events.iter().enumerate() {
+            let before = self.previous_values[index];
+            let after = event.value(t_new, y_new);
+            self.new_values[index] = after;
+            let one_sign = (before > 0.0 && after > 0.0) || (before < 0.0 && after < 0.0);
+            let cleared = match &event.screen {
+                Some(screen) => {
+                    let summary = screen.summarize(t_new, y_new);
+                    self.new_summaries[index] = summary;
+                    one_sign
+                        && screen.clears(&self.previous_summaries[index], &summary, before, after)
+                }
+                None => false,
+            };
+            self.searched[index] = !cleared;
+            search |= !cleared;
         }
-        if self.always_interpolate {
+        if search || self.always_interpolate {
             return true;
         }
         match self.output {
@@ -381,19 +724,32 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
         }
     }
 
+    /// The events' values and summaries at the step's end become the last accepted ones.
+    #[inline]
+    fn advance_events(&mut self) {
+        if self.events.is_empty() {
+            return;
+        }
+        self.previous_values.copy_from_slice(&self.new_values);
+        for (index, event) in self.events.iter().enumerate() {
+            if event.screen.is_some() {
+                self.previous_summaries[index] = self.new_summaries[index];
+            }
+        }
+        self.zero_at_start.fill(false);
+    }
+
     /// Records an accepted step ending at `(t_new, y_new)` that needs no interpolant (see
     /// [`Recorder::needs_interpolant_for`]).
     #[inline]
     pub(crate) fn push_step(&mut self, t_new: f64, y_new: &[f64; N]) {
-        if !self.events.is_empty() {
-            self.previous_values.copy_from_slice(&self.new_values);
-        }
+        self.advance_events();
         self.observer.step(t_new, y_new, None);
+        self.last_t = t_new;
+        self.last_y = *y_new;
         match self.output {
             Output::Steps => self.push(t_new, *y_new),
             Output::Times(times) => {
-                self.last_t = t_new;
-                self.last_y = *y_new;
                 while times.get(self.next_time) == Some(&t_new) {
                     self.push(t_new, *y_new);
                     self.next_time += 1;
@@ -403,8 +759,9 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
     }
 
     /// Records an accepted step ending at `(t_new, y_new)`, with its interpolant, after
-    /// [`Recorder::needs_interpolant_for`]. Returns the index and time of a terminal event
-    /// that ends the integration inside the step.
+    /// [`Recorder::needs_interpolant_for`]: the zeros of each event searched, in time order,
+    /// up to the first that ends the integration. Returns the index and time of a terminal
+    /// event that ends the integration inside the step.
     pub(crate) fn step(
         &mut self,
         step: &StepView<'_, N>,
@@ -412,34 +769,60 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
         y_new: &[f64; N],
     ) -> Option<(usize, f64)> {
         let t_old = step.t;
-        let first_new_hit = self.hits.len();
-        let mut terminal: Option<(usize, f64)> = None;
+        let y_old = self.last_y;
+        self.candidates.clear();
         for (index, event) in self.events.iter().enumerate() {
-            let before = self.previous_values[index];
-            let after = self.new_values[index];
-            self.previous_values[index] = after;
-            if !event.crosses(before, after) {
+            if !self.searched[index] {
                 continue;
             }
-            let t = locate_zero(
-                |t| event.value(t, &step.evaluate(t)),
-                t_old,
-                before,
-                t_new,
-                after,
+            zeros_in_step(
+                event,
+                index,
+                step,
+                (t_old, self.previous_values[index]),
+                (t_new, self.new_values[index]),
+                self.zero_at_start[index],
+                &mut self.candidates,
             );
-            let state = if t == t_new { *y_new } else { step.evaluate(t) };
+        }
+        self.advance_events();
+        let forward = self.forward;
+        self.candidates.sort_unstable_by(|a, b| {
+            let in_time = if forward {
+                a.t.total_cmp(&b.t)
+            } else {
+                b.t.total_cmp(&a.t)
+            };
+            in_time.then(a.index.cmp(&b.index))
+        });
+        let state_at = |t: f64| {
+            if t == t_new {
+                *y_new
+            } else if t == t_old {
+                y_old
+            } else {
+                step.evaluate(t)
+            }
+        };
+        let mut terminal: Option<(usize, f64, [f64; N])> = None;
+        for candidate in &self.candidates {
+            let Candidate { t, index } = *candidate;
+            if terminal.is_some_and(|(_, end, _)| t != end) {
+                // After the terminal occurrence: it did not happen.
+                break;
+            }
+            let event = &self.events[index];
+            let state = state_at(t);
             if let Some(accept) = &event.accept
                 && !accept(t, &state)
             {
                 continue;
             }
             self.occurrences[index] += 1;
-            let earlier = |other: f64| if self.forward { t < other } else { t > other };
-            if event.terminal.is_some_and(|n| self.occurrences[index] >= n) {
-                if terminal.is_none_or(|(_, other)| earlier(other)) {
-                    terminal = Some((index, t));
-                }
+            let ends =
+                terminal.is_none() && event.terminal.is_some_and(|n| self.occurrences[index] >= n);
+            if ends {
+                terminal = Some((index, t, state));
             } else {
                 self.hits.push(EventHit {
                     index,
@@ -449,45 +832,16 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
                 });
             }
         }
-        let forward = self.forward;
-        let end = terminal.map_or(t_new, |(_, t)| t);
-        let new_hits = &mut self.hits[first_new_hit..];
-        // A non-terminal event after the terminal one did not happen.
-        let mut kept = new_hits.len();
-        for i in (0..new_hits.len()).rev() {
-            let after_end = if forward {
-                new_hits[i].t > end
-            } else {
-                new_hits[i].t < end
-            };
-            if after_end {
-                new_hits.swap(i, kept - 1);
-                kept -= 1;
-            }
-        }
-        self.hits.truncate(first_new_hit + kept);
-        self.hits[first_new_hit..].sort_unstable_by(|a, b| {
-            let in_time = if forward {
-                a.t.total_cmp(&b.t)
-            } else {
-                b.t.total_cmp(&a.t)
-            };
-            in_time.then(a.index.cmp(&b.index))
-        });
-        let end_state = if end == t_new {
-            *y_new
-        } else {
-            step.evaluate(end)
-        };
+        let (end, end_state) = terminal.map_or((t_new, *y_new), |(_, t, y)| (t, y));
         self.observer.step(end, &end_state, Some(step));
         self.last_t = end;
         self.last_y = end_state;
-        if let Some((index, t)) = terminal {
+        if let Some((index, t, y)) = terminal {
             self.hits.push(EventHit {
                 index,
                 name: self.events[index].name.clone(),
                 t,
-                y: end_state,
+                y,
             });
         }
         match self.output {
@@ -510,7 +864,7 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
                 dense.end_at(end);
             }
         }
-        terminal
+        terminal.map(|(index, t, _)| (index, t))
     }
 
     /// The solution, with everything recorded.

@@ -67,7 +67,10 @@ pub use driver::{
     Control, ErrorWeights, FixedGrid, FixedStep, INTERRUPT_INTERVAL, NoProgress, Problem, Progress,
     Step, StepStart, Stepper,
 };
-pub use events::{Direction, Event, EventFunction, StepView};
+pub use events::{
+    Direction, EXTREMUM_EVALUATIONS, Event, EventFunction, EventFunctionFilter, StepView,
+    sample_intervals,
+};
 pub(crate) use multistep::validate_multistep;
 pub use multistep::{Adams, MAX_ORDER as MAX_MULTISTEP_ORDER, Stormer};
 pub use rk4::Rk4;
