@@ -31,8 +31,12 @@
 //! # Ok::<(), springsat::Error>(())
 //! ```
 
+mod screen;
+
 use std::fmt;
 use std::sync::Arc;
+
+use screen::{BuiltinScreen, Watched};
 
 use crate::error::{Error, Result};
 use crate::frames::inertial_to_rotating;
@@ -392,51 +396,67 @@ impl SatelliteEvent {
         let params = *model.params();
         let name = self.name.clone();
         let event = match &self.condition {
-            Condition::Builtin(builtin) => match *builtin {
-                BuiltinEvent::Impact => {
-                    let surface = params.planet_radius * params.planet_radius;
-                    // The squares cross zero where the radii do, in the same direction.
-                    Event::new(name, move |t, y: &FlatState| {
-                        model.lowest_radius_squared(t, y) - surface
-                    })
+            Condition::Builtin(builtin) => {
+                let screened =
+                    |event: Event<12>, watched| event.screened(BuiltinScreen::new(model, watched));
+                match *builtin {
+                    BuiltinEvent::Impact => {
+                        let surface = params.planet_radius * params.planet_radius;
+                        // The squares cross zero where the radii do, in the same direction.
+                        let event = Event::new(name, move |t, y: &FlatState| {
+                            model.lowest_radius_squared(t, y) - surface
+                        });
+                        screened(event, Watched::Impact)
+                    }
+                    BuiltinEvent::Slack if params.mu == 0.0 => {
+                        let event = Event::new(name, move |t, y: &FlatState| model.extension(t, y));
+                        screened(event, Watched::Extension { offset: 0.0 })
+                    }
+                    BuiltinEvent::Slack => {
+                        let event = Event::new(name, move |t, y: &FlatState| {
+                            let s = model.relative_state(t, y);
+                            let rho = s.separation_vector.norm();
+                            let rate = s.separation_vector.dot(&s.separation_velocity) / rho;
+                            params.k * model.extension(t, y) + params.mu * rate
+                        });
+                        screened(event, Watched::Tension)
+                    }
+                    BuiltinEvent::Separation(value) => {
+                        let offset = value - params.l;
+                        let event = Event::new(name, move |t, y: &FlatState| {
+                            model.extension(t, y) - offset
+                        });
+                        screened(event, Watched::Extension { offset })
+                    }
+                    BuiltinEvent::Extension(value) => {
+                        let event =
+                            Event::new(name, move |t, y: &FlatState| model.extension(t, y) - value);
+                        screened(event, Watched::Extension { offset: value })
+                    }
+                    BuiltinEvent::Pitch(angle) => {
+                        // A zero of sin(pitch - angle) with cos(pitch - angle) > 0 is the
+                        // pitch at `angle`; the other zero is `angle + pi`.
+                        let pitch_minus = move |t: f64, y: &FlatState| {
+                            orbital_angles(&model.relative_state(t, y)).map(|(p, _)| p - angle)
+                        };
+                        Event::new(name, move |t, y: &FlatState| {
+                            pitch_minus(t, y).map_or(f64::NAN, f64::sin)
+                        })
+                        .accepting(move |t, y| pitch_minus(t, y).is_some_and(|x| x.cos() > 0.0))
+                    }
+                    BuiltinEvent::Roll(angle) => Event::new(name, move |t, y: &FlatState| {
+                        orbital_angles(&model.relative_state(t, y))
+                            .map_or(f64::NAN, |(_, r)| r - angle)
+                    }),
+                    BuiltinEvent::Periapsis | BuiltinEvent::Apoapsis => {
+                        let event = Event::new(name, move |t, y: &FlatState| {
+                            let s = model.relative_state(t, y);
+                            s.com.dot(&s.com_velocity)
+                        });
+                        screened(event, Watched::RadialVelocity)
+                    }
                 }
-                BuiltinEvent::Slack if params.mu == 0.0 => {
-                    Event::new(name, move |t, y: &FlatState| model.extension(t, y))
-                }
-                BuiltinEvent::Slack => Event::new(name, move |t, y: &FlatState| {
-                    let s = model.relative_state(t, y);
-                    let rho = s.separation_vector.norm();
-                    let rate = s.separation_vector.dot(&s.separation_velocity) / rho;
-                    params.k * model.extension(t, y) + params.mu * rate
-                }),
-                BuiltinEvent::Separation(value) => {
-                    let offset = value - params.l;
-                    Event::new(name, move |t, y: &FlatState| model.extension(t, y) - offset)
-                }
-                BuiltinEvent::Extension(value) => {
-                    Event::new(name, move |t, y: &FlatState| model.extension(t, y) - value)
-                }
-                BuiltinEvent::Pitch(angle) => {
-                    // A zero of sin(pitch - angle) with cos(pitch - angle) > 0 is the pitch
-                    // at `angle`; the other zero is `angle + pi`.
-                    let pitch_minus = move |t: f64, y: &FlatState| {
-                        orbital_angles(&model.relative_state(t, y)).map(|(p, _)| p - angle)
-                    };
-                    Event::new(name, move |t, y: &FlatState| {
-                        pitch_minus(t, y).map_or(f64::NAN, f64::sin)
-                    })
-                    .accepting(move |t, y| pitch_minus(t, y).is_some_and(|x| x.cos() > 0.0))
-                }
-                BuiltinEvent::Roll(angle) => Event::new(name, move |t, y: &FlatState| {
-                    orbital_angles(&model.relative_state(t, y)).map_or(f64::NAN, |(_, r)| r - angle)
-                }),
-                BuiltinEvent::Periapsis | BuiltinEvent::Apoapsis => {
-                    Event::new(name, move |t, y: &FlatState| {
-                        let s = model.relative_state(t, y);
-                        s.com.dot(&s.com_velocity)
-                    })
-                }
-            },
+            }
             Condition::State(g) => {
                 let g = Arc::clone(g);
                 Event::new(name, move |t, y: &FlatState| {

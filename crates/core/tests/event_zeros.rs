@@ -20,13 +20,16 @@ const SPAN: (f64, f64) = (0.0, 62.0);
 /// (`h / M` of 0.0125 to 0.1): the excursion lies between two samples.
 const GRAZE: f64 = 1e-6;
 
+/// A method's run of the oscillator over [`SPAN`] with these events.
+type Run = Box<dyn Fn(&[Event<2>]) -> Solution<2>>;
+
 /// Every method, with dense output, at steps several times the excursion's length (and
 /// errors in the amplitude below `GRAZE` over the span: Rk4's at `dt = 0.05` loses `dt^6/144`
 /// of it per step, 1.4e-7 in all).
-fn methods() -> Vec<(&'static str, Box<dyn Fn(&[Event<2>]) -> Solution<2>>)> {
+fn methods() -> Vec<(&'static str, Run)> {
     let mut adaptive = AdaptiveOptions::with_tolerances(1e-9, 1e-9);
     adaptive.dense = true;
-    let run = |integrator: Box<dyn Fn(&[Event<2>]) -> Solution<2>>| integrator;
+    let run = |integrator: Run| integrator;
     let (mut a5, a8, a12) = (adaptive.clone(), adaptive.clone(), adaptive);
     // Dopri5's steps at 1e-9 (0.065) are too short to be adversarial.
     (a5.rtol, a5.atol) = (1e-8.into(), 1e-8.into());

@@ -705,6 +705,7 @@ where
 
 /// How the start of an adaptive integration ended: already (the derivative at the start is not
 /// finite), or with the step control and the recorder of the steps to come.
+#[allow(clippy::large_enum_variant)] // made and taken apart once per run
 enum Begun<'a, const N: usize, O: StepObserver<N> + ?Sized> {
     Ended(Solution<N>),
     Running(Adaptive, Recorder<'a, N, O>),

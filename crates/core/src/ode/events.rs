@@ -101,9 +101,10 @@ pub(crate) trait Screen<const N: usize>: Send + Sync {
     /// What the screen needs of the state `y` at time `t`, an end of a step.
     fn summarize(&self, t: f64, y: &[f64; N]) -> Summary;
 
-    /// Whether the function has certainly no zero in the closed step between the ends
-    /// `start` and `end` (their [`Screen::summarize`]), at whose ends its values are
-    /// `g_start` and `g_end`, of one sign and not zero.
+    /// Whether the function has certainly no other zero in the closed step between the ends
+    /// `start` and `end` (their [`Screen::summarize`]) than the ends' values `g_start` and
+    /// `g_end` (neither zero) show: none if they have one sign, exactly one if they have
+    /// opposite signs (the function is monotone over the step).
     fn clears(&self, start: &Summary, end: &Summary, g_start: f64, g_end: f64) -> bool;
 }
 
@@ -686,8 +687,9 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
     }
 
     /// Evaluates the events at the end `(t_new, y_new)` of an accepted step, decides which
-    /// of them the step must search for zeros (those whose values at the step's ends are not
-    /// of one strict sign, or whose screen does not clear the step: see [`Event`]), and says
+    /// of them the step must search for zeros (all but those whose screen clears the step:
+    /// no zero between ends of one sign, or only the uncounted one between ends of opposite
+    /// signs; see [`Event`]), and says
     /// whether the step must build its interpolant: for an event searched, a dense
     /// solution, or an output time inside the step (one at its end takes the end state).
     /// Otherwise the integrator skips that work (for Dop853, three evaluations of the
@@ -700,12 +702,16 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
             let before = self.previous_values[index];
             let after = event.value(t_new, y_new);
             self.new_values[index] = after;
-            let one_sign = (before > 0.0 && after > 0.0) || (before < 0.0 && after < 0.0);
+            // Ends of one sign, or of opposite signs whose crossing does not count: a step
+            // that the screen shows to have no other zero needs no search.
+            let nonzero = before != 0.0 && after != 0.0 && !before.is_nan() && !after.is_nan();
+            let one_sign = (before > 0.0) == (after > 0.0);
+            let clearable = nonzero && (one_sign || !event.crosses(before, after));
             let cleared = match &event.screen {
                 Some(screen) => {
                     let summary = screen.summarize(t_new, y_new);
                     self.new_summaries[index] = summary;
-                    one_sign
+                    clearable
                         && screen.clears(&self.previous_summaries[index], &summary, before, after)
                 }
                 None => false,
