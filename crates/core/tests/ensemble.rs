@@ -462,6 +462,15 @@ fn assert_extremes_match_a_dense_sample(
         sample.attitudes(&run.params),
         reference.attitudes(&run.params),
     );
+    // The tension k x + mu |d|', N.
+    let p = run.params;
+    let tension = |extension: &[f64], attitudes: &[springsat::model::Attitude]| -> Vec<f64> {
+        extension
+            .iter()
+            .zip(attitudes)
+            .map(|(x, a)| p.k * x + p.mu * a.separation_rate)
+            .collect()
+    };
     let quantities = [
         Quantity {
             name: "separation",
@@ -474,6 +483,12 @@ fn assert_extremes_match_a_dense_sample(
             sample: sample.extension.clone(),
             reference: reference.extension.clone(),
             extreme: extremes.extension,
+        },
+        Quantity {
+            name: "tension",
+            sample: tension(&sample.extension, &a),
+            reference: tension(&reference.extension, &b),
+            extreme: extremes.tension,
         },
         Quantity {
             name: "pitch",

@@ -1,7 +1,10 @@
-//! The smallest and largest separation, extension, pitch and roll of a run, over every step's
-//! interpolant, reduced while the run integrates.
+//! The smallest and largest separation, extension, tension, pitch and roll of a run, over
+//! every step's interpolant, reduced while the run integrates.
 
-use crate::model::{RelativeState, attitude};
+use nalgebra::Vector3;
+
+use crate::model::{Relative, RelativeState, attitude};
+use crate::ode::OdeSystem;
 use crate::ode::events::locate_zero;
 use crate::params::Params;
 use crate::simulate::{RunObserver, SatelliteStep};
@@ -43,9 +46,9 @@ impl Extreme {
     }
 }
 
-/// The extremes of a run's attitude ([`crate::model::Attitude`]'s definitions), over the
-/// whole motion integrated: every step's ends and, inside each step, its interpolant at the
-/// zeros of each quantity's rate. The values are those of the interpolant: they agree with
+/// The extremes of a run's attitude ([`crate::model::Attitude`]'s definitions) and of its
+/// spring's tension, over the whole motion integrated: every step's ends and, inside each
+/// step, its interpolant at the zeros of each quantity's rate. The values are those of the interpolant: they agree with
 /// the states there to the integrator's dense-output accuracy.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extremes {
@@ -54,6 +57,11 @@ pub struct Extremes {
     /// Spring extension `|d| - l`, m, at the formulation's precision (as
     /// [`crate::Trajectory::extension`]).
     pub extension: Extreme,
+    /// The spring's tension `k (|d| - l) + mu d|d|/dt`, N (the quantity whose falling
+    /// through zero is [`crate::BuiltinEvent::Slack`]): positive when the spring pulls. A run
+    /// whose least tension is below zero went slack, at a slack event, unless it started
+    /// slack and never pulled again.
+    pub tension: Extreme,
     /// Pitch, rad, in `(-pi, pi]`. A motion that tumbles through `+-pi` jumps there without
     /// a zero of its rate: its extremes are then the largest and least values at the points
     /// each step samples (its ends and quarters), within a quarter step's turn of `+-pi`.
@@ -68,28 +76,49 @@ pub struct Extremes {
 /// than about a radian per step, which the integrators' accuracy already asks for.
 const INTERIOR: [f64; 3] = [0.25, 0.5, 0.75];
 
+/// The quantities whose extremes are sought where their rates vanish: the separation (and
+/// the extension with it), the pitch, the roll and the tension.
+const RATES: usize = 4;
+
 /// The values and rates of a state.
 #[derive(Debug, Clone, Copy)]
 struct Sample {
     t: f64,
     separation: f64,
     extension: f64,
+    tension: f64,
     pitch: f64,
     roll: f64,
-    /// `d|d|/dt` (the extension's rate too), the pitch's and the roll's rates.
-    rates: [f64; 3],
+    /// `d|d|/dt` (the extension's rate too), the pitch's, the roll's and the tension's
+    /// rates.
+    rates: [f64; RATES],
 }
 
 impl Sample {
     fn new(params: &Params, t: f64, relative: &RelativeState, extension: f64) -> Self {
         let a = attitude(params, relative);
+        let rate = a.separation_rate;
+        // The tension's rate k |d|' + mu |d|'', with |d|'' = (|d'|^2 - |d|'^2)/|d| + d.d''/|d|
+        // from the relative model's d'' (needed only with friction).
+        let tension_rate = if params.mu == 0.0 {
+            params.k * rate
+        } else {
+            let mut f = [0.0; 12];
+            Relative::new(*params).rhs(t, &relative.to_flat(), &mut f);
+            let (d, u) = (&relative.separation_vector, &relative.separation_velocity);
+            let d_accel = Vector3::new(f[9], f[10], f[11]);
+            let rho = a.separation;
+            let acceleration = (u.norm_squared() - rate * rate) / rho + d.dot(&d_accel) / rho;
+            params.k * rate + params.mu * acceleration
+        };
         Self {
             t,
             separation: a.separation,
             extension,
+            tension: params.k * extension + params.mu * rate,
             pitch: a.pitch,
             roll: a.roll,
-            rates: [a.separation_rate, a.pitch_rate, a.roll_rate],
+            rates: [rate, a.pitch_rate, a.roll_rate, tension_rate],
         }
     }
 }
@@ -117,10 +146,11 @@ impl ExtremesObserver {
         self.extremes
     }
 
-    fn include(&mut self, s: &Sample, which: [bool; 3]) {
+    fn include(&mut self, s: &Sample, which: [bool; RATES]) {
         let e = self.extremes.get_or_insert(Extremes {
             separation: Extreme::at(s.separation, s.t),
             extension: Extreme::at(s.extension, s.t),
+            tension: Extreme::at(s.tension, s.t),
             pitch: Extreme::at(s.pitch, s.t),
             roll: Extreme::at(s.roll, s.t),
         });
@@ -134,6 +164,9 @@ impl ExtremesObserver {
         if which[2] {
             e.roll.include(s.roll, s.t);
         }
+        if which[3] {
+            e.tension.include(s.tension, s.t);
+        }
     }
 }
 
@@ -144,7 +177,7 @@ impl RunObserver for ExtremesObserver {
 
     fn start(&mut self, t: f64, relative: &RelativeState, extension: f64) {
         let s = Sample::new(&self.params, t, relative, extension);
-        self.include(&s, [true; 3]);
+        self.include(&s, [true; RATES]);
         self.previous = Some(s);
     }
 
@@ -160,7 +193,7 @@ impl RunObserver for ExtremesObserver {
         let Some(start) = self.previous.replace(end) else {
             return;
         };
-        self.include(&end, [true; 3]);
+        self.include(&end, [true; RATES]);
         let (t_old, h) = (start.t, step.t_new - start.t);
         let mut points = [start; INTERIOR.len() + 2];
         for (point, theta) in points[1..].iter_mut().zip(INTERIOR) {
@@ -172,11 +205,11 @@ impl RunObserver for ExtremesObserver {
         }
         points[INTERIOR.len() + 1] = end;
         for inside in &points[1..=INTERIOR.len()] {
-            self.include(inside, [true; 3]);
+            self.include(inside, [true; RATES]);
         }
         for pair in points.windows(2) {
             let (a, b) = (&pair[0], &pair[1]);
-            for q in 0..3 {
+            for q in 0..RATES {
                 let (ra, rb) = (a.rates[q], b.rates[q]);
                 if ra * rb >= 0.0 {
                     continue;
@@ -184,7 +217,7 @@ impl RunObserver for ExtremesObserver {
                 let rate = |t: f64| sample(t).map_or(0.0, |s| s.rates[q]);
                 let t = locate_zero(rate, a.t, ra, b.t, rb);
                 if let Some(s) = sample(t) {
-                    let mut which = [false; 3];
+                    let mut which = [false; RATES];
                     which[q] = true;
                     self.include(&s, which);
                 }

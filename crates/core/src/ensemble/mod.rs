@@ -442,6 +442,7 @@ const NAN_EXTREME: Extreme = Extreme {
 const NAN_EXTREMES: Extremes = Extremes {
     separation: NAN_EXTREME,
     extension: NAN_EXTREME,
+    tension: NAN_EXTREME,
     pitch: NAN_EXTREME,
     roll: NAN_EXTREME,
 };
