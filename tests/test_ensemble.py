@@ -578,15 +578,20 @@ def test_extremes_bound_a_dense_sample_of_the_same_runs() -> None:
     span = (0.0, 0.5 * PERIOD)
     ens = ss.simulate_many(P, starts, span, extremes=True, **OPTIONS)
     assert ens.extremes is not None and ens.extremes_t is not None
-    assert set(ens.extremes) == {"separation", "extension", "pitch", "roll"}
+    assert set(ens.extremes) == {"separation", "extension", "tension", "pitch", "roll"}
     dense = np.linspace(*span, 20_001)
     dt = dense[1] - dense[0]
+    # Units of each quantity's local error: lengths rtol * l, the tension k times that.
+    scale = {"separation": P.l, "extension": P.l, "tension": P.k * P.l, "pitch": 1, "roll": 1}
     for i, start in enumerate(starts):
         sol = ss.simulate(P, start, span, t_eval=dense, **OPTIONS)
-        for name in ("separation", "extension", "pitch", "roll"):
-            f = getattr(sol, name)
+        d, u = sol.relative[3:6], sol.relative[9:12]
+        rate = np.einsum("ij,ij->j", d, u) / np.linalg.norm(d, axis=0)
+        for name in ("separation", "extension", "tension", "pitch", "roll"):
+            # The tension k x + mu |d|' (N), from the relative states.
+            f = P.k * sol.extension + P.mu * rate if name == "tension" else getattr(sol, name)
             curvature = np.abs(np.diff(f, 2)).max() / dt**2
-            interpolant = 10 * OPTIONS["rtol"] * (P.l if name in ("separation", "extension") else 1)
+            interpolant = 10 * OPTIONS["rtol"] * scale[name]
             slack = 0.5 * curvature * (dt / 2) ** 2 + interpolant
             low, high = ens.extremes[name][i]
             t_low, t_high = ens.extremes_t[name][i]

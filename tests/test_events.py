@@ -49,8 +49,7 @@ def scales(y0: np.ndarray) -> np.ndarray:
 
 
 def z1(t: float, y: np.ndarray) -> float:
-    """The z of r1 minus 1 km, m (not zero at the start, where scipy and springsat differ:
-    scipy reports a function starting at zero, springsat waits until it leaves zero)."""
+    """The z of r1 minus 1 km, m (crossed once per orbit rising)."""
     return float(y[2] - 1000.0)
 
 
@@ -502,3 +501,99 @@ def test_simulate_many_takes_builtin_event_objects() -> None:
         single = ss.simulate(P, y0[i], (0.0, 600.0), events=watched)
         assert len(single.t_events[1]) > 5
         np.testing.assert_array_equal(ens[i].t_events[1], single.t_events[1])
+
+
+def test_a_callable_zero_at_the_start_is_reported_at_t0_as_scipy_does() -> None:
+    # z of r1 starts at 0 exactly and rises: scipy reports t0 for a rising or either-way
+    # event, not for a falling one; so does springsat. A terminal event does not end the run
+    # at t0 (scipy's would): it stops at the next rising zero, an orbit later.
+    y0 = tilted_state()
+    assert y0[2] == 0.0 and y0[8] > 0.0
+    s = scales(y0)
+    span = (0.0, 1.2 * PERIOD)
+    for direction in (1, 0, -1):
+
+        def z(t: float, y: np.ndarray) -> float:
+            return float(y[2])
+
+        z.direction = direction  # type: ignore[attr-defined]
+        mine = ss.simulate(
+            P, y0, span, method="dop853", rtol=TOL, atol=TOL * s, formulation="inertial", events=[z]
+        )
+        theirs = solve_ivp(
+            lambda t, y: ref.inertial_rhs(P, y),
+            span,
+            y0,
+            method="DOP853",
+            rtol=TOL,
+            atol=TOL * s,
+            events=[z],
+        )
+        assert len(mine.t_events[0]) == len(theirs.t_events[0]) > 0, direction
+        assert (mine.t_events[0][0] == 0.0) == (theirs.t_events[0][0] == 0.0) == (direction >= 0)
+        # The zeros of z = A sin(n t): the state bound over its rate ~ 100 m/s.
+        assert np.all(np.abs(mine.t_events[0] - theirs.t_events[0]) < BOUND * s[0] / 100.0)
+
+    def rising(t: float, y: np.ndarray) -> float:
+        return float(y[2])
+
+    rising.direction = 1  # type: ignore[attr-defined]
+    rising.terminal = True  # type: ignore[attr-defined]
+    stopped = ss.simulate(P, y0, span, method="dop853", rtol=TOL, events=[rising])
+    assert stopped.status == 1
+    # An orbit later: the 100 m/s out of the plane change the period by ~1e-3 of it.
+    assert stopped.t_final == pytest.approx(PERIOD, rel=3e-3)
+
+
+def test_two_zeros_of_a_callable_inside_one_step_are_found() -> None:
+    # The z of r1 just below its greatest value: crossed rising and falling within seconds
+    # at the top of each orbit, inside one step of a minute or more; the events are the sign
+    # changes of the same function on the run's dense output, sampled every 0.1 s.
+    y0 = tilted_state()
+    span = (0.0, 2.2 * PERIOD)
+    first = ss.simulate(P, y0, span, method="dop853", rtol=1e-10, dense_output=True)
+    assert first.sol is not None
+    grid = np.linspace(*span, 200_001)
+    z = first.sol(grid)[2]
+    top = int(np.argmax(z))
+    # A level a quarter of a second of the turn below it: z'' = -n^2 z at the top.
+    n2 = (2 * math.pi / PERIOD) ** 2
+    level = z[top] - 0.5 * n2 * z[top] * 0.25**2
+
+    def near_top(t: float, y: np.ndarray) -> float:
+        return float(y[2] - level)
+
+    sol = ss.simulate(
+        P, y0, span, method="dop853", rtol=1e-10, events=[near_top], dense_output=True
+    )
+    assert sol.sol is not None
+    found = sol.t_events[0]
+
+    def f(t: Any) -> Any:
+        return sol.sol(t)[2] - level  # type: ignore[union-attr]
+
+    expected = _roots(f, *span, 0.1, 0)
+    assert len(expected) >= 2
+    assert len(found) == len(expected)
+    # Same function, same interpolant: the root-finder's 4 ulps of the time and the
+    # bisection's, at a rate of ~0.1 m/s against the state's rounding of ~1e-9 m.
+    assert np.all(np.abs(found - expected) < 1e-7)
+    # Each pair inside one step: no step ends between its zeros.
+    for a, b in zip(found[::2], found[1::2]):
+        assert b - a < 1.0
+        assert not np.any((sol.t > a) & (sol.t < b)), (a, b)
+
+
+def test_the_least_tension_of_the_extremes_says_whether_a_run_went_slack() -> None:
+    # Kicks along the spring of several sizes: the larger ones make it go slack. A run whose
+    # least tension over its steps is below zero has a slack event, the others none (every
+    # run starts taut).
+    eq = ss.radial(P, 7_000_002.0)
+    starts = [eq.relative_state().perturbed(np.r_[np.zeros(9), v, 0.0, 0.0]) for v in
+              np.linspace(-8e-3, 8e-3, 9)]  # fmt: skip
+    ens = ss.simulate_many(P, starts, (0.0, 600.0), events=["slack"], extremes=True)
+    assert ens.extremes is not None
+    least = ens.extremes["tension"][:, 0]
+    went_slack = np.array([len(ens[i].t_events[0]) > 0 for i in range(len(starts))])
+    assert 0 < went_slack.sum() < len(starts)
+    np.testing.assert_array_equal(least < 0, went_slack)

@@ -3,13 +3,18 @@
 //! instructions of 1000 steps, repeatably on a busy machine.
 //!
 //! Arguments: `rk4 | dopri5 | dop853 | rkn12 | stormer | stormer-simulate | dop853-relative |
-//! rkn12-relative | rhs | rhs-relative` (all but the first three springsat only), then `springsat |
-//! ode_solvers`, then repetitions. `stormer-simulate` runs Störmer order 10 through
+//! rkn12-relative | rhs | rhs-relative | events-METHOD-WATCHED` (all but the first three
+//! springsat only), then `springsat | ode_solvers`, then repetitions. `stormer-simulate` runs Störmer order 10 through
 //! `simulate`, as the criterion case `ten_orbits/A/stormer10-w-dt/0.16`; the `-relative` cases
 //! run the 10 orbits of variant A on the bare relative model at rtol 1e-10 with `simulate`'s
 //! default per-component tolerances, as the criterion case `ten_orbits/A/dop853-bare/1e-10`;
 //! `rhs` and `rhs-relative` evaluate the inertial or relative model's right-hand side 1000
 //! times in a dependent chain (the instructions of one evaluation, for the costs per stage).
+//! `events-METHOD-WATCHED` runs `simulate` (relative formulation, METHOD `dop853` or
+//! `rkn12`, rtol 1e-10, output at the span's end) on the 10 orbits of variant A, or of B
+//! (friction) for `dop853-b`, with the events WATCHED: `none`, `impact` (the default),
+//! `slack` (impact and slack), or `callable` (impact and a closure of the relative state that
+//! never vanishes, which is searched on every step): the cost of the events per step.
 //! It prints the accepted and rejected steps and the right-hand side's evaluations of all the
 //! repetitions together, to turn instruction counts into costs per step and per evaluation.
 //! Störmer's order goes through `black_box`, as `simulate` receives it at run time: a
@@ -95,6 +100,7 @@ fn main() {
                     .unwrap()
                     .stats
             }
+            (case, "springsat") if case.starts_with("events-") => events_case(case),
             ("rhs", "springsat") => chain(&model, y0),
             ("rhs-relative", "springsat") => chain(&relative, relative_y0),
             ("stormer", "springsat") => {
@@ -157,6 +163,38 @@ fn main() {
         "{method} {tool}: {} steps, {} rejected, {} right-hand side evaluations",
         total.accepted_steps, total.rejected_steps, total.rhs_evaluations
     );
+}
+
+/// The `events-METHOD-WATCHED` case: one `simulate` of the 10 orbits with those events.
+fn events_case(case: &str) -> Stats {
+    use springsat::events::SatelliteEvent;
+    let parts: Vec<&str> = case.split('-').collect();
+    let (method, variant, watched) = match parts[..] {
+        ["events", "dop853", "b", watched] => (springsat::Method::Dop853, VARIANTS[1], watched),
+        ["events", "dop853", watched] => (springsat::Method::Dop853, VARIANTS[0], watched),
+        ["events", "rkn12", watched] => (springsat::Method::Rkn12, VARIANTS[0], watched),
+        _ => panic!("unknown events case {case}"),
+    };
+    let problem = Problem::new(variant);
+    let events = match watched {
+        "none" => vec![],
+        "impact" => vec![SatelliteEvent::impact()],
+        "slack" => vec![SatelliteEvent::impact(), SatelliteEvent::slack()],
+        "callable" => vec![
+            SatelliteEvent::impact(),
+            SatelliteEvent::on_relative("far", |_, s| s.separation_vector.norm() + 1.0),
+        ],
+        other => panic!("unknown events {other}"),
+    };
+    let options = springsat::SimulationOptions::default()
+        .with_method(method)
+        .with_rtol(1e-10)
+        .with_t_eval(vec![problem.span])
+        .with_events(events);
+    let initial = springsat::Initial::Relative(problem.start);
+    springsat::simulate(&problem.params, &initial, (0.0, problem.span), &options)
+        .unwrap()
+        .stats
 }
 
 /// 1000 evaluations of `system`'s right-hand side in a dependent chain: each one's input depends

@@ -47,9 +47,11 @@ Starts = Union[FloatArray, list[RelativeState]]
 ProgressCallback = Callable[[int, int], object]
 
 #: The quantities whose extremes ``extremes=True`` computes, in the columns' order.
-EXTREME_QUANTITIES = ("separation", "extension", "pitch", "roll")
+EXTREME_QUANTITIES = ("separation", "extension", "tension", "pitch", "roll")
 #: Per-time quantities of a run, (N, n) each, and their units.
 _SERIES_UNITS = {"separation": "m", "extension": "m", "pitch": "rad", "roll": "rad"}
+#: The units of the quantities of EXTREME_QUANTITIES.
+_EXTREME_UNITS = {**_SERIES_UNITS, "tension": "N"}
 #: The fields of Params, in the order of Params.as_dict().
 _PARAM_UNITS = {
     "gm": "m^3/s^2",
@@ -69,8 +71,9 @@ _OWN = ("t_eval",)
 _CHUNKS_PER_DASK_WORKER = 4
 #: Chunks of a store= run when chunk_size is not given (each a point to resume from).
 _STORE_CHUNKS = 100
-#: The layout version of a store written by simulate_many.
-_STORE_FORMAT = 1
+#: The layout version of a store written by simulate_many (2: the extremes' quantities
+#: include the tension).
+_STORE_FORMAT = 2
 
 
 def _simulate_options() -> frozenset[str]:
@@ -152,9 +155,10 @@ class Ensemble:
         Event name -> (N,) time of its first occurrence in each run, s; NaN where it did
         not occur.
     extremes : dict of str to numpy.ndarray or None
-        With ``extremes=True``: "separation", "extension" (m), "pitch", "roll" (rad) ->
-        (N, 2) columns [min, max] over every step of each run (taken over each step's
-        interpolant, not only at output points). None otherwise.
+        With ``extremes=True``: "separation", "extension" (m), "tension" (N), "pitch",
+        "roll" (rad) -> (N, 2) columns [min, max] over every step of each run (taken over
+        each step's interpolant, not only at output points). None otherwise. A run whose
+        least tension is below zero went slack (a slack event), unless it started slack.
     extremes_t : dict of str to numpy.ndarray or None
         The times (s) at which those extremes occur, (N, 2) columns [t_min, t_max].
     params : list of Params
@@ -398,7 +402,7 @@ class Ensemble:
             data[f"first_{name}_t"] = ("run", times, {"units": "s"})
         if self.extremes is not None and self.extremes_t is not None:
             for name, values in self.extremes.items():
-                unit = _SERIES_UNITS[name]
+                unit = _EXTREME_UNITS[name]
                 data[f"{name}_min"] = ("run", values[:, 0], {"units": unit})
                 data[f"{name}_max"] = ("run", values[:, 1], {"units": unit})
                 data[f"{name}_t_min"] = ("run", self.extremes_t[name][:, 0], {"units": "s"})

@@ -439,15 +439,19 @@ impl SatelliteEvent {
                         let pitch_minus = move |t: f64, y: &FlatState| {
                             orbital_angles(&model.relative_state(t, y)).map(|(p, _)| p - angle)
                         };
-                        Event::new(name, move |t, y: &FlatState| {
+                        let event = Event::new(name, move |t, y: &FlatState| {
                             pitch_minus(t, y).map_or(f64::NAN, f64::sin)
                         })
-                        .accepting(move |t, y| pitch_minus(t, y).is_some_and(|x| x.cos() > 0.0))
+                        .accepting(move |t, y| pitch_minus(t, y).is_some_and(|x| x.cos() > 0.0));
+                        screened(event, Watched::Pitch { angle })
                     }
-                    BuiltinEvent::Roll(angle) => Event::new(name, move |t, y: &FlatState| {
-                        orbital_angles(&model.relative_state(t, y))
-                            .map_or(f64::NAN, |(_, r)| r - angle)
-                    }),
+                    BuiltinEvent::Roll(angle) => {
+                        let event = Event::new(name, move |t, y: &FlatState| {
+                            orbital_angles(&model.relative_state(t, y))
+                                .map_or(f64::NAN, |(_, r)| r - angle)
+                        });
+                        screened(event, Watched::Roll { angle })
+                    }
                     BuiltinEvent::Periapsis | BuiltinEvent::Apoapsis => {
                         let event = Event::new(name, move |t, y: &FlatState| {
                             let s = model.relative_state(t, y);

@@ -33,7 +33,7 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 /// RelativeState. t_span: (t0, t1), s, shared. t_eval: output times shared by every run, s
 /// (None: no trajectory is kept, only each run's last state, statistics, events and
 /// extremes). extremes: whether to return each run's least and greatest separation,
-/// extension, pitch and roll over every step's interpolant, with their times. workers:
+/// extension, tension, pitch and roll over every step's interpolant, with their times. workers:
 /// threads of the pool (None: every core). progress: a callable progress(done, total) (runs)
 /// called from this thread at most every 0.1 s and once at the end. reference: with
 /// formulation="deviation", one Equilibrium for every run or a sequence of N. Every other keyword
@@ -47,8 +47,8 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 /// failed or refused); "message" (list of N str); "nfev", "naccepted", "nrejected" (N,)
 /// int64; "events" (list of N lists of (name, t, y (12,), relative (12,))); "first_event_t"
 /// (dict event name -> (N,), NaN where it did not occur); "extremes" (dict "separation",
-/// "extension", "pitch", "roll" -> (N, 4) columns min, t_min, max, t_max; None unless
-/// extremes=True).
+/// "extension", "tension", "pitch", "roll" -> (N, 4) columns min, t_min, max, t_max; None
+/// unless extremes=True).
 ///
 /// lanes: 1 (each run alone; also None), 4 or 8 (runs integrated together in the processor's vector
 /// lanes; the same results bit for bit, faster: see simulate_many).
@@ -451,6 +451,7 @@ fn chunk_dict(
             };
             extremes.set_item("separation", columns(|e| e.separation))?;
             extremes.set_item("extension", columns(|e| e.extension))?;
+            extremes.set_item("tension", columns(|e| e.tension))?;
             extremes.set_item("pitch", columns(|e| e.pitch))?;
             extremes.set_item("roll", columns(|e| e.roll))?;
             dict.set_item("extremes", extremes)?;

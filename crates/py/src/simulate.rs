@@ -757,9 +757,12 @@ pub(crate) fn options_of(
 /// (events.separation(value), .extension(value), .pitch(angle), .roll(angle), ... computed
 /// in Rust from the formulation's own state) and callables g(t, y) -> float as scipy's
 /// solve_ivp takes them (y the (12,) state [r1, r2, v1, v2] in the output frame; attributes
-/// terminal, a bool or an int count, and direction), in any mix; each is located on the
-/// step's interpolant, and t_events, y_events list each event's occurrences, in the order
-/// of the events given. An
+/// terminal, a bool or an int count, and direction), in any mix; every zero of each on the
+/// steps' interpolants is found, even two inside one step (the guarantee and its cost:
+/// springsat.events), and t_events, y_events list each event's occurrences, in the order
+/// of the events given. A non-terminal event whose function is zero at t0 occurs at t0
+/// (scipy's rule); a terminal one never ends the run at t0, and stops it at its first zero
+/// inside a step. An
 /// exception raised by a callable stops the run and is raised from simulate; a callable
 /// returning no finite real number, or with an invalid terminal or direction, is an error
 /// naming it. dense_output: keep every step's interpolant, as Solution.sol (a

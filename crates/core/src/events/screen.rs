@@ -38,7 +38,7 @@
 
 use nalgebra::Vector3;
 
-use crate::model::{Model, Relative, RelativeState, tidal_difference};
+use crate::model::{Model, Relative, RelativeState, attitude, orbital_angles, tidal_difference};
 use crate::ode::OdeSystem;
 use crate::ode::events::{SUMMARY_WIDTH, Screen, Summary};
 use crate::params::Params;
@@ -58,12 +58,27 @@ pub(crate) enum Watched {
     Tension,
     /// The radial velocity `R . V`, m^2/s (periapsis and apoapsis).
     RadialVelocity,
+    /// `sin(pitch - angle)` (the pitch crossing `angle`, rad).
+    Pitch {
+        /// The angle, rad.
+        angle: f64,
+    },
+    /// `roll - angle` (the roll crossing `angle`, rad).
+    Roll {
+        /// The angle, rad.
+        angle: f64,
+    },
 }
 
 impl Watched {
     /// Whether its screen needs the accelerations at the step's ends.
     fn needs_accelerations(self) -> bool {
         !matches!(self, Watched::Impact)
+    }
+
+    /// Whether its screen needs the attitude's rates at the step's ends.
+    fn needs_attitude(self) -> bool {
+        matches!(self, Watched::Pitch { .. } | Watched::Roll { .. })
     }
 }
 
@@ -125,13 +140,18 @@ impl<M: Model> BuiltinScreen<M> {
     }
 }
 
-/// One end of a step, as [`BuiltinScreen::summarize`] keeps it: `[t, R, d, V, u, d'', R'']`.
+/// One end of a step, as [`BuiltinScreen::summarize`] keeps it:
+/// `[t, R, d, V, u, d'', R'', pitch', roll']`.
 struct End {
     t: f64,
     s: RelativeState,
     /// `d''` and `R''`, m/s^2 (zero where the screen does not need them).
     separation_acceleration: Vector3<f64>,
     com_acceleration: Vector3<f64>,
+    /// The pitch's and the roll's rates in the turning orbital frame, rad/s (zero where the
+    /// screen does not need them).
+    pitch_rate: f64,
+    roll_rate: f64,
 }
 
 impl End {
@@ -144,7 +164,23 @@ impl End {
             s: RelativeState::from_flat(&flat),
             separation_acceleration: v(13),
             com_acceleration: v(16),
+            pitch_rate: summary[19],
+            roll_rate: summary[20],
         }
+    }
+
+    /// The pitch (rad), the in-plane part of the separation `|d| cos(roll)` (m), and the
+    /// speed of `d` in the orbital frame (m/s): `None` where the angles are undefined.
+    fn orbital(&self) -> Option<(f64, f64, f64)> {
+        let (pitch, roll) = orbital_angles(&self.s)?;
+        let (d, u) = (&self.s.separation_vector, &self.s.separation_velocity);
+        let rho = d.norm();
+        let rate = d.dot(u) / rho;
+        let in_plane = rho * roll.cos();
+        let speed =
+            (rate * rate + (in_plane * self.pitch_rate).powi(2) + (rho * self.roll_rate).powi(2))
+                .sqrt();
+        Some((pitch, in_plane, speed))
     }
 
     /// `|d|`, `|d|'` and `|d|''` (m, m/s, m/s^2).
@@ -165,7 +201,11 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
         summary[0] = t;
         let flat = s.to_flat();
         summary[1..13].copy_from_slice(&flat);
-        if self.watched.needs_accelerations() {
+        if self.watched.needs_attitude() {
+            let a = attitude(self.model.params(), &s);
+            summary[19] = a.pitch_rate;
+            summary[20] = a.roll_rate;
+        } else if self.watched.needs_accelerations() {
             let mut f = [0.0; 12];
             self.relative.rhs(t, &flat, &mut f);
             summary[13..16].copy_from_slice(&f[9..12]);
@@ -251,6 +291,66 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
                     let scale = c.k * rho_a.max(rho_b) + c.mu * bounds.speed;
                     beyond_zero(&start, &end, curvature, h, 64.0 * f64::EPSILON * scale)
                 }
+            }
+            Watched::Pitch { angle } | Watched::Roll { angle } => {
+                let (Some((pitch_a, plane_a, speed_a)), Some((pitch_b, plane_b, speed_b))) =
+                    (a.orbital(), b.orbital())
+                else {
+                    return false;
+                };
+                let Some((speed, acceleration)) = bounds.orbital_motion(c, speed_a.max(speed_b), h)
+                else {
+                    return false;
+                };
+                // The in-plane part of d over the step, from both ends.
+                let plane = 0.5 * (plane_a + plane_b - h * speed);
+                if !(plane > 0.0) {
+                    return false;
+                }
+                let (start, end, bound) = if let Watched::Pitch { .. } = self.watched {
+                    // g = sin(pitch - angle): |g''| <= pitch'^2 + |pitch''|, with
+                    // |pitch'| <= |x'|/p and |pitch''| <= |x''|/p + 2 |x'|^2/p^2.
+                    let turn = speed / plane;
+                    let bound = turn * turn + acceleration / plane + 2.0 * turn * turn;
+                    let g = |pitch: f64, rate: f64| (pitch - angle).cos() * rate;
+                    (
+                        [g_start, direction * g(pitch_a, a.pitch_rate)],
+                        [g_end, direction * g(pitch_b, b.pitch_rate)],
+                        bound,
+                    )
+                } else {
+                    // g = roll - angle, the angle of w = (p, x_n), a curve of length |d|:
+                    // |w''| <= |x''| + |x'|^2/p, |w'| within h |w''|/2 of its values at the
+                    // ends (|w'|^2 = |d|'^2 + |d|^2 roll'^2 there), and
+                    // |roll''| <= |w''|/|d| + 2 |w'|^2/|d|^2.
+                    let rho = bounds.separation_low;
+                    let curve = acceleration + speed * speed / plane;
+                    let end_rate = |e: &End| {
+                        let (d, u) = (&e.s.separation_vector, &e.s.separation_velocity);
+                        let length = d.norm();
+                        (d.dot(u) / length).hypot(length * e.roll_rate)
+                    };
+                    let rate = speed.min(end_rate(&a).max(end_rate(&b)) + 0.5 * h * curve);
+                    let bound = curve / rho + 2.0 * rate * rate / (rho * rho);
+                    (
+                        [g_start, direction * a.roll_rate],
+                        [g_end, direction * b.roll_rate],
+                        bound,
+                    )
+                };
+                let slice = usize::from(monotone);
+                let scale = if monotone {
+                    start[1].abs() + end[1].abs() + bound * h
+                } else {
+                    std::f64::consts::PI
+                };
+                beyond_zero(
+                    &start[slice..],
+                    &end[slice..],
+                    (-bound, bound),
+                    h,
+                    64.0 * f64::EPSILON * scale,
+                )
             }
             Watched::RadialVelocity => {
                 let slope =
@@ -379,6 +479,10 @@ struct StepBounds {
     com_speed: f64,
     /// The largest radial speed of the centre of mass, m/s.
     com_radial_speed: f64,
+    /// The least and greatest specific angular momentum `|R x V|` of the centre of mass,
+    /// m^2/s.
+    com_momentum_low: f64,
+    com_momentum_high: f64,
     /// The least distance from the planet's centre of the segment between the points, m.
     segment_low: f64,
     /// The largest tidal difference `|G|` (m/s^2) and its rate (m/s^3).
@@ -599,12 +703,53 @@ impl StepBounds {
             com_high,
             com_speed,
             com_radial_speed,
+            com_momentum_low: momentum,
+            com_momentum_high: start.com_momentum + k.momentum_change,
             segment_low,
             tidal,
             tidal_rate,
             coupling,
             coupling_rate,
         })
+    }
+
+    /// The largest speed `|x'|` (m/s) and acceleration `|x''|` (m/s^2) over the step of the
+    /// separation's coordinates `x` in the orbital frame of the centre of mass (`e_r` along
+    /// `R`, `e_n` along `R x V`), given the largest speed at the step's ends `end_speed`;
+    /// `None` without angular momentum. The frame turns at
+    /// `W = (H/|R|^2) e_n + (|R| (dA.e_n)/H) e_r` (`H = |R x V|`, which changes at most at
+    /// `|R| |dA|`), so `Q x' = d' - W x d` and `Q x'' = d'' - W' x d - 2 W x d' + W x (W x d)`:
+    /// `|x''| <= |d''| + |W'| |d| + 2 |W| |d'| + |W|^2 |d|`, and `|x'|` stays within
+    /// `h sup |x''| / 2` of its values at the ends (and below `|d'| + |W| |d|`).
+    fn orbital_motion(&self, c: &Constants, end_speed: f64, h: f64) -> Option<(f64, f64)> {
+        let (low, high) = (self.com_momentum_low, self.com_momentum_high);
+        if !(low > 0.0) {
+            return None;
+        }
+        let (r_low, r_high) = (self.com_low, self.com_high);
+        let r2 = r_low * r_low;
+        // |H'| <= |R| |dA|, |e_n'| <= |R| |dA| / H, |e_r'| <= |V| / |R|.
+        let torque = r_high * self.coupling;
+        let normal_turn = torque / low;
+        let turn = high / r2 + normal_turn;
+        let turn_rate = torque / r2
+            + 2.0 * high * self.com_radial_speed / (r2 * r_low)
+            + high / r2 * normal_turn
+            + (self.com_radial_speed * self.coupling
+                + r_high * self.coupling_rate
+                + r_high * self.coupling * normal_turn)
+                / low
+            + torque * torque / (low * low)
+            + normal_turn * self.com_speed / r_low;
+        let x = self.extension_low.abs().max(self.extension_high.abs());
+        // |d''| <= |T|/m + |G|.
+        let separation_acceleration =
+            c.stiffness * x + c.damping * self.extension_rate + self.tidal;
+        let rho = self.separation_high;
+        let acceleration =
+            separation_acceleration + turn_rate * rho + 2.0 * turn * self.speed + turn * turn * rho;
+        let speed = (self.speed + turn * rho).min(end_speed + 0.5 * h * acceleration);
+        Some((speed, acceleration))
     }
 
     /// The largest `|F'|` over the step, m/s^3, of the extension's forcing
@@ -743,6 +888,10 @@ mod tests {
             Watched::Extension { offset } => rho - p.l - offset,
             Watched::Tension => p.k * (rho - p.l) + p.mu * d.dot(u) / rho,
             Watched::RadialVelocity => s.com.dot(&s.com_velocity),
+            Watched::Pitch { angle } => {
+                orbital_angles(s).map_or(f64::NAN, |(p, _)| (p - angle).sin())
+            }
+            Watched::Roll { angle } => orbital_angles(s).map_or(f64::NAN, |(_, r)| r - angle),
         }
     }
 
@@ -891,10 +1040,54 @@ mod tests {
                     "{t}: (R.V)'' = {radial_curvature} beyond {radial}"
                 );
             }
+            // The orbital frame's motion of d: its speed at the samples within the bound, and
+            // the pitch's and roll's second derivatives (central differences of their rates)
+            // within what the screens allow.
+            let end_speed = |e: &RelativeState| {
+                let at = attitude(p, e);
+                let (_, roll) = orbital_angles(e).unwrap();
+                let plane = at.separation * roll.cos();
+                (at.separation_rate.powi(2)
+                    + (plane * at.pitch_rate).powi(2)
+                    + (at.separation * at.roll_rate).powi(2))
+                .sqrt()
+            };
+            if let Some((speed, acceleration)) =
+                bounds.orbital_motion(&c, end_speed(&a).max(end_speed(&b)), length)
+            {
+                for &t in &samples[2..samples.len() - 2] {
+                    let s = at(t);
+                    assert!(
+                        end_speed(&s) <= slack(speed),
+                        "{t}: orbital speed {} > {speed}",
+                        end_speed(&s)
+                    );
+                    let (minus, plus) = (attitude(p, &at(t - delta)), attitude(p, &at(t + delta)));
+                    let pitch2 = (plus.pitch_rate - minus.pitch_rate) / (2.0 * delta);
+                    let roll2 = (plus.roll_rate - minus.roll_rate) / (2.0 * delta);
+                    let (_, roll) = orbital_angles(&s).unwrap();
+                    let plane = s.separation_vector.norm() * roll.cos();
+                    let rho = bounds.separation_low;
+                    let turn = speed / plane;
+                    let pitch_bound = acceleration / plane + 2.0 * turn * turn;
+                    let roll_bound = (acceleration + speed * speed / plane) / rho
+                        + 2.0 * speed * speed / (rho * rho);
+                    // (The screen's own bound is tighter still where |w'| is small; both
+                    // enclose the sampled second derivative.)
+                    assert!(
+                        pitch2.abs() <= 1.01 * pitch_bound,
+                        "{t}: pitch'' {pitch2} > {pitch_bound}"
+                    );
+                    assert!(
+                        roll2.abs() <= 1.01 * roll_bound,
+                        "{t}: roll'' {roll2} > {roll_bound}"
+                    );
+                }
+            }
             for (k, &w) in watched.iter().enumerate() {
                 let screen = BuiltinScreen::new(model, w);
                 let (ga, gb) = (watched_value(p, w, &a), watched_value(p, w, &b));
-                if ga == 0.0 || gb == 0.0 {
+                if ga == 0.0 || gb == 0.0 || ga.is_nan() || gb.is_nan() {
                     continue;
                 }
                 screened[k] += 1;
@@ -935,11 +1128,14 @@ mod tests {
             Watched::Extension { offset: 1.0 },
             Watched::Tension,
             Watched::RadialVelocity,
+            Watched::Pitch { angle: 0.0 },
+            Watched::Pitch { angle: 0.3 },
+            Watched::Roll { angle: 0.01 },
         ];
         let mut seed = 7;
         // Most steps cleared (else the screens would save nothing): all but a few for the
         // impact, far from the planet; most of the others.
-        let expect = |(cleared, asked): (Vec<usize>, Vec<usize>), least: [f64; 5]| {
+        let expect = |(cleared, asked): (Vec<usize>, Vec<usize>), least: [f64; 8]| {
             println!("cleared {cleared:?} of {asked:?}");
             for ((c, a), l) in cleared.iter().zip(&asked).zip(least) {
                 assert!(*c as f64 >= l * *a as f64, "{cleared:?} of {asked:?}");
@@ -962,7 +1158,7 @@ mod tests {
                 s.separation_velocity.z += 0.05 * (2.0 * uniform(&mut seed) - 1.0);
                 s.com_velocity *= 1.0 + 1e-3 * uniform(&mut seed);
                 let run = check_run(&p, s, (0.0, 6000.0), Method::Auto, &watched);
-                expect(run, [0.99, 0.6, 0.6, 0.6, 0.9]);
+                expect(run, [0.99, 0.6, 0.6, 0.6, 0.9, 0.5, 0.5, 0.0]);
             }
         }
         // The paper's example oscillating on an eccentric orbit; backward, the friction makes
@@ -977,11 +1173,11 @@ mod tests {
         s.com_velocity *= 1.02;
         expect(
             check_run(&p, s, (0.0, 6000.0), Method::Dop853, &watched),
-            [0.99, 0.6, 0.6, 0.6, 0.9],
+            [0.99, 0.6, 0.6, 0.6, 0.9, 0.5, 0.5, 0.0],
         );
         expect(
             check_run(&p, s, (0.0, -6000.0), Method::Dop853, &watched),
-            [0.0; 5],
+            [0.0; 8],
         );
         // Unit scales: the bounds hold where they are found (seldom, for such tides).
         let p = Params {
@@ -1001,7 +1197,7 @@ mod tests {
         };
         expect(
             check_run(&p, s, (0.0, 30.0), Method::Dop853, &watched),
-            [0.0; 5],
+            [0.0; 8],
         );
     }
 }
