@@ -199,9 +199,11 @@ def test_periapsis_and_apoapsis_alternate_half_an_orbit_apart() -> None:
         P, y0, (0.0, 2.2 * PERIOD), events=[events.periapsis(), events.apoapsis()], rtol=1e-11
     )
     peri, apo = sol.t_events
-    # Started at periapsis (R.V = 0 there, which is no crossing): apoapsis at T/2 and 3T/2,
-    # periapsis at T and 2T, T Kepler's period of the centre of mass's orbit (the spring's
-    # tidal coupling changes it by ~(d/r)^2 ~ 1e-13).
+    # Started at periapsis (R.V = 0 there exactly, rising: a periapsis at t0, scipy's rule),
+    # apoapsis at T/2 and 3T/2, periapsis at T and 2T, T Kepler's period of the centre of
+    # mass's orbit (the spring's tidal coupling changes it by ~(d/r)^2 ~ 1e-13).
+    assert peri[0] == 0.0
+    peri = peri[1:]
     com = (P.m1 * y0[0:3] + P.m2 * y0[3:6]) / P.total_mass
     v = (P.m1 * y0[6:9] + P.m2 * y0[9:12]) / P.total_mass
     a = 1.0 / (2.0 / np.linalg.norm(com) - v @ v / P.gm)
@@ -555,7 +557,11 @@ def test_two_zeros_of_a_callable_inside_one_step_are_found() -> None:
     assert first.sol is not None
     grid = np.linspace(*span, 200_001)
     z = first.sol(grid)[2]
-    top = int(np.argmax(z))
+    # A top of z (a local maximum) more than a second from every step's end.
+    inner = np.flatnonzero((z[1:-1] > z[:-2]) & (z[1:-1] > z[2:])) + 1
+    tops = [i for i in inner if np.abs(first.t - grid[i]).min() > 1.0]
+    assert tops, "no top inside a step"
+    top = tops[0]
     # A level a quarter of a second of the turn below it: z'' = -n^2 z at the top.
     n2 = (2 * math.pi / PERIOD) ** 2
     level = z[top] - 0.5 * n2 * z[top] * 0.25**2
@@ -567,6 +573,7 @@ def test_two_zeros_of_a_callable_inside_one_step_are_found() -> None:
         P, y0, span, method="dop853", rtol=1e-10, events=[near_top], dense_output=True
     )
     assert sol.sol is not None
+    np.testing.assert_array_equal(sol.t, first.t)
     found = sol.t_events[0]
 
     def f(t: Any) -> Any:
@@ -578,10 +585,10 @@ def test_two_zeros_of_a_callable_inside_one_step_are_found() -> None:
     # Same function, same interpolant: the root-finder's 4 ulps of the time and the
     # bisection's, at a rate of ~0.1 m/s against the state's rounding of ~1e-9 m.
     assert np.all(np.abs(found - expected) < 1e-7)
-    # Each pair inside one step: no step ends between its zeros.
-    for a, b in zip(found[::2], found[1::2]):
-        assert b - a < 1.0
-        assert not np.any((sol.t > a) & (sol.t < b)), (a, b)
+    # The pair around the top, half a second apart, inside one step: no step ends between.
+    a, b = found[found < grid[top]][-1], found[found > grid[top]][0]
+    assert b - a < 1.0
+    assert not np.any((sol.t > a) & (sol.t < b)), (a, b)
 
 
 def test_the_least_tension_of_the_extremes_says_whether_a_run_went_slack() -> None:
