@@ -307,7 +307,8 @@ def _simulate_chunk(
         last state, statistics, events and extremes.
     extremes : bool
         Whether to return each run's least and greatest separation (m), extension (m),
-        pitch and roll (rad) over every step's interpolant, with their times (s).
+        tension (N), pitch and roll (rad) over every step's interpolant, with their times
+        (s).
     workers : int, optional
         Threads of the pool (at least 1); None uses every core.
     lanes : int, optional

@@ -9,6 +9,20 @@
 //! crossed in its [`Direction`] and may stop the integration at its `n`-th occurrence
 //! (scipy's integer `terminal`).
 //!
+//! Every zero on a step's interpolant is found, not only a sign change between the step's
+//! ends: the step is sampled and each extremum near zero searched, with the guarantee, the
+//! cost, the rule at the start (a zero at `t0` is an occurrence of a non-terminal event, as
+//! in scipy, never the end of a run) and the terminal rule (the first zero inside a step) of
+//! [`Event`]. The caller's functions are searched on every step. A built-in event has a
+//! screen: from what is known at a step's two ends, bounds of the motion over the step (the
+//! spring's oscillator energy, the angular momenta, the centre of mass's Keplerian range)
+//! prove on most steps that its quantity keeps its sign, or crosses once where the crossing
+//! does not count, and such a step is not searched and builds no interpolant for it (for
+//! Dop853 three evaluations of the system, for Rkn12 34): the default impact event builds none
+//! on an orbit clear of the planet. The bounds are those of the exact motion through the
+//! step's ends: a dip of the interpolant through zero shallower than the integration's own
+//! error may be passed over.
+//!
 //! ```
 //! use springsat::events::SatelliteEvent;
 //! use springsat::ode::Direction;

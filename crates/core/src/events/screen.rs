@@ -40,7 +40,7 @@ use nalgebra::Vector3;
 
 use crate::model::{Model, Relative, RelativeState, attitude, orbital_angles, tidal_difference};
 use crate::ode::OdeSystem;
-use crate::ode::events::{SUMMARY_WIDTH, Screen, Summary};
+use crate::ode::events::{Screen, Summary};
 use crate::params::Params;
 
 /// The function a built-in event watches, as its screen bounds it.
@@ -138,7 +138,123 @@ impl<M: Model> BuiltinScreen<M> {
             relative: Relative::new(params),
         }
     }
+
+    /// The impact's screen: both points stay outside the planet over the step. First by a
+    /// proof from the step's start alone over a horizon of several steps
+    /// ([`impact_horizon`]), which the steps after it reuse while they end inside it (noted
+    /// in the summary: no bound is computed for them), the horizon twice the last one that
+    /// held (in steps of this length, at most 64) or that one; else by the bounds over this
+    /// step from both its ends.
+    fn clears_impact(&self, start: &Summary, end: &mut Summary, above: bool) -> bool {
+        if !above {
+            return false;
+        }
+        let (t0, t1, until) = (start[0], end[0], start[CERTIFIED]);
+        let forward = t1 >= t0;
+        let inside = |limit: f64| if forward { t1 <= limit } else { t1 >= limit };
+        let last = start[HORIZON];
+        if inside(until) {
+            end[CERTIFIED] = until;
+            end[HORIZON] = last;
+            return true;
+        }
+        let (a, b) = (End::of(start), End::of(end));
+        let h = (t1 - t0).abs();
+        let c = &self.constants;
+        let surface = c.planet_radius * (1.0 + 64.0 * f64::EPSILON);
+        let last = if last >= 2.0 { last } else { 8.0 };
+        for steps in [(2.0 * last).min(64.0), last] {
+            let horizon = steps * h;
+            if impact_horizon(c, &a.s, horizon, !forward).is_some_and(|low| low > surface) {
+                end[CERTIFIED] = if forward { t0 + horizon } else { t0 - horizon };
+                end[HORIZON] = steps;
+                return true;
+            }
+        }
+        StepBounds::new(c, &a.s, Some(&b.s), h, !forward)
+            .is_some_and(|bounds| bounds.segment_low > surface)
+    }
 }
+
+/// A lower bound of the distance from the planet's centre of both points over the time
+/// `horizon` (s) from `s` (backward if `backward`), from `s` alone, or `None` where none is
+/// found. The centre of mass stays beyond the least distance of the Keplerian orbits of its
+/// energy and angular momentum as the tidal coupling `dA` may change them, or of its radial
+/// motion over the horizon. The separation: the relative motion's energy per reduced mass
+/// `E = |u|^2/2 + K x^2/2` changes at `E' = -c x'^2 + u.G` (the spring's work is its own
+/// potential's, friction only dissipates), so `sqrt(2 E)` grows at most at `|G|` (and
+/// `c sqrt(2 E)` more backward), which bounds `|x|` by `sqrt(2 E / K)` and by
+/// `|x0| + t sqrt(2 E)`. Each bound assumes the others' candidate (a separation below
+/// `rho_c`, a distance beyond `r_c`) and holds if its result stays inside the candidate (the
+/// motion cannot leave it first); a few rounds find one.
+fn impact_horizon(c: &Constants, s: &RelativeState, horizon: f64, backward: bool) -> Option<f64> {
+    let gm = c.gm;
+    let (d, u) = (&s.separation_vector, &s.separation_velocity);
+    let rho = d.norm();
+    let x0 = (rho - c.l).abs();
+    let root_energy = (u.norm_squared() + c.stiffness * x0 * x0).sqrt();
+    let raising = if backward { c.damping } else { 0.0 };
+    let radius = s.com.norm();
+    let energy = 0.5 * s.com_velocity.norm_squared() - gm / radius;
+    let momentum = s.com.cross(&s.com_velocity).norm();
+    let radial = s.com.dot(&s.com_velocity).abs() / radius;
+    let kepler = |energy: f64, momentum: f64| {
+        let root = (gm * gm + 2.0 * energy * momentum * momentum)
+            .max(0.0)
+            .sqrt();
+        momentum * momentum / (gm + root)
+    };
+    let (mut rho_c, mut r_c, mut energy_c) =
+        (2.0 * rho, kepler(energy, momentum), 2.0 * root_energy);
+    for _ in 0..6 {
+        let segment = r_c - c.mu_max * rho_c;
+        if !(segment > 0.0 && r_c.is_finite() && rho_c.is_finite()) {
+            return None;
+        }
+        let s3 = segment * segment * segment;
+        let tidal = 2.0 * gm * rho_c / s3;
+        let grown = root_energy + horizon * (tidal + raising * energy_c);
+        let amplitude = if c.stiffness > 0.0 {
+            grown / c.stiffness.sqrt()
+        } else {
+            f64::INFINITY
+        };
+        let rho_new = c.l + amplitude.min(x0 + horizon * grown);
+        // The centre of mass: its invariants change at |V| |dA| and |R| |dA|.
+        let coupling = 3.0 * gm * c.mu1 * c.mu2 * rho_c * rho_c / (s3 * segment);
+        let speed = (2.0 * energy + 2.0 * gm / r_c).max(0.0).sqrt() + horizon * coupling;
+        let far = radius + horizon * speed;
+        let energy_high = energy + horizon * speed * coupling;
+        let momentum_low = (momentum - horizon * far * coupling).max(0.0);
+        let pull = gm / (r_c * r_c) + coupling;
+        let local = radius - radial * horizon - 0.5 * pull * horizon * horizon;
+        let r_new = kepler(energy_high, momentum_low).max(local);
+        if rho_new < rho_c && r_new > r_c && grown < energy_c {
+            return Some(r_new - c.mu_max * rho_new);
+        }
+        if rho_new >= rho_c {
+            rho_c = 1.25 * rho_new;
+        }
+        if grown >= energy_c {
+            energy_c = 1.25 * grown;
+        }
+        if r_new <= r_c {
+            // Below by twice the shortfall, which the next round's slightly larger coupling
+            // does not use up.
+            r_c = r_new - 2.0 * (r_c - r_new) - 1e-12 * r_new;
+        }
+    }
+    None
+}
+
+/// Where a summary notes the end of a proof that reaches beyond its step, NaN where there
+/// is none, and the proof's horizon in steps (negative: the steps to wait before trying
+/// one again).
+const CERTIFIED: usize = 21;
+const HORIZON: usize = 22;
+/// Where a summary notes the bounds of the last step's motion that held (the candidate of
+/// [`StepBounds::new`], its changes per second), a first guess for the next step's.
+const HINT: usize = 23;
 
 /// One end of a step, as [`BuiltinScreen::summarize`] keeps it:
 /// `[t, R, d, V, u, d'', R'', pitch', roll']`.
@@ -152,6 +268,8 @@ struct End {
     /// screen does not need them).
     pitch_rate: f64,
     roll_rate: f64,
+    /// The last bounds' candidate, a first guess for the next (NaN where there is none).
+    hint: Candidate,
 }
 
 impl End {
@@ -166,6 +284,12 @@ impl End {
             com_acceleration: v(16),
             pitch_rate: summary[19],
             roll_rate: summary[20],
+            hint: Candidate {
+                root_energy: summary[HINT],
+                momentum: summary[HINT + 1],
+                energy_change: summary[HINT + 2],
+                momentum_change: summary[HINT + 3],
+            },
         }
     }
 
@@ -195,10 +319,11 @@ impl End {
 }
 
 impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
-    fn summarize(&self, t: f64, y: &[f64; 12]) -> Summary {
+    fn summarize(&self, t: f64, y: &[f64; 12], summary: &mut Summary) {
         let s = self.model.relative_state(t, y);
-        let mut summary = [0.0; SUMMARY_WIDTH];
         summary[0] = t;
+        summary[CERTIFIED] = f64::NAN;
+        summary[HINT..HINT + 4].fill(f64::NAN);
         let flat = s.to_flat();
         summary[1..13].copy_from_slice(&flat);
         if self.watched.needs_attitude() {
@@ -211,28 +336,107 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
             summary[13..16].copy_from_slice(&f[9..12]);
             summary[16..19].copy_from_slice(&f[6..9]);
         }
-        summary
     }
 
-    fn clears(&self, start: &Summary, end: &Summary, g_start: f64, g_end: f64) -> bool {
+    fn clears(&self, start: &Summary, end: &mut Summary, g_start: f64, g_end: f64) -> bool {
+        if let Watched::Impact = self.watched {
+            return self.clears_impact(start, end, g_start > 0.0 && g_end > 0.0);
+        }
         let (a, b) = (End::of(start), End::of(end));
         let h = (b.t - a.t).abs();
-        // The derivatives in the direction of integration.
-        let direction = if b.t >= a.t { 1.0 } else { -1.0 };
-        let c = &self.constants;
-        let Some(bounds) = StepBounds::new(c, &a.s, &b.s, h, b.t < a.t) else {
-            return false;
-        };
+        let forward = b.t >= a.t;
         // Ends of one sign: the function keeps it. Ends of opposite signs: the function is
         // monotone, so it has the one zero they show.
         let monotone = (g_start > 0.0) != (g_end > 0.0);
-        match self.watched {
-            Watched::Impact => {
-                // Both points stay outside the planet: nothing to expand.
-                !monotone
-                    && g_start > 0.0
-                    && bounds.segment_low > c.planet_radius * (1.0 + 64.0 * f64::EPSILON)
+        let (until, wait) = (start[CERTIFIED], start[HORIZON]);
+        end[HORIZON] = if wait < 0.0 { wait + 1.0 } else { wait };
+        if !monotone {
+            // A proof from an earlier step's start that reaches beyond this step.
+            let inside = if forward { b.t <= until } else { b.t >= until };
+            if inside {
+                end[CERTIFIED] = until;
+                return true;
             }
+            // A new one from this step's start over several steps, twice the last that
+            // held (at most 64) or that one (at least 4: shorter proofs cost more than the
+            // steps' own); after a failure, again 16 steps later.
+            if wait >= 0.0 {
+                let last = wait.max(4.0);
+                for steps in [(2.0 * last).min(64.0), last] {
+                    let horizon = steps * h;
+                    if self.proves(&a, None, (g_start, g_start), horizon, forward, &mut None) {
+                        end[CERTIFIED] = if forward {
+                            a.t + horizon
+                        } else {
+                            a.t - horizon
+                        };
+                        end[HORIZON] = steps;
+                        return true;
+                    }
+                }
+                end[HORIZON] = -16.0;
+            }
+        }
+        let mut held = None;
+        let cleared = self.proves(&a, Some(&b), (g_start, g_end), h, forward, &mut held);
+        if let Some(k) = held {
+            end[HINT..HINT + 4].copy_from_slice(&[
+                k.root_energy,
+                k.momentum,
+                k.energy_change,
+                k.momentum_change,
+            ]);
+        }
+        cleared
+    }
+}
+
+impl<M: Model> BuiltinScreen<M> {
+    /// Whether the watched function has no other zero than its values `g` at the ends show
+    /// over the step of length `h` from `a` to `b` (forward in time if `forward`): without
+    /// `b`, over the time `h` from `a`, from `a` alone (its values both `g.0`), the Taylor
+    /// expansion from `a` over all of it. With `b`, `hint` gets the bounds' candidate that
+    /// held, for the next step.
+    fn proves(
+        &self,
+        a: &End,
+        b: Option<&End>,
+        (g_start, g_end): (f64, f64),
+        h: f64,
+        forward: bool,
+        hint: &mut Option<Candidate>,
+    ) -> bool {
+        // The derivatives in the direction of integration.
+        let direction = if forward { 1.0 } else { -1.0 };
+        let c = &self.constants;
+        let Some((bounds, held)) =
+            StepBounds::with_shift(c, &a.s, b.map(|e| &e.s), h, !forward, true, Some(&a.hint))
+        else {
+            return false;
+        };
+        if b.is_some() {
+            // For the next step's bounds: per second for the changes.
+            *hint = Some(Candidate {
+                energy_change: held.energy_change / h,
+                momentum_change: held.momentum_change / h,
+                ..held
+            });
+        }
+        let one_sided = b.is_none();
+        let b = b.unwrap_or(a);
+        // How far a quantity of bounded rate can stray from its values at the ends: half the
+        // step from the nearer of two ends, all of it from one.
+        let reach = if one_sided { h } else { 0.5 * h };
+        let beyond_zero = |start: &[f64], end: &[f64], next: (f64, f64), margin: f64| {
+            if one_sided {
+                beyond_zero_after(start, next, h, margin)
+            } else {
+                beyond_zero(start, end, next, h, margin)
+            }
+        };
+        let monotone = (g_start > 0.0) != (g_end > 0.0);
+        match self.watched {
+            Watched::Impact => false,
             Watched::Extension { offset } => {
                 let [rho_a, rate_a, acceleration_a] = a.separation_derivatives();
                 let [rho_b, rate_b, acceleration_b] = b.separation_derivatives();
@@ -245,12 +449,11 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
                         &start[1..],
                         &end[1..],
                         (-jerk, jerk),
-                        h,
                         64.0 * f64::EPSILON * scale,
                     )
                 } else {
                     let margin = 64.0 * f64::EPSILON * (rho_a.max(rho_b) + offset.abs());
-                    beyond_zero(&start, &end, (-jerk, jerk), h, margin)
+                    beyond_zero(&start, &end, (-jerk, jerk), margin)
                 }
             }
             Watched::Tension => {
@@ -265,7 +468,7 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
                     (slope(rate_a, acceleration_a), slope(rate_b, acceleration_b));
                 let curvature = bounds.tension_curvature(
                     c,
-                    h,
+                    reach,
                     Ends {
                         tension: [g_start, g_end],
                         rate: [slope_a, slope_b],
@@ -284,12 +487,11 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
                         &start[1..],
                         &end[1..],
                         curvature,
-                        h,
                         64.0 * f64::EPSILON * scale,
                     )
                 } else {
                     let scale = c.k * rho_a.max(rho_b) + c.mu * bounds.speed;
-                    beyond_zero(&start, &end, curvature, h, 64.0 * f64::EPSILON * scale)
+                    beyond_zero(&start, &end, curvature, 64.0 * f64::EPSILON * scale)
                 }
             }
             Watched::Pitch { angle } | Watched::Roll { angle } => {
@@ -298,13 +500,18 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
                 else {
                     return false;
                 };
-                let Some((speed, acceleration)) = bounds.orbital_motion(c, speed_a.max(speed_b), h)
+                let Some((speed, acceleration)) =
+                    bounds.orbital_motion(c, speed_a.max(speed_b), reach)
                 else {
                     return false;
                 };
-                // The in-plane part of d over the step, from both ends.
-                let plane = 0.5 * (plane_a + plane_b - h * speed);
-                if !(plane > 0.0) {
+                // The in-plane part of d over the step, from both ends (or the one).
+                let plane = if one_sided {
+                    plane_a - h * speed
+                } else {
+                    0.5 * (plane_a + plane_b - h * speed)
+                };
+                if plane.is_nan() || plane <= 0.0 {
                     return false;
                 }
                 let (start, end, bound) = if let Watched::Pitch { .. } = self.watched {
@@ -328,9 +535,9 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
                     let end_rate = |e: &End| {
                         let (d, u) = (&e.s.separation_vector, &e.s.separation_velocity);
                         let length = d.norm();
-                        (d.dot(u) / length).hypot(length * e.roll_rate)
+                        ((d.dot(u) / length).powi(2) + (length * e.roll_rate).powi(2)).sqrt()
                     };
-                    let rate = speed.min(end_rate(&a).max(end_rate(&b)) + 0.5 * h * curve);
+                    let rate = speed.min(end_rate(a).max(end_rate(b)) + reach * curve);
                     let bound = curve / rho + 2.0 * rate * rate / (rho * rho);
                     (
                         [g_start, direction * a.roll_rate],
@@ -348,7 +555,6 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
                     &start[slice..],
                     &end[slice..],
                     (-bound, bound),
-                    h,
                     64.0 * f64::EPSILON * scale,
                 )
             }
@@ -356,26 +562,19 @@ impl<M: Model + Send + Sync> Screen<12> for BuiltinScreen<M> {
                 let slope =
                     |e: &End| e.s.com_velocity.norm_squared() + e.s.com.dot(&e.com_acceleration);
                 let bound = bounds.radial_velocity_curvature(c);
-                let start = [g_start, direction * slope(&a)];
-                let end = [g_end, direction * slope(&b)];
+                let start = [g_start, direction * slope(a)];
+                let end = [g_end, direction * slope(b)];
                 if monotone {
                     let scale = bounds.com_speed * bounds.com_speed;
                     beyond_zero(
                         &start[1..],
                         &end[1..],
                         (-bound, bound),
-                        h,
                         64.0 * f64::EPSILON * scale,
                     )
                 } else {
                     let scale = bounds.com_high * bounds.com_speed;
-                    beyond_zero(
-                        &start,
-                        &end,
-                        (-bound, bound),
-                        h,
-                        64.0 * f64::EPSILON * scale,
-                    )
+                    beyond_zero(&start, &end, (-bound, bound), 64.0 * f64::EPSILON * scale)
                 }
             }
         }
@@ -402,6 +601,30 @@ fn beyond_zero(start: &[f64], end: &[f64], next: (f64, f64), h: f64, margin: f64
     } else {
         false
     }
+}
+
+/// Whether a function with these value and derivatives at the start of a time `h` (`[g]`,
+/// `[g, g']` or `[g, g', g'']`) and its next derivative in `next` over that time stays beyond
+/// zero, on the side of its value, by more than `margin`: its Taylor expansion from the
+/// start with the remainder at its least, over all of the time.
+fn beyond_zero_after(start: &[f64], next: (f64, f64), h: f64, margin: f64) -> bool {
+    let q = start.len();
+    let sign = if start[0] > 0.0 {
+        1.0
+    } else if start[0] < 0.0 {
+        -1.0
+    } else {
+        return false;
+    };
+    // The expansion of sign * g, its remainder's bound at its least.
+    let least = if sign > 0.0 { next.0 } else { -next.1 };
+    let mut coefficients = [0.0; 4];
+    let factorial = [1.0, 1.0, 2.0, 6.0];
+    for (i, &v) in start.iter().enumerate() {
+        coefficients[i] = sign * v / factorial[i];
+    }
+    coefficients[q] = least / factorial[q];
+    least_of_cubic(&coefficients, h) > margin
 }
 
 /// A lower bound over a step of length `h` of a function whose value and first `q`
@@ -523,6 +746,8 @@ struct Invariants {
     com_energy: f64,
     com_momentum: f64,
     com_distance: f64,
+    /// `|R|'`, m/s.
+    com_radial_rate: f64,
 }
 
 impl Invariants {
@@ -541,6 +766,7 @@ impl Invariants {
             com_energy: 0.5 * s.com_velocity.norm_squared() - c.gm / radius,
             com_momentum: s.com.cross(&s.com_velocity).norm(),
             com_distance: radius,
+            com_radial_rate: s.com.dot(&s.com_velocity) / radius,
         }
     }
 
@@ -562,33 +788,65 @@ impl Invariants {
 
 impl StepBounds {
     /// The bounds over a step of length `h` (s) from `a` to `b` (backward in time if
-    /// `backward`), or `None` if no candidate is confirmed in a few tries (a step too long
-    /// for its motion, or a motion near the model's singularities).
+    /// `backward`; without `b`, over the time `h` from `a`, from `a` alone), or `None` if no
+    /// candidate is confirmed in a few tries (a step too long for its motion, or a motion
+    /// near the model's singularities).
     fn new(
         c: &Constants,
         a: &RelativeState,
-        b: &RelativeState,
+        b: Option<&RelativeState>,
         h: f64,
         backward: bool,
     ) -> Option<Self> {
+        Self::with_shift(c, a, b, h, backward, true, None).map(|(bounds, _)| bounds)
+    }
+
+    /// [`StepBounds::new`], the oscillator's energy taken about the start's balanced
+    /// extension (`shifted`: its growth `(t - t0) sup |F'|`, quadratic in the time, the
+    /// tighter over a step) or about zero (its growth `|F|`, linear, the tighter over many).
+    /// A first guess `hint` of the candidate (the last step's) saves rounds; the candidate
+    /// that held is returned with the bounds.
+    fn with_shift(
+        c: &Constants,
+        a: &RelativeState,
+        b: Option<&RelativeState>,
+        h: f64,
+        backward: bool,
+        shifted: bool,
+        hint: Option<&Candidate>,
+    ) -> Option<(Self, Candidate)> {
         // Friction lowers the oscillator's energy forward in time and raises it backward:
         // `sqrt(E)` grows at most at `|F - F_s| + c sqrt(E)` then.
         let raising = if backward { c.damping } else { 0.0 };
-        let shift = Invariants::shift(c, a);
-        let (start, end) = (Invariants::of(c, a, shift), Invariants::of(c, b, shift));
+        let shift = if shifted {
+            Invariants::shift(c, a)
+        } else {
+            0.0
+        };
+        let start = Invariants::of(c, a, shift);
+        let end = b.map(|b| Invariants::of(c, b, shift));
+        let other = end.unwrap_or(start);
         let mut candidate = Candidate {
-            root_energy: 1.05 * start.root_energy.max(end.root_energy) + f64::MIN_POSITIVE,
-            momentum: 1.05 * start.momentum.max(end.momentum) + f64::MIN_POSITIVE,
-            energy_change: 2.0 * (end.com_energy - start.com_energy).abs()
+            root_energy: 1.05 * start.root_energy.max(other.root_energy) + f64::MIN_POSITIVE,
+            momentum: 1.05 * start.momentum.max(other.momentum) + f64::MIN_POSITIVE,
+            energy_change: 2.0 * (other.com_energy - start.com_energy).abs()
                 + 1e-15 * start.com_energy.abs(),
-            momentum_change: 2.0 * (end.com_momentum - start.com_momentum).abs()
+            momentum_change: 2.0 * (other.com_momentum - start.com_momentum).abs()
                 + 1e-15 * start.com_momentum,
         };
+        if let Some(hint) = hint {
+            // Not a bound: only where the next round starts (NaN keeps the own guess).
+            candidate.root_energy = candidate.root_energy.max(hint.root_energy);
+            candidate.momentum = candidate.momentum.max(hint.momentum);
+            candidate.energy_change = candidate.energy_change.max(hint.energy_change * h);
+            candidate.momentum_change = candidate.momentum_change.max(hint.momentum_change * h);
+        }
         for _ in 0..16 {
             // From the start alone: what holds until the motion first leaves the candidate.
             let bounds = Self::within(c, &start, None, shift, &candidate, h)?;
-            // With a spring, |F - F_s| <= (t - t0) sup |F'|; without, |F| itself.
-            let forcing = if c.stiffness > 0.0 {
+            // About the balanced extension, |F - F_s| <= (t - t0) sup |F'|; about zero (or
+            // without a spring), |F| itself.
+            let forcing = if shifted && c.stiffness > 0.0 {
                 0.5 * h * bounds.forcing_rate()
             } else {
                 bounds.transverse * bounds.transverse / bounds.separation_low + bounds.tidal
@@ -606,7 +864,8 @@ impl StepBounds {
             if inside {
                 // The motion stays in the candidate over the whole step, so it grows at
                 // most as computed from it, and its end is known too.
-                return Self::within(c, &start, Some(&end), shift, &grown, h);
+                return Self::within(c, &start, end.as_ref(), shift, &grown, h)
+                    .map(|bounds| (bounds, candidate));
             }
             // The next candidate: a little beyond what this one grows to (a fixed-point
             // iteration, which converges where the growth is a contraction).
@@ -654,7 +913,7 @@ impl StepBounds {
             return None;
         }
         let transverse = k.momentum / separation_low;
-        let speed = rate.hypot(transverse);
+        let speed = (rate * rate + transverse * transverse).sqrt();
         // The centre of mass between the periapsis and the apoapsis of the extreme orbits.
         let energy = start.com_energy + k.energy_change;
         let momentum = (start.com_momentum - k.momentum_change).max(0.0);
@@ -662,7 +921,18 @@ impl StepBounds {
         let root = (gm * gm + 2.0 * energy * momentum * momentum)
             .max(0.0)
             .sqrt();
-        let com_low = momentum * momentum / (gm + root);
+        let kepler_low = momentum * momentum / (gm + root);
+        // Over the time h, also |R| >= |R0| - |R0'| h - B h^2/2 with |R|'' >= -B,
+        // B = GM/r^2 + |dA| at the Keplerian least distance r.
+        let kepler_segment = kepler_low - c.mu_max * separation_high;
+        let pull = gm / (kepler_low * kepler_low)
+            + 3.0 * gm * c.mu1 * c.mu2 * separation_high * separation_high / kepler_segment.powi(4);
+        let local_low = if kepler_segment > 0.0 {
+            start.com_distance - start.com_radial_rate.abs() * h - 0.5 * pull * h * h
+        } else {
+            0.0
+        };
+        let com_low = kepler_low.max(local_low);
         let com_high = if energy < 0.0 {
             // Not below the periapsis, which rounding can reach on a circular orbit.
             ((gm + root) / (2.0 * -energy)).max(com_low)
@@ -720,10 +990,11 @@ impl StepBounds {
     /// `W = (H/|R|^2) e_n + (|R| (dA.e_n)/H) e_r` (`H = |R x V|`, which changes at most at
     /// `|R| |dA|`), so `Q x' = d' - W x d` and `Q x'' = d'' - W' x d - 2 W x d' + W x (W x d)`:
     /// `|x''| <= |d''| + |W'| |d| + 2 |W| |d'| + |W|^2 |d|`, and `|x'|` stays within
-    /// `h sup |x''| / 2` of its values at the ends (and below `|d'| + |W| |d|`).
-    fn orbital_motion(&self, c: &Constants, end_speed: f64, h: f64) -> Option<(f64, f64)> {
+    /// `reach sup |x''|` of its values at the ends (`reach` half the step for its two ends,
+    /// all of it for its start alone), and below `|d'| + |W| |d|`.
+    fn orbital_motion(&self, c: &Constants, end_speed: f64, reach: f64) -> Option<(f64, f64)> {
         let (low, high) = (self.com_momentum_low, self.com_momentum_high);
-        if !(low > 0.0) {
+        if low.is_nan() || low <= 0.0 {
             return None;
         }
         let (r_low, r_high) = (self.com_low, self.com_high);
@@ -748,7 +1019,7 @@ impl StepBounds {
         let rho = self.separation_high;
         let acceleration =
             separation_acceleration + turn_rate * rho + 2.0 * turn * self.speed + turn * turn * rho;
-        let speed = (self.speed + turn * rho).min(end_speed + 0.5 * h * acceleration);
+        let speed = (self.speed + turn * rho).min(end_speed + reach * acceleration);
         Some((speed, acceleration))
     }
 
@@ -783,12 +1054,13 @@ impl StepBounds {
     /// step, N/s^2, from `T'' = k F + mu F' - K T - c T'` with the forcing
     /// `F = |u_perp|^2/|d| + d.G/|d|`, `F' = 3 u_perp.G/|d| - 3 x' |u_perp|^2/|d|^2 + d.G'/|d|`,
     /// where `F`, `T` and `T'` are bounded from their values at the step's `ends` too: a
-    /// quantity `q` with `|q'| <= b` over a step of length `h` stays within `h b / 2` of the
-    /// range of its values at the two ends. `sup |T'|` and `T''` bound each other; each round
-    /// of the iteration keeps a valid bound of `sup |T'|`, since its new bound grows with it.
-    fn tension_curvature(&self, c: &Constants, h: f64, ends: Ends) -> (f64, f64) {
+    /// quantity `q` with `|q'| <= b` stays within `reach b` of the range of its values at the
+    /// ends (`reach` half the step for its two ends, all of it for its start alone).
+    /// `sup |T'|` and `T''` bound each other; each round of the iteration keeps a valid bound
+    /// of `sup |T'|`, since its new bound grows with it.
+    fn tension_curvature(&self, c: &Constants, reach: f64, ends: Ends) -> (f64, f64) {
         let (rho, w, p) = (self.separation_low, self.transverse, self.extension_rate);
-        let half = 0.5 * h;
+        let half = reach;
         let forcing_rate = self.forcing_rate();
         let [f0, f1] = ends.forcing;
         let forcing = (
@@ -799,7 +1071,7 @@ impl StepBounds {
         let end_rate = ends.rate[0].abs().max(ends.rate[1].abs());
         let mut rate = c.k * p + c.mu * self.extension_acceleration(c);
         let mut curvature = (f64::NEG_INFINITY, f64::INFINITY);
-        for _ in 0..4 {
+        for _ in 0..2 {
             let tension = (
                 (c.k * self.extension_low - c.mu * p).max(t0.min(t1) - half * rate),
                 (c.k * self.extension_high + c.mu * p).min(t0.max(t1) + half * rate),
@@ -936,6 +1208,7 @@ mod tests {
         let c = Constants::new(p);
         let mut cleared = vec![0; watched.len()];
         let mut screened = vec![0; watched.len()];
+        let mut proved = vec![0; watched.len()];
         // A relative allowance for the interpolant's own error and rounding.
         let slack = |v: f64| v * (1.0 + 1e-9) + 1e-300;
         for (i, (&t0, &h)) in starts.iter().zip(lengths).enumerate() {
@@ -947,7 +1220,7 @@ mod tests {
             let at = |t: f64| dense.relative(t).unwrap();
             let (a, b) = (at(t0), at(t1));
             let length = (t1 - t0).abs();
-            let Some(bounds) = StepBounds::new(&c, &a, &b, length, t1 < t0) else {
+            let Some(bounds) = StepBounds::new(&c, &a, Some(&b), length, t1 < t0) else {
                 continue;
             };
             let samples: Vec<f64> = (0..=200)
@@ -1011,7 +1284,7 @@ mod tests {
             };
             let curvature = bounds.tension_curvature(
                 &c,
-                length,
+                0.5 * length,
                 Ends {
                     tension: [tension_at(&a), tension_at(&b)],
                     rate: [tension_rate(&a), tension_rate(&b)],
@@ -1053,7 +1326,7 @@ mod tests {
                 .sqrt()
             };
             if let Some((speed, acceleration)) =
-                bounds.orbital_motion(&c, end_speed(&a).max(end_speed(&b)), length)
+                bounds.orbital_motion(&c, end_speed(&a).max(end_speed(&b)), 0.5 * length)
             {
                 for &t in &samples[2..samples.len() - 2] {
                     let s = at(t);
@@ -1091,11 +1364,58 @@ mod tests {
                     continue;
                 }
                 screened[k] += 1;
-                let summary = |t: f64, s: &RelativeState| screen.summarize(t, &s.to_flat());
-                if !screen.clears(&summary(t0, &a), &summary(t1, &b), ga, gb) {
+                let summary = |t: f64, s: &RelativeState| {
+                    let mut summary = [0.0; crate::ode::events::SUMMARY_WIDTH];
+                    screen.summarize(t, &s.to_flat(), &mut summary);
+                    summary
+                };
+                let mut end_summary = summary(t1, &b);
+                if !screen.clears(&summary(t0, &a), &mut end_summary, ga, gb) {
                     continue;
                 }
                 cleared[k] += 1;
+                // A proof from the start alone over four steps' time: no zero up to its end.
+                if w != Watched::Impact && (ga > 0.0) == (gb > 0.0) {
+                    let horizon = 4.0 * length;
+                    let start_end = End::of(&summary(t0, &a));
+                    if screen.proves(&start_end, None, (ga, ga), horizon, t1 > t0, &mut None) {
+                        let (_, last) = dense.span().unwrap();
+                        let reach = if t1 > t0 {
+                            (t0 + horizon).min(last)
+                        } else {
+                            (t0 - horizon).max(last)
+                        };
+                        for j in 0..=400 {
+                            let t = t0 + (reach - t0) * f64::from(j) / 400.0;
+                            let g = watched_value(p, w, &dense.relative(t).unwrap());
+                            assert!(
+                                g * ga > 0.0,
+                                "{w:?} proved from {t0} over {horizon} s, but {g} at {t}"
+                            );
+                        }
+                        proved[k] += 1;
+                    }
+                }
+                let until = end_summary[CERTIFIED];
+                if until.is_finite() {
+                    // A proof beyond the step: the function keeps its sign up to its end
+                    // (within the run).
+                    let (first, last) = dense.span().unwrap();
+                    let limit = if t1 > t0 {
+                        until.min(last)
+                    } else {
+                        until.max(last)
+                    };
+                    for j in 0..=400 {
+                        let t = t0 + (limit - t0) * f64::from(j) / 400.0;
+                        let g = watched_value(p, w, &dense.relative(t).unwrap());
+                        assert!(
+                            g * ga > 0.0,
+                            "{w:?} cleared up to {until} from {t0}, but {g} at {t}"
+                        );
+                    }
+                    let _ = first;
+                }
                 // No zero between ends of one sign; one between ends of opposite signs.
                 let values: Vec<f64> = samples
                     .iter()
@@ -1112,6 +1432,7 @@ mod tests {
                 );
             }
         }
+        println!("proved over four steps {proved:?}");
         (cleared, screened)
     }
 
@@ -1198,6 +1519,19 @@ mod tests {
         expect(
             check_run(&p, s, (0.0, 30.0), Method::Dop853, &watched),
             [0.0; 8],
+        );
+        // An orbit that meets the planet: its periapsis 180 km below the surface, reached
+        // half an orbit after the start at apoapsis, 630 km up.
+        let p = Params {
+            k: 0.07,
+            mu: 0.01,
+            ..Params::default()
+        };
+        let mut s = radial(&p, 7_000_002.0).unwrap().relative_state();
+        s.com_velocity *= 0.97;
+        expect(
+            check_run(&p, s, (0.0, 3000.0), Method::Dop853, &watched),
+            [0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         );
     }
 }

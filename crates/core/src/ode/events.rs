@@ -88,7 +88,7 @@ pub type EventFunctionFilter<const N: usize> = dyn Fn(f64, &[f64; N]) -> bool + 
 pub const EXTREMUM_EVALUATIONS: usize = 60;
 
 /// The numbers a [`Screen`] keeps of one end of a step.
-pub(crate) const SUMMARY_WIDTH: usize = 24;
+pub(crate) const SUMMARY_WIDTH: usize = 28;
 
 /// What a [`Screen`] keeps of one end of a step.
 pub(crate) type Summary = [f64; SUMMARY_WIDTH];
@@ -98,14 +98,16 @@ pub(crate) type Summary = [f64; SUMMARY_WIDTH];
 /// interpolant for the event. It must never clear a step in which the function has a zero
 /// (up to the integration's own error and rounding).
 pub(crate) trait Screen<const N: usize>: Send + Sync {
-    /// What the screen needs of the state `y` at time `t`, an end of a step.
-    fn summarize(&self, t: f64, y: &[f64; N]) -> Summary;
+    /// Writes into `summary` what the screen needs of the state `y` at time `t`, an end of
+    /// a step.
+    fn summarize(&self, t: f64, y: &[f64; N], summary: &mut Summary);
 
     /// Whether the function has certainly no other zero in the closed step between the ends
     /// `start` and `end` (their [`Screen::summarize`]) than the ends' values `g_start` and
     /// `g_end` (neither zero) show: none if they have one sign, exactly one if they have
-    /// opposite signs (the function is monotone over the step).
-    fn clears(&self, start: &Summary, end: &Summary, g_start: f64, g_end: f64) -> bool;
+    /// opposite signs (the function is monotone over the step). It may note in `end` what
+    /// the next step can use (a proof that reaches beyond this step).
+    fn clears(&self, start: &Summary, end: &mut Summary, g_start: f64, g_end: f64) -> bool;
 }
 
 /// The sampling intervals `M` per step of an interpolant ([`Event`]): one more than its
@@ -578,6 +580,8 @@ pub(crate) struct Recorder<'a, const N: usize, O: StepObserver<N> + ?Sized = NoO
     /// Whether each non-terminal event's function is zero at the start, until the first
     /// step is recorded.
     zero_at_start: Vec<bool>,
+    /// Whether no step has been recorded yet.
+    first_step: bool,
     /// The zeros located in the step being recorded (its capacity reserved at the start).
     candidates: Vec<Candidate>,
     /// How many times each event has occurred so far.
@@ -617,9 +621,11 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
         let previous_summaries: Vec<Summary> = events
             .iter()
             .map(|e| {
-                e.screen
-                    .as_ref()
-                    .map_or([0.0; SUMMARY_WIDTH], |s| s.summarize(t0, y0))
+                let mut summary = [0.0; SUMMARY_WIDTH];
+                if let Some(screen) = &e.screen {
+                    screen.summarize(t0, y0, &mut summary);
+                }
+                summary
             })
             .collect();
         // At most one zero per pair of neighbouring samples, and the start's.
@@ -635,6 +641,7 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
             previous_summaries,
             searched: vec![false; events.len()],
             zero_at_start,
+            first_step: true,
             candidates: Vec::with_capacity(events.len() * per_event),
             occurrences: vec![0; events.len()],
             t: Vec::new(),
@@ -709,10 +716,10 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
             let clearable = nonzero && (one_sign || !event.crosses(before, after));
             let cleared = match &event.screen {
                 Some(screen) => {
-                    let summary = screen.summarize(t_new, y_new);
-                    self.new_summaries[index] = summary;
+                    let summary = &mut self.new_summaries[index];
+                    screen.summarize(t_new, y_new, summary);
                     clearable
-                        && screen.clears(&self.previous_summaries[index], &summary, before, after)
+                        && screen.clears(&self.previous_summaries[index], summary, before, after)
                 }
                 None => false,
             };
@@ -730,19 +737,19 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
         }
     }
 
-    /// The events' values and summaries at the step's end become the last accepted ones.
+    /// The events' values and summaries at the step's end become the last accepted ones
+    /// (the new summaries' buffer is written afresh by the next step).
     #[inline]
     fn advance_events(&mut self) {
         if self.events.is_empty() {
             return;
         }
         self.previous_values.copy_from_slice(&self.new_values);
-        for (index, event) in self.events.iter().enumerate() {
-            if event.screen.is_some() {
-                self.previous_summaries[index] = self.new_summaries[index];
-            }
+        std::mem::swap(&mut self.previous_summaries, &mut self.new_summaries);
+        if self.first_step {
+            self.first_step = false;
+            self.zero_at_start.fill(false);
         }
-        self.zero_at_start.fill(false);
     }
 
     /// Records an accepted step ending at `(t_new, y_new)` that needs no interpolant (see
