@@ -30,7 +30,18 @@
 //! bounds over the whole step ([`StepBounds::new`]). Each screen then bounds a derivative of
 //! its function over the step from these and takes the Taylor expansions from both ends
 //! ([`lower_bound`]): the function keeps its sign if both stay beyond zero by a margin of 64
-//! ulps of its scale.
+//! ulps of its scale (and crosses once where the ends' values differ in sign and its rate
+//! keeps its sign).
+//!
+//! # Proofs over several steps
+//! The same bounds over several steps' time from a step's start alone, with the expansion
+//! from the start ([`beyond_zero_after`]), prove that the function keeps its sign over all
+//! of them; the summary of each step's end carries the proof, and a step that ends inside it
+//! is cleared with a comparison. The impact's proof ([`impact_horizon`]) uses the relative
+//! motion's energy `|u|^2/2 + K x^2/2`, which only the tidal force's work changes (the
+//! spring's is its own potential's, friction dissipates), so its bound of the separation
+//! holds over an orbit's part as well as a step; the other screens try such a proof over
+//! four steps or more and fall back on the step's own after a failure for 16 steps.
 //!
 //! The bounds are those of the exact motion through the step's ends: the interpolant differs
 //! from it by the integration's own error, so a dip of the interpolant through zero that is
