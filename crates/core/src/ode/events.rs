@@ -53,9 +53,10 @@ pub type EventFunction<const N: usize> = dyn Fn(f64, &[f64; N]) -> f64 + Send + 
 /// found: it is an isolated extremum.
 ///
 /// The cost of a searched step: the interpolant (for Dop853, three more evaluations of the
-/// system; for Rkn12, 34; free for the others), `M - 1` evaluations of `g`, one or two more at
-/// the ends, about 10 to 20 per extremum and per zero found; BENCHMARKS.md has the measured
-/// figures.
+/// system and their sums, about 70% of a step; for Rkn12, 34 evaluations; free for the
+/// others), `M - 1` evaluations of `g`, one or two more at the ends, about 10 to 20 per
+/// extremum and per zero found; BENCHMARKS.md ("The cost of events") has the measured
+/// figures. A screen ([`crate::events`]' built-in events) spares a step it clears all of it.
 ///
 /// # At the start
 /// A non-terminal event whose function is exactly zero at `t0` occurs at `t0` (scipy's
