@@ -11,23 +11,22 @@ occurrences of ``events[i]``.
 the n-th, ``False`` (or 0) never. ``direction`` is scipy's too: > 0 counts only the zeros
 where the quantity rises through its value, < 0 only where it falls, 0 both.
 
-Where the zeros are found
--------------------------
-Every zero of an event's function on a step's interpolant is found, not only a sign change
-between the step's two ends: on each step searched, the function is evaluated at ``M + 1``
-equally spaced times of the step (``M`` = 4 for "rk4", 5 for "dopri5", 8 for "dop853", 12
-for "stormer" and "rkn12"); each sign change between neighbouring samples is located to 4
-ulps of the time, and each sample nearer zero than both its neighbours starts a search
-(Brent's minimisation) for an extremum beyond zero between them, which adds its two zeros.
-The guarantee: every zero is found, however close to another, as long as the function has
-at most one extremum (a turn) in any two consecutive sampling intervals (``2 h / M``, ``h``
-the step) and none within ``h / 2**20`` of the step's ends. Zeros more than ``h / M`` apart
-are found from the samples' signs alone. So a pair of zeros is missed only where the
-function turns twice within ``2 h / M``; a short dip through zero between two samples, such
-as a slack of a few seconds inside a step of a minute, is an isolated extremum and is
-found. The cost of a searched step: the interpolant (three more evaluations of the model
-for "dop853", 34 for "rkn12", none for the others), ``M - 1`` more evaluations of the
-function, and about 10 to 20 per extremum and per zero; BENCHMARKS.md has the figures.
+**Where the zeros are found.** Every zero of an event's function on a step's interpolant is
+found, not only a sign change between the step's two ends: on each step searched, the
+function is evaluated at ``M + 1`` equally spaced times of the step (``M`` = 4 for "rk4", 5
+for "dopri5", 8 for "dop853", 12 for "stormer" and "rkn12"); each sign change between
+neighbouring samples is located to 4 ulps of the time, and each sample nearer zero than both
+its neighbours starts a search (Brent's minimisation) for an extremum beyond zero between
+them, which adds its two zeros. The guarantee: every zero is found, however close to
+another, as long as the function has at most one extremum (a turn) in any two consecutive
+sampling intervals (``2 h / M``, ``h`` the step) and none within ``h / 2**20`` of the step's
+ends. Zeros more than ``h / M`` apart are found from the samples' signs alone. So a pair of
+zeros is missed only where the function turns twice within ``2 h / M``; a short dip through
+zero between two samples, such as a slack of a few seconds inside a step of a minute, is an
+isolated extremum and is found. The cost of a searched step: the interpolant (three more
+evaluations of the model for "dop853", 34 for "rkn12", none for the others), ``M - 1`` more
+evaluations of the function, and about 10 to 20 per extremum and per zero; BENCHMARKS.md has
+the figures.
 
 A callable is searched on every step (``M`` calls per step or more). A built-in event is
 searched only where a zero may be: from the two ends of a step, bounds of the motion over
