@@ -389,7 +389,7 @@ def test_a_store_of_another_version_or_format_is_refused_naming_both(
         store_child.study(finished)
     header["format"] = 1
     root.write_text(json.dumps(document))
-    with pytest.raises(ss.InvalidSettingError, match=r"format 1 .* format 2"):
+    with pytest.raises(ss.InvalidSettingError, match=r"format 1 .* format 3"):
         store_child.study(finished)
 
 

@@ -81,8 +81,9 @@ RUN_LISTS = ("message", "events")
 #: The entry shared by every run (the output grid), not stored per chunk.
 SHARED = ("t",)
 
-#: The layout version of a store written by simulate_many.
-STORE_FORMAT = 2
+#: The layout version of a store written by simulate_many (3: the extremes include the
+#: tension).
+STORE_FORMAT = 3
 #: The group of the chunks' records.
 RECORDS = "chunks"
 #: The digits of a record's name (its chunk's index), at least.
