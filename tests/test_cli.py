@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 import pathlib
+import re
 import subprocess
 import sys
 import sysconfig
@@ -58,6 +59,18 @@ def test_help_shows_every_command_with_examples(tmp_path: pathlib.Path) -> None:
         assert sub.returncode == 0, sub.stderr
         assert needle in sub.stdout and "examples:" in sub.stdout
     assert not list(tmp_path.iterdir())
+
+
+def test_the_parameter_options_are_the_tables(tmp_path: pathlib.Path) -> None:
+    # Each field of Params is an option of every command that takes parameters, its unit as
+    # the value's name and its meaning, rule and default as the help.
+    for command in ("equilibria", "simulate", "map"):
+        # The help as one line (argparse wraps it, also after the hyphen of "non-negative").
+        text = re.sub(r"-\s+", "-", " ".join(run(command, "--help", cwd=tmp_path).stdout.split()))
+        for name, entry in ss.PARAMETERS.items():
+            flag = "--" + name.replace("_", "-")
+            help_text = f"{entry.doc}, {entry.rule} (default {entry.default:.10g})"
+            assert f"{flag} {entry.unit} {help_text}" in text, (command, name)
 
 
 def test_equilibria_json_is_the_librarys(tmp_path: pathlib.Path) -> None:
@@ -143,6 +156,7 @@ def test_simulate_writes_the_librarys_trajectory(tmp_path: pathlib.Path, suffix:
     elif suffix == ".json":
         record = json.loads(path.read_text())
         assert record["params"] == P.as_dict()
+        assert record["params_units"] == {n: e.unit for n, e in ss.PARAMETERS.items()}
         assert record["run"]["status"] == 0 and record["run"]["method"] == "DOP853"
         data = record["data"]
         got_t, got_sep = np.array(data["t"]), np.array(data["separation"])
@@ -153,13 +167,15 @@ def test_simulate_writes_the_librarys_trajectory(tmp_path: pathlib.Path, suffix:
             got_t, got_y, got_rel = data["t"], data["y"], data["relative"]
             got_sep = data["separation"]
             assert json.loads(str(data["params"])) == P.as_dict()
+            units = json.loads(str(data["params_units"]))
+            assert units == {n: e.unit for n, e in ss.PARAMETERS.items()}
     else:
         import xarray as xr
 
         with xr.open_dataset(path) as ds:
             got_t, got_y = ds["time"].values, ds["y"].values.T
             got_rel, got_sep = ds["relative"].values.T, ds["separation"].values
-            assert ds.attrs["params_k"] == 0.07
+            assert ds.attrs["params_k"] == 0.07 and ds.attrs["params_k_units"] == "kg/s^2"
             assert ds["separation"].attrs["units"] == "m"
     # Every format keeps every digit (CSV and JSON print 17 significant digits).
     np.testing.assert_array_equal(got_t, sol.t)

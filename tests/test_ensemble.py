@@ -367,8 +367,10 @@ def test_to_xarray_labels_runs_times_and_varying_params() -> None:
     np.testing.assert_array_equal(ds["time"].values, GRID)
     assert ds["time"].attrs["units"] == "s"
     np.testing.assert_array_equal(ds["k"].values, [p.k for p in params])
-    assert ds["k"].dims == ("run",) and ds["k"].attrs["units"] == "N/m"
+    assert ds["k"].dims == ("run",) and ds["k"].attrs["units"] == "kg/s^2"
+    assert ds["k"].attrs["long_name"] == "stiffness k of the spring"
     assert "m1" not in ds.coords and ds.attrs["params_m1"] == 10.0
+    assert ds.attrs["params_m1_units"] == "kg" and ds.attrs["params_mu_units"] == "kg/s"
     np.testing.assert_array_equal(ds["separation"].values, ens.separation)  # type: ignore[arg-type]
     assert ds["separation"].attrs["units"] == "m" and ds["pitch"].attrs["units"] == "rad"
     np.testing.assert_array_equal(ds["y"].values, ens.y)  # type: ignore[arg-type]

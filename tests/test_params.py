@@ -1,7 +1,10 @@
 """springsat.Params: defaults, keywords, validation, repr, equality, hashing, pickling."""
 
+import ast
 import copy
+import inspect
 import math
+import pathlib
 import pickle
 
 import pytest
@@ -129,3 +132,81 @@ def test_error_hierarchy() -> None:
         ss.NotConvergedError,
     ):
         assert issubclass(cls, ss.SpringsatError)
+
+
+# ---- the parameters' table (the core's springsat::params::PARAMETERS) ----
+
+STUB = pathlib.Path(ss.__file__).with_name("_springsat.pyi")
+
+
+def test_the_table_is_the_papers_example_in_the_fields_order() -> None:
+    # PAPER above is the independent statement of the defaults (docs/PHYSICS.md).
+    assert list(ss.PARAMETERS) == list(PAPER) == list(ss.Params().as_dict())
+    for name, entry in ss.PARAMETERS.items():
+        assert entry.name == name
+        assert entry.default == PAPER[name] == getattr(ss.Params(), name)
+        assert entry.rule in ("positive", "non-negative")
+        assert entry.label == f"{name} ({entry.unit})"
+    assert {name: e.unit for name, e in ss.PARAMETERS.items()} == {
+        "gm": "m^3/s^2",
+        "m1": "kg",
+        "m2": "kg",
+        "k": "kg/s^2",
+        "l": "m",
+        "mu": "kg/s",
+        "planet_radius": "m",
+    }
+    # The rule is the one the constructor enforces: zero is refused exactly where positive.
+    for name, entry in ss.PARAMETERS.items():
+        if entry.rule == "positive":
+            with pytest.raises(ss.InvalidParameterError, match=f"`{name}`"):
+                ss.Params(**{name: 0.0})
+        else:
+            assert getattr(ss.Params(**{name: 0.0}), name) == 0.0
+        with pytest.raises(ss.InvalidParameterError, match=f"`{name}`"):
+            ss.Params(**{name: -1.0})
+
+
+def sentence(entry: ss.Parameter) -> str:
+    """The doc sentence of a field: what it is, its unit, its rule."""
+    return f"{entry.doc[0].upper()}{entry.doc[1:]}, {entry.unit} ({entry.rule})."
+
+
+def test_the_native_signature_and_docs_are_the_tables() -> None:
+    signature = inspect.signature(ss.Params)
+    assert list(signature.parameters) == list(ss.PARAMETERS)
+    for name, parameter in signature.parameters.items():
+        assert parameter.kind is inspect.Parameter.KEYWORD_ONLY
+        assert parameter.default == ss.PARAMETERS[name].default
+    doc = ss.Params.__doc__ or ""
+    for name, entry in ss.PARAMETERS.items():
+        attribute = getattr(ss.Params, name).__doc__ or ""
+        assert attribute.split("\n")[0].startswith(sentence(entry)), name
+        assert f"- {name}: {sentence(entry)} Default {entry.default!r}." in doc
+
+
+def stub_class(name: str) -> ast.ClassDef:
+    tree = ast.parse(STUB.read_text(encoding="utf-8"))
+    return next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == name)
+
+
+def test_the_stub_of_params_is_the_tables() -> None:
+    cls = stub_class("Params")
+    new = next(n for n in cls.body if isinstance(n, ast.FunctionDef) and n.name == "__new__")
+    assert not new.args.args[1:] and new.args.vararg is None and new.args.kwarg is None
+    names = [a.arg for a in new.args.kwonlyargs]
+    assert names == list(ss.PARAMETERS)
+    for arg, default in zip(new.args.kwonlyargs, new.args.kw_defaults):
+        assert arg.annotation is not None and ast.unparse(arg.annotation) == "float"
+        assert default is not None and ast.literal_eval(default) == ss.PARAMETERS[arg.arg].default
+    properties = [
+        n.name
+        for n in cls.body
+        if isinstance(n, ast.FunctionDef)
+        and any(ast.unparse(d) == "property" for d in n.decorator_list)
+    ]
+    assert properties[: len(ss.PARAMETERS)] == list(ss.PARAMETERS)
+    # Each field's stub documents it with its sentence.
+    for n in cls.body:
+        if isinstance(n, ast.FunctionDef) and n.name in ss.PARAMETERS:
+            assert ast.get_docstring(n) == sentence(ss.PARAMETERS[n.name]), n.name

@@ -236,6 +236,8 @@ def test_to_xarray() -> None:
     assert ds["l"].values == 2.5 and ds["l"].dims == ()
     assert ds["at"].attrs["units"] == "m" and "r1" in ds["at"].attrs["long_name"]
     assert ds["k"].attrs["units"] == "kg/s^2"
+    assert ds["k"].attrs["long_name"] == "stiffness k of the spring"
+    assert ds["l"].attrs["units"] == "m" and ds.attrs["params_gm_units"] == "m^3/s^2"
     for name in FLOATS:
         np.testing.assert_array_equal(ds[name].values, getattr(m, name))
         assert ds[name].dims == ("k", "at")

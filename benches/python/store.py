@@ -1,7 +1,7 @@
 """The cost of ``simulate_many(store=...)``: a study written to a store, and read back.
 
 The study (issue "Where researchers work", item 5): a 100 kg + 5 kg device (m1 = 100 kg,
-m2 = 5 kg, l = 2 m, k = 0.01 N/m, friction mu = 1e-3 N s/m: ``method="auto"`` takes DOP853)
+m2 = 5 kg, l = 2 m, k = 0.01 kg/s^2, friction mu = 1e-3 kg/s: ``method="auto"`` takes DOP853)
 released from its radial stationary motion at r1 = 7000002 m with A2's velocity kicked by
 N(0, 1 mm/s) per axis (seeded), 2000 runs over 5 orbits, a t_eval of 500 points,
 ``extremes=True``, every core. Timed, in interleaved rounds:

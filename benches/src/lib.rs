@@ -17,7 +17,7 @@ pub const KICK: [f64; 3] = [0.001, 0.001, 0.0005];
 pub struct Variant {
     /// Short name: `A` (k = 0.001, mu = 0), `B` (k = 0.001, mu = 0.01), `C` (k = 0.07, mu = 0).
     pub name: &'static str,
-    /// Spring stiffness, N/m.
+    /// Spring stiffness, kg/s^2.
     pub k: f64,
     /// Friction coefficient, kg/s.
     pub mu: f64,

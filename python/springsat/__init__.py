@@ -23,6 +23,7 @@ Example::
 from springsat import events
 from springsat._ensemble import Ensemble, simulate_many
 from springsat._maps import StabilityMap, stability_map
+from springsat._parameters import PARAMETERS, Parameter
 from springsat._springsat import (
     DenseTrajectory,
     Equilibrium,
@@ -58,6 +59,7 @@ from springsat._springsat import (
 )
 
 __all__ = [
+    "PARAMETERS",
     "DenseTrajectory",
     "Ensemble",
     "Equilibrium",
@@ -66,6 +68,7 @@ __all__ = [
     "InvalidStateError",
     "NoEquilibriumError",
     "NotConvergedError",
+    "Parameter",
     "Params",
     "RadialRoot",
     "RadialThreshold",

@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import springsat as ss
+from springsat import PARAMETERS
 
 #: A1's distance from the planet's centre in the paper's example, m.
 R1 = 7_000_002.0
@@ -150,7 +151,7 @@ def simulation(p: ss.Params, eq: ss.Equilibrium, plot: str | None) -> None:
             sol,
             title=(
                 "Spring satellite released near the radial stationary motion S3\n"
-                f"k = {p.k:g} kg/s², l = {p.l:g} m, m1 = m2 = {p.m1:g} kg, r1 = {R1:.0f} m;"
+                f"k = {p.k:g} kg/s^2, l = {p.l:g} m, m1 = m2 = {p.m1:g} kg, r1 = {R1:.0f} m;"
                 " start: A1 10 cm along track, spring 1 cm longer"
             ),
             l=p.l,
@@ -228,16 +229,6 @@ def main_job(p: ss.Params, plot: str | None) -> None:
 
 # ---- the study commands ----
 
-#: The options of the physical parameters, with their Params field, unit and meaning.
-PARAM_OPTIONS = {
-    "gm": ("m^3/s^2", "the planet's gravitational parameter"),
-    "m1": ("kg", "mass of A1"),
-    "m2": ("kg", "mass of A2"),
-    "k": ("kg/s^2", "the spring's stiffness"),
-    "l": ("m", "the spring's natural length"),
-    "mu": ("kg/s", "the spring's viscous friction"),
-    "planet_radius": ("m", "the planet's radius"),
-}
 #: Each family's coordinate: its option's meaning and unit.
 FAMILY_AT = {
     "radial": "r1, the distance of A1 from the planet's centre, m (default 7000002)",
@@ -256,9 +247,14 @@ STATE_NAMES = [f"{block}_{axis}" for block in ("r1", "r2", "v1", "v2") for axis 
 OUTPUT_FORMATS = (".csv", ".json", ".npz", ".nc")
 
 
+def params_units() -> dict[str, str]:
+    """The unit of each Params field (the table's), as the output files record them."""
+    return {name: entry.unit for name, entry in PARAMETERS.items()}
+
+
 def params_of(args: argparse.Namespace) -> ss.Params:
     """The Params of the parameter options given (the defaults for the others)."""
-    given = {name: getattr(args, name) for name in PARAM_OPTIONS if getattr(args, name) is not None}
+    given = {name: getattr(args, name) for name in PARAMETERS if getattr(args, name) is not None}
     return ss.Params(**given)
 
 
@@ -375,7 +371,7 @@ def write_solution(
         table = np.column_stack(list(columns.values())) if n else np.empty((0, len(columns)))
         np.savetxt(path, table, delimiter=",", header=header, comments="", fmt="%.17g")
     elif suffix == ".json":
-        record = {"params": p.as_dict(), "run": run}
+        record = {"params": p.as_dict(), "params_units": params_units(), "run": run}
         record["data"] = {name: values.tolist() for name, values in columns.items()}
         with open(path, "w", encoding="utf-8") as file:
             json.dump(record, file, indent=1)
@@ -390,11 +386,14 @@ def write_solution(
             pitch=sol.pitch,
             roll=sol.roll,
             params=json.dumps(p.as_dict()),
+            params_units=json.dumps(params_units()),
             run=json.dumps(run),
         )
     else:
         ds = sol.to_xarray()
-        ds.attrs.update({f"params_{k}": v for k, v in p.as_dict().items()})
+        for name, value in p.as_dict().items():
+            ds.attrs[f"params_{name}"] = value
+            ds.attrs[f"params_{name}_units"] = PARAMETERS[name].unit
         ds.attrs["run"] = json.dumps(run)
         ds.to_netcdf(path)
 
@@ -460,7 +459,7 @@ def command_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) 
 
         fig = ssplot.motion(
             sol,
-            title=f"springsat simulate: {args.family}, k = {p.k:g} kg/s², mu = {p.mu:g} kg/s",
+            title=f"springsat simulate: {args.family}, k = {p.k:g} kg/s^2, mu = {p.mu:g} kg/s",
             l=p.l,
             reference_separation=eq.separation,
             period=period,
@@ -516,6 +515,7 @@ def write_map(path: str, suffix: str, m: ss.StabilityMap) -> None:
         record = {
             "family": m.family,
             "params": m.params.as_dict(),
+            "params_units": params_units(),
             "shape": list(m.shape),
             "cells": {name: np.asarray(v).tolist() for name, v in columns.items()},
         }
@@ -524,6 +524,8 @@ def write_map(path: str, suffix: str, m: ss.StabilityMap) -> None:
     elif suffix == ".npz":
         arrays = {k: np.asarray(v) for k, v in columns.items()}
         arrays["shape"] = np.asarray(m.shape)
+        arrays["params"] = np.asarray(json.dumps(m.params.as_dict()))
+        arrays["params_units"] = np.asarray(json.dumps(params_units()))
         np.savez(path, **arrays)  # type: ignore[arg-type]
     else:
         m.to_xarray().to_netcdf(path)
@@ -535,9 +537,9 @@ def command_map(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
     grid: dict[str, Any] = {}
     if args.vary is not None:
         key = args.vary[0]
-        if key not in PARAM_OPTIONS:
+        if key not in PARAMETERS:
             parser.error(
-                f"argument --vary: {key!r} is not a parameter; one of {', '.join(PARAM_OPTIONS)}"
+                f"argument --vary: {key!r} is not a parameter; one of {', '.join(PARAMETERS)}"
             )
         grid[key] = axis_of(args.vary[1:], "--vary", args.log, parser)[:, None]
     if args.at is not None:
@@ -580,9 +582,15 @@ EXAMPLES = """examples:
 
 def add_param_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("parameters (default: springsat.Params())")
-    for name, (unit, meaning) in PARAM_OPTIONS.items():
+    for name, entry in PARAMETERS.items():
         flag = "--" + name.replace("_", "-")
-        group.add_argument(flag, dest=name, type=float, metavar=unit, help=meaning)
+        group.add_argument(
+            flag,
+            dest=name,
+            type=float,
+            metavar=entry.unit,
+            help=f"{entry.doc}, {entry.rule} (default {entry.default:.10g})",
+        )
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from springsat import _springsat, _store
+from springsat._parameters import PARAMETERS
 from springsat._springsat import (
     Equilibrium,
     InvalidSettingError,
@@ -52,16 +53,6 @@ ProgressCallback = Callable[[int, int], object]
 EXTREME_QUANTITIES = ("separation", "extension", "pitch", "roll")
 #: Per-time quantities of a run, (N, n) each, and their units.
 _SERIES_UNITS = {"separation": "m", "extension": "m", "pitch": "rad", "roll": "rad"}
-#: The fields of Params, in the order of Params.as_dict().
-_PARAM_UNITS = {
-    "gm": "m^3/s^2",
-    "m1": "kg",
-    "m2": "kg",
-    "k": "N/m",
-    "l": "m",
-    "mu": "N s/m",
-    "planet_radius": "m",
-}
 _COMPONENTS = ("x1", "y1", "z1", "x2", "y2", "z2", "vx1", "vy1", "vz1", "vx2", "vy2", "vz2")
 _RELATIVE_COMPONENTS = ("X", "Y", "Z", "dx", "dy", "dz", "VX", "VY", "VZ", "dvx", "dvy", "dvz")
 #: Options of simulate that simulate_many takes itself (not passed through by name).
@@ -342,7 +333,7 @@ class Ensemble:
         table = _params_table(self.params)
         return {
             name: table[:, j].copy()
-            for j, name in enumerate(_PARAM_UNITS)
+            for j, name in enumerate(PARAMETERS)
             if not np.all(table[:, j] == table[0, j])
         }
 
@@ -371,7 +362,7 @@ class Ensemble:
         }
         varying = self.varying_params()
         for name, values in varying.items():
-            coords[name] = ("run", values, {"units": _PARAM_UNITS[name]})
+            coords[name] = ("run", values, _param_attrs(name))
         data: dict[str, Any] = {}
         if self.y is not None and self.relative is not None:
             data["y"] = (
@@ -416,7 +407,7 @@ class Ensemble:
         for name, value in self.params[0].as_dict().items():
             if name not in varying:
                 attrs[f"params_{name}"] = value
-                attrs[f"params_{name}_units"] = _PARAM_UNITS[name]
+                attrs[f"params_{name}_units"] = PARAMETERS[name].unit
         for name, value in self.options.items():
             if isinstance(value, (str, int, float, bool)):
                 attrs[f"option_{name}"] = value
@@ -577,8 +568,15 @@ def _progress_reporter(progress: Any, total: int) -> tuple[ProgressCallback | No
 
 
 def _params_table(params: list[Params]) -> FloatArray:
-    names = list(_PARAM_UNITS)
-    return np.array([[p.as_dict()[name] for name in names] for p in params]).reshape(-1, 7)
+    """The runs' parameters as an (N, fields) array, the fields in PARAMETERS' order."""
+    rows = [[p.as_dict()[name] for name in PARAMETERS] for p in params]
+    return np.array(rows, dtype=np.float64).reshape(-1, len(PARAMETERS))
+
+
+def _param_attrs(name: str) -> dict[str, str]:
+    """The xarray attributes of a Params field: its unit and what it is (the table's)."""
+    entry = PARAMETERS[name]
+    return {"units": entry.unit, "long_name": entry.doc}
 
 
 # ---------------------------------------------------------------------------------------

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 
+from springsat._parameters import PARAMETERS
 from springsat._springsat import (
     _CELL_STATUS_NAMES,
     _RATE_STATUS_NAMES,
@@ -27,16 +28,6 @@ FAMILIES: dict[str, tuple[str, str, str]] = {
     "radial": ("r1", "m", "distance of A1 from the planet's centre"),
     "along_track": ("r", "m", "radius of the circular orbit of both points"),
     "orbit_normal": ("omega", "rad/s", "orbital rate"),
-}
-#: The fields of Params that a grid may vary, with their units.
-PARAM_UNITS: dict[str, str] = {
-    "gm": "m^3/s^2",
-    "m1": "kg",
-    "m2": "kg",
-    "k": "kg/s^2",
-    "l": "m",
-    "mu": "kg/s",
-    "planet_radius": "m",
 }
 #: The cell statuses, indexed by the native code (the core's names).
 STATUS_NAMES: tuple[str, ...] = tuple(_CELL_STATUS_NAMES)
@@ -244,7 +235,7 @@ class StabilityMap:
                 name, units, meaning = FAMILIES[self.family]
                 labels = {"units": units, "long_name": f"{name}: {meaning}"}
             else:
-                labels = {"units": PARAM_UNITS[key], "long_name": f"Params.{key}"}
+                labels = {"units": PARAMETERS[key].unit, "long_name": PARAMETERS[key].doc}
             coords[key] = (tuple(dims[a] for a in axes), squeezed, labels)
         data: dict[str, Any] = {}
         for name, (units, meaning) in QUANTITIES.items():
@@ -274,6 +265,7 @@ class StabilityMap:
         }
         for field, number in self.params.as_dict().items():
             attrs[f"params_{field}"] = number
+            attrs[f"params_{field}_units"] = PARAMETERS[field].unit
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def __repr__(self) -> str:
@@ -366,10 +358,10 @@ def stability_map(
             f" got {family!r}"
         )
     for key in grid:
-        if key not in PARAM_UNITS:
+        if key not in PARAMETERS:
             raise InvalidParameterError(
                 f"unknown grid key `{key}`: not a field of Params"
-                f" (the fields are {', '.join(PARAM_UNITS)})"
+                f" (the fields are {', '.join(PARAMETERS)})"
             )
     inputs: dict[str, NDArray[np.float64]] = {"at": _real_array(at, "at")}
     for key, value in grid.items():

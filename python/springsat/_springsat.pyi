@@ -15,6 +15,7 @@ _Atol = float | ArrayLike | Mapping[str, float]
 
 __all__ = [
     "_CELL_STATUS_NAMES",
+    "_PARAMETERS",
     "_RATE_STATUS_NAMES",
     "DenseTrajectory",
     "Equilibrium",
@@ -58,6 +59,8 @@ __version__: str
 #: The names of a stability map's cell statuses, indexed by their codes.
 _CELL_STATUS_NAMES: list[str]
 _RATE_STATUS_NAMES: list[str]
+#: The physical parameters' table: (name, unit, doc, rule, default) per field of Params.
+_PARAMETERS: list[tuple[str, str, str, str, float]]
 
 _FloatArray = NDArray[np.float64]
 _T = TypeVar("_T")
@@ -73,6 +76,12 @@ class NotConvergedError(SpringsatError): ...
 
 @final
 class Params:
+    """Physical parameters of the planet and the satellite (SI units), immutable.
+
+    One keyword-only field per entry of ``springsat.PARAMETERS`` (the core's table), in its
+    order, with its default: tests/test_params.py checks this stub against the table.
+    """
+
     def __new__(
         cls,
         *,
@@ -85,19 +94,26 @@ class Params:
         planet_radius: float = 6371000.0,
     ) -> Params: ...
     @property
-    def gm(self) -> float: ...
+    def gm(self) -> float:
+        """Gravitational parameter GM of the planet, m^3/s^2 (positive)."""
     @property
-    def m1(self) -> float: ...
+    def m1(self) -> float:
+        """Mass of the point A1, kg (positive)."""
     @property
-    def m2(self) -> float: ...
+    def m2(self) -> float:
+        """Mass of the point A2, kg (positive)."""
     @property
-    def k(self) -> float: ...
+    def k(self) -> float:
+        """Stiffness k of the spring, kg/s^2 (non-negative)."""
     @property
-    def l(self) -> float: ...
+    def l(self) -> float:
+        """Natural length l of the spring, m (non-negative)."""
     @property
-    def mu(self) -> float: ...
+    def mu(self) -> float:
+        """Viscous friction coefficient mu along the line A1A2, kg/s (non-negative)."""
     @property
-    def planet_radius(self) -> float: ...
+    def planet_radius(self) -> float:
+        """Radius of the planet, m (non-negative)."""
     @property
     def total_mass(self) -> float: ...
     @property

@@ -206,7 +206,8 @@ def _map_axes(
     along an axis of one cell, else the cell index. Refuses an empty map and an axis with
     repeated values."""
     import springsat as ss
-    from springsat._maps import FAMILIES, PARAM_UNITS
+    from springsat._maps import FAMILIES
+    from springsat._parameters import PARAMETERS
 
     if 0 in m.shape:
         raise ss.InvalidSettingError(
@@ -233,7 +234,7 @@ def _map_axes(
                 coordinate, units, _ = FAMILIES[m.family]
                 label, what = f"{coordinate} ({units})", f"`at` ({coordinate})"
             else:
-                label, what = f"{name} ({PARAM_UNITS[name]})", f"`{name}`"
+                label, what = PARAMETERS[name].label, f"`{name}`"
         else:
             raw = np.arange(m.shape[axis], dtype=float)
             label, what = f"cell index along axis {axis}", f"axis {axis}"

@@ -60,6 +60,11 @@ pub mod _springsat {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", super::core_version())?;
+        // The physical parameters' table, (name, unit, doc, rule, default) each, and the
+        // docstring of Params written from it.
+        m.add("_PARAMETERS", crate::params::table())?;
+        m.getattr("Params")?
+            .setattr("__doc__", crate::params::class_doc())?;
         // The names of the cell statuses of a stability map, indexed by their codes.
         let names = springsat::maps::CellStatus::ALL.map(springsat::maps::CellStatus::as_str);
         m.add("_CELL_STATUS_NAMES", names.to_vec())?;
