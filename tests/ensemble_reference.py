@@ -1,7 +1,7 @@
 """A pure-Python reference of the native chunk runner ``springsat._springsat._simulate_chunk``.
 
 It is a loop of :func:`springsat.simulate`, one call per run, that returns the contract's
-dict (PLAN.md, "Native chunk runner"): NaN-padded (N, 12, n) trajectories, per-run lengths,
+dict (``springsat._chunk.Chunk``): NaN-padded (N, 12, n) trajectories, per-run lengths,
 finals, statuses, statistics, events and the first time of each event. It is the test-side
 model of what the native runner promises: an independent loop that the native results are
 compared with.

@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 
 import springsat as ss
-from springsat import _ensemble, _store
+from springsat import _store
+from springsat._ensemble import chunks as ensemble_chunks
 
 P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0, mu=1e-4)
 EQ = ss.radial(P, 7_000_002.0)
@@ -99,7 +100,7 @@ def main(path: str, mode: str) -> int:
 
         _store._atomic_write = write  # type: ignore[assignment]
     elif kind == "kill-chunk":
-        real_chunk = _ensemble._run_chunk
+        real_chunk = ensemble_chunks.run_chunk
 
         def chunk(*args: Any, **kwargs: Any) -> Any:
             calls[0] += 1
@@ -107,7 +108,7 @@ def main(path: str, mode: str) -> int:
                 _kill()
             return real_chunk(*args, **kwargs)
 
-        _ensemble._run_chunk = chunk  # type: ignore[assignment]
+        ensemble_chunks.run_chunk = chunk  # type: ignore[assignment]
     elif kind in ("hold", "hold-mid"):
         held = [False]
 

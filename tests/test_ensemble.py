@@ -25,6 +25,8 @@ import springsat as ss
 from interrupts import CtrlC
 from springsat import _ensemble
 from springsat import _springsat as native
+from springsat._ensemble import chunks as ensemble_chunks
+from springsat._ensemble import inputs as ensemble_inputs
 
 #: Variant A of benches/python/compare.py: k = 0.001, mu = 0, the radial equilibrium r1 = 7000002.
 P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0)
@@ -392,7 +394,7 @@ def test_store_resumes_from_the_chunks_written(
     assert once.status[4] == 1
 
     path = tmp_path / "ensemble.zarr"
-    real = _ensemble._run_chunk
+    real = ensemble_chunks.run_chunk
     calls: list[int] = []
 
     def crash_on_third(*args: Any, **kwargs: Any) -> Any:
@@ -401,7 +403,7 @@ def test_store_resumes_from_the_chunks_written(
             raise RuntimeError("the machine went down")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(_ensemble, "_run_chunk", crash_on_third)
+    monkeypatch.setattr(ensemble_chunks, "run_chunk", crash_on_third)
     with pytest.raises(RuntimeError, match="went down"):
         ss.simulate_many(P, y0, span, t_eval=grid, chunk_size=2, store=path, **OPTIONS)
     calls.clear()
@@ -688,7 +690,7 @@ def test_settings_of_simulate_are_read_as_simulate_reads_them() -> None:
     # dense_output: refused with what to do instead, not an unexpected keyword.
     with pytest.raises(ss.InvalidSettingError, match=r"`dense_output`.*extremes=True"):
         ss.simulate_many(P, [start], SPAN, dense_output=True)
-    assert "dense_output" not in _ensemble._simulate_options()
+    assert "dense_output" not in ensemble_inputs.passed_options()
 
 
 def test_a_callable_event_is_refused_for_what_it_is() -> None:
@@ -705,7 +707,7 @@ def test_rkn12_with_friction_is_refused_up_front_naming_the_first_run_with_it(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     calls: list[int] = []
-    monkeypatch.setattr(_ensemble, "_run_chunk", lambda *a, **k: calls.append(1))
+    monkeypatch.setattr(ensemble_chunks, "run_chunk", lambda *a, **k: calls.append(1))
     params = [P, P, P.replace(mu=0.01), P.replace(mu=0.02)]
     for method in ("rkn12", "RKN12", "stormer"):
         extra = {"dt": 10.0} if method == "stormer" else {}

@@ -9,13 +9,18 @@ from __future__ import annotations
 
 import pickle
 import threading
+import typing
+from typing import Any
 
 import numpy as np
 import pytest
 
+import ensemble_reference
 import springsat as ss
 from interrupts import CtrlC
+from springsat import _ensemble
 from springsat import _springsat as native
+from springsat._chunk import LAYOUTS, PerRunList, Shared, key_types
 
 import reference as ref
 
@@ -285,3 +290,98 @@ def test_ctrl_c_stops_every_run() -> None:
     assert ctrl_c.sent.is_set()
     # No run finished.
     assert all(done == 0 for done in ctrl_c.after)
+
+
+# ---- the chunk contract (springsat._chunk.Chunk) ----
+
+
+def conforms(value: Any, hint: Any, where: str) -> None:
+    """Asserts that `value` has the type `hint` (the types a Chunk's annotations use)."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin is typing.Union:
+        failures = []
+        for option in args:
+            try:
+                conforms(value, option, where)
+                return
+            except AssertionError as error:
+                failures.append(str(error))
+        raise AssertionError(f"{where}: {type(value).__name__} is none of {args}: {failures}")
+    if hint is type(None):
+        assert value is None, f"{where}: {value!r} is not None"
+    elif origin is np.ndarray:
+        dtype = typing.get_args(args[1])[0]
+        assert isinstance(value, np.ndarray), f"{where}: {type(value).__name__}, not an array"
+        assert value.dtype == dtype, f"{where}: dtype {value.dtype}, not {dtype}"
+    elif origin is list:
+        assert isinstance(value, list), f"{where}: {type(value).__name__}, not a list"
+        for i, item in enumerate(value):
+            conforms(item, args[0], f"{where}[{i}]")
+    elif origin is dict:
+        assert isinstance(value, dict), f"{where}: {type(value).__name__}, not a dict"
+        for key, item in value.items():
+            conforms(key, args[0], f"{where} key")
+            conforms(item, args[1], f"{where}[{key!r}]")
+    elif origin is tuple:
+        assert isinstance(value, tuple) and len(value) == len(args), f"{where}: {value!r}"
+        for i, (item, option) in enumerate(zip(value, args)):
+            conforms(item, option, f"{where}[{i}]")
+    else:
+        assert isinstance(value, hint), f"{where}: {type(value).__name__}, not {hint}"
+
+
+def assert_is_a_chunk(chunk: Any, runs: int, n: int, events: list[str]) -> None:
+    """`chunk` has exactly the keys of Chunk, each of its type, in its layout: one row (or
+    item) per run, the dimensions named as the store names them of their sizes."""
+    sizes = {"component": 12, "relative_component": 12, "time": n, "column": 4}
+    keys = {"event": events, "quantity": list(_ensemble.EXTREME_QUANTITIES)}
+    assert isinstance(chunk, dict)
+    assert sorted(chunk) == sorted(LAYOUTS), "exactly the keys of Chunk"
+    for key, hint in key_types().items():
+        value, layout = chunk[key], LAYOUTS[key]
+        conforms(value, hint, key)
+        if isinstance(layout, Shared):
+            assert value.shape == (n,), key
+        elif isinstance(layout, PerRunList):
+            assert len(value) == runs, key
+        elif isinstance(value, dict):
+            assert list(value) == keys[layout.dims[0]], key
+            shape = (runs, *(sizes[d] for d in layout.dims[1:]))
+            assert all(v.shape == shape for v in value.values()), key
+        elif value is not None:
+            assert value.shape == (runs, *(sizes[d] for d in layout.dims)), key
+    for run in chunk["events"]:
+        for _, _, y, relative in run:
+            assert y.shape == relative.shape == (12,)
+
+
+def test_the_native_chunk_is_the_contract() -> None:
+    # Every key present and of its type: with trajectories, extremes and events (a run that
+    # hits the planet, one refused for its start), and with neither trajectories nor extremes.
+    y0 = starts(3)
+    y0[1] = ref.circular_state(P, 6_372_000.0, sep=2.5)
+    y0[1][6:12] = 0.0
+    y0[2][3:6] = y0[2][0:3]  # both points at one place: refused, status -1
+    t_eval = np.linspace(0.0, 100.0, 11)
+    names = ["impact", "periapsis"]
+    full = native._simulate_chunk(
+        [P], y0, (0.0, 100.0), t_eval=t_eval, extremes=True, events=names, workers=1
+    )
+    assert full["status"].tolist() == [0, 1, -1] and full["events"][1]
+    assert_is_a_chunk(full, 3, 11, names)
+    bare = native._simulate_chunk([P], y0, (0.0, 100.0), workers=1)
+    assert bare["y"] is None and bare["extremes"] is None
+    assert_is_a_chunk(bare, 3, 0, ["impact"])
+    # The pure-Python model of the runner keeps the same contract.
+    model = ensemble_reference.simulate_chunk([P], y0, (0.0, 100.0), t_eval=t_eval, events=names)
+    assert_is_a_chunk(model, 3, 11, names)
+    # The checks fail on a chunk that breaks the contract.
+    for broken in (
+        {**full, "spare": 1},
+        {k: v for k, v in full.items() if k != "nfev"},
+        {**full, "nfev": full["nfev"].astype(np.float64)},
+        {**full, "message": full["message"][:2]},
+        {**full, "y": full["y"][:, :6]},
+    ):
+        with pytest.raises(AssertionError):
+            assert_is_a_chunk(broken, 3, 11, names)

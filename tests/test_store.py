@@ -25,7 +25,8 @@ import pytest
 
 import springsat as ss
 import store_child
-from springsat import _ensemble, _store
+from springsat import _store
+from springsat._ensemble import chunks as ensemble_chunks
 
 HERE = pathlib.Path(__file__).resolve().parent
 #: Every array of an Ensemble compared between two runs of the same study.
@@ -82,13 +83,13 @@ class Counted:
 
     def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
         self.sizes: list[int] = []
-        real = _ensemble._run_chunk
+        real = ensemble_chunks.run_chunk
 
         def run(*args: Any, **kwargs: Any) -> Any:
             self.sizes.append(len(args[1]))
             return real(*args, **kwargs)
 
-        monkeypatch.setattr(_ensemble, "_run_chunk", run)
+        monkeypatch.setattr(ensemble_chunks, "run_chunk", run)
 
 
 def resume(path: pathlib.Path, **extra: Any) -> ss.Ensemble:
@@ -170,7 +171,7 @@ def test_a_study_killed_at_any_point_resumes_to_every_run_once_bit_for_bit(
         counted.sizes.clear()
         ens = resume(path)
         # Every run once: those of the chunks done are read, the others computed, once.
-        bounds = _ensemble._bounds(store_child.RUNS, store_child.CHUNK)
+        bounds = ensemble_chunks.chunk_bounds(store_child.RUNS, store_child.CHUNK)
         assert sorted(counted.sizes) == sorted(
             stop - start for i, (start, stop) in enumerate(bounds) if i not in done
         ), what
@@ -342,7 +343,7 @@ def test_a_damaged_chunk_is_named_and_computed_again(
     with pytest.warns(RuntimeWarning) as caught:
         ens = store_child.study(finished)
     assert_same(ens, reference)
-    bounds = _ensemble._bounds(store_child.RUNS, store_child.CHUNK)
+    bounds = ensemble_chunks.chunk_bounds(store_child.RUNS, store_child.CHUNK)
     assert counted.sizes == [bounds[i][1] - bounds[i][0] for i in chunks]
     named = sorted(int(str(w.message).split("chunk ")[1].split()[0]) for w in caught)
     assert named == chunks, [str(w.message) for w in caught]

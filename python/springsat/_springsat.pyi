@@ -6,6 +6,7 @@ from typing import Any, Literal, TypeVar, final, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from springsat._chunk import Chunk
 from springsat.events import Event
 
 #: The methods, as scipy spells them and by their native names (matched in any case).
@@ -312,7 +313,7 @@ def _simulate_chunk(
     max_output_points: int | None = None,
     events: Sequence[str] | None = None,
     order: int | None = None,
-) -> dict[str, Any]:
+) -> Chunk:
     """Run one chunk of an ensemble: the engine of ``springsat.simulate_many``.
 
     Parameters
@@ -349,18 +350,11 @@ def _simulate_chunk(
 
     Returns
     -------
-    dict
-        ``"t"`` (n,); ``"y"``, ``"relative"`` (N, 12, n), NaN after a run's last point,
-        None without t_eval; ``"separation"``, ``"extension"``, ``"pitch"``, ``"roll"``
-        (N, n), NaN-padded, None without t_eval; ``"length"`` (N,) int64; ``"t_final"``
-        (N,) s, ``"y_final"`` (N, 12) in the output frame, ``"relative_final"`` (N, 12):
-        the last state each run reached (NaN for a refused run); ``"status"`` (N,) int64
-        (0 end reached, 1 terminal event, -1 failed or refused); ``"message"`` (list of
-        str); ``"nfev"``, ``"naccepted"``, ``"nrejected"`` (N,) int64; ``"events"`` (per
-        run, a list of (name, t, y (12,), relative (12,))); ``"first_event_t"`` (event name
-        -> (N,) s, NaN where it did not occur); ``"extremes"`` (quantity -> (N, 4) columns
-        min, t_min, max, t_max) or None. ``"y"`` and ``"relative"`` are views of (N, n, 12)
-        buffers.
+    Chunk
+        The chunk contract, ``springsat._chunk.Chunk``, which declares each key with its
+        type, shape and layout: the runs' trajectories on the grid (NaN after a run's last
+        point, None without t_eval), last states, statuses, messages, counts, events, first
+        event times and extremes.
 
     Raises
     ------

@@ -1,6 +1,7 @@
 """The results of an ensemble's chunks: put together in run order, and kept in a store.
 
-A chunk's results are the dict of the native chunk runner (``_simulate_chunk``). Here they
+A chunk's results are the dict of the native chunk runner (``_simulate_chunk``), a
+``_chunk.Chunk``, whose declaration gives each key's layout. Here they
 travel flattened: the arrays with one row per run (a dict of them stacked into one array),
 the layout that turns them back into the dict, and the two per-run lists (messages and
 events). :class:`Assembly` puts chunks together into one such dict; :class:`Store` keeps
@@ -47,39 +48,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from springsat._chunk import LAYOUTS, Chunk, PerRun, PerRunList, Shared, entries, from_entries
 from springsat._springsat import InvalidSettingError, __version__
 
-Chunk = dict[str, Any]
 Arrays = dict[str, NDArray[Any]]
 Layout = dict[str, Any]
 
-#: The arrays of a chunk's dict that hold one row per run, with the names of their other
-#: dimensions (in the store, for xarray). A dict of such arrays (``first_event_t``:
-#: event name -> (N,), ``extremes``: quantity -> (N, 4)) is stacked along the second axis,
-#: its keys kept in the layout. An array of the chunk runner's dict that is not listed here
-#: is kept all the same, its dimensions named after it.
+#: The arrays of a chunk that hold one row per run (``PerRun`` in the chunk contract), with
+#: the names of their other dimensions (in the store, for xarray). A dict of such arrays
+#: (``first_event_t``: event name -> (N,), ``extremes``: quantity -> (N, 4)) is stacked
+#: along the second axis, its keys kept in the layout.
 RUN_ARRAYS: dict[str, tuple[str, ...]] = {
-    "y": ("component", "time"),
-    "relative": ("relative_component", "time"),
-    "separation": ("time",),
-    "extension": ("time",),
-    "pitch": ("time",),
-    "roll": ("time",),
-    "length": (),
-    "t_final": (),
-    "y_final": ("component",),
-    "relative_final": ("relative_component",),
-    "status": (),
-    "nfev": (),
-    "naccepted": (),
-    "nrejected": (),
-    "first_event_t": ("event",),
-    "extremes": ("quantity", "column"),
+    key: layout.dims for key, layout in LAYOUTS.items() if isinstance(layout, PerRun)
 }
-#: The entries of a chunk's dict that are lists of one item per run.
-RUN_LISTS = ("message", "events")
-#: The entry shared by every run (the output grid), not stored per chunk.
-SHARED = ("t",)
+#: The entries of a chunk that are lists of one item per run.
+RUN_LISTS = tuple(key for key, layout in LAYOUTS.items() if isinstance(layout, PerRunList))
+#: The entries shared by every run (the output grid), not stored per chunk.
+SHARED = tuple(key for key, layout in LAYOUTS.items() if isinstance(layout, Shared))
 
 #: The layout version of a store written by simulate_many.
 STORE_FORMAT = 2
@@ -92,8 +77,6 @@ INDEX_DIGITS = 7
 PARTIAL = re.compile(r"\.[0-9a-f]{32}\.partial$")
 #: The least interval between two progress reports while a store is read, s.
 REPORT_INTERVAL = 0.1
-#: The least interval between two progress reports while a store is read, s.
-REPORT_INTERVAL = 0.1
 
 
 # ---------------------------------------------------------------------------------------
@@ -104,7 +87,7 @@ def flatten(chunk: Chunk) -> tuple[Arrays, Layout]:
     """A chunk's per-run arrays (dicts of them stacked) and the layout that restores them."""
     arrays: Arrays = {}
     layout: Layout = {"absent": [], "keys": {}}
-    for key, value in chunk.items():
+    for key, value in entries(chunk).items():
         if key in SHARED or key in RUN_LISTS:
             continue
         if value is None:
@@ -121,7 +104,7 @@ def flatten(chunk: Chunk) -> tuple[Arrays, Layout]:
 
 def unflatten(arrays: Arrays, layout: Layout, lists: dict[str, list[Any]], t: Any) -> Chunk:
     """The chunk's dict of `flatten`'s arrays and layout, its per-run lists and its grid."""
-    chunk: Chunk = {"t": t, **lists}
+    chunk: dict[str, Any] = {"t": t, **lists}
     for key in layout["absent"]:
         chunk[key] = None
     for key, names in layout["keys"].items():
@@ -132,7 +115,7 @@ def unflatten(arrays: Arrays, layout: Layout, lists: dict[str, list[Any]], t: An
     for key, value in arrays.items():
         if key not in layout["keys"]:
             chunk[key] = value
-    return chunk
+    return from_entries(chunk)
 
 
 class Assembly:
@@ -156,7 +139,7 @@ class Assembly:
             self.only = chunk
             return
         arrays, layout = flatten(chunk)
-        self.put_flat(index, arrays, layout, {key: chunk[key] for key in RUN_LISTS})
+        self.put_flat(index, arrays, layout, {key: entries(chunk)[key] for key in RUN_LISTS})
 
     def put_flat(
         self, index: int, arrays: Arrays, layout: Layout, lists: dict[str, list[Any]]
@@ -624,7 +607,7 @@ class Store:
             "runs": [start, stop],
             "layout": layout,
             "arrays": specs,
-            "lists": _encode_lists({key: chunk[key] for key in RUN_LISTS}),
+            "lists": _encode_lists({key: entries(chunk)[key] for key in RUN_LISTS}),
         }
         os.makedirs(record_dir, exist_ok=True)
         attributes = {"springsat_chunk": body, "springsat_digest": _record_digest(body)}

@@ -268,17 +268,10 @@ pub fn check_ensemble<'py>(
 /// max_total_output_points: the most output points of the chunk, N times len(t_eval) (None:
 /// the default, ten million). Every other keyword is simulate's, shared by every run.
 ///
-/// Returns a dict: "t" (n,); "y" and "relative" (N, 12, n), NaN after a run's last point,
-/// None without t_eval; "separation", "extension", "pitch", "roll" (N, n) NaN-padded, None
-/// without t_eval; "length" (N,) int64 points per run; "t_final" (N,), "y_final" (N, 12) in
-/// the output frame, "relative_final" (N, 12): the last state each run reached (NaN for a
-/// run whose input was refused); "status" (N,) int64 (0 end reached, 1 terminal event, -1
-/// failed or refused); "message" (list of N str); "nfev", "naccepted", "nrejected" (N,)
-/// int64; "events" (list of N lists of (name, t, y (12,), relative (12,))); "first_event_t"
-/// (dict event name -> (N,), NaN where it did not occur); "extremes" (dict "separation",
-/// "extension", "pitch", "roll" -> (N, 4) columns min, t_min, max, t_max; None unless
-/// extremes=True). "y" and "relative" are views of (N, n, 12) buffers (each state's 12
-/// numbers contiguous), as a Solution's are.
+/// Returns the chunk contract: a dict whose keys, types, shapes and layouts the Python class
+/// `springsat._chunk.Chunk` declares, each once (tests/test_simulate_chunk.py checks this
+/// function's dict against it): the runs' trajectories on the grid, last states, statuses,
+/// messages, counts, events, first event times and extremes.
 ///
 /// lanes: 1 (each run alone; also None), 4 or 8 (runs integrated together in the processor's vector
 /// lanes; the same results bit for bit, faster: see simulate_many).
@@ -562,10 +555,10 @@ fn computed<T>(len: usize, what: &'static str, f: impl Fn(usize) -> T) -> PyResu
     Ok(out)
 }
 
-/// The chunk's dict of the ensemble's results (see simulate_chunk). Every array is
-/// allocated fallibly, and the core's buffers are moved into numpy or freed as they are
-/// converted, so that a chunk's results take at most about one and a half times their
-/// final size while they are converted.
+/// The chunk's dict of the ensemble's results, the keys of `springsat._chunk.Chunk` (see
+/// simulate_chunk). Every array is allocated fallibly, and the core's buffers are moved into
+/// numpy or freed as they are converted, so that a chunk's results take at most about one
+/// and a half times their final size while they are converted.
 fn chunk_dict(
     py: Python<'_>,
     runs: &[Run],
