@@ -32,6 +32,8 @@ import numbers
 from dataclasses import dataclass
 from typing import Literal
 
+from springsat._springsat import InvalidSettingError
+
 __all__ = [
     "Event",
     "apoapsis",
@@ -81,8 +83,6 @@ class Event:
                 f"got {type(terminal).__name__}"
             )
         if not isinstance(terminal, bool) and int(terminal) < 0:
-            from springsat import InvalidSettingError
-
             raise InvalidSettingError(f"{self.kind}: `terminal` is {terminal}, must be >= 0")
         direction = self.direction
         if isinstance(direction, bool) or not isinstance(direction, numbers.Real):
@@ -91,8 +91,6 @@ class Event:
                 f"0 both); got {type(direction).__name__}"
             )
         if math.isnan(float(direction)):
-            from springsat import InvalidSettingError
-
             raise InvalidSettingError(f"{self.kind}: `direction` is nan")
 
     def __str__(self) -> str:

@@ -229,7 +229,7 @@ impl PyDenseTrajectory {
         // A deviation's reference is stored as its numbers (the Reference the run used).
         let formulation = match name.as_str() {
             "deviation" => Formulation::Deviation(reference_from_state(&get("reference")?)?),
-            _ => crate::simulate::formulation_of(&name, None)?,
+            _ => crate::options::formulation_of(&name, None)?,
         };
         let rotating_omega: f64 = get("rotating_omega")?.extract()?;
         let frame = match get("frame_omega")?.extract::<Option<f64>>()? {

@@ -22,9 +22,10 @@ use springsat::{Formulation, Frame, Initial, Method, Params, SimulationOptions, 
 use crate::arrays;
 use crate::errors::{CoreError, invalid_setting};
 use crate::numbers::Real;
+use crate::options::{Name, formulation_of, options_of, span_of};
 use crate::params::PyParams;
+use crate::progress::SIGNAL_POLL;
 use crate::relative::PyRelativeState;
-use crate::simulate::{Name, SIGNAL_POLL, formulation_of, options_of, span_of};
 
 /// The least interval between two calls of `progress`.
 const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);

@@ -16,11 +16,13 @@ pub mod invariants;
 pub mod maps;
 pub mod names;
 pub mod numbers;
+pub mod options;
 pub mod params;
 pub mod pickling;
 pub mod progress;
 pub mod relative;
 pub mod simulate;
+pub mod solution;
 
 use pyo3::prelude::*;
 
@@ -55,7 +57,9 @@ pub mod _springsat {
     #[pymodule_export]
     use crate::relative::PyRelativeState;
     #[pymodule_export]
-    use crate::simulate::{PyEvent, PySolution, simulate};
+    use crate::simulate::simulate;
+    #[pymodule_export]
+    use crate::solution::{PyEvent, PySolution};
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -3,7 +3,6 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
-use std::time::Duration;
 
 use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
@@ -17,9 +16,7 @@ use crate::arrays;
 use crate::equilibria::{ABSENT, rate_fields};
 use crate::errors::{CoreError, invalid_setting};
 use crate::params::PyParams;
-
-/// How often the calling thread, waiting for the pool, asks Python about pending signals.
-const SIGNAL_POLL: Duration = Duration::from_millis(20);
+use crate::progress::SIGNAL_POLL;
 
 /// The family named as in `Equilibrium.kind`.
 fn family_of(name: &str) -> PyResult<EquilibriumKind> {

@@ -37,7 +37,12 @@ pub fn class_doc() -> String {
          ``springsat.PARAMETERS`` states each one's unit, meaning, rule and default):\n\n",
     );
     for p in PARAMETERS {
-        doc.push_str(&format!("- {}: {} Default {:?}.\n", p.name, p.sentence(), p.default));
+        doc.push_str(&format!(
+            "- {}: {} Default {:?}.\n",
+            p.name,
+            p.sentence(),
+            p.default
+        ));
     }
     doc.push_str(
         "\nEach field is a real number (a float or an int, numpy's too); a complex number or a \

@@ -1,12 +1,16 @@
-//! simulate's `progress=`: a tqdm bar or a callable `progress(done, total)` (simulated
-//! seconds covered of the span's length), called with the GIL from the calling thread at
-//! most every 0.1 s and once at the end.
+//! A native call running without the GIL, seen from Python: how often it asks about pending
+//! signals (Ctrl-C), and simulate's `progress=`: a tqdm bar or a callable
+//! `progress(done, total)` (simulated seconds covered of the span's length), called with the
+//! GIL from the calling thread at most every 0.1 s and once at the end.
 
 use std::time::{Duration, Instant};
 
 use pyo3::exceptions::{PyImportError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
+
+/// How often a native call running without the GIL asks Python about pending signals.
+pub(crate) const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
 /// The shortest time between two calls of the progress.
 pub(crate) const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);

@@ -13,9 +13,7 @@ from numpy.typing import NDArray
 from springsat import _store
 from springsat._ensemble.chunks import Plan
 from springsat._ensemble.inputs import params_table, start_rows
-from springsat._springsat import (
-    Equilibrium,
-)
+from springsat._springsat import Equilibrium
 
 FloatArray = NDArray[np.float64]
 

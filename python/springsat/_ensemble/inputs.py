@@ -13,13 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from springsat._parameters import PARAMETERS
-from springsat._springsat import (
-    Equilibrium,
-    InvalidSettingError,
-    Params,
-    RelativeState,
-    simulate,
-)
+from springsat._springsat import Equilibrium, InvalidSettingError, Params, RelativeState, simulate
 from springsat.events import Event
 
 #: Initial states: an (N, 12) array of states, or N RelativeStates.

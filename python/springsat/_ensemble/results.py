@@ -14,12 +14,7 @@ from numpy.typing import NDArray
 from springsat._chunk import Chunk
 from springsat._ensemble.inputs import Starts, import_optional, params_table, start_rows
 from springsat._parameters import PARAMETERS
-from springsat._springsat import (
-    Equilibrium,
-    Params,
-    RelativeState,
-    Solution,
-)
+from springsat._springsat import Equilibrium, Params, RelativeState, Solution
 
 if TYPE_CHECKING:
     import xarray

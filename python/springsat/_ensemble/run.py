@@ -39,13 +39,7 @@ from springsat._ensemble.inputs import (
     references_option,
 )
 from springsat._ensemble.results import Ensemble
-from springsat._springsat import (
-    Equilibrium,
-    InvalidSettingError,
-    Params,
-    RelativeState,
-    simulate,
-)
+from springsat._springsat import Equilibrium, InvalidSettingError, Params, RelativeState, simulate
 
 __all__ = ["simulate_many"]
 
