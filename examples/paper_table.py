@@ -41,7 +41,7 @@ s2 = ss.orbit_normal(p, omega=s3.omega)  # S2, one point above the other, at S3'
 for eq in (s1, s2, s3):
     st = ss.stability(p, eq)
     print(
-        f"{eq.kind:>12}: omega {eq.omega:.9e} rad/s, separation {eq.separation:.9f} m,"
+        f"{eq.family:>12}: omega {eq.omega:.9e} rad/s, separation {eq.separation:.9f} m,"
         f" {st.verdict}, growth rate {st.growth_rate:.3e} 1/s"
     )
 

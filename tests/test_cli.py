@@ -87,7 +87,7 @@ def test_equilibria_json_is_the_librarys(tmp_path: pathlib.Path) -> None:
     for family, eq in expected.items():
         got = record["equilibria"][family]
         st = ss.stability(P, eq)
-        assert got["kind"] == eq.kind
+        assert got["family"] == eq.family
         assert (got["omega"], got["separation"], got["extension"]) == (
             eq.omega,
             eq.separation,

@@ -22,7 +22,7 @@ PAPER = [(0.0001, 6999999.578, 2.422), (0.0010, 6999999.965, 2.035), (0.0700, 70
 @pytest.mark.parametrize(("k", "r2", "sep"), PAPER)
 def test_radial_matches_the_paper(k: float, r2: float, sep: float) -> None:
     eq = ss.radial(ss.Params(k=k), r1=R1)
-    assert eq.kind == "radial"
+    assert eq.family == "radial"
     # Rounded to the millimetre: within half a millimetre (plus the rounding of 7e6).
     assert abs(eq.r2 - r2) <= 0.5e-3 + 1e-9
     assert abs(eq.separation - sep) <= 0.5e-3 + 1e-12
@@ -104,13 +104,13 @@ def test_threshold() -> None:
 def test_along_track_and_orbit_normal() -> None:
     p = ss.Params()
     s1 = ss.along_track(p, r=7.0e6)
-    assert s1.kind == "along_track"
+    assert s1.family == "along_track"
     assert s1.omega == pytest.approx(math.sqrt(p.gm / 7.0e6**3), rel=1e-15)
     assert s1.separation == pytest.approx(p.l, rel=1e-15)
     assert abs(s1.extension) < 1e-15
     assert residual(p, s1) < 1e-12
     s2 = ss.orbit_normal(p, omega=s1.omega)
-    assert s2.kind == "orbit_normal"
+    assert s2.family == "orbit_normal"
     assert s2.extension < 0  # compressed
     z1 = p.k * p.l / (p.m1 * s1.omega**2 + 2 * p.k)  # eq. 22
     assert s2.separation == pytest.approx(2 * z1, rel=1e-12)
@@ -198,4 +198,7 @@ def test_equilibrium_seen_from_its_rotating_frame() -> None:
     assert np.abs(sol.y[6:]).max() < 1e-2 * eq.omega * 10
     assert np.abs(sol.pitch).max() < 1e-9
     assert repr(sol).startswith("Solution(status=0")
-    assert repr(eq).startswith("Equilibrium(kind='radial'")
+    assert repr(eq).startswith("Equilibrium(family='radial'")
+    # `kind` is the family's deprecated name.
+    with pytest.warns(DeprecationWarning, match="use Equilibrium.family"):
+        assert eq.kind == eq.family

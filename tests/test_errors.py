@@ -141,7 +141,7 @@ def test_names_are_the_cores_and_an_unknown_one_lists_them() -> None:
             call()
         assert text in str(info.value), str(info.value)
     eq = ss.radial(P, 7_000_002.0)
-    assert eq.kind == "radial"
+    assert eq.family == "radial"
     assert ss.stability(P, eq).verdict in ("unstable", "spectrally_stable")
 
 

@@ -72,7 +72,7 @@ def test_paper_table(
     z1 = p.k * p.l / (p.m1 * s2.omega**2 + 2 * p.k)
     assert s2.separation == pytest.approx(2 * z1, rel=1e-12)
     # The verdicts the README states: the radial motion stable, the other two unstable.
-    verdicts = {eq.kind: ss.stability(p, eq).verdict for eq in (s1, s2, s3)}
+    verdicts = {eq.family: ss.stability(p, eq).verdict for eq in (s1, s2, s3)}
     assert verdicts == {
         "along_track": "unstable",
         "orbit_normal": "unstable",

@@ -122,13 +122,20 @@ def public_classes() -> list[str]:
     return names
 
 
+#: Deprecated names of attributes, left out of the comparisons (their new names are in).
+DEPRECATED = {ss.Equilibrium: ("kind",)}
+
+
 def attributes(obj: object) -> list[str]:
-    """The public data attributes of obj's class (properties and native getters)."""
+    """The public data attributes of obj's class (properties and native getters), but the
+    deprecated names."""
     cls = type(obj)
     return [
         name
         for name in dir(cls)
-        if not name.startswith("_") and inspect.isdatadescriptor(inspect.getattr_static(cls, name))
+        if not name.startswith("_")
+        and name not in DEPRECATED.get(cls, ())
+        and inspect.isdatadescriptor(inspect.getattr_static(cls, name))
     ]
 
 
@@ -259,5 +266,11 @@ def test_event_and_result_states_name_the_key() -> None:
         ss.SimulationEvent._from_state({**state, "t": 1j})
     eq = ss.radial(P, R1)
     eq_state = {name: getattr(eq, name) for name in attributes(eq)}
-    with pytest.raises(ss.InvalidSettingError, match="key 'kind' of Equilibrium is 'sideways'"):
-        ss.Equilibrium._from_state({**eq_state, "kind": "sideways"})
+    with pytest.raises(ss.InvalidSettingError, match="key 'family' of Equilibrium is 'sideways'"):
+        ss.Equilibrium._from_state({**eq_state, "family": "sideways"})
+    # A state of springsat 0.1 keys the family "kind"; one with both, or neither, is refused.
+    old = {("kind" if name == "family" else name): value for name, value in eq_state.items()}
+    assert_same(ss.Equilibrium._from_state(old), eq, "Equilibrium keyed 'kind'")
+    for state in ({**eq_state, "kind": eq.family}, {k: v for k, v in old.items() if k != "kind"}):
+        with pytest.raises(ss.InvalidSettingError, match="needs its family"):
+            ss.Equilibrium._from_state(state)

@@ -270,7 +270,7 @@ def equilibrium_of(p: ss.Params, family: str, at: float | None) -> ss.Equilibriu
 def equilibrium_record(p: ss.Params, eq: ss.Equilibrium) -> dict[str, Any]:
     st = ss.stability(p, eq)
     return {
-        "kind": eq.kind,
+        "family": eq.family,
         "omega": eq.omega,
         "r1": eq.r1,
         "r2": eq.r2,
@@ -293,7 +293,7 @@ def command_equilibria(args: argparse.Namespace) -> int:
         try:
             records[family] = equilibrium_record(p, equilibrium_of(p, family, ats[family]))
         except ss.NoEquilibriumError as error:
-            records[family] = {"kind": family, "error": str(error)}
+            records[family] = {"family": family, "error": str(error)}
     if args.json:
         json.dump({"params": p.as_dict(), "equilibria": records}, sys.stdout, indent=2)
         print()

@@ -5,6 +5,7 @@ from typing import Any, Literal, TypeVar, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from typing_extensions import deprecated
 
 from springsat._chunk import Chunk
 from springsat.events import Event
@@ -420,6 +421,9 @@ def _check_ensemble(
 @final
 class Equilibrium:
     @property
+    def family(self) -> Literal["along_track", "orbit_normal", "radial"]: ...
+    @property
+    @deprecated("Equilibrium.kind is deprecated: use Equilibrium.family (the same string)")
     def kind(self) -> Literal["along_track", "orbit_normal", "radial"]: ...
     @property
     def omega(self) -> float: ...

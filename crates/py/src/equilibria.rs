@@ -3,6 +3,7 @@
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
 use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyDeprecationWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use springsat::State;
@@ -13,7 +14,7 @@ use springsat::model::Reference;
 use springsat::stability::{ModeClass, ModeName, ModeRate, RateStatus, Verdict};
 
 use crate::arrays;
-use crate::errors::CoreError;
+use crate::errors::{CoreError, invalid_setting};
 use crate::numbers::{Real, float_repr, str_repr};
 use crate::params::PyParams;
 use crate::pickling::{self, StateDict};
@@ -35,7 +36,8 @@ fn vector3(v: [f64; 3]) -> Vector3<f64> {
 /// A stationary motion: an equilibrium of the rotating-frame equations (20) for the frame
 /// turning at omega, positions at t = 0 (when the rotating and inertial frames coincide).
 ///
-/// Attributes: kind ("along_track" = S1, "orbit_normal" = S2, "radial" = S3); omega, the
+/// Attributes: family ("along_track" = S1, "orbit_normal" = S2, "radial" = S3; ``kind`` is
+/// its deprecated name); omega, the
 /// orbital rate, rad/s; state, (12,) [r1, r2, v1, v2] in the rotating frame (m, zero
 /// velocities); com and separation_vector, (3,) rotating-frame centre of mass and
 /// d = r1 - r2 (m, d at full precision); separation |d| and extension |d| - l (m, full
@@ -52,10 +54,23 @@ pub struct PyEquilibrium {
 
 #[pymethods]
 impl PyEquilibrium {
-    /// Which family: "along_track" (S1), "orbit_normal" (S2) or "radial" (S3).
+    /// The family of stationary motions this one belongs to: "along_track" (S1),
+    /// "orbit_normal" (S2) or "radial" (S3), the name of the function that finds it.
     #[getter]
-    fn kind(&self) -> &'static str {
+    fn family(&self) -> &'static str {
         self.inner.kind().as_str()
+    }
+
+    /// Deprecated name of ``family`` (a DeprecationWarning): the same string.
+    #[getter]
+    fn kind(&self, py: Python<'_>) -> PyResult<&'static str> {
+        PyErr::warn(
+            py,
+            &py.get_type::<PyDeprecationWarning>(),
+            c"Equilibrium.kind is deprecated: use Equilibrium.family (the same string)",
+            1,
+        )?;
+        Ok(self.family())
     }
 
     /// Orbital rate about Oz, rad/s.
@@ -126,8 +141,8 @@ impl PyEquilibrium {
 
     fn __repr__(&self) -> String {
         format!(
-            "Equilibrium(kind={}, omega={}, r1={}, r2={}, separation={}, extension={})",
-            str_repr(self.kind()),
+            "Equilibrium(family={}, omega={}, r1={}, r2={}, separation={}, extension={})",
+            str_repr(self.family()),
             float_repr(self.inner.omega()),
             float_repr(self.inner.r1()),
             float_repr(self.inner.r2()),
@@ -137,13 +152,26 @@ impl PyEquilibrium {
     }
 
     /// The equilibrium whose attributes are the entries of `state` (a dict keyed by the
-    /// attribute names, as ``__reduce__`` makes it), taken as they are: for pickling.
+    /// attribute names, as ``__reduce__`` makes it), taken as they are: for pickling. The
+    /// family may be keyed "kind", as the pickles of springsat 0.1 have it.
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let s = StateDict::new(state, "Equilibrium", &Self::KEYS, &[])?;
+        let s = StateDict::new(state, "Equilibrium", &Self::KEYS, &["family", "kind"])?;
+        let key = match (s.optional("family")?, s.optional("kind")?) {
+            (Some(_), None) => "family",
+            (None, Some(_)) => "kind",
+            _ => {
+                return Err(invalid_setting(
+                    "state",
+                    "the state of an Equilibrium needs its family, as the key 'family' (or \
+                     'kind', its former name), once"
+                        .to_string(),
+                ));
+            }
+        };
         let kind = crate::names::parse(
             "state",
-            s.name("kind", EquilibriumKind::ALL.map(EquilibriumKind::as_str))?,
+            s.name(key, EquilibriumKind::ALL.map(EquilibriumKind::as_str))?,
         )?;
         let flat = numbers::<12>(&s.array("state", &[Some(12)])?)?;
         let parts = EquilibriumParts {
@@ -165,7 +193,7 @@ impl PyEquilibrium {
     /// Pickling and copying: ``(Equilibrium._from_state, (attributes,))``.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let state = PyDict::new(py);
-        state.set_item("kind", self.kind())?;
+        state.set_item("family", self.family())?;
         state.set_item("omega", self.inner.omega())?;
         state.set_item("state", self.state(py))?;
         state.set_item("com", self.com(py))?;
@@ -179,9 +207,9 @@ impl PyEquilibrium {
 }
 
 impl PyEquilibrium {
-    /// The keys of the state dict: the attribute names.
-    const KEYS: [&'static str; 9] = [
-        "kind",
+    /// The keys of the state dict (the attribute names) but the family's, which
+    /// `_from_state` reads as "family" or "kind".
+    const KEYS: [&'static str; 8] = [
         "omega",
         "state",
         "com",

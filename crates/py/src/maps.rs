@@ -18,7 +18,7 @@ use crate::errors::{CoreError, invalid_setting};
 use crate::params::PyParams;
 use crate::progress::SIGNAL_POLL;
 
-/// The family named as in `Equilibrium.kind`.
+/// The family named as in `Equilibrium.family`.
 fn family_of(name: &str) -> PyResult<EquilibriumKind> {
     crate::names::parse("family", name)
 }

@@ -31,7 +31,7 @@ def fingerprint(plan: Plan, runs: int, settings: str, t: FloatArray) -> str:
             digest.update(str(value.dtype).encode() + str(value.shape).encode())
             digest.update(np.ascontiguousarray(value).tobytes())
         elif isinstance(value, Equilibrium):
-            digest.update(f"{value.kind}:{value.omega!r}".encode())
+            digest.update(f"{value.family}:{value.omega!r}".encode())
             add("state", np.asarray(value.state))
         elif isinstance(value, (list, tuple)):
             digest.update(f"[{len(value)}".encode())
