@@ -25,13 +25,15 @@ from typing import Any
 
 import numpy as np
 
+import problems
 import springsat as ss
 from springsat import _store
 from springsat._ensemble import chunks as ensemble_chunks
 
-P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0, mu=1e-4)
-EQ = ss.radial(P, 7_000_002.0)
-PERIOD = 2 * np.pi / EQ.omega
+#: The Monte Carlo satellite with a little friction.
+P = problems.MONTE_CARLO.replace(mu=1e-4)
+EQ = ss.radial(P, problems.R1)
+PERIOD = problems.period(EQ)
 #: The long study of mode "hold-mid": runs of about 0.3 s each, one thread.
 LONG: dict[str, Any] = {"orbits": 300, "rtol": 1e-12}
 #: 7 runs in chunks of 2: 4 chunks, the last of one run.
@@ -40,18 +42,11 @@ CHUNK = 2
 
 
 def starts() -> np.ndarray:
-    """Kicked copies of the radial equilibrium, and one falling to the surface (run 4: an
-    impact event and an early stop, NaN after it)."""
-    rng = np.random.default_rng(5)
-    base = np.asarray(EQ.relative_state().to_state(P), dtype=float)
-    rows = []
-    for i in range(RUNS):
-        y = base.copy()
-        y[9:12] += rng.normal(0.0, 1e-3, 3)
-        if i == 4:
-            y[6:12] *= 0.5
-        rows.append(y)
-    return np.array(rows)
+    """The Monte Carlo's kicked starts (problems.kicked_states), and one falling to the
+    surface (run 4, at half its speed: an impact event and an early stop, NaN after it)."""
+    rows = problems.kicked_states(RUNS, 5, p=P)
+    rows[4][6:12] *= 0.5
+    return rows
 
 
 def study(path: Any, orbits: float = 0.5, **extra: Any) -> ss.Ensemble:

@@ -25,10 +25,10 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import springsat as ss
+from problems import R1
 
 import reference as ref
 
-R1 = 7_000_002.0
 P = ss.Params(k=0.07)
 EQ = ss.radial(P, R1)
 START = EQ.relative_state()
@@ -259,7 +259,7 @@ def test_reprs_use_pythons_words() -> None:
     assert repr(threshold) == (
         f"RadialThreshold({fields(threshold, 'k separation extension r2 fold')})"
     )
-    assert repr(EQ) == f"Equilibrium({fields(EQ, 'kind omega r1 r2 separation extension')})"
+    assert repr(EQ) == f"Equilibrium({fields(EQ, 'family omega r1 r2 separation extension')})"
     names = "verdict growth_rate decay_rate pitch_decay_rate tolerance"
     st = ss.stability(P, EQ)
     assert repr(st) == f"Stability({fields(st, names)})"

@@ -13,17 +13,17 @@ import math
 import numpy as np
 import pytest
 
+import problems
 import springsat as ss
 
 P = ss.Params(k=0.07, mu=0.01)
-R1 = 7_000_002.0
+R1 = problems.R1
 
 
 def tumbling() -> tuple[ss.RelativeState, float]:
-    """The radial motion at R1, its spring 1 cm longer and A1 10 cm along the track."""
-    eq = ss.radial(P, r1=R1)
-    start = eq.relative_state().perturbed(np.array([0, 0, 0, 0.01, 0.1, 0, 0, 0, 0, 0, 0, 0.0]))
-    return start, 2 * math.pi / eq.omega
+    """The tumbling start near the radial motion at R1 (problems.tumbling), and its period."""
+    rel, _, period = problems.tumbling(P)
+    return rel, period
 
 
 def orbit(**options: object) -> ss.Solution:

@@ -7,25 +7,22 @@ Coriolis force), whatever the other settings; in an ensemble each run resolves i
 from __future__ import annotations
 
 import inspect
-import math
 from typing import Any
 
 import numpy as np
 import pytest
 
+import problems
 import springsat as ss
 from springsat import _springsat as native
 
 UNDAMPED = ss.Params(k=1e-3, mu=0.0)
 DAMPED = ss.Params(k=1e-3, mu=0.01)
-R1 = 7_000_002.0
 
 
 def start(p: ss.Params) -> tuple[ss.RelativeState, ss.Equilibrium, float]:
-    """The radial motion at R1, its spring 1 cm longer and A1 10 cm along the track."""
-    eq = ss.radial(p, r1=R1)
-    perturbation = np.array([0, 0, 0, 0.01, 0.1, 0, 0, 0, 0, 0, 0, 0.0])
-    return eq.relative_state().perturbed(perturbation), eq, 2 * math.pi / eq.omega
+    """The tumbling start near the radial motion at R1 (problems.tumbling)."""
+    return problems.tumbling(p)
 
 
 def resolved(p: ss.Params, formulation: str) -> str:

@@ -13,8 +13,7 @@ import numpy as np
 import pytest
 
 import springsat as ss
-
-R1 = 7_000_002.0
+from problems import R1
 
 
 def ulp(x: float) -> float:

@@ -11,7 +11,6 @@ is the second method the native runner's whole dict is compared with.
 
 from __future__ import annotations
 
-import math
 import pickle
 import sys
 import threading
@@ -21,6 +20,7 @@ import numpy as np
 import pytest
 
 import ensemble_reference
+import problems
 import springsat as ss
 from interrupts import CtrlC
 from springsat import _ensemble
@@ -28,27 +28,17 @@ from springsat import _springsat as native
 from springsat._ensemble import chunks as ensemble_chunks
 from springsat._ensemble import inputs as ensemble_inputs
 
-#: Variant A of benches/python/compare.py: k = 0.001, mu = 0, the radial equilibrium r1 = 7000002.
-P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0)
-EQ = ss.radial(P, 7_000_002.0)
-PERIOD = 2 * math.pi / EQ.omega
+P = problems.MONTE_CARLO
+EQ = ss.radial(P, problems.R1)
+PERIOD = problems.period(EQ)
 SPAN = (0.0, 0.25 * PERIOD)
 GRID = np.linspace(0.0, SPAN[1], 9)
 OPTIONS: dict[str, Any] = {"method": "dop853", "rtol": 1e-9}
 
 
 def kicked(n: int, seed: int = 1, scale: float = 1e-3) -> list[ss.RelativeState]:
-    """The Monte Carlo's starts: the equilibrium with v2 kicked by N(0, scale) m/s per axis."""
-    rng = np.random.default_rng(seed)
-    total = P.m1 + P.m2
-    out = []
-    for _ in range(n):
-        dv = rng.normal(0.0, scale, 3)
-        delta = np.zeros(12)
-        delta[6:9] = (P.m2 / total) * dv
-        delta[9:12] = -dv
-        out.append(EQ.relative_state().perturbed(delta))
-    return out
+    """The Monte Carlo's starts (problems.kicked), by default from this file's seed."""
+    return problems.kicked(n, seed, scale)
 
 
 def falling(p: ss.Params = P) -> np.ndarray:

@@ -8,26 +8,26 @@ named in the error; Ctrl-C cancels the submitted tasks.
 
 from __future__ import annotations
 
-import math
+import asyncio
 import os
 import signal
 import threading
-import time
 from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 import pytest
 
+import problems
 import springsat as ss
 from interrupts import CtrlC
 
 distributed = pytest.importorskip("distributed")
 dask = pytest.importorskip("dask")
 
-P = ss.Params(k=0.001)
-EQ = ss.radial(P, 7_000_002.0)
-PERIOD = 2 * math.pi / EQ.omega
+P = problems.MONTE_CARLO
+EQ = ss.radial(P, problems.R1)
+PERIOD = problems.period(EQ)
 OPTIONS: dict[str, Any] = {"method": "dop853", "rtol": 1e-9}
 #: Long-ish runs, about 20 ms each: 100 orbits at rtol 1e-12, only the finals kept.
 LONG_SPAN = (0.0, 100 * PERIOD)
@@ -55,16 +55,8 @@ pytestmark = pytest.mark.timeout(180)
 
 
 def starts(n: int, seed: int = 2) -> list[ss.RelativeState]:
-    """The equilibrium with v2 kicked by N(0, 1 mm/s) per axis (the benchmark's Monte Carlo)."""
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(n):
-        dv = rng.normal(0.0, 1e-3, 3)
-        delta = np.zeros(12)
-        delta[6:9] = 0.5 * dv
-        delta[9:12] = -dv
-        out.append(EQ.relative_state().perturbed(delta))
-    return out
+    """The Monte Carlo's starts (problems.kicked), by default from this file's seed."""
+    return problems.kicked(n, seed)
 
 
 @pytest.fixture(scope="module")
@@ -130,7 +122,7 @@ def test_the_cluster_gives_the_in_process_results(client: Any) -> None:
     assert_same(ss.simulate_many(params, y0, span, client=client, **common), local)
     assert_same(ss.simulate_many(params, y0, span, client=client, lanes=4, **common), local)
     # Each run's own reference motion (formulation="deviation") travels with its chunk.
-    refs = [ss.radial(P, 7_000_002.0 + 50_000.0 * i) for i in range(5)]
+    refs = [ss.radial(P, problems.R1 + 50_000.0 * i) for i in range(5)]
     dev = {"formulation": "deviation", "reference": refs, **common}
     ref_starts = [eq.relative_state() for eq in refs]
     assert_same(
@@ -295,6 +287,30 @@ def test_a_closed_client_is_refused_naming_it(client: Any) -> None:
             ss.simulate_many(P, starts(8), (0.0, 10.0), client=closed, chunk_size=chunk_size)
 
 
+class Emptied(distributed.diagnostics.plugin.SchedulerPlugin):  # type: ignore[misc]
+    """Sets `emptied`, an event of the scheduler's loop, once the scheduler holds no task: at
+    once if it holds none when the plugin starts, else as its last task is forgotten."""
+
+    name = "springsat-emptied"
+
+    async def start(self, scheduler: Any) -> None:
+        self.scheduler = scheduler
+        self.emptied = asyncio.Event()
+        if not scheduler.tasks:
+            self.emptied.set()
+
+    def transition(self, key: Any, start: str, finish: str, *args: Any, **kwargs: Any) -> None:
+        # The scheduler keeps a forgotten task in `tasks` while its plugins are told of it.
+        if finish == "forgotten" and set(self.scheduler.tasks) <= {key}:
+            self.emptied.set()
+
+
+async def wait_until_empty(dask_scheduler: Any) -> int:
+    """On the scheduler: waits for Emptied's event, then the number of tasks it holds."""
+    await dask_scheduler.plugins[Emptied.name].emptied.wait()
+    return len(dask_scheduler.tasks)
+
+
 @pytest.mark.skipif(threading.current_thread() is not threading.main_thread(), reason="signals")
 def test_ctrl_c_cancels_the_submitted_tasks(client: Any) -> None:
     # 30 chunks of about 0.1 s: 1.5 s of work on the 2 workers, a progress report per chunk
@@ -311,12 +327,12 @@ def test_ctrl_c_cancels_the_submitted_tasks(client: Any) -> None:
         ctrl_c.cancel()
     assert ctrl_c.sent.is_set()
 
-    def tasks(dask_scheduler: Any) -> int:
-        return len(dask_scheduler.tasks)
-
     # The scheduler forgets the cancelled tasks; those already running finish on their
-    # workers (Dask cannot interrupt a running task), the others never start.
-    deadline = time.monotonic() + 10.0
-    while client.run_on_scheduler(tasks) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert client.run_on_scheduler(tasks) == 0
+    # workers (Dask cannot interrupt a running task), the others never start. Waited for by
+    # the scheduler's own event (its last task forgotten), not by a clock: a task it never
+    # forgets is a hang, which the module's timeout reports.
+    client.register_plugin(Emptied(), name=Emptied.name)
+    try:
+        assert client.run_on_scheduler(wait_until_empty) == 0
+    finally:
+        client.unregister_scheduler_plugin(Emptied.name)

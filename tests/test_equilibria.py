@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import springsat as ss
+from problems import R1
 
 from reference import rotating_rhs
 
-R1 = 7_000_002.0
 DATA = pathlib.Path(__file__).parent / "data" / "paper_table.json"
 #: docs/PHYSICS.md: the paper's rows, r2 and r1 - r2 rounded to the millimetre.
 PAPER = [(0.0001, 6999999.578, 2.422), (0.0010, 6999999.965, 2.035), (0.0700, 7000000.000, 2.000)]

@@ -9,7 +9,6 @@ against ``simulate`` itself.
 from __future__ import annotations
 
 import json
-import math
 import os
 import subprocess
 import sys
@@ -18,27 +17,21 @@ from typing import Any
 import numpy as np
 import pytest
 
+import problems
 import springsat as ss
 from springsat import _springsat as native
 
-P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0)
-EQ = ss.radial(P, 7_000_002.0)
-PERIOD = 2 * math.pi / EQ.omega
+P = problems.MONTE_CARLO
+EQ = ss.radial(P, problems.R1)
+PERIOD = problems.period(EQ)
 SPAN = (0.0, 0.5 * PERIOD)
 GRID = np.linspace(0.0, SPAN[1], 7)
 OPTIONS: dict[str, Any] = {"method": "auto", "rtol": 1e-10}
 
 
 def kicked(n: int, seed: int = 3, scale: float = 1e-3) -> list[ss.RelativeState]:
-    """The equilibrium with the separation velocity kicked by N(0, scale) m/s per axis."""
-    rng = np.random.default_rng(seed)
-    base = np.asarray(EQ.relative_state())
-    out = []
-    for _ in range(n):
-        row = base.copy()
-        row[9:12] += rng.normal(0.0, scale, 3)
-        out.append(ss.RelativeState(row))
-    return out
+    """The Monte Carlo's starts (problems.kicked), by default from this file's seed."""
+    return problems.kicked(n, seed, scale)
 
 
 def mixed() -> tuple[list[ss.Params], list[ss.RelativeState]]:

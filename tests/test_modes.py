@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import springsat as ss
+from problems import R1
 
-R1 = 7_000_002.0
 NAMES = {"orbit", "pitch", "roll", "stretch"}
 MODES = ("pitch", "roll", "stretch")
 STATUSES = {"determined", "undetermined", "exactly_neutral", "absent"}

@@ -21,10 +21,10 @@ import numpy as np
 import pytest
 
 import springsat as ss
+from problems import R1
 
 import reference as ref
 
-R1 = 7_000_002.0
 P = ss.Params(k=0.07, mu=0.01, m2=3.0)
 
 

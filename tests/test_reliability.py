@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import springsat as ss
+from problems import R1
 
-R1 = 7000002.0
 P = ss.Params()
 
 

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 import springsat as ss
+from problems import R1
 
-R1 = 7_000_002.0
 FLOATS = ("omega", "separation", "extension", "growth_rate", "decay_rate")
 MODES = ("pitch", "roll", "stretch")
 MODE_FLOATS = tuple(f"{m}_{q}" for m in MODES for q in ("frequency", "decay_rate"))
