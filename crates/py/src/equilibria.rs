@@ -402,7 +402,7 @@ pub(crate) fn rate_fields(rate: Option<ModeRate>) -> (f64, f64, u8) {
 /// Attributes: eigenvalues, all 12, complex128 array, 1/s (the motion goes as exp(lambda t)):
 /// the 8 modes and the orbit's 4 exact ones (0, 0, +-i omega), by real part then imaginary
 /// part; eigenvalue_tolerances, (12,), each one's rounding-error bound, 1/s (0 for the
-/// orbit's four); eigenvectors, (12, 12) complex128, column j for eigenvalues[j], in the
+/// orbit's four); eigenvectors, (12, 12) complex128, column j for ``eigenvalues[j]``, in the
 /// rotating frame's [dR, dd, dR', dd'] (centre of mass and separation r1 - r2, m, and their
 /// rotating-frame rates, m/s), position part of unit norm (the second zero's column is the
 /// Jordan block's generalised vector g, J g = the first zero's column); mode_names, one per

@@ -82,10 +82,11 @@ fn cells_of(params: &Bound<'_, PyAny>, at: &Bound<'_, PyAny>) -> PyResult<Vec<Ce
 /// core's error message, "" where the motion exists), "omega" (rad/s), "separation" and
 /// "extension" (m), "growth_rate" and "decay_rate" (1/s), all float64 and NaN where the
 /// motion does not exist, "n_neutral" (int64, -1 there) and "stable" (bool, False there); for
-/// each of pitch, roll and stretch "<mode>_frequency" (rad/s) and "<mode>_decay_rate" (1/s),
-/// float64, NaN where the rate is undetermined or the mode absent (as Stability's), and
-/// "<mode>_rate_status" (int64 codes into `_RATE_STATUS_NAMES`: 0 determined, 1 undetermined,
-/// 2 exactly neutral, 3 absent, which a cell without a motion is too).
+/// each of pitch, roll and stretch ``"<mode>_frequency"`` (rad/s) and
+/// ``"<mode>_decay_rate"`` (1/s), float64, NaN where the rate is undetermined or the mode
+/// absent (as Stability's), and ``"<mode>_rate_status"`` (int64 codes into
+/// `_RATE_STATUS_NAMES`: 0 determined, 1 undetermined, 2 exactly neutral, 3 absent, which a
+/// cell without a motion is too).
 /// Raises InvalidSettingError for an unknown family, workers < 1 or lengths that differ.
 #[pyfunction]
 #[pyo3(name = "_stability_cells", signature = (params, family, at, *, workers = None))]

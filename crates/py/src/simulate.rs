@@ -1,6 +1,6 @@
 //! `springsat.simulate`: the keywords read ([`crate::options`]), the integration without the
 //! GIL (Ctrl-C polled, the progress reported), the trajectory into a
-//! [`PySolution`](crate::solution::PySolution).
+//! [`crate::solution::PySolution`].
 
 use std::time::Instant;
 
