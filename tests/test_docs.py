@@ -15,7 +15,7 @@ def documented() -> set[str]:
     """The names that docs/api.rst documents by an auto* directive, and the members of the
     modules it documents whole (automodule with :members:, which follows their __all__)."""
     text = API.read_text()
-    names = set(re.findall(r"^\.\. auto(?:class|function|exception):: ([\w.]+)$", text, re.M))
+    names = set(re.findall(r"^\.\. auto(?:class|function|exception|data):: ([\w.]+)$", text, re.M))
     for module in re.findall(r"^\.\. automodule:: ([\w.]+)$", text, re.M):
         names |= {
             f"{module}.{name}"
