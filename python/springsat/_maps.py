@@ -319,8 +319,8 @@ def stability_map(
         Threads computing the cells (default: every core). The GIL is released; Ctrl-C stops
         the computation and raises KeyboardInterrupt.
     **grid : array_like
-        Fields of :class:`Params` (``gm``, ``m1``, ``m2``, ``k``, ``l``, ``mu``,
-        ``planet_radius``), each an array of values, broadcast numpy-style together with
+        Fields of :class:`Params` (the names of :data:`springsat.PARAMETERS`), each an
+        array of values, broadcast numpy-style together with
         ``at``: ``k=np.logspace(-5, -1, 30)[:, None], at=np.linspace(6.6e6, 4.2e7, 10)``
         is a 30 x 10 map.
 
