@@ -101,8 +101,9 @@ class Chunk(TypedDict):
     events: Annotated[list[list[RawEvent]], PerRunList()]
     #: Event name -> (N,) time of its first occurrence in each run, s (NaN where none).
     first_event_t: Annotated[dict[str, FloatArray], PerRun(("event",))]
-    #: Quantity (separation, extension, pitch, roll) -> (N, 4) columns [min, t_min, max,
-    #: t_max] over every step of each run; None without extremes=True.
+    #: Quantity (those of ``springsat._ensemble.EXTREME_QUANTITIES``, in its order) -> (N, 4)
+    #: columns [min, t_min, max, t_max] over every step of each run; None without
+    #: extremes=True.
     extremes: Annotated[Optional[dict[str, FloatArray]], PerRun(("quantity", "column"))]
 
 
