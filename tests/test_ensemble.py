@@ -11,7 +11,6 @@ is the second method the native runner's whole dict is compared with.
 
 from __future__ import annotations
 
-import math
 import pickle
 import sys
 import threading
@@ -21,32 +20,25 @@ import numpy as np
 import pytest
 
 import ensemble_reference
+import problems
 import springsat as ss
 from interrupts import CtrlC
 from springsat import _ensemble
 from springsat import _springsat as native
+from springsat._ensemble import chunks as ensemble_chunks
+from springsat._ensemble import inputs as ensemble_inputs
 
-#: Variant A of benches/python/compare.py: k = 0.001, mu = 0, the radial equilibrium r1 = 7000002.
-P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0)
-EQ = ss.radial(P, 7_000_002.0)
-PERIOD = 2 * math.pi / EQ.omega
+P = problems.MONTE_CARLO
+EQ = ss.radial(P, problems.R1)
+PERIOD = problems.period(EQ)
 SPAN = (0.0, 0.25 * PERIOD)
 GRID = np.linspace(0.0, SPAN[1], 9)
 OPTIONS: dict[str, Any] = {"method": "dop853", "rtol": 1e-9}
 
 
 def kicked(n: int, seed: int = 1, scale: float = 1e-3) -> list[ss.RelativeState]:
-    """The Monte Carlo's starts: the equilibrium with v2 kicked by N(0, scale) m/s per axis."""
-    rng = np.random.default_rng(seed)
-    total = P.m1 + P.m2
-    out = []
-    for _ in range(n):
-        dv = rng.normal(0.0, scale, 3)
-        delta = np.zeros(12)
-        delta[6:9] = (P.m2 / total) * dv
-        delta[9:12] = -dv
-        out.append(EQ.relative_state().perturbed(delta))
-    return out
+    """The Monte Carlo's starts (problems.kicked), by default from this file's seed."""
+    return problems.kicked(n, seed, scale)
 
 
 def falling(p: ss.Params = P) -> np.ndarray:
@@ -367,8 +359,10 @@ def test_to_xarray_labels_runs_times_and_varying_params() -> None:
     np.testing.assert_array_equal(ds["time"].values, GRID)
     assert ds["time"].attrs["units"] == "s"
     np.testing.assert_array_equal(ds["k"].values, [p.k for p in params])
-    assert ds["k"].dims == ("run",) and ds["k"].attrs["units"] == "N/m"
+    assert ds["k"].dims == ("run",) and ds["k"].attrs["units"] == "kg/s^2"
+    assert ds["k"].attrs["long_name"] == "stiffness k of the spring"
     assert "m1" not in ds.coords and ds.attrs["params_m1"] == 10.0
+    assert ds.attrs["params_m1_units"] == "kg" and ds.attrs["params_mu_units"] == "kg/s"
     np.testing.assert_array_equal(ds["separation"].values, ens.separation)  # type: ignore[arg-type]
     assert ds["separation"].attrs["units"] == "m" and ds["pitch"].attrs["units"] == "rad"
     np.testing.assert_array_equal(ds["y"].values, ens.y)  # type: ignore[arg-type]
@@ -390,7 +384,7 @@ def test_store_resumes_from_the_chunks_written(
     assert once.status[4] == 1
 
     path = tmp_path / "ensemble.zarr"
-    real = _ensemble._run_chunk
+    real = ensemble_chunks.run_chunk
     calls: list[int] = []
 
     def crash_on_third(*args: Any, **kwargs: Any) -> Any:
@@ -399,7 +393,7 @@ def test_store_resumes_from_the_chunks_written(
             raise RuntimeError("the machine went down")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(_ensemble, "_run_chunk", crash_on_third)
+    monkeypatch.setattr(ensemble_chunks, "run_chunk", crash_on_third)
     with pytest.raises(RuntimeError, match="went down"):
         ss.simulate_many(P, y0, span, t_eval=grid, chunk_size=2, store=path, **OPTIONS)
     calls.clear()
@@ -691,7 +685,7 @@ def test_settings_of_simulate_are_read_as_simulate_reads_them() -> None:
     # dense_output: refused with what to do instead, not an unexpected keyword.
     with pytest.raises(ss.InvalidSettingError, match=r"`dense_output`.*extremes=True"):
         ss.simulate_many(P, [start], SPAN, dense_output=True)
-    assert "dense_output" not in _ensemble._simulate_options()
+    assert "dense_output" not in ensemble_inputs.passed_options()
 
 
 def test_a_callable_event_is_refused_for_what_it_is() -> None:
@@ -708,7 +702,7 @@ def test_rkn12_with_friction_is_refused_up_front_naming_the_first_run_with_it(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     calls: list[int] = []
-    monkeypatch.setattr(_ensemble, "_run_chunk", lambda *a, **k: calls.append(1))
+    monkeypatch.setattr(ensemble_chunks, "run_chunk", lambda *a, **k: calls.append(1))
     params = [P, P, P.replace(mu=0.01), P.replace(mu=0.02)]
     for method in ("rkn12", "RKN12", "stormer"):
         extra = {"dt": 10.0} if method == "stormer" else {}

@@ -5,7 +5,9 @@ from typing import Any, Literal, TypeVar, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from typing_extensions import deprecated
 
+from springsat._chunk import Chunk
 from springsat.events import Event
 
 #: The methods, as scipy spells them and by their native names (matched in any case).
@@ -15,6 +17,7 @@ _Atol = float | ArrayLike | Mapping[str, float]
 
 __all__ = [
     "_CELL_STATUS_NAMES",
+    "_PARAMETERS",
     "_RATE_STATUS_NAMES",
     "DenseTrajectory",
     "Equilibrium",
@@ -58,6 +61,8 @@ __version__: str
 #: The names of a stability map's cell statuses, indexed by their codes.
 _CELL_STATUS_NAMES: list[str]
 _RATE_STATUS_NAMES: list[str]
+#: The physical parameters' table: (name, unit, doc, rule, default) per field of Params.
+_PARAMETERS: list[tuple[str, str, str, str, float]]
 
 _FloatArray = NDArray[np.float64]
 _T = TypeVar("_T")
@@ -73,6 +78,12 @@ class NotConvergedError(SpringsatError): ...
 
 @final
 class Params:
+    """Physical parameters of the planet and the satellite (SI units), immutable.
+
+    One keyword-only field per entry of ``springsat.PARAMETERS`` (the core's table), in its
+    order, with its default: tests/test_params.py checks this stub against the table.
+    """
+
     def __new__(
         cls,
         *,
@@ -85,19 +96,26 @@ class Params:
         planet_radius: float = 6371000.0,
     ) -> Params: ...
     @property
-    def gm(self) -> float: ...
+    def gm(self) -> float:
+        """Gravitational parameter GM of the planet, m^3/s^2 (positive)."""
     @property
-    def m1(self) -> float: ...
+    def m1(self) -> float:
+        """Mass of the point A1, kg (positive)."""
     @property
-    def m2(self) -> float: ...
+    def m2(self) -> float:
+        """Mass of the point A2, kg (positive)."""
     @property
-    def k(self) -> float: ...
+    def k(self) -> float:
+        """Stiffness k of the spring, kg/s^2 (non-negative)."""
     @property
-    def l(self) -> float: ...
+    def l(self) -> float:
+        """Natural length l of the spring, m (non-negative)."""
     @property
-    def mu(self) -> float: ...
+    def mu(self) -> float:
+        """Viscous friction coefficient mu along the line A1A2, kg/s (non-negative)."""
     @property
-    def planet_radius(self) -> float: ...
+    def planet_radius(self) -> float:
+        """Radius of the planet, m (non-negative)."""
     @property
     def total_mass(self) -> float: ...
     @property
@@ -296,7 +314,7 @@ def _simulate_chunk(
     max_output_points: int | None = None,
     events: Sequence[str] | None = None,
     order: int | None = None,
-) -> dict[str, Any]:
+) -> Chunk:
     """Run one chunk of an ensemble: the engine of ``springsat.simulate_many``.
 
     Parameters
@@ -334,18 +352,11 @@ def _simulate_chunk(
 
     Returns
     -------
-    dict
-        ``"t"`` (n,); ``"y"``, ``"relative"`` (N, 12, n), NaN after a run's last point,
-        None without t_eval; ``"separation"``, ``"extension"``, ``"pitch"``, ``"roll"``
-        (N, n), NaN-padded, None without t_eval; ``"length"`` (N,) int64; ``"t_final"``
-        (N,) s, ``"y_final"`` (N, 12) in the output frame, ``"relative_final"`` (N, 12):
-        the last state each run reached (NaN for a refused run); ``"status"`` (N,) int64
-        (0 end reached, 1 terminal event, -1 failed or refused); ``"message"`` (list of
-        str); ``"nfev"``, ``"naccepted"``, ``"nrejected"`` (N,) int64; ``"events"`` (per
-        run, a list of (name, t, y (12,), relative (12,))); ``"first_event_t"`` (event name
-        -> (N,) s, NaN where it did not occur); ``"extremes"`` (quantity -> (N, 4) columns
-        min, t_min, max, t_max) or None. ``"y"`` and ``"relative"`` are views of (N, n, 12)
-        buffers.
+    Chunk
+        The chunk contract, ``springsat._chunk.Chunk``, which declares each key with its
+        type, shape and layout: the runs' trajectories on the grid (NaN after a run's last
+        point, None without t_eval), last states, statuses, messages, counts, events, first
+        event times and extremes.
 
     Raises
     ------
@@ -411,6 +422,9 @@ def _check_ensemble(
 @final
 class Equilibrium:
     @property
+    def family(self) -> Literal["along_track", "orbit_normal", "radial"]: ...
+    @property
+    @deprecated("Equilibrium.kind is deprecated: use Equilibrium.family (the same string)")
     def kind(self) -> Literal["along_track", "orbit_normal", "radial"]: ...
     @property
     def omega(self) -> float: ...

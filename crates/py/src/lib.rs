@@ -16,11 +16,13 @@ pub mod invariants;
 pub mod maps;
 pub mod names;
 pub mod numbers;
+pub mod options;
 pub mod params;
 pub mod pickling;
 pub mod progress;
 pub mod relative;
 pub mod simulate;
+pub mod solution;
 
 use pyo3::prelude::*;
 
@@ -55,11 +57,18 @@ pub mod _springsat {
     #[pymodule_export]
     use crate::relative::PyRelativeState;
     #[pymodule_export]
-    use crate::simulate::{PyEvent, PySolution, simulate};
+    use crate::simulate::simulate;
+    #[pymodule_export]
+    use crate::solution::{PyEvent, PySolution};
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", super::core_version())?;
+        // The physical parameters' table, (name, unit, doc, rule, default) each, and the
+        // docstring of Params written from it.
+        m.add("_PARAMETERS", crate::params::table())?;
+        m.getattr("Params")?
+            .setattr("__doc__", crate::params::class_doc())?;
         // The names of the cell statuses of a stability map, indexed by their codes.
         let names = springsat::maps::CellStatus::ALL.map(springsat::maps::CellStatus::as_str);
         m.add("_CELL_STATUS_NAMES", names.to_vec())?;
