@@ -133,11 +133,6 @@ impl Deviation {
         self
     }
 
-    /// The forces added to the model's own.
-    pub(crate) fn forces(&self) -> &AddedForces {
-        &self.forces
-    }
-
     /// The reference motion.
     pub fn reference(&self) -> &Reference {
         &self.reference
@@ -243,6 +238,10 @@ impl Model for Deviation {
 
     fn satellite(&self) -> &Satellite<f64> {
         &self.satellite
+    }
+
+    fn forces(&self) -> &AddedForces {
+        &self.forces
     }
 
     fn jacobian(&self, t: f64, y: &FlatState) -> Matrix12 {

@@ -34,11 +34,6 @@ impl Inertial {
         self.forces = forces;
         self
     }
-
-    /// The forces added to the model's own.
-    pub(crate) fn forces(&self) -> &AddedForces {
-        &self.forces
-    }
 }
 
 impl OdeSystem<12> for Inertial {
@@ -74,6 +69,10 @@ impl Model for Inertial {
 
     fn satellite(&self) -> &Satellite<f64> {
         &self.satellite
+    }
+
+    fn forces(&self) -> &AddedForces {
+        &self.forces
     }
 
     fn jacobian(&self, t: f64, y: &FlatState) -> Matrix12 {

@@ -36,7 +36,7 @@ use nalgebra::Vector3;
 
 use crate::ode::OdeSystem;
 use crate::params::Params;
-use crate::physics::{Dual, Link, Real, Satellite, Vec3};
+use crate::physics::{AddedForces, Dual, Link, Real, Satellite, Vec3};
 use crate::state::{FlatState, Matrix12, State};
 
 /// A formulation of the satellite's equations of motion: an ODE system of dimension 12
@@ -51,6 +51,9 @@ pub trait Model: OdeSystem<12> {
     /// The satellite's physics (forces and masses) that the formulation integrates: what a
     /// method or an analysis asks about the forces ([`Satellite::capabilities`]).
     fn satellite(&self) -> &Satellite<f64>;
+
+    /// The forces added to the satellite's own ([`crate::SimulationOptions::forces`]).
+    fn forces(&self) -> &AddedForces;
 
     /// The inertial state of both points at time `t` (s) for the model's state `y`.
     fn to_inertial(&self, t: f64, y: &FlatState) -> State;

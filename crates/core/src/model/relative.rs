@@ -153,11 +153,6 @@ impl Relative {
         self.forces = forces;
         self
     }
-
-    /// The forces added to the model's own.
-    pub(crate) fn forces(&self) -> &AddedForces {
-        &self.forces
-    }
 }
 
 impl OdeSystem<12> for Relative {
@@ -190,6 +185,10 @@ impl Model for Relative {
 
     fn satellite(&self) -> &Satellite<f64> {
         &self.satellite
+    }
+
+    fn forces(&self) -> &AddedForces {
+        &self.forces
     }
 
     fn jacobian(&self, t: f64, y: &FlatState) -> Matrix12 {

@@ -40,11 +40,6 @@ impl Rotating {
         self.forces = forces;
         self
     }
-
-    /// The forces added to the model's own.
-    pub(crate) fn forces(&self) -> &AddedForces {
-        &self.forces
-    }
 }
 
 impl OdeSystem<12> for Rotating {
@@ -80,6 +75,10 @@ impl Model for Rotating {
 
     fn satellite(&self) -> &Satellite<f64> {
         &self.satellite
+    }
+
+    fn forces(&self) -> &AddedForces {
+        &self.forces
     }
 
     fn jacobian(&self, t: f64, y: &FlatState) -> Matrix12 {
