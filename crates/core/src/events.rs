@@ -416,8 +416,11 @@ impl SatelliteEvent {
                 // The screens bound the motion under the model's own forces: with forces
                 // added, every step is searched.
                 let screenable = model.forces().is_empty();
-                let velocity_independent =
-                    model.satellite().capabilities().velocity_dependent.is_none();
+                let velocity_independent = model
+                    .satellite()
+                    .capabilities()
+                    .velocity_dependent
+                    .is_none();
                 let screen_model = model.clone();
                 let screened = move |event: Event<12>, watched| {
                     if screenable {

@@ -965,8 +965,6 @@ pub(crate) struct LaneRun<M> {
 /// A [`LaneRun`] of one of the formulations.
 pub(crate) enum AnyLaneRun {
     Relative(LaneRun<Relative>),
-    Inertial(LaneRun<Inertial>),
-    Rotating(LaneRun<Rotating>),
     Deviation(LaneRun<Deviation>),
 }
 
@@ -1012,17 +1010,9 @@ pub(crate) fn lane_run(
             let y0 = start.relative.to_flat();
             AnyLaneRun::Relative(laned(method, model, y0, output, options, &formulation)?)
         }
-        Formulation::Inertial => {
-            let model = Inertial::new(*params).with_forces(options.forces.clone());
-            let y0 = start.inertial.to_flat();
-            AnyLaneRun::Inertial(laned(method, model, y0, output, options, &formulation)?)
-        }
-        Formulation::Rotating => {
-            let omega = rotating_rate(initial, options)?;
-            let model = Rotating::new(*params, omega).with_forces(options.forces.clone());
-            let y0 = rotating_start(initial, &start, omega, t0);
-            AnyLaneRun::Rotating(laned(method, model, y0, output, options, &formulation)?)
-        }
+        // The absolute formulations run alone: lanes of them would double the lanes' code
+        // (its compilation) for the formulations that ensembles least need.
+        Formulation::Inertial | Formulation::Rotating => return Ok(None),
         Formulation::Deviation(reference) => {
             let model = Deviation::new(*params, &reference)?.with_forces(options.forces.clone());
             let y0 = model.state_from_relative(t0, &start.relative);

@@ -3,10 +3,8 @@
 //! instantiated for [`Lanes`], so each lane's derivative is the bits of the run alone.
 
 use super::deviation::{DeviationTerms, ReferenceAt, deviation_rhs};
-use super::inertial::inertial_rhs;
 use super::relative::relative_rhs;
-use super::rotating::rotating_rhs;
-use super::{Deviation, Inertial, Model, Reference, Relative, Rotating};
+use super::{Deviation, Model, Reference, Relative};
 use crate::ode::driver::lanes::LaneSystem;
 use crate::physics::{AddedForces, Lanes, Real, Satellite, Vec3};
 use crate::simd::{as_lanes, as_lanes_mut};
@@ -54,78 +52,6 @@ impl<const L: usize> LaneSystem<12, L> for RelativeLanes<L> {
             as_lanes(y),
             as_lanes_mut(dydt),
         );
-    }
-}
-
-/// [`Inertial`] in lanes.
-pub(crate) struct InertialLanes<const L: usize> {
-    satellite: Satellite<Lanes<L>>,
-    forces: AddedForces,
-}
-
-impl LanedModel for Inertial {
-    type Lanes<const L: usize> = InertialLanes<L>;
-
-    fn lanes<const L: usize>(&self) -> InertialLanes<L> {
-        InertialLanes {
-            satellite: self.satellite().map(Lanes::constant),
-            forces: self.forces().clone(),
-        }
-    }
-}
-
-impl<const L: usize> LaneSystem<12, L> for InertialLanes<L> {
-    type Scalar = Inertial;
-
-    fn set_lane(&mut self, lane: usize, system: &Inertial) {
-        self.satellite.set_lane(lane, system.satellite());
-        self.forces = system.forces().clone();
-    }
-
-    #[inline(always)]
-    fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
-        inertial_rhs(
-            &self.satellite,
-            &self.forces,
-            Lanes(*t),
-            as_lanes(y),
-            as_lanes_mut(dydt),
-        );
-    }
-}
-
-/// [`Rotating`] in lanes, each lane its own frame rate.
-pub(crate) struct RotatingLanes<const L: usize> {
-    satellite: Satellite<Lanes<L>>,
-    forces: AddedForces,
-    omega: Lanes<L>,
-}
-
-impl LanedModel for Rotating {
-    type Lanes<const L: usize> = RotatingLanes<L>;
-
-    fn lanes<const L: usize>(&self) -> RotatingLanes<L> {
-        RotatingLanes {
-            satellite: self.satellite().map(Lanes::constant),
-            forces: self.forces().clone(),
-            omega: Lanes::constant(self.omega),
-        }
-    }
-}
-
-impl<const L: usize> LaneSystem<12, L> for RotatingLanes<L> {
-    type Scalar = Rotating;
-
-    fn set_lane(&mut self, lane: usize, system: &Rotating) {
-        self.satellite.set_lane(lane, system.satellite());
-        self.omega.0[lane] = system.omega;
-        self.forces = system.forces().clone();
-    }
-
-    #[inline(always)]
-    fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
-        let (y, dydt) = (as_lanes(y), as_lanes_mut(dydt));
-        rotating_rhs(&self.satellite, &self.forces, self.omega, t, y, dydt);
     }
 }
 
