@@ -965,7 +965,6 @@ pub(crate) struct LaneRun<M> {
 /// A [`LaneRun`] of one of the formulations.
 pub(crate) enum AnyLaneRun {
     Relative(LaneRun<Relative>),
-    Deviation(LaneRun<Deviation>),
 }
 
 /// The run for lanes, `None` if lanes cannot integrate it (it then runs alone), or the
@@ -984,7 +983,6 @@ pub(crate) fn lane_run(
         return Ok(None);
     }
     let (output, start) = checked_start(params, initial, t_span, options, formulation)?;
-    let t0 = t_span.0;
     fn laned<M: DefaultTolerances + Model + Clone + Send + Sync + 'static>(
         method: Method,
         model: M,
@@ -1010,13 +1008,11 @@ pub(crate) fn lane_run(
             let y0 = start.relative.to_flat();
             AnyLaneRun::Relative(laned(method, model, y0, output, options, &formulation)?)
         }
-        // The absolute formulations run alone: lanes of them would double the lanes' code
-        // (its compilation) for the formulations that ensembles least need.
-        Formulation::Inertial | Formulation::Rotating => return Ok(None),
-        Formulation::Deviation(reference) => {
-            let model = Deviation::new(*params, &reference)?.with_forces(options.forces.clone());
-            let y0 = model.state_from_relative(t0, &start.relative);
-            AnyLaneRun::Deviation(laned(method, model, y0, output, options, &formulation)?)
+        // The other formulations' runs go alone: each laned formulation adds its integrators'
+        // lane code for both lane counts and three instruction sets to the compilation (the
+        // deviation's, some 16 minutes of CPU in the test profile).
+        Formulation::Inertial | Formulation::Rotating | Formulation::Deviation(_) => {
+            return Ok(None);
         }
     }))
 }

@@ -90,7 +90,7 @@ def simulate_many(
         whatever the lanes, workers and instruction set (AVX2 where the processor has it,
         else the baseline; the environment variable ``SPRINGSAT_SIMD`` = ``baseline``,
         ``avx2`` or ``avx512`` forces one). Lanes integrate the runs of the relative
-        and deviation formulations by RKN12 or DOP853 (``method="rkn12"``, ``"dop853"`` or ``"auto"``);
+        formulation by RKN12 or DOP853 (``method="rkn12"``, ``"dop853"`` or ``"auto"``);
         the other runs go alone. ``lanes=8`` suits RKN12 runs and ``lanes=4`` DOP853 runs
         (measured in BENCHMARKS.md, "Lanes").
     progress : bool or callable, optional

@@ -1,6 +1,6 @@
 //! The runs of an ensemble integrated in lanes ([`super::EnsembleOptions::lanes`]): a group of
-//! runs, those that lanes can integrate (RKN12 or DOP853, the relative and deviation
-//! formulations) in `L` lanes per
+//! runs, those that lanes can integrate (RKN12 or DOP853, the relative formulation) in `L`
+//! lanes per
 //! method and formulation that take the next run as each ends, the others one by one; every
 //! run the same bits as alone.
 
@@ -49,13 +49,12 @@ pub(super) fn run_group<const L: usize>(
     path: SimdPath,
     finished: &(dyn Fn() + Sync),
 ) {
-    let (mut relative, mut deviation) = (Vec::new(), Vec::new());
+    let mut relative = Vec::new();
     for slot in slots {
         let run = slot.run;
         let formulation = run.formulation.unwrap_or(options.formulation);
         match lane_run(&run.params, &run.initial, t_span, options, formulation) {
             Ok(Some(AnyLaneRun::Relative(lane))) => relative.push((slot, lane)),
-            Ok(Some(AnyLaneRun::Deviation(lane))) => deviation.push((slot, lane)),
             Ok(None) => {
                 one_run(slot, t_span, options, control);
                 finished();
@@ -70,7 +69,6 @@ pub(super) fn run_group<const L: usize>(
         }
     }
     run_laned::<L, _>(relative, t_span, options, control, path, finished);
-    run_laned::<L, _>(deviation, t_span, options, control, path, finished);
 }
 
 /// Runs the lane runs `entries` of the formulation `M` in lanes, those of each method in

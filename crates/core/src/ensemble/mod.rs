@@ -83,9 +83,8 @@ pub struct EnsembleOptions {
     /// BENCHMARKS.md) and changes no result: every run is the same bits as alone, whatever
     /// the lanes, the threads and the instruction set. Lanes integrate the runs by RKN12 or
     /// DOP853 ([`crate::Method::Rkn12`], [`crate::Method::Dop853`], or
-    /// [`crate::Method::Auto`], which resolves to one of them) in the relative and deviation
-    /// formulations, without dense output; the other runs (the inertial and rotating
-    /// formulations among them) go alone.
+    /// [`crate::Method::Auto`], which resolves to one of them) in the relative formulation,
+    /// without dense output; the other runs go alone.
     pub lanes: usize,
     /// The instruction set of the lanes; `None` takes [`SimdPath::detect`]'s (AVX2 where the
     /// processor has it, else the baseline, or the one the environment variable

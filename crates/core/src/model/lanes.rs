@@ -1,12 +1,13 @@
-//! Every formulation in `L` lanes at once (each lane its own parameters, and its own
-//! reference or frame rate): the formulation's right-hand side written over any scalar,
-//! instantiated for [`Lanes`], so each lane's derivative is the bits of the run alone.
+//! The relative formulation in `L` lanes at once (each lane its own parameters): its
+//! right-hand side written over any scalar, instantiated for [`Lanes`], so each lane's
+//! derivative is the bits of the run alone. The other formulations' runs go alone: each laned
+//! formulation adds its integrators' lane code for both lane counts and three instruction
+//! sets to the compilation.
 
-use super::deviation::{DeviationTerms, ReferenceAt, deviation_rhs};
 use super::relative::relative_rhs;
-use super::{Deviation, Model, Reference, Relative};
+use super::{Model, Relative};
 use crate::ode::driver::lanes::LaneSystem;
-use crate::physics::{AddedForces, Lanes, Real, Satellite, Vec3};
+use crate::physics::{AddedForces, Lanes, Real, Satellite};
 use crate::simd::{as_lanes, as_lanes_mut};
 
 /// A formulation whose right-hand side runs in lanes: its lane system for `L` lanes.
@@ -52,63 +53,5 @@ impl<const L: usize> LaneSystem<12, L> for RelativeLanes<L> {
             as_lanes(y),
             as_lanes_mut(dydt),
         );
-    }
-}
-
-/// [`Deviation`] in lanes, each lane its own reference, turned to the lane's own time by the
-/// scalar [`Reference::state_at`].
-pub(crate) struct DeviationLanes<const L: usize> {
-    terms: DeviationTerms<Lanes<L>>,
-    forces: AddedForces,
-    references: [Reference; L],
-}
-
-impl LanedModel for Deviation {
-    type Lanes<const L: usize> = DeviationLanes<L>;
-
-    fn lanes<const L: usize>(&self) -> DeviationLanes<L> {
-        DeviationLanes {
-            terms: self.terms(Lanes::constant),
-            forces: self.forces().clone(),
-            references: [*self.reference(); L],
-        }
-    }
-}
-
-impl<const L: usize> LaneSystem<12, L> for DeviationLanes<L> {
-    type Scalar = Deviation;
-
-    fn set_lane(&mut self, lane: usize, system: &Deviation) {
-        let terms = system.terms(|x| x);
-        let to = &mut self.terms;
-        to.satellite.set_lane(lane, &terms.satellite);
-        to.com_gravity.0[lane] = terms.com_gravity;
-        to.centripetal_excess.0[lane] = terms.centripetal_excess;
-        to.omega.0[lane] = terms.omega;
-        to.extension.0[lane] = terms.extension;
-        self.references[lane] = *system.reference();
-        self.forces = system.forces().clone();
-    }
-
-    #[inline(always)]
-    fn rhs_lanes(&self, t: &[f64; L], y: &[[f64; L]; 12], dydt: &mut [[f64; L]; 12]) {
-        let zero = Vec3([Lanes([0.0; L]); 3]);
-        let mut reference = ReferenceAt {
-            com: zero,
-            com_velocity: zero,
-            separation: zero,
-            separation_velocity: zero,
-        };
-        for (lane, (r, &t)) in self.references.iter().zip(t).enumerate() {
-            let at = ReferenceAt::of(r, t);
-            for i in 0..3 {
-                reference.com.0[i].0[lane] = at.com.0[i];
-                reference.com_velocity.0[i].0[lane] = at.com_velocity.0[i];
-                reference.separation.0[i].0[lane] = at.separation.0[i];
-                reference.separation_velocity.0[i].0[lane] = at.separation_velocity.0[i];
-            }
-        }
-        let (y, dydt) = (as_lanes(y), as_lanes_mut(dydt));
-        deviation_rhs(&self.terms, &self.forces, Lanes(*t), &reference, y, dydt);
     }
 }
