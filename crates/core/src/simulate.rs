@@ -32,7 +32,7 @@ use std::ops::ControlFlow;
 
 mod tolerances;
 
-pub use tolerances::DefaultTolerances;
+pub use tolerances::{DefaultTolerances, SEPARATION_FLOOR};
 
 use crate::dense::DenseTrajectory;
 use crate::error::{Error, Result};
@@ -47,8 +47,8 @@ use crate::ode::events::{NoObserver, StepObserver, StepView};
 use crate::ode::settings::{check_max_steps, validate_problem};
 use crate::ode::validate_multistep;
 use crate::ode::{
-    AdaptiveOptions, Dop853, Dopri5, Event, Failure, Output, Progress, Rk4, Rkn12, Solution, Stats,
-    Status, Stormer, Tolerance,
+    AdaptiveOptions, DifferenceTolerance, Dop853, Dopri5, Event, Failure, Output, Progress, Rk4,
+    Rkn12, Solution, Stats, Status, Stormer, Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -552,6 +552,11 @@ pub struct Trajectory {
     pub relative_final: RelativeState,
     /// The trajectory at any time of the span covered, with [`SimulationOptions::dense`].
     pub dense: Option<DenseTrajectory>,
+    /// The time (s, the start of a step) from which the method found its steps limited by
+    /// its stability rather than by its accuracy, if it did ([`crate::ode::Solution::stiff_at`]:
+    /// Hairer's test, made by Dopri5 and Dop853). The run went on to its end and its status
+    /// does not change.
+    pub stiff_at: Option<f64>,
 }
 
 impl Trajectory {
@@ -595,6 +600,16 @@ impl Trajectory {
     /// Whether the simulation reached the end of its span or a terminal event.
     pub fn success(&self) -> bool {
         self.status.is_success()
+    }
+
+    /// Whether the method found the run stiff ([`Trajectory::stiff_at`]).
+    pub fn stiff(&self) -> bool {
+        self.stiff_at.is_some()
+    }
+
+    /// What the status says, and, if the run became stiff, a sentence naming the time.
+    pub fn message(&self) -> String {
+        crate::ode::message(&self.status, self.stiff_at)
     }
 }
 
@@ -995,6 +1010,12 @@ fn adaptive_options<M: DefaultTolerances>(
         max_steps: options.max_steps,
         dense: options.dense,
         controller: None,
+        differences: if rtol.is_finite() && rtol >= f64::EPSILON {
+            model.separation_tolerance(rtol, &y0)
+        } else {
+            // A bad rtol is reported as such by the integrator.
+            DifferenceTolerance::NONE
+        },
     })
 }
 
@@ -1390,6 +1411,7 @@ pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOpti
                 max_steps: options.max_steps,
                 dense: false,
                 controller: None,
+                differences: DifferenceTolerance::NONE,
             }
             .validated(t_span.1 - t_span.0)?;
         }
@@ -1561,6 +1583,7 @@ fn trajectory<M: Model>(
         t_final,
         y_final,
         mut dense,
+        stiff_at,
     } = solution;
     // Output at every step grows by doubling: give back the slack first.
     t.shrink_to_fit();
@@ -1658,6 +1681,7 @@ fn trajectory<M: Model>(
         stats,
         events,
         dense: None,
+        stiff_at,
     };
     Ok((trajectory, dense))
 }

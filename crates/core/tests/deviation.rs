@@ -58,10 +58,8 @@ fn relative_drift(params: &Params) -> f64 {
     let y0 = eq.relative_state().to_flat();
     let span = 10.0 * 2.0 * std::f64::consts::PI / eq.omega();
     let rtol = 1e-13;
-    let scales = DefaultTolerances::state_scales(&model, &y0);
-    let options =
-        AdaptiveOptions::with_tolerances(rtol, Tolerance::PerComponent(scales.map(|s| rtol * s)))
-            .with_max_steps(10_000_000);
+    let options = AdaptiveOptions::with_tolerances(rtol, model.default_atol(rtol, &y0))
+        .with_max_steps(10_000_000);
     let solution = Dop853::new(options)
         .solve(&model, (0.0, span), y0, &output_times(span), &[])
         .unwrap();
@@ -97,19 +95,22 @@ fn keeps_a_few_ulps(k: f64) {
             extension / ulp(eq.extension()),
             relative / unit
         );
-        // The extension no worse than the separation, however small the extension (it is
-        // computed from the deviation, not from the rounded |d|): measured at 0.2 to 0.4 of
-        // an ulp of |d| for k >= 1e-2, which is the deviation's error control (a 64th of an
-        // ulp of |d| per step) accumulated over the steps.
+        // A few ulps of |d|: 1 ulp for k >= 1e-2 (the extension 0.2 to 0.5 of one, however
+        // small the extension: it is computed from the deviation, not from the rounded |d|),
+        // the deviation's error control (a 64th of an ulp of |d| per step) accumulated over
+        // the steps. The softest spring answers most to the rounding of its forces: at
+        // k = 1e-4 the separation drifts by 3 to 9 ulps (measured at rtol 1e-12 to 1e-14 and
+        // with atol / 8), which does not fall with the tolerance.
+        let few = if k < 1e-2 { 10.0 } else { 4.0 } * unit;
         assert!(
-            extension <= 4.0 * unit,
+            extension <= few,
             "k = {k:e}: extension error {extension:e} m"
         );
         // The centre of mass within an ulp of the orbit's radius (9.3e-10 m), where the
         // relative formulation lets it err by rtol |R| = 7e-7 m.
         assert!(com <= ulp(R1), "k = {k:e}: centre of mass off by {com:e} m");
         assert!(
-            separation <= 4.0 * unit,
+            separation <= few,
             "k = {k:e}: {:.0} ulps",
             separation / unit
         );

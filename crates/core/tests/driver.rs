@@ -54,10 +54,7 @@ struct AdamsBashforth2<const N: usize> {
 impl<const N: usize> AdamsBashforth2<N> {
     fn new() -> Self {
         Self {
-            weights: ErrorWeights {
-                rtol: [0.0; N],
-                atol: [1.0; N],
-            },
+            weights: ErrorWeights::new([0.0; N], [1.0; N]),
             f: [0.0; N],
             f_previous: [0.0; N],
             h_previous: None,
@@ -211,10 +208,7 @@ impl<const L: usize, const N: usize> Lanes<L, N> {
     fn new() -> Self {
         assert_eq!(N, 2 * L);
         Self {
-            weights: ErrorWeights {
-                rtol: [0.0; N],
-                atol: [1.0; N],
-            },
+            weights: ErrorWeights::new([0.0; N], [1.0; N]),
             f: [0.0; N],
             f_new: [0.0; N],
             interpolant: [[0.0; N]; 4],

@@ -66,13 +66,12 @@ fn a_scalar_atol_keeps_the_separations_default_precision() {
     let (scalar, _) = orbit(Some(AbsoluteTolerance::Scalar(1e-6)));
     let (everywhere, _) = orbit(Some(AbsoluteTolerance::Components([1e-6; 12])));
     let default_error = separation_error(&default, &reference);
-    // Dopri5 keeps the separation to about rtol (|d| + l) = 4e-12 m per step; over some 2000
-    // steps the errors add up to at most 2000 times that (measured: 1.7e-7 m, the motion's
-    // oscillation growing them).
+    // Dopri5 keeps the separation to about rtol (|d| + l) = 4e-9 m per step; over some 4500
+    // steps the errors add up to at most 4500 times that (measured: 4.0e-9 m).
     let steps = default.stats.accepted_steps as f64;
     assert!(default_error < steps * 1e-9 * 4.2, "{default_error:e}");
     // The scalar changes the centre of mass's control only: the separation's error stays
-    // at the default's level (measured 1.68e-7 against 1.66e-7 m) ...
+    // at the default's level (measured 4.018e-9 against 4.019e-9 m) ...
     let scalar_error = separation_error(&scalar, &reference);
     assert!(
         scalar_error < 1.5 * default_error,
@@ -94,22 +93,23 @@ fn per_block_tolerances_apply_to_their_blocks_only() {
     let (unnamed, _) = orbit(Some(AbsoluteTolerance::Blocks([None; 4])));
     assert_eq!(unnamed.relative, default.relative);
     assert_eq!(unnamed.stats, default.stats);
-    // The separation's blocks at 1e-13 (m, m/s), 20 times below their defaults: more steps,
-    // and a separation error smaller by more than ten (measured: 5929 steps against 2011,
-    // 1.4e-9 m against 1.7e-7 m).
+    // The separation's blocks at 1e-13 (m, m/s), 20000 and 22 times below their defaults
+    // (2e-9 m, and the separation's turning speed 2.2e-3 m/s times rtol): more steps, and a
+    // separation error smaller by more than two (measured: 5929 steps against 4531, 1.4e-9 m
+    // against 4.0e-9 m; tighter still, the error stays at 1.3e-9 m, the reference's).
     let (tight, _) = orbit(Some(AbsoluteTolerance::Blocks([
         None,
         Some(1e-13),
         None,
         Some(1e-13),
     ])));
-    assert!(tight.stats.accepted_steps > 2 * default.stats.accepted_steps);
+    assert!(tight.stats.accepted_steps > default.stats.accepted_steps * 6 / 5);
     let (tight_error, default_error) = (
         separation_error(&tight, &reference),
         separation_error(&default, &reference),
     );
-    assert!(tight_error < default_error / 10.0, "{tight_error:e}");
-    // The same blocks loosened to 1e-6 (m, m/s), 500 times their defaults: fewer steps.
+    assert!(tight_error < default_error / 2.0, "{tight_error:e}");
+    // The same blocks loosened to 1e-6 (m, m/s), 500 and 5e5 times their defaults: fewer steps.
     let (loose, _) = orbit(Some(AbsoluteTolerance::Blocks([
         None,
         Some(1e-6),

@@ -206,6 +206,8 @@ pub struct Ensemble {
     pub status: Vec<std::result::Result<Status, Error>>,
     /// What each run cost (zero for a run whose input was refused).
     pub stats: Vec<Stats>,
+    /// Where each run became stiff, if it did ([`crate::Trajectory::stiff_at`]).
+    pub stiff_at: Vec<Option<f64>>,
     /// The events of each run, in time order.
     pub events: Vec<Vec<TrajectoryEvent>>,
     /// Each run's extremes, when asked for (NaN for a run whose input was refused).
@@ -335,6 +337,7 @@ pub fn simulate_many_with_progress(
         relative_final: filled(count, nan_relative(), count, n)?,
         status: filled(count, Ok(Status::Finished), count, n)?,
         stats: filled(count, Stats::default(), count, n)?,
+        stiff_at: filled(count, None, count, n)?,
         events: filled(count, Vec::new(), count, n)?,
         extremes: if ensemble.extremes {
             Some(filled(count, NAN_EXTREMES, count, n)?)
@@ -356,6 +359,7 @@ pub fn simulate_many_with_progress(
         relative_final,
         status,
         stats,
+        stiff_at,
         events,
         extremes,
         ..
@@ -364,6 +368,7 @@ pub fn simulate_many_with_progress(
     let mut relative = relative.chunks_mut(n.max(1));
     let mut extension = extension.chunks_mut(n.max(1));
     let mut extremes = extremes.as_mut().map(|e| e.iter_mut());
+    let mut stiff_at = stiff_at.iter_mut();
     for (((((((length, t_final), y_final), relative_final), status), stats), events), run) in
         lengths
             .iter_mut()
@@ -375,6 +380,7 @@ pub fn simulate_many_with_progress(
             .zip(events.iter_mut())
             .zip(runs)
     {
+        let stiff_at = stiff_at.next().expect("one per run");
         slots.push(Slot {
             run,
             y: y.next().unwrap_or_default(),
@@ -386,6 +392,7 @@ pub fn simulate_many_with_progress(
             relative_final,
             status,
             stats,
+            stiff_at,
             events,
             extremes: extremes.as_mut().and_then(Iterator::next),
         });
@@ -428,6 +435,7 @@ struct Slot<'a> {
     relative_final: &'a mut RelativeState,
     status: &'a mut std::result::Result<Status, Error>,
     stats: &'a mut Stats,
+    stiff_at: &'a mut Option<f64>,
     events: &'a mut Vec<TrajectoryEvent>,
     extremes: Option<&'a mut Extremes>,
 }
@@ -506,6 +514,7 @@ impl Slot<'_> {
                 *self.relative_final = trajectory.relative_final;
                 *self.status = Ok(trajectory.status);
                 *self.stats = trajectory.stats;
+                *self.stiff_at = trajectory.stiff_at;
                 *self.events = trajectory.events;
                 if let (Some(slot), Some(extremes)) = (self.extremes, extremes) {
                     *slot = extremes;

@@ -11,6 +11,7 @@ use super::driver::{
 use super::events::StepView;
 use super::settings::{AdaptiveOptions, PiController};
 use super::solution::{InterpolantKind, StepInterpolant};
+use super::stiffness::{self, Stiffness};
 use crate::error::Result;
 use crate::simd::{Kernel, SimdPath};
 
@@ -292,7 +293,19 @@ pub(crate) struct Stages<const N: usize> {
     interpolant: StepInterpolant<N, 8>,
     /// Whether the lanes computed the next interpolant's coefficients.
     prepared: bool,
+    stiffness: Stiffness,
 }
+
+/// Where DOP853's stability region meets the negative real axis, `|h lambda|` (Hairer's limit is
+/// a little inside it).
+#[cfg(test)]
+pub(crate) const REAL_RADIUS: f64 = 6.39365;
+/// Where DOP853's stability region meets the imaginary axis, `|h lambda|`: beyond it an
+/// undamped oscillation grows.
+pub(crate) const IMAGINARY_RADIUS: f64 = 5.96036;
+/// The stiffness test's limit of `|h lambda|` ([`stiffness::limit`]): 0.9 of
+/// [`IMAGINARY_RADIUS`], below Hairer's 6.1 (`dop853.f`) on the real axis.
+const STIFFNESS_LIMIT: f64 = stiffness::limit(6.1, IMAGINARY_RADIUS);
 
 impl<const N: usize> Stages<N> {
     fn new() -> Self {
@@ -300,13 +313,27 @@ impl<const N: usize> Stages<N> {
             k: [[0.0; N]; 16],
             carry: [0.0; N],
             carry_new: [0.0; N],
-            weights: ErrorWeights {
-                rtol: [0.0; N],
-                atol: [1.0; N],
-            },
+            weights: ErrorWeights::new([0.0; N], [1.0; N]),
             interpolant: StepInterpolant::zero(InterpolantKind::Dop853),
             prepared: false,
+            stiffness: Stiffness::new(STIFFNESS_LIMIT),
         }
+    }
+
+    /// Hairer's stiffness test's estimate of `|h lambda|` for the step `h` just attempted,
+    /// from `y_new - Y12` and `f(y_new) - f(Y12)`, the new state and the twelfth stage, both
+    /// at `t + h` (`dop853.f`: `K5 - Y1`, `K4 - K3`; [`stiffness::h_lambda`]). `y_new - Y12`
+    /// is summed from the stages, `h (sum b_j k_j - sum a_12j k_j)`, rather than subtracted,
+    /// so that it keeps its digits beside a large state.
+    fn h_lambda<S: OdeSystem<N> + ?Sized>(&self, system: &S, step: &Step, y_new: &[f64; N]) -> f64 {
+        let h = step.h;
+        let (high, stage) = (self.weighted(&B), self.weighted(&A12));
+        let dy: [f64; N] = std::array::from_fn(|i| h * (high[i] - stage[i]));
+        let df: [f64; N] = std::array::from_fn(|i| self.k[12][i] - self.k[11][i]);
+        let scales: [f64; N] = std::array::from_fn(|i| self.weights.scale(i, y_new, y_new));
+        stiffness::h_lambda(h, (y_new, &self.k[12]), (&dy, &df), &scales, |y, dydt| {
+            system.rhs(step.t_new, y, dydt);
+        })
     }
 
     /// `sum(a_j k_j)` over the terms of one row, every component. Terms outermost, so that
@@ -410,18 +437,34 @@ impl<const N: usize> Stepper<N> for Stages<N> {
         // Hairer's blend of a fifth-order estimate e5 and a third-order one e3:
         // err = |h| |e5|^2 / sqrt(N (|e5|^2 + 0.01 |e3|^2)), norms weighted by the tolerances.
         let estimate5 = self.weighted(&E5);
+        let estimate3 = |i: usize| {
+            high[i] - BHH[0] * self.k[0][i] - BHH[1] * self.k[8][i] - BHH[2] * self.k[11][i]
+        };
         let (mut fifth, mut third) = (0.0, 0.0);
-        for i in 0..N {
+        for (i, &estimate) in estimate5.iter().enumerate() {
             let scale = self.weights.scale(i, y, y_new);
-            let e5 = weighted(estimate5[i], scale);
-            let e3 = weighted(
-                high[i] - BHH[0] * self.k[0][i] - BHH[1] * self.k[8][i] - BHH[2] * self.k[11][i],
-                scale,
-            );
+            let e5 = weighted(estimate, scale);
+            let e3 = weighted(estimate3(i), scale);
             fifth += e5 * e5;
             third += e3 * e3;
         }
-        Some(blended_error::<N>(h, fifth, third))
+        let components = blended_error(h, fifth, third, N);
+        let differences = &self.weights.differences;
+        if differences.is_empty() {
+            return Some(components);
+        }
+        // The same blend over the differences' estimates (the estimates are linear in the
+        // stages, so a difference's estimate is the difference of the components').
+        let (mut fifth, mut third) = (0.0, 0.0);
+        for k in 0..differences.len() {
+            let (i, j) = differences.pair(k);
+            let scale = differences.scale(k, y, y_new);
+            let e5 = weighted(estimate5[i] - estimate5[j], scale);
+            let e3 = weighted(estimate3(i) - estimate3(j), scale);
+            fifth += e5 * e5;
+            third += e3 * e3;
+        }
+        Some(components.max(blended_error(h, fifth, third, differences.len())))
     }
 
     fn is_finite(&self, y_new: &[f64; N]) -> bool {
@@ -474,16 +517,25 @@ impl<const N: usize> Stepper<N> for Stages<N> {
     }
 
     #[inline(always)]
-    fn accept<S: OdeSystem<N> + ?Sized>(&mut self, _system: &S, _step: Step, _y_new: &[f64; N]) {
+    fn accept<S: OdeSystem<N> + ?Sized>(&mut self, system: &S, step: Step, y_new: &[f64; N]) {
+        if self.stiffness.due(step.index) {
+            let h_lambda = self.h_lambda(system, &step, y_new);
+            self.stiffness.count(step.t, h_lambda);
+        }
         self.k[0] = self.k[12];
         self.carry = self.carry_new;
+    }
+
+    fn stiff_at(&self) -> Option<f64> {
+        self.stiffness.detected()
     }
 }
 
 /// Hairer's blend of the weighted squared norms `fifth` and `third` of the fifth- and
-/// third-order estimates of a step `h` into its error (1 is the tolerance).
+/// third-order estimates of a step `h`, each summed over `n` terms, into its error (1 is the
+/// tolerance).
 #[inline(always)]
-fn blended_error<const N: usize>(h: f64, fifth: f64, third: f64) -> f64 {
+fn blended_error(h: f64, fifth: f64, third: f64, n: usize) -> f64 {
     if fifth.is_infinite() || third.is_infinite() {
         // A zero tolerance with a nonzero error (or an overflow): reject the step.
         return f64::INFINITY;
@@ -492,7 +544,7 @@ fn blended_error<const N: usize>(h: f64, fifth: f64, third: f64) -> f64 {
     if denominator <= 0.0 {
         denominator = 1.0;
     }
-    h.abs() * fifth / (N as f64 * denominator).sqrt()
+    h.abs() * fifth / (n as f64 * denominator).sqrt()
 }
 
 /// The lanes' stages and sums, kept between attempts.
@@ -733,6 +785,9 @@ impl<const N: usize> LaneStepper<N> for Stages<N> {
     ) -> [Option<f64>; L] {
         let h: [f64; L] = std::array::from_fn(|l| steps[l].h);
         let t: [f64; L] = std::array::from_fn(|l| steps[l].t);
+        // The kernel's norms are the components' only: runs that control differences of
+        // components (the absolute formulations) do not run in lanes.
+        debug_assert!(steppers.iter().all(|s| s.weights.differences.is_empty()));
         for (l, (stepper, y)) in steppers.iter().zip(y).enumerate() {
             for i in 0..N {
                 scratch.k[0][i][l] = stepper.k[0][i];
@@ -760,8 +815,16 @@ impl<const N: usize> LaneStepper<N> for Stages<N> {
                 stepper.carry_new[i] = scratch.carry_new[i][l];
                 stepper.k[12][i] = scratch.k[12][i][l];
             }
+            // The stiffness test of an accepted step reads the stages 0 to 12.
+            if stepper.stiffness.due(steps[l].index) {
+                for (s, stage) in stepper.k[..12].iter_mut().enumerate() {
+                    for i in 0..N {
+                        stage[i] = scratch.k[s][i][l];
+                    }
+                }
+            }
         }
-        std::array::from_fn(|l| Some(blended_error::<N>(h[l], scratch.fifth[l], scratch.third[l])))
+        std::array::from_fn(|l| Some(blended_error(h[l], scratch.fifth[l], scratch.third[l], N)))
     }
 
     /// The interpolation stages and the coefficients of every lane at once (a lane not

@@ -7,6 +7,7 @@ use super::driver::{ErrorWeights, Step, StepStart, Stepper, compensated_sum, dri
 use super::events::StepView;
 use super::settings::AdaptiveOptions;
 use super::solution::{InterpolantKind, StepInterpolant};
+use super::stiffness::{self, Stiffness};
 use crate::error::Result;
 
 /// The Butcher tableau of the pair (Dormand and Prince, J. Comp. Appl. Math. 6, 1980).
@@ -121,6 +122,7 @@ pub(crate) struct Stages<const N: usize> {
     carry_new: [f64; N],
     weights: ErrorWeights<N>,
     interpolant: StepInterpolant<N, 5>,
+    stiffness: Stiffness,
 }
 
 impl<const N: usize> Stages<N> {
@@ -130,14 +132,46 @@ impl<const N: usize> Stages<N> {
             f: [0.0; N],
             carry: [0.0; N],
             carry_new: [0.0; N],
-            weights: ErrorWeights {
-                rtol: [0.0; N],
-                atol: [1.0; N],
-            },
+            weights: ErrorWeights::new([0.0; N], [1.0; N]),
             interpolant: StepInterpolant::zero(InterpolantKind::Dopri5),
+            stiffness: Stiffness::new(STIFFNESS_LIMIT),
         }
     }
+
+    /// Hairer's stiffness test's estimate of `|h lambda|` for the step `h` just attempted,
+    /// from `y_new - Y6` and `f(y_new) - f(Y6)`, the seventh and sixth stages, both at
+    /// `t + h` (`dopri5.f`: `Y1 - YSTI`, `K2 - K6`; [`stiffness::h_lambda`]). `y_new - Y6` is
+    /// summed from the stages, `h (sum b_j k_j - sum a_6j k_j)`, rather than subtracted, so
+    /// that it keeps its digits beside a large state.
+    fn h_lambda<S: OdeSystem<N> + ?Sized>(&self, system: &S, step: &Step, y_new: &[f64; N]) -> f64 {
+        let (h, f, k) = (step.h, &self.f, &self.k);
+        let (row, b) = (&A[4], &A[5]);
+        let dy: [f64; N] = std::array::from_fn(|i| {
+            h * ((b[0] - row[0]) * f[i]
+                + (b[1] - row[1]) * k[0][i]
+                + (b[2] - row[2]) * k[1][i]
+                + (b[3] - row[3]) * k[2][i]
+                + (b[4] - row[4]) * k[3][i]
+                + b[5] * k[4][i])
+        });
+        let df: [f64; N] = std::array::from_fn(|i| k[5][i] - k[4][i]);
+        let scales: [f64; N] = std::array::from_fn(|i| self.weights.scale(i, y_new, y_new));
+        stiffness::h_lambda(h, (y_new, &k[5]), (&dy, &df), &scales, |y, dydt| {
+            system.rhs(step.t_new, y, dydt);
+        })
+    }
 }
+
+/// Where Dopri5's stability region meets the negative real axis, `|h lambda|` (Hairer's limit is
+/// a little inside it).
+#[cfg(test)]
+pub(crate) const REAL_RADIUS: f64 = 3.30657;
+/// Where Dopri5's stability region meets the imaginary axis, `|h lambda|`: beyond it an
+/// undamped oscillation grows.
+pub(crate) const IMAGINARY_RADIUS: f64 = 0.99719;
+/// The stiffness test's limit of `|h lambda|` ([`stiffness::limit`]): Hairer's 3.25
+/// (`dopri5.f`) on the real axis, 0.9 of [`IMAGINARY_RADIUS`] on the imaginary one.
+const STIFFNESS_LIMIT: f64 = stiffness::limit(3.25, IMAGINARY_RADIUS);
 
 impl<const N: usize> Stepper<N> for Stages<N> {
     const INTERPOLATION: InterpolantKind = InterpolantKind::Dopri5;
@@ -240,9 +274,17 @@ impl<const N: usize> Stepper<N> for Stages<N> {
     }
 
     #[inline(always)]
-    fn accept<S: OdeSystem<N> + ?Sized>(&mut self, _system: &S, _step: Step, _y_new: &[f64; N]) {
+    fn accept<S: OdeSystem<N> + ?Sized>(&mut self, system: &S, step: Step, y_new: &[f64; N]) {
+        if self.stiffness.due(step.index) {
+            let h_lambda = self.h_lambda(system, &step, y_new);
+            self.stiffness.count(step.t, h_lambda);
+        }
         self.f = self.k[5];
         self.carry = self.carry_new;
+    }
+
+    fn stiff_at(&self) -> Option<f64> {
+        self.stiffness.detected()
     }
 }
 

@@ -22,7 +22,9 @@ use std::ops::ControlFlow;
 
 use super::OdeSystem;
 use super::events::{Event, NoObserver, Recorder, StepObserver, StepView};
-use super::settings::{AdaptiveOptions, Output, PiController, check_max_steps, validate_start};
+use super::settings::{
+    AdaptiveOptions, DifferenceTolerance, Output, PiController, check_max_steps, validate_start,
+};
 use super::solution::{Failure, InterpolantKind, Solution, Stats, Status};
 use crate::error::{Error, Result};
 
@@ -149,6 +151,13 @@ pub trait Stepper<const N: usize> {
     /// Makes the attempted step the current one: the next attempt starts from `y_new` at
     /// `step.t_new`.
     fn accept<S: OdeSystem<N> + ?Sized>(&mut self, system: &S, step: Step, y_new: &[f64; N]);
+
+    /// The time (the start of a step) from which the method found its steps limited by its
+    /// stability rather than by its accuracy, if it did ([`super::Solution::stiff_at`]);
+    /// the default never does.
+    fn stiff_at(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// One step as the driver attempts it.
@@ -262,16 +271,29 @@ impl FixedGrid {
     }
 }
 
-/// The tolerances per component, from which each step's error weights are made.
+/// The tolerances per component, from which each step's error weights are made, and the
+/// differences of components controlled beside them.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct ErrorWeights<const N: usize> {
     /// Relative tolerance of each component (dimensionless).
     pub rtol: [f64; N],
     /// Absolute tolerance of each component (its units).
     pub atol: [f64; N],
+    /// The differences of components controlled too ([`DifferenceTolerance`]).
+    pub differences: DifferenceTolerance<N>,
 }
 
 impl<const N: usize> ErrorWeights<N> {
+    /// The weights of the tolerances `rtol` and `atol` per component, without differences.
+    pub const fn new(rtol: [f64; N], atol: [f64; N]) -> Self {
+        Self {
+            rtol,
+            atol,
+            differences: DifferenceTolerance::NONE,
+        }
+    }
+
     /// The scale of component `i`'s error over a step from `y` to `y_new`:
     /// `atol + rtol max(|y|, |y_new|)`.
     #[inline(always)]
@@ -280,14 +302,26 @@ impl<const N: usize> ErrorWeights<N> {
     }
 
     /// The RMS norm of `error` weighted by [`ErrorWeights::scale`] (see [`weighted`] for a
-    /// zero scale).
+    /// zero scale), or, if larger, the RMS norm of the errors of the
+    /// [`ErrorWeights::differences`] weighted by theirs.
     pub fn norm(&self, error: &[f64; N], y: &[f64; N], y_new: &[f64; N]) -> f64 {
         let mut sum = 0.0;
         for (i, &error) in error.iter().enumerate() {
             let e = weighted(error, self.scale(i, y, y_new));
             sum += e * e;
         }
-        (sum / N as f64).sqrt()
+        let components = (sum / N as f64).sqrt();
+        let differences = &self.differences;
+        if differences.is_empty() {
+            return components;
+        }
+        let mut sum = 0.0;
+        for k in 0..differences.len() {
+            let (i, j) = differences.pair(k);
+            let e = weighted(error[i] - error[j], differences.scale(k, y, y_new));
+            sum += e * e;
+        }
+        components.max((sum / differences.len() as f64).sqrt())
     }
 }
 
@@ -479,11 +513,20 @@ impl<const N: usize> StepSizes<N> for Adaptive {
         if last {
             self.h = remaining;
         }
-        let h = self.direction * self.h;
+        let t_new = if last {
+            self.t_end
+        } else {
+            t + self.direction * self.h
+        };
+        // The step is the difference of the two times, which is exact once |h| <= |t|
+        // (Sterbenz's lemma): the state then advances by exactly the time that passes. With
+        // `h` itself, the rounding of `t + h` (up to half an ulp of `t` per step) would
+        // accumulate into a lag of the time behind the state, a random walk of about
+        // sqrt(steps) ulps of `t`, or a drift when the steps are all alike (`max_step`).
         Ok(Step {
             t,
-            h,
-            t_new: if last { self.t_end } else { t + h },
+            h: t_new - t,
+            t_new,
             last,
             index,
         })
@@ -646,7 +689,7 @@ where
             )? {
                 Begun::Ended(solution) => Ok(solution),
                 Begun::Running(mut sizes, mut recorder) => {
-                    let status = run(
+                    let (status, stats) = run(
                         stepper,
                         &system,
                         &mut sizes,
@@ -655,7 +698,8 @@ where
                         options.max_steps,
                         hook,
                     );
-                    Ok(finish(recorder, status, &system, hook, t_span))
+                    let ended = (status, stats, stepper.stiff_at());
+                    Ok(finish(recorder, ended, &system, hook, t_span))
                 }
             }
         }
@@ -689,7 +733,7 @@ where
                 fixed.dense.then_some(P::INTERPOLATION),
                 observer,
             );
-            let status = run(
+            let (status, stats) = run(
                 stepper,
                 &system,
                 &mut grid,
@@ -698,7 +742,8 @@ where
                 fixed.max_steps,
                 hook,
             );
-            Ok(finish(recorder, status, &system, hook, t_span))
+            let ended = (status, stats, stepper.stiff_at());
+            Ok(finish(recorder, ended, &system, hook, t_span))
         }
     }
 }
@@ -738,7 +783,11 @@ where
         });
     }
     stepper.check()?;
-    let weights = ErrorWeights { rtol, atol };
+    let weights = ErrorWeights {
+        rtol,
+        atol,
+        differences: options.differences,
+    };
     let direction = (t_end - t0).signum();
     let span = (t_end - t0).abs();
     let max_step = options.max_step.unwrap_or(f64::INFINITY).min(span);
@@ -785,11 +834,12 @@ where
     Ok(Begun::Running(sizes, recorder))
 }
 
-/// The solution, with the evaluations counted and the steps of `status`, after telling
-/// `hook` the time reached.
+/// The solution, with the evaluations counted, the steps of `status` and the time from which
+/// the stepper found the run stiff ([`Stepper::stiff_at`]), after telling `hook` the time
+/// reached.
 fn finish<const N: usize, S: ?Sized, O: StepObserver<N> + ?Sized>(
     recorder: Recorder<'_, N, O>,
-    (status, steps): (Status, Stats),
+    (status, steps, stiff_at): (Status, Stats, Option<f64>),
     system: &Counted<'_, S>,
     hook: &mut Hook<'_>,
     (t0, t_end): (f64, f64),
@@ -798,7 +848,8 @@ fn finish<const N: usize, S: ?Sized, O: StepObserver<N> + ?Sized>(
         rhs_evaluations: system.evaluations.get(),
         ..steps
     };
-    let solution = recorder.finish(status, stats);
+    let mut solution = recorder.finish(status, stats);
+    solution.stiff_at = stiff_at;
     // The run is over: its answer changes nothing.
     let _ = hook((solution.t_final - t0).abs(), (t_end - t0).abs());
     solution

@@ -538,6 +538,7 @@ impl<'a, const N: usize, O: StepObserver<N> + ?Sized> Recorder<'a, N, O> {
             dense: self.dense,
             t_final,
             y_final,
+            stiff_at: None,
         }
     }
 }

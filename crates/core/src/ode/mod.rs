@@ -50,8 +50,8 @@
 //! assert!((end[0] + 1.0).abs() < 1e-8);
 //! ```
 
-mod dop853;
-mod dopri5;
+pub(crate) mod dop853;
+pub(crate) mod dopri5;
 pub mod driver;
 pub(crate) mod events;
 mod multistep;
@@ -59,6 +59,7 @@ mod rk4;
 mod rkn12;
 pub(crate) mod settings;
 mod solution;
+mod stiffness;
 
 pub use dop853::Dop853;
 pub(crate) use dop853::Stages as Dop853Stages;
@@ -73,8 +74,10 @@ pub use multistep::{Adams, MAX_ORDER as MAX_MULTISTEP_ORDER, Stormer};
 pub use rk4::Rk4;
 pub use rkn12::Rkn12;
 pub(crate) use rkn12::Stages as Rkn12Stages;
-pub use settings::{AdaptiveOptions, Output, PiController, Tolerance};
-pub use solution::{DenseSolution, EventHit, Failure, InterpolantKind, Solution, Stats, Status};
+pub use settings::{AdaptiveOptions, DifferenceTolerance, Output, PiController, Tolerance};
+pub use solution::{
+    DenseSolution, EventHit, Failure, InterpolantKind, Solution, Stats, Status, message,
+};
 
 use crate::error::Result;
 

@@ -746,10 +746,7 @@ impl<const N: usize> Stages<N> {
             f_new: [0.0; N],
             carry: [0.0; N],
             carry_new: [0.0; N],
-            weights: ErrorWeights {
-                rtol: [0.0; N],
-                atol: [1.0; N],
-            },
+            weights: ErrorWeights::new([0.0; N], [1.0; N]),
             interpolant: StepInterpolant::zero(InterpolantKind::Polynomial),
             prepared: false,
         }

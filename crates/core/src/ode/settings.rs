@@ -33,6 +33,124 @@ impl<const N: usize> From<[f64; N]> for Tolerance<N> {
     }
 }
 
+/// Tolerances on differences of pairs of components, `y[i] - y[j]`, which the adaptive
+/// methods control beside the components themselves ([`AdaptiveOptions::differences`]).
+///
+/// Two bodies integrated in absolute coordinates are the case: their separation is a tiny
+/// part of either position (a 2 m satellite at 7000 km is 3e-7 of it), so its error is
+/// invisible to a norm weighted by the positions' tolerances, `rtol |r|`. A step then meets
+/// the tolerances only if the RMS norm of the differences' errors, each over
+/// `atol + rtol max(|y_i - y_j|, |y_new_i - y_new_j|)`, is at most 1 too (the error the step
+/// control sees is the larger of the two norms).
+///
+/// ```
+/// use springsat::ode::DifferenceTolerance;
+///
+/// // The difference of components 0 and 1 to 1e-9 of itself, at least 1e-12.
+/// let differences = DifferenceTolerance::<4>::new(&[((0, 1), 1e-9, 1e-12)])?;
+/// assert_eq!(differences.pairs().count(), 1);
+/// # Ok::<(), springsat::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DifferenceTolerance<const N: usize> {
+    count: usize,
+    pairs: [(usize, usize); N],
+    rtol: [f64; N],
+    atol: [f64; N],
+}
+
+impl<const N: usize> Default for DifferenceTolerance<N> {
+    /// No difference controlled.
+    fn default() -> Self {
+        Self::NONE
+    }
+}
+
+impl<const N: usize> DifferenceTolerance<N> {
+    /// No difference controlled.
+    pub const NONE: Self = Self {
+        count: 0,
+        pairs: [(0, 0); N],
+        rtol: [0.0; N],
+        atol: [0.0; N],
+    };
+
+    /// The differences `y[i] - y[j]` of the pairs `(i, j)`, each with its relative tolerance
+    /// (dimensionless) and absolute tolerance (the components' units).
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] naming `differences` for more than `N` pairs, a component
+    /// index not below `N`, a pair of one component, an `rtol` below machine epsilon or not
+    /// finite, an `atol` negative or not finite.
+    pub fn new(pairs: &[((usize, usize), f64, f64)]) -> Result<Self> {
+        let refuse = |rule: String| {
+            Err(Error::InvalidSetting {
+                name: "differences",
+                rule,
+            })
+        };
+        if pairs.len() > N {
+            return refuse(format!(
+                "at most {N} pairs (the dimension); got {}",
+                pairs.len()
+            ));
+        }
+        let mut tolerance = Self::NONE;
+        for (k, &((i, j), rtol, atol)) in pairs.iter().enumerate() {
+            if i >= N || j >= N || i == j {
+                return refuse(format!(
+                    "pair {k} must name two different components below {N}; got ({i}, {j})"
+                ));
+            }
+            if !(rtol.is_finite() && rtol >= f64::EPSILON) {
+                return refuse(format!(
+                    "the rtol of pair {k} must be finite and at least machine epsilon 2.2e-16; \
+                     got {rtol:e}"
+                ));
+            }
+            if !(atol.is_finite() && atol >= 0.0) {
+                return refuse(format!(
+                    "the atol of pair {k} must be finite and not negative; got {atol:e}"
+                ));
+            }
+            tolerance.pairs[k] = (i, j);
+            tolerance.rtol[k] = rtol;
+            tolerance.atol[k] = atol;
+        }
+        tolerance.count = pairs.len();
+        Ok(tolerance)
+    }
+
+    /// The pairs `(i, j)` with their `rtol` and `atol`, in the order given.
+    pub fn pairs(&self) -> impl Iterator<Item = ((usize, usize), f64, f64)> + '_ {
+        (0..self.count).map(|k| (self.pairs[k], self.rtol[k], self.atol[k]))
+    }
+
+    /// Whether no difference is controlled.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// The number of pairs.
+    pub(crate) fn len(&self) -> usize {
+        self.count
+    }
+
+    /// Pair `k`'s components.
+    #[inline(always)]
+    pub(crate) fn pair(&self, k: usize) -> (usize, usize) {
+        self.pairs[k]
+    }
+
+    /// The scale of pair `k`'s error over a step from `y` to `y_new`:
+    /// `atol + rtol max(|y_i - y_j|, |y_new_i - y_new_j|)`.
+    #[inline(always)]
+    pub(crate) fn scale(&self, k: usize, y: &[f64; N], y_new: &[f64; N]) -> f64 {
+        let (i, j) = self.pairs[k];
+        self.atol[k] + self.rtol[k] * (y[i] - y[j]).abs().max((y_new[i] - y_new[j]).abs())
+    }
+}
+
 /// Which states a solution records.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum Output {
@@ -174,6 +292,9 @@ pub struct AdaptiveOptions<const N: usize> {
     pub dense: bool,
     /// The step-size controller; `None` takes the method's own gains.
     pub controller: Option<PiController>,
+    /// Differences of components controlled beside the components ([`DifferenceTolerance`]);
+    /// none by default.
+    pub differences: DifferenceTolerance<N>,
 }
 
 impl<const N: usize> Default for AdaptiveOptions<N> {
@@ -187,6 +308,7 @@ impl<const N: usize> Default for AdaptiveOptions<N> {
             max_steps: 1_000_000,
             dense: false,
             controller: None,
+            differences: DifferenceTolerance::NONE,
         }
     }
 }
@@ -248,6 +370,13 @@ impl<const N: usize> AdaptiveOptions<N> {
     #[must_use]
     pub fn with_controller(mut self, controller: impl Into<Option<PiController>>) -> Self {
         self.controller = controller.into();
+        self
+    }
+
+    /// These options with the differences controlled, [`AdaptiveOptions::differences`].
+    #[must_use]
+    pub fn with_differences(mut self, differences: DifferenceTolerance<N>) -> Self {
+        self.differences = differences;
         self
     }
 

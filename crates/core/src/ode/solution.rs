@@ -215,6 +215,46 @@ pub struct Solution<const N: usize> {
     /// The last state reached, at [`Solution::t_final`]: an integration that stopped
     /// (the step limit, a failure, an interrupt) can be restarted from it.
     pub y_final: [f64; N],
+    /// The time (the start of a step) from which the method found its steps limited by its
+    /// stability rather than by its accuracy, if it did: the problem became stiff there, by
+    /// Hairer's test (Dopri5 and Dop853; the other methods never say so). The integration
+    /// went on to its end, and the status does not change; the steps after that time are
+    /// short, and an error estimate at its stability limit can miss a fast mode that rings
+    /// there.
+    pub stiff_at: Option<f64>,
+}
+
+impl<const N: usize> Solution<N> {
+    /// Whether the method found the problem stiff ([`Solution::stiff_at`]).
+    pub fn stiff(&self) -> bool {
+        self.stiff_at.is_some()
+    }
+
+    /// What the status says ([`Status`]'s `Display`), and, if the problem became stiff, a
+    /// sentence naming the time it became so ([`message`]).
+    pub fn message(&self) -> String {
+        message(&self.status, self.stiff_at)
+    }
+}
+
+/// The message of a run that ended with `status` and became stiff at `stiff_at` (s), if it
+/// did: the status ([`Status`]'s `Display`), then a sentence naming that time
+/// ([`Solution::message`]).
+pub fn message(status: &Status, stiff_at: Option<f64>) -> String {
+    match stiff_at {
+        None => status.to_string(),
+        Some(t) => format!("{status}; {}", stiffness_sentence(t)),
+    }
+}
+
+/// The sentence of a run that became stiff at time `t`.
+fn stiffness_sentence(t: f64) -> String {
+    format!(
+        "the problem became stiff at t = {t:e} (Hairer's test): from there the method's \
+         stability, not its accuracy, held the steps short, and a fast mode at that limit, \
+         which the error estimate sees poorly, may ring; a max_step below the limit or a \
+         tighter atol of the fast components keeps it in check"
+    )
 }
 
 /// The interpolation formula of a step: the state at `theta = (t - t_start) / h` in the step

@@ -1,7 +1,8 @@
-//! The default absolute tolerances of a simulation, per formulation.
+//! The default absolute tolerances of a simulation, per formulation, and the tolerances of
+//! the separation that the absolute formulations control beside their components.
 
 use crate::model::{Deviation, Inertial, Model, Relative, Rotating, norm3};
-use crate::ode::Tolerance;
+use crate::ode::{DifferenceTolerance, Tolerance};
 use crate::params::Params;
 use crate::state::FlatState;
 
@@ -24,27 +25,120 @@ pub trait DefaultTolerances: Model {
     fn default_atol(&self, rtol: f64, y: &FlatState) -> Tolerance<12> {
         Tolerance::PerComponent(self.state_scales(y).map(|s| rtol * s))
     }
+
+    /// The differences of components that the step control holds to their own tolerances
+    /// at relative tolerance `rtol` from the start `y`, beside the components: none unless
+    /// the formulation says otherwise.
+    fn separation_tolerance(&self, _rtol: f64, _y: &FlatState) -> DifferenceTolerance<12> {
+        DifferenceTolerance::NONE
+    }
 }
 
-impl DefaultTolerances for Inertial {}
+/// The least error, in units of machine epsilon `eps` times the magnitude at which a
+/// formulation carries the separation, that the step control is asked to hold the separation
+/// to, and, times the fastest rate `w` of the internal motion, its velocity: the relative
+/// formulation carries `d` itself (the magnitude `max(|d|, l)`), the inertial and rotating
+/// ones the two positions (the magnitude `|r|`, the larger distance of the points from the
+/// planet's centre at the start). Each number carries up to half an ulp of its magnitude (at
+/// most `eps/2` of it), every stage of a step evaluates the spring and the friction at that
+/// rounded separation, and a rounding error `e` of the separation comes with an error of
+/// about `w e` in its velocity: asked for less, the step control would chase its own
+/// rounding.
+pub const SEPARATION_FLOOR: f64 = 4.0;
 
-impl DefaultTolerances for Rotating {}
+/// The separation `d = r1 - r2` and its velocity `v1 - v2` of a state `[r1, r2, v1, v2]`,
+/// held to `rtol |d| + atol` with the relative formulation's default absolute tolerances of
+/// the separation's blocks, each at least its floor ([`SEPARATION_FLOOR`] times `eps |r|`, and
+/// `eps |r| w` for the velocity): in absolute coordinates the separation is a tiny part of
+/// either position (3e-7 of it for a 2 m satellite at 7000 km), and a norm weighted by
+/// `rtol |r|` would let its error, and that of the motions inside the satellite (a friction's
+/// decay, a spring's oscillation), grow to `rtol |r|`.
+fn absolute_separation_tolerance(
+    params: &Params,
+    rtol: f64,
+    y: &FlatState,
+) -> DifferenceTolerance<12> {
+    let radius = norm3(y, 0).max(norm3(y, 3));
+    let difference = |offset: usize| -> f64 {
+        let d: [f64; 3] = std::array::from_fn(|i| y[offset + i] - y[offset + 3 + i]);
+        norm3(&d, 0)
+    };
+    let (size, turning) = separation_scales(
+        params,
+        difference(0),
+        difference(6),
+        orbital_rate(params, radius),
+    );
+    let floor = SEPARATION_FLOOR * f64::EPSILON * radius;
+    let atol_d = (rtol * size).max(floor);
+    let atol_v = (rtol * turning).max(floor * internal_rate(params, radius));
+    let pairs: [((usize, usize), f64, f64); 6] = std::array::from_fn(|i| {
+        let (first, atol) = if i < 3 { (i, atol_d) } else { (3 + i, atol_v) };
+        ((first, first + 3), rtol, atol)
+    });
+    // Finite, positive tolerances on pairs of distinct components: a start whose scales
+    // overflow is refused before (its default atol is not finite), so this cannot fail.
+    DifferenceTolerance::new(&pairs).unwrap_or(DifferenceTolerance::NONE)
+}
+
+impl DefaultTolerances for Inertial {
+    /// The separation and its velocity (`r1 - r2`, `v1 - v2`), at the precision the
+    /// relative formulation asks of them, never below their floor ([`SEPARATION_FLOOR`]).
+    fn separation_tolerance(&self, rtol: f64, y: &FlatState) -> DifferenceTolerance<12> {
+        absolute_separation_tolerance(self.params(), rtol, y)
+    }
+}
+
+impl DefaultTolerances for Rotating {
+    /// The separation and its velocity in the rotating axes (`r1 - r2`, `v1 - v2`), as for
+    /// the inertial formulation.
+    fn separation_tolerance(&self, rtol: f64, y: &FlatState) -> DifferenceTolerance<12> {
+        absolute_separation_tolerance(self.params(), rtol, y)
+    }
+}
 
 impl DefaultTolerances for Relative {
     /// The centre of mass's block takes the orbit's radius and speed (at least the circular
-    /// speed `sqrt(GM/|R|)`); the separation's block takes the satellite's size `max(|d|, l)`
-    /// and that size times the fastest rate of its internal motion (the orbital rate
-    /// `sqrt(GM/|R|^3)`, the spring's `sqrt(k/m_red)`, the friction's `mu/m_red`), or `|d'|`
-    /// if larger, so that the separation is controlled to its own precision. The velocity
-    /// scale follows the fastest rate because an error `e` in the separation comes with an
-    /// error of about that rate times `e` in its velocity: a tighter velocity tolerance would
-    /// ask the integrator to resolve its own rounding.
+    /// speed `sqrt(GM/|R|)`); the separation's block takes the satellite's size
+    /// `max(|d|, l)`, and its velocity that size times the orbital rate `n = sqrt(GM/|R|^3)`
+    /// (the speed at which the separation turns with the orbit), or `|d'|` if larger, so
+    /// that each is controlled to its own precision.
+    ///
+    /// The velocity's scale is not the size times the spring's rate `w = sqrt(k/m_red)`:
+    /// that is the speed of an oscillation as large as the satellite, and a stiff link's
+    /// oscillations are tiny. With it (the k = 1e6, mu = 2.5 trial: 447 rad/s, friction
+    /// 0.5 1/s) the velocity's tolerance was 4e5 times its turning speed's, and once the
+    /// friction had damped the link's oscillation Dopri5 at rtol 1e-9 kept one ringing at
+    /// 447 rad/s, 1.4e-6 m large (350 times the separation's tolerance), with its steps at
+    /// its stability limit where its error estimate sees a thousandth of that mode's error
+    /// (DOP853 1.5 times more than its tolerance). Held to the turning speed, the error
+    /// estimate sees the ringing before it grows: 0.02 of the separation's tolerance for both
+    /// methods, for 3 to 4 times the steps there (BENCHMARKS.md, the accuracy sweep).
     fn state_scales(&self, y: &FlatState) -> [f64; 12] {
         let params = self.params();
-        let (orbit, speed, internal_rate) = centre_of_mass_scales(params, y);
-        let size = norm3(y, 3).max(params.l);
-        let size_rate = (size * internal_rate).max(norm3(y, 9));
-        std::array::from_fn(|i| [orbit, size, speed, size_rate][i / 3])
+        let (orbit, speed, _) = centre_of_mass_scales(params, y);
+        let n = orbital_rate(params, norm3(y, 0));
+        let (size, turning) = separation_scales(params, norm3(y, 3), norm3(y, 9), n);
+        std::array::from_fn(|i| [orbit, size, speed, turning][i / 3])
+    }
+
+    /// `rtol` times [`DefaultTolerances::state_scales`], the separation's blocks at least
+    /// their floor ([`SEPARATION_FLOOR`] times `eps max(|d|, l)`, and that times the fastest
+    /// internal rate `w` for the velocity: the orbital rate, the spring's `sqrt(k/m_red)` or
+    /// the friction's `mu/m_red`).
+    fn default_atol(&self, rtol: f64, y: &FlatState) -> Tolerance<12> {
+        let params = self.params();
+        let scales = self.state_scales(y);
+        let floor = SEPARATION_FLOOR * f64::EPSILON * scales[3];
+        let rate = internal_rate(params, norm3(y, 0));
+        Tolerance::PerComponent(std::array::from_fn(|i| {
+            let atol = rtol * scales[i];
+            match i / 3 {
+                1 => atol.max(floor),
+                3 => atol.max(floor * rate),
+                _ => atol,
+            }
+        }))
     }
 }
 
@@ -77,16 +171,35 @@ impl DefaultTolerances for Deviation {
 }
 
 /// For a state `[R, ., V, .]`: the orbit's radius `|R|` (m), its speed `|V|`, at least the
-/// circular speed (m/s), and the fastest rate of the satellite's internal motion (1/s): the
-/// orbital rate `sqrt(GM/|R|^3)`, the spring's `sqrt(k/m_red)` or the friction's `mu/m_red`.
+/// circular speed (m/s), and the fastest rate of the satellite's internal motion (1/s,
+/// [`internal_rate`]).
 fn centre_of_mass_scales(p: &Params, y: &FlatState) -> (f64, f64, f64) {
     let orbit = norm3(y, 0);
-    let rate = (p.gm / (orbit * orbit * orbit)).sqrt();
-    let speed = norm3(y, 6).max(rate * orbit);
+    let speed = norm3(y, 6).max(orbital_rate(p, orbit) * orbit);
+    (orbit, speed, internal_rate(p, orbit))
+}
+
+/// The orbital rate `sqrt(GM/radius^3)` at the distance `radius` (m) from the planet's
+/// centre, 1/s.
+fn orbital_rate(p: &Params, radius: f64) -> f64 {
+    (p.gm / (radius * radius * radius)).sqrt()
+}
+
+/// The fastest rate of the satellite's internal motion at the distance `radius` (m) from the
+/// planet's centre, 1/s: the orbital rate, the spring's `sqrt(k/m_red)` or the friction's
+/// `mu/m_red`.
+fn internal_rate(p: &Params, radius: f64) -> f64 {
     let m_red = p.reduced_mass();
-    (
-        orbit,
-        speed,
-        rate.max((p.k / m_red).sqrt()).max(p.mu / m_red),
-    )
+    orbital_rate(p, radius)
+        .max((p.k / m_red).sqrt())
+        .max(p.mu / m_red)
+}
+
+/// The scales of the separation's blocks from its length `separation` (m), the length of its
+/// velocity `speed` (m/s) and the orbital rate `n` (1/s): the satellite's size
+/// `max(|d|, l)`, and the speed at which that size turns with the orbit, `n max(|d|, l)`, or
+/// `|d'|` if larger.
+fn separation_scales(p: &Params, separation: f64, speed: f64, n: f64) -> (f64, f64) {
+    let size = separation.max(p.l);
+    (size, (size * n).max(speed))
 }

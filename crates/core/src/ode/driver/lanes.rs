@@ -159,7 +159,7 @@ pub(crate) fn drive_lanes<'a, const N: usize, const L: usize, P, LS, O>(
                 }
                 Err(status) => {
                     let lane = slot.take().expect("the lane is running");
-                    end_lane(lane, status, hook, &mut done);
+                    end_lane(lane, (status, steppers[l].stiff_at()), hook, &mut done);
                 }
             }
         }
@@ -234,7 +234,7 @@ pub(crate) fn drive_lanes<'a, const N: usize, const L: usize, P, LS, O>(
             };
             if let Some(status) = ended {
                 let lane = slot.take().expect("the lane is running");
-                end_lane(lane, status, hook, &mut done);
+                end_lane(lane, (status, steppers[l].stiff_at()), hook, &mut done);
             }
         }
     }
@@ -288,10 +288,11 @@ where
     )
 }
 
-/// The end of a lane's run with `status`: its solution, given to `done`.
+/// The end of a lane's run with `status`, stiff from `stiff_at` if so: its solution, given to
+/// `done`.
 fn end_lane<const N: usize, S: ?Sized, O: StepObserver<N> + ?Sized>(
     lane: Lane<'_, N, S, O>,
-    status: crate::ode::Status,
+    (status, stiff_at): (crate::ode::Status, Option<f64>),
     hook: &mut Hook<'_>,
     done: &mut impl FnMut(usize, Result<Solution<N>>),
 ) {
@@ -303,7 +304,8 @@ fn end_lane<const N: usize, S: ?Sized, O: StepObserver<N> + ?Sized>(
         progression,
         ..
     } = lane;
-    let solution = finish(recorder, (status, progression.stats), &system, hook, t_span);
+    let ended = (status, progression.stats, stiff_at);
+    let solution = finish(recorder, ended, &system, hook, t_span);
     done(id, Ok(solution));
 }
 
