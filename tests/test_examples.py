@@ -146,9 +146,10 @@ def test_deviation_precision(tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyP
         spring = k * (eq.separation - p.l)
         assert abs(w2 * r1 - p.gm / r1**2 - spring / p.m1) <= 1e-13 * p.gm / r1**2
         # A few ulps in the deviation formulation (crates/core/tests/deviation.rs holds the
-        # same bound over 10 orbits), where the relative formulation drifts by tens to
+        # same bounds over 10 orbits: 4 ulps, 10 for the softest spring, which answers most
+        # to the rounding of its forces), where the relative formulation drifts by tens to
         # thousands.
-        assert deviation <= 4.0, f"k = {k}"
+        assert deviation <= (10.0 if k < 1e-2 else 4.0), f"k = {k}"
         assert relative > 10.0 * max(deviation, 1.0), f"k = {k}"
 
 

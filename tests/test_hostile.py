@@ -236,10 +236,11 @@ def test_radial_sweep_never_crashes(r1: float, k: float, l: float) -> None:
         assert call(ss.stability, p, eq) is not None
 
 
-# Derandomized: the same 40 examples on every run. Random draws found the window pinned by
-# test_inertial_step_control_misses_the_overdamped_friction_mode below (a defect of the absolute
-# formulations, not of the tolerance this test derives); HYPOTHESIS_PROFILE=deep does not
-# change that, so explore it with a copy of this test without `derandomize`.
+# Derandomized: the same 40 examples on every run. Random draws found the window of
+# test_inertial_step_control_sees_the_overdamped_friction_mode below (a defect of the
+# absolute formulations' error control, fixed: they hold the separation to its own
+# tolerance); HYPOTHESIS_PROFILE=deep does not change the examples, so explore with a copy of
+# this test without `derandomize`.
 @settings(
     max_examples=40,
     deadline=None,
@@ -284,15 +285,14 @@ def test_formulations_agree_on_random_states(
     assert np.all(np.diff(e) <= 1e3 * 1e-11 * abs(e[0]))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect: with strong friction (mu/m_red = 0.075/s) DOP853 in the inertial "
-    "formulation takes 40 s steps (h mu/m_red = 3) whose error estimate misses the overdamped "
-    "relative mode, and its velocity errs by 3.8e-4 m/s at rtol 1e-11 (max_step=5 gives 1e-12)",
-)
-def test_inertial_step_control_misses_the_overdamped_friction_mode() -> None:
-    # The falsifying example random draws found: the inertial run against a relative run at
-    # rtol 1e-14 (which agrees with an inertial dopri5 run at 1e-14 to 1e-10 m/s).
+def test_inertial_step_control_sees_the_overdamped_friction_mode() -> None:
+    # The falsifying example random draws found (mu/m_red = 0.075/s, overdamped): DOP853 in
+    # the inertial formulation took 40 s steps (h mu/m_red = 3) whose error norm, weighted by
+    # |r| and |v|, did not see the relative motion, and its velocity erred by 3.8e-4 m/s at
+    # rtol 1e-11. The step control now holds v1 - v2 to its own tolerance, at least its floor
+    # of 4 eps |r| times the fastest internal rate (here the friction's): each accepted step
+    # errs by at most that in the separation's velocity, N steps by at most N times it; the
+    # velocities themselves by N times rtol |v|. Against a relative run at rtol 1e-14.
     p = ss.Params(k=1e-4, mu=0.375)
     r = 7.0e6
     w = np.sqrt(p.gm / r**3)
@@ -305,5 +305,11 @@ def test_inertial_step_control_misses_the_overdamped_friction_mode() -> None:
     inertial = ss.simulate(
         p, y0, span, method="dop853", rtol=1e-11, t_eval=t_eval, formulation="inertial"
     )
-    bound = 1e3 * 1e-11 * np.sqrt(p.k / p.reduced_mass) * r
-    assert np.abs(inertial.y[6:] - reference.y[6:]).max() < bound
+    assert inertial.success, inertial.message
+    floor = 4 * np.finfo(float).eps * (r + 0.5) * (p.mu / p.reduced_mass)
+    separation_velocity = inertial.relative[9:] - reference.relative[9:]
+    # Measured: 1.8e-10 m/s against a bound of 16 * 4.6e-10 m/s.
+    assert np.abs(separation_velocity).max() < inertial.naccepted * floor
+    speed = np.linalg.norm(reference.y[6:9], axis=0).max()
+    # Measured: 8.8e-11 m/s against 16 * 7.5e-8 m/s.
+    assert np.abs(inertial.y[6:] - reference.y[6:]).max() < inertial.naccepted * 1e-11 * speed

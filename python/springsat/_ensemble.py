@@ -137,7 +137,12 @@ class Ensemble:
     success : numpy.ndarray
         (N,) bool, status >= 0.
     message : list of str
-        Why each run stopped.
+        Why each run stopped (and, for a run that became stiff, from when).
+    stiff : numpy.ndarray
+        (N,) bool: whether Hairer's test found a run's steps limited by the method's
+        stability rather than its accuracy (see ``Solution.stiff``).
+    stiff_at : numpy.ndarray
+        (N,) time from which each run was stiff, s; NaN where it was not.
     nfev, naccepted, nrejected : numpy.ndarray
         Right-hand-side evaluations and accepted and rejected steps, (N,) int64.
     events : list of list of EnsembleEvent
@@ -181,6 +186,8 @@ class Ensemble:
     status: IntArray
     success: NDArray[np.bool_]
     message: list[str]
+    stiff: NDArray[np.bool_]
+    stiff_at: FloatArray
     nfev: IntArray
     naccepted: IntArray
     nrejected: IntArray
@@ -214,6 +221,8 @@ class Ensemble:
         self.status = np.asarray(chunk["status"], dtype=np.int64)
         self.success = self.status >= 0
         self.message = list(chunk["message"])
+        self.stiff_at = _stiff_at(chunk)
+        self.stiff = ~np.isnan(self.stiff_at)
         self.nfev = np.asarray(chunk["nfev"], dtype=np.int64)
         self.naccepted = np.asarray(chunk["naccepted"], dtype=np.int64)
         self.nrejected = np.asarray(chunk["nrejected"], dtype=np.int64)
@@ -317,6 +326,7 @@ class Ensemble:
             status=int(self.status[i]),
             message=self.message[i],
             success=bool(self.success[i]),
+            stiff_at=None if np.isnan(self.stiff_at[i]) else float(self.stiff_at[i]),
             nfev=int(self.nfev[i]),
             naccepted=int(self.naccepted[i]),
             nrejected=int(self.nrejected[i]),
@@ -392,6 +402,7 @@ class Ensemble:
         data["status"] = ("run", self.status, {"units": "1", "meaning": "0 end, 1 event, -1 fail"})
         data["success"] = ("run", self.success)
         data["message"] = ("run", np.array(self.message, dtype=object))
+        data["stiff_at"] = ("run", self.stiff_at, {"units": "s"})
         for key in ("nfev", "naccepted", "nrejected"):
             data[key] = ("run", getattr(self, key), {"units": "1"})
         for name, times in self.first_event_t.items():
@@ -672,6 +683,7 @@ def _merge(chunks: list[Chunk], event_names: list[str]) -> Chunk:
     ):
         out[key] = None if first[key] is None else np.concatenate([c[key] for c in chunks])
     out["message"] = [m for c in chunks for m in c["message"]]
+    out["stiff_at"] = np.concatenate([_stiff_at(c) for c in chunks])
     out["events"] = [run for c in chunks for run in c["events"]]
     names = list(dict.fromkeys([*event_names, *(n for c in chunks for n in c["first_event_t"])]))
     out["first_event_t"] = {
@@ -688,6 +700,14 @@ def _merge(chunks: list[Chunk], event_names: list[str]) -> Chunk:
             for name in first["extremes"]
         }
     return out
+
+
+def _stiff_at(chunk: Chunk) -> FloatArray:
+    """The chunk's (N,) times from which each run was stiff, NaN where it was not (and for
+    every run of a chunk stored without them)."""
+    if "stiff_at" in chunk:
+        return np.asarray(chunk["stiff_at"], dtype=np.float64)
+    return np.full(len(chunk["status"]), np.nan)
 
 
 def _bounds(runs: int, chunk_size: int) -> list[tuple[int, int]]:
@@ -844,6 +864,7 @@ def _chunk_to_dataset(xr: Any, chunk: Chunk, start: int) -> Any:
         "naccepted": ("run", chunk["naccepted"]),
         "nrejected": ("run", chunk["nrejected"]),
         "message_code": ("run", np.array([code[m] for m in chunk["message"]], dtype=np.int64)),
+        "stiff_at": ("run", _stiff_at(chunk)),
         "first_event_t": (
             ("run", "first_event"),
             np.array([chunk["first_event_t"][n] for n in names]).T.reshape(runs, len(names)),
@@ -898,6 +919,8 @@ def _dataset_to_chunk(ds: Any) -> Chunk:
     ):
         chunk[key] = ds[key].values
     chunk["message"] = [messages[int(c)] for c in ds["message_code"].values]
+    if "stiff_at" in ds:
+        chunk["stiff_at"] = ds["stiff_at"].values
     first = ds["first_event_t"].values
     chunk["first_event_t"] = {
         name: first[:, j].copy() for j, name in enumerate(attrs["first_event_names"])

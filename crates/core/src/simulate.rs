@@ -256,12 +256,15 @@ pub enum AbsoluteTolerance {
     /// relative and deviation formulations, where the separation's blocks keep their
     /// defaults (a metre-sized separation would lose its digits to an orbit-sized
     /// tolerance), and every block (`r1`, `r2`, `v1`, `v2`) in the inertial and rotating
-    /// ones, whose blocks are all at the orbit's scale.
+    /// ones, whose blocks are all at the orbit's scale (their separation `r1 - r2` keeps its
+    /// own tolerance, [`DefaultTolerances::separation_tolerance`]).
     Scalar(f64),
     /// One value per block, in the order of [`Formulation::state_blocks`]; `None` keeps
     /// that block's default.
     Blocks([Option<f64>; 4]),
-    /// One value per component of the formulation's state, replacing every default.
+    /// One value per component of the formulation's state, replacing every default (but
+    /// the absolute formulations' tolerance of the separation,
+    /// [`DefaultTolerances::separation_tolerance`]).
     Components([f64; 12]),
 }
 
@@ -331,11 +334,16 @@ pub struct SimulationOptions {
     /// Absolute tolerances of the adaptive methods in the units of the formulation's state
     /// (blocks named by [`Formulation::state_blocks`]). The default of each block is `rtol`
     /// times the model's state scale at the start (for the relative model: the orbit for
-    /// `com`, its speed for `com_velocity`, the satellite's size for the separation's
-    /// blocks; the orbit and its speed for `r1, r2, v1, v2`), and for the deviation
-    /// formulation a 64th of an ulp of the reference's orbit and separation
-    /// ([`DefaultTolerances::default_atol`]); [`AbsoluteTolerance`] replaces some or all of them. An
-    /// error with `Rk4` and `Stormer`.
+    /// `com`, its speed for `com_velocity`, the satellite's size `max(|d|, l)` for
+    /// `separation_vector` and that size times the orbital rate, the speed at which it turns
+    /// with the orbit, for `separation_velocity`, both at least their rounding floor
+    /// ([`SEPARATION_FLOOR`]); the orbit and its speed for `r1, r2, v1, v2`), and for the
+    /// deviation formulation a 64th of an ulp of the reference's orbit and separation
+    /// ([`DefaultTolerances::default_atol`]); [`AbsoluteTolerance`] replaces some or all of
+    /// them. The inertial and rotating formulations also hold the separation `r1 - r2` and
+    /// its velocity `v1 - v2` to the relative formulation's default tolerances, never below
+    /// `SEPARATION_FLOOR` eps `|r|` ([`DefaultTolerances::separation_tolerance`]), whatever
+    /// `atol` gives their blocks. An error with `Rk4` and `Stormer`.
     pub atol: Option<AbsoluteTolerance>,
     /// First step of the adaptive method, s; `None` chooses it. An error with `Rk4` and
     /// `Stormer`.

@@ -44,8 +44,9 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 /// without t_eval; "length" (N,) int64 points per run; "t_final" (N,), "y_final" (N, 12) in
 /// the output frame, "relative_final" (N, 12): the last state each run reached (NaN for a
 /// run whose input was refused); "status" (N,) int64 (0 end reached, 1 terminal event, -1
-/// failed or refused); "message" (list of N str); "nfev", "naccepted", "nrejected" (N,)
-/// int64; "events" (list of N lists of (name, t, y (12,), relative (12,))); "first_event_t"
+/// failed or refused); "message" (list of N str, a run's stiffness said in it); "stiff_at"
+/// (N,) float64, where each run became stiff (s; NaN, the no-value marker, where it did
+/// not); "nfev", "naccepted", "nrejected" (N,) int64; "events" (list of N lists of (name, t, y (12,), relative (12,))); "first_event_t"
 /// (dict event name -> (N,), NaN where it did not occur); "extremes" (dict "separation",
 /// "extension", "pitch", "roll" -> (N, 4) columns min, t_min, max, t_max; None unless
 /// extremes=True).
@@ -404,12 +405,19 @@ fn chunk_dict(
     let messages: Vec<String> = ensemble
         .status
         .iter()
-        .map(|s| match s {
-            Ok(status) => status.to_string(),
+        .zip(&ensemble.stiff_at)
+        .map(|(s, &stiff_at)| match s {
+            Ok(status) => springsat::ode::message(status, stiff_at),
             Err(error) => error.to_string(),
         })
         .collect();
     dict.set_item("message", messages)?;
+    let stiff_at: Vec<f64> = ensemble
+        .stiff_at
+        .iter()
+        .map(|t| t.unwrap_or(f64::NAN))
+        .collect();
+    dict.set_item("stiff_at", stiff_at.into_pyarray(py))?;
     let stats = &ensemble.stats;
     dict.set_item("nfev", ints(&|i| stats[i].rhs_evaluations as i64))?;
     dict.set_item("naccepted", ints(&|i| stats[i].accepted_steps as i64))?;

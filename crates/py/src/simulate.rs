@@ -99,7 +99,10 @@ impl PyEvent {
 /// separation |d| (m),
 /// extension |d| - l (m), pitch and roll of d in the orbital frame (rad), each (n,), from the
 /// relative state at full precision; status (0: reached the end, 1: a terminal event, -1:
-/// failed), message, success (status >= 0); nfev (right-hand-side evaluations), naccepted
+/// failed), message, success (status >= 0); stiff (bool) and stiff_at (s, or None): whether
+/// and from when Hairer's test found the steps limited by the method's stability rather than
+/// its accuracy (dopri5, dop853; the run goes on to its end, the status unchanged, and the
+/// message says so); nfev (right-hand-side evaluations), naccepted
 /// and nrejected (steps); events (the events that fired, in time order), t_events and
 /// y_events (per requested event, as scipy's: arrays of times (k,) and of states (k, 12), one
 /// state per row, in the output frame); t_final (s), y_final (12,) in the output frame and
@@ -136,6 +139,10 @@ pub struct PySolution {
     message: String,
     #[pyo3(get)]
     success: bool,
+    #[pyo3(get)]
+    stiff: bool,
+    #[pyo3(get)]
+    stiff_at: Option<f64>,
     #[pyo3(get)]
     nfev: usize,
     #[pyo3(get)]
@@ -188,7 +195,8 @@ impl PySolution {
 
     /// The solution whose attributes are the entries of `state`, a dict keyed by the
     /// attribute names (``success`` optional): t (n,); y and relative (12, n); separation,
-    /// extension, pitch, roll (n,); status (-1, 0 or 1), message; nfev, naccepted, nrejected
+    /// extension, pitch, roll (n,); status (-1, 0 or 1), message; stiff_at (a float or None,
+    /// optional: None; stiff follows from it); nfev, naccepted, nrejected
     /// (ints >= 0); events (a list of SimulationEvent, or of (name, t, y, relative) tuples);
     /// t_events and y_events (lists of as many (k,) and (k, 12) arrays); t_final, y_final
     /// and relative_final ((12,) arrays); sol (a DenseTrajectory or None, optional). Float64
@@ -197,7 +205,12 @@ impl PySolution {
     /// by springsat.Ensemble.
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let s = StateDict::new(state, "Solution", &SOLUTION_KEYS, &["success", "sol"])?;
+        let s = StateDict::new(
+            state,
+            "Solution",
+            &SOLUTION_KEYS,
+            &["success", "sol", "stiff", "stiff_at"],
+        )?;
         let t = s.array("t", &[None])?;
         let n = t.len()?;
         let series = |key: &str| -> PyResult<Py<PyArray1<f64>>> {
@@ -228,6 +241,18 @@ impl PySolution {
             return Err(invalid_setting(
                 "state",
                 "key 'success' of Solution must be status >= 0".to_string(),
+            ));
+        }
+        let stiff_at: Option<f64> = match s.optional("stiff_at")? {
+            Some(value) if !value.is_none() => Some(s.float("stiff_at")?),
+            _ => None,
+        };
+        if let Some(stiff) = s.optional("stiff")?
+            && stiff.extract::<bool>().ok() != Some(stiff_at.is_some())
+        {
+            return Err(invalid_setting(
+                "state",
+                "key 'stiff' of Solution must be whether 'stiff_at' is given".to_string(),
             ));
         }
         let count = |key: &str| -> PyResult<usize> { s.extract(key, "an int >= 0") };
@@ -303,6 +328,8 @@ impl PySolution {
             status,
             message: s.extract("message", "a str")?,
             success: status >= 0,
+            stiff: stiff_at.is_some(),
+            stiff_at,
             nfev: count("nfev")?,
             naccepted: count("naccepted")?,
             nrejected: count("nrejected")?,
@@ -328,6 +355,8 @@ impl PySolution {
         state.set_item("status", self.status)?;
         state.set_item("message", &self.message)?;
         state.set_item("success", self.success)?;
+        state.set_item("stiff", self.stiff)?;
+        state.set_item("stiff_at", self.stiff_at)?;
         state.set_item("nfev", self.nfev)?;
         state.set_item("naccepted", self.naccepted)?;
         state.set_item("nrejected", self.nrejected)?;
@@ -945,8 +974,9 @@ fn solution(
     }
 
     let status = trajectory.status.code();
-    let message = trajectory.status.to_string();
+    let message = trajectory.message();
     let success = trajectory.status.is_success();
+    let stiff_at = trajectory.stiff_at;
     let stats = trajectory.stats;
     let sol = trajectory
         .dense
@@ -964,6 +994,8 @@ fn solution(
         status,
         message,
         success,
+        stiff: stiff_at.is_some(),
+        stiff_at,
         nfev: stats.rhs_evaluations,
         naccepted: stats.accepted_steps,
         nrejected: stats.rejected_steps,
