@@ -5,6 +5,7 @@
 //!
 //! ```text
 //! cargo run --release -p springsat-benches --example accuracy_sweep -- [--rtol 1e-6,1e-9,1e-12] [--quick] [--cell K,c] [--runs]
+//! cargo run --release -p springsat-benches --example accuracy_sweep -- --benchmark-problem [--rtol ...]
 //! ```
 //!
 //! The grid: `mu/m_red` in {0, 1e-4, 1e-3, 1e-2, 0.1, 1, 10} 1/s and `k/m_red` in {1e-5,
@@ -16,7 +17,8 @@
 //! plane; it runs for one orbit, or 300 s for links faster than 1 rad/s (the orbit would
 //! take millions of steps at their stability limit). `--quick` keeps every other spring
 //! rate and the friction rates 0, 1e-2 and 1; `--cell K,c` runs one cell; `--runs` prints
-//! every run's ratios, where and what they were.
+//! every run's ratios, where and what they were. `--benchmark-problem` prints instead the
+//! cost and the separation error of the benchmark problem of BENCHMARKS.md at each rtol.
 //!
 //! Each run is compared at 41 times with the relative formulation's DOP853 at rtol 1e-14,
 //! whose own error is taken as its difference from the same at 1e-13, and at least 1e-14 of
@@ -297,6 +299,62 @@ struct Outcome {
     result: Result<Ratios, String>,
 }
 
+/// `--benchmark-problem`: the benchmark problem of BENCHMARKS.md (variants A, B, C over ten
+/// orbits, relative formulation, default atol) at each rtol and method: accepted and
+/// rejected steps, evaluations, and the separation's largest error at 101 times against
+/// DOP853 at rtol 1e-14.
+fn benchmark_problem(rtols: &[f64]) {
+    println!("| variant | method | rtol | steps | rejected | evaluations | separation error |");
+    println!("|---|---|---|---|---|---|---|");
+    for variant in springsat_benches::VARIANTS {
+        let problem = springsat_benches::Problem::new(variant);
+        let span = problem.span;
+        // Within the span however `span * i / 100` rounds.
+        let times: Vec<f64> = (0..=100)
+            .map(|i| (span * f64::from(i) / 100.0).min(span))
+            .collect();
+        let base = SimulationOptions::default()
+            .with_t_eval(times)
+            .with_max_steps(20_000_000);
+        let initial = Initial::Relative(problem.start);
+        let reference = simulate(
+            &problem.params,
+            &initial,
+            (0.0, span),
+            &base.clone().with_method(Method::Dop853).with_rtol(1e-14),
+        )
+        .expect("valid settings");
+        assert!(reference.success(), "{}", reference.message());
+        for method in [Method::Auto, Method::Dop853, Method::Dopri5] {
+            for &rtol in rtols {
+                let run = simulate(
+                    &problem.params,
+                    &initial,
+                    (0.0, span),
+                    &base.clone().with_method(method).with_rtol(rtol),
+                )
+                .expect("valid settings");
+                let error = run
+                    .relative
+                    .iter()
+                    .zip(&reference.relative)
+                    .map(|(a, b)| (a.separation_vector - b.separation_vector).norm())
+                    .fold(0.0, f64::max);
+                println!(
+                    "| {} | {} | {rtol:.0e} | {} | {} | {} | {error:.2e} m |",
+                    variant.name,
+                    method
+                        .resolved(&problem.params, &Formulation::Relative)
+                        .as_str(),
+                    run.stats.accepted_steps,
+                    run.stats.rejected_steps,
+                    run.stats.rhs_evaluations
+                );
+            }
+        }
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let quick = args.iter().any(|a| a == "--quick");
@@ -312,6 +370,10 @@ fn main() {
                     .collect()
             },
         );
+    if args.iter().any(|a| a == "--benchmark-problem") {
+        benchmark_problem(&rtols);
+        return;
+    }
     let springs: Vec<f64> = (-5..=6)
         .filter(|e| !quick || e % 2 == 0)
         .map(|e| 10f64.powi(e))
@@ -370,7 +432,9 @@ fn main() {
         } else {
             2.0 * std::f64::consts::PI / omega
         };
-        let times: Vec<f64> = (0..=40).map(|i| span * f64::from(i) / 40.0).collect();
+        let times: Vec<f64> = (0..=40)
+            .map(|i| (span * f64::from(i) / 40.0).min(span))
+            .collect();
         let initial = Initial::Relative(s);
         let reference_run = |rtol: f64| {
             simulate(

@@ -72,7 +72,7 @@ pub enum Formulation {
     /// [`crate::Equilibrium::reference`], for motions near it): started on it, the separation
     /// stays within a few ulps over 10 orbits for any stiffness from 1e-4 to 1e6 and the
     /// centre of mass within an ulp of the orbit, where [`Formulation::Relative`] drifts by
-    /// hundreds of ulps and more. The tolerances apply to the deviations: the default
+    /// tens to thousands of ulps. The tolerances apply to the deviations: the default
     /// absolute tolerances are a 64th of an ulp of the orbit's radius and of the separation
     /// ([`DefaultTolerances::default_atol`] of [`Deviation`]), and `rtol` is relative to the
     /// deviations' size. Away from the reference that is a tighter control than the relative

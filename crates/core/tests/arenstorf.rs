@@ -161,11 +161,14 @@ fn dop853_on_the_van_der_pol_oscillator_takes_the_steps_of_dop853_f() {
     let stats = solution.stats;
     assert_eq!(stats.accepted_steps + stats.rejected_steps, 1469);
     assert_eq!((stats.accepted_steps, stats.rejected_steps), (1348, 121));
-    // Dense output: three more evaluations per accepted step, as dop853.f's.
+    // Dense output: three more evaluations per accepted step, as dop853.f's; and one per
+    // stiffness test (ode/stiffness.rs), which dop853.f's test does not make: here one, at
+    // the 1000th accepted step (the problem is not found stiff).
     assert_eq!(
-        hairer_fcn(stats.rhs_evaluations, stats.rejected_steps),
+        hairer_fcn(stats.rhs_evaluations - 1, stats.rejected_steps),
         21553
     );
+    assert_eq!(solution.stiff_at, None);
     let published = [1.763234540172087, -8.356886819301910e-1];
     for (ours, theirs) in solution.y_final.iter().zip(published) {
         assert!((ours - theirs).abs() < 1e-12, "{ours} vs {theirs}");

@@ -1,7 +1,7 @@
 //! The deviation formulation: the centre of mass and the separation measured from the radial
 //! stationary motion keep a few ulps over 10 orbits, where the relative formulation's stages
 //! round the separation to an ulp of |d| every time, its error control lets the centre of
-//! mass err by rtol |R|, and the separation drifts by hundreds to thousands of ulps.
+//! mass err by rtol |R|, and the separation drifts by tens to thousands of ulps.
 
 mod common;
 

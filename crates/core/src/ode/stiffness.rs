@@ -30,7 +30,9 @@
 ///   1.0 for Dopri5 (a third of 3.25) and 5.96 for DOP853.
 ///
 /// And unlike Hairer's codes, which stop there (`IDID = -4`) unless asked to go on, the
-/// integration goes on to its end and the solution records the time.
+/// integration goes on to its end and the solution records the time; the test stops there
+/// (only the first time is kept). It costs one evaluation of `f` per test: one per 1000
+/// accepted steps, and one per step in a run of stiff ones.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Stiffness {
     /// `|h lambda|` beyond which a step counts as stiff.
@@ -75,10 +77,12 @@ impl Stiffness {
         }
     }
 
-    /// Whether the accepted step of index `index` (the steps accepted before it) is tested.
+    /// Whether the accepted step of index `index` (the steps accepted before it) is tested:
+    /// never again once the problem was found stiff (only the first time is recorded).
     #[inline(always)]
     pub(crate) fn due(&self, index: usize) -> bool {
-        self.stiff_steps > 0 || (index + 1).is_multiple_of(TEST_INTERVAL)
+        self.detected.is_none()
+            && (self.stiff_steps > 0 || (index + 1).is_multiple_of(TEST_INTERVAL))
     }
 
     /// Counts the accepted step from `t` of estimate `h_lambda` (`|h lambda|`; NaN, for
@@ -158,11 +162,12 @@ mod tests {
         assert_eq!(test.detected(), None);
         test.count(14.0, 4.0);
         assert_eq!(test.detected(), Some(14.0));
-        // Later stiff steps keep the first time.
+        // Later stiff steps keep the first time, and no step is tested after it.
         for i in 15..40 {
             test.count(f64::from(i), 4.0);
         }
         assert_eq!(test.detected(), Some(14.0));
+        assert!(!test.due(1) && !test.due(TEST_INTERVAL - 1));
     }
 
     #[test]
