@@ -38,7 +38,7 @@ def test_a_run_at_its_stability_limit_says_it_is_stiff_and_goes_on() -> None:
 
 
 def test_a_run_that_is_not_stiff_says_nothing() -> None:
-    # The paper's example, resolved by accuracy: tested 3 times (every 1000 steps), never stiff.
+    # The paper's example, resolved by accuracy: tested 30 times (every 100 steps), never stiff.
     p = ss.Params(k=1e-3, mu=0.01)
     eq = ss.radial(p, 7_000_002.0)
     span = (0.0, 4 * 2 * np.pi / eq.omega)

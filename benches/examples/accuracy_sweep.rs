@@ -20,9 +20,10 @@
 //! every run's ratios, where and what they were. `--benchmark-problem` prints instead the
 //! cost and the separation error of the benchmark problem of BENCHMARKS.md at each rtol.
 //!
-//! Each run is compared at 41 times with the relative formulation's DOP853 at rtol 1e-14,
-//! whose own error is taken as its difference from the same at 1e-13, and at least 1e-14 of
-//! the block, in the blocks of the relative state (inertial frame): `com`,
+//! Each run is compared at 41 times with the relative formulation's DOP853 at rtol 1e-14
+//! (its steps at most half a radian of the fastest internal rate, well inside the stability
+//! limit), whose own error is taken as its difference from the same at 1e-13, and at least
+//! 1e-14 of the block, in the blocks of the relative state (inertial frame): `com`,
 //! `separation_vector`, `com_velocity`, `separation_velocity`. The requested error of a block
 //! at a time is `rtol |block| + atol`, `|block|` its largest magnitude over the run so far (a
 //! global error is made of the local errors of every step before, each relative to the block
@@ -436,12 +437,19 @@ fn main() {
             .map(|i| (span * f64::from(i) / 40.0).min(span))
             .collect();
         let initial = Initial::Relative(s);
+        // The references' steps are held to half a radian of the fastest internal rate,
+        // a twelfth of DOP853's stability limit: at that limit a stiff link's references
+        // (both of them alike) rang at a hundred times their tolerance.
+        let reference_step = 0.5 / internal_rate(&p, s.com.norm());
         let reference_run = |rtol: f64| {
             simulate(
                 &p,
                 &initial,
                 (0.0, span),
-                &options(&times).with_method(Method::Dop853).with_rtol(rtol),
+                &options(&times)
+                    .with_method(Method::Dop853)
+                    .with_rtol(rtol)
+                    .with_max_step(reference_step),
             )
             .expect("the reference's settings are valid")
         };

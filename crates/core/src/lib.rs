@@ -59,9 +59,9 @@ pub use model::Reference;
 pub use params::Params;
 pub use simulate::{
     AbsoluteTolerance, BuiltinEvent, DEFAULT_MAX_OUTPUT_POINTS, DEFAULT_RTOL,
-    DEFAULT_STORMER_ORDER, Formulation, Frame, Initial, Method, OUTPUT_POINT_BYTES, SatelliteEvent,
-    SimulationOptions, Trajectory, TrajectoryEvent, simulate, simulate_with,
-    simulate_with_interrupt, simulate_with_progress,
+    DEFAULT_STORMER_ORDER, DOP853_FRICTION_STEP, Formulation, Frame, Initial, Method,
+    OUTPUT_POINT_BYTES, SatelliteEvent, SimulationOptions, Trajectory, TrajectoryEvent, simulate,
+    simulate_with, simulate_with_interrupt, simulate_with_progress,
 };
 pub use stability::{EQUILIBRIUM_RESIDUAL_LIMIT, Mode, ModeClass, Stability, Verdict, stability};
 pub use state::State;

@@ -348,8 +348,9 @@ pub struct SimulationOptions {
     /// First step of the adaptive method, s; `None` chooses it. An error with `Rk4` and
     /// `Stormer`.
     pub first_step: Option<f64>,
-    /// Longest step of the adaptive method, s; `None` is no limit. An error with `Rk4` and
-    /// `Stormer`.
+    /// Longest step of the adaptive method, s; `None` is no limit (but DOP853 with friction
+    /// takes steps of at most [`DOP853_FRICTION_STEP`] `m_red/mu` whatever this says). An
+    /// error with `Rk4` and `Stormer`.
     pub max_step: Option<f64>,
     /// The most steps before the simulation stops with a failure.
     pub max_steps: usize,
@@ -949,7 +950,7 @@ pub(crate) fn lane_run(
     let model = Relative::new(*params);
     let y0 = start.relative.to_flat();
     let events = ode_events(model, options);
-    let adaptive = adaptive_options(&model, y0, options, &formulation)?;
+    let adaptive = adaptive_options(&model, y0, options, &formulation, method)?;
     Ok(Some(LaneRun {
         method,
         model,
@@ -993,13 +994,24 @@ fn ode_events<M: Model + Copy + Send + Sync + 'static>(
         .collect()
 }
 
-/// The adaptive step control of `options` for `model` from `y0`: the tolerances with each
-/// formulation's defaults, checked.
+/// The largest `h mu/m_red` of DOP853's steps ([`adaptive_options`]): DOP853's error
+/// estimate does not see the error of an overdamped friction mode resolved at larger ones,
+/// below its stability limit on the real axis (6.4). On the stiffest friction of the accuracy
+/// sweep (`mu/m_red = 10` 1/s on a spring of `k/m_red = 1e-5` 1/s^2) at rtol 1e-12 it took
+/// steps at `h mu/m_red = 4.7` and its separation velocity erred by 3.1e-12 m/s, a hundred
+/// times its tolerance; at most 4 gave 4.5e-13 m/s, at most 3 gave 3.6e-15 m/s (1.6 times the
+/// steps). Dopri5 at its own limit (3.3) errs by 3.3e-14 m/s there.
+pub const DOP853_FRICTION_STEP: f64 = 3.0;
+
+/// The adaptive step control of `options` for `model` from `y0` under `method`: the
+/// tolerances with each formulation's defaults, checked, and for DOP853 with friction steps
+/// of at most [`DOP853_FRICTION_STEP`] `m_red/mu`.
 fn adaptive_options<M: DefaultTolerances>(
     model: &M,
     y0: FlatState,
     options: &SimulationOptions,
     formulation: &Formulation,
+    method: Method,
 ) -> Result<AdaptiveOptions<12>> {
     let rtol = options.rtol.unwrap_or(DEFAULT_RTOL);
     let defaults = model.default_atol(rtol, &y0);
@@ -1010,11 +1022,19 @@ fn adaptive_options<M: DefaultTolerances>(
     // The given values are finite (checked up front): a tolerance that is not comes from a
     // default, whose cause is named.
     check_default_atol(model, rtol, formulation, &atol, &y0)?;
+    let params = model.params();
+    let friction_step = DOP853_FRICTION_STEP * params.reduced_mass() / params.mu;
+    let max_step = match (method, options.max_step) {
+        (Method::Dop853, given) if params.mu > 0.0 && friction_step.is_finite() => {
+            Some(given.map_or(friction_step, |h| h.min(friction_step)))
+        }
+        (_, given) => given,
+    };
     Ok(AdaptiveOptions {
         rtol: Tolerance::Scalar(rtol),
         atol,
         first_step: options.first_step,
-        max_step: options.max_step,
+        max_step,
         max_steps: options.max_steps,
         dense: options.dense,
         controller: None,
@@ -1358,7 +1378,7 @@ where
     let method = options.method.resolved(model.params(), formulation);
     Ok(match method {
         Method::Dopri5 | Method::Dop853 | Method::Rkn12 | Method::Auto => {
-            let adaptive = adaptive_options(model, y0, options, formulation)?;
+            let adaptive = adaptive_options(model, y0, options, formulation, method)?;
             match method {
                 Method::Dopri5 => Dopri5::new(adaptive)
                     .solve_observed(model, t_span, y0, output, events, hook, observer)?,

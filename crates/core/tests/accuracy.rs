@@ -156,27 +156,34 @@ fn a_stiff_link_does_not_ring_above_its_tolerance() {
     }
 }
 
-/// Stiff links at their stability limit, for each method: the stiff spring at rest on its
-/// stationary motion (nothing to resolve inside the satellite: Dopri5's steps grow to the
-/// limit of its 447 rad/s oscillation, h w = 1.0 on the imaginary axis; DOP853's stay below
-/// its 5.96 there, at h w = 2.7 to 4.5, limited by the accuracy of the forced response at
-/// rtol 1e-6 to 1e-9, and are rightly not flagged), and a friction 10 times the spring's
+/// Stiff links at their stability limit: the stiff spring at rest on its stationary motion
+/// (nothing to resolve inside the satellite, so the steps grow to the limit of its 447 rad/s
+/// oscillation on the imaginary axis: Dopri5's h w = 1.0 at rtol 1e-9; DOP853's 5.96 is
+/// reached with less friction and a looser tolerance, mu = 0.25 at rtol 1e-6, and with
+/// mu = 2.5 at rtol 1e-9 its steps stay at h w = 2.7, limited by the accuracy of the forced
+/// response, and rightly are not flagged), and Dopri5 on a friction 10 times the spring's
 /// rate on a soft spring (k/m_red = 1e-2 1/s^2, mu/m_red = 10 1/s: an overdamped decay at
 /// -10 1/s, whose limit is on the negative real axis, where the orbit alone would allow a
-/// minute). Hairer's test says so, and the run goes on to its end.
+/// minute). Hairer's test says so, and the run goes on to its end. DOP853 on that friction
+/// takes steps of at most 3 m_red/mu (`DOP853_FRICTION_STEP`), below its limit: not stiff.
 #[test]
 fn a_stiff_link_at_its_stability_limit_is_found_stiff() {
     let stiff_spring = hostile().0;
+    let lightly_damped = Params {
+        mu: 0.25,
+        ..stiff_spring
+    };
     let friction = Params {
         k: 5e-2,
         mu: 50.0,
         ..Params::default()
     };
-    for (p, method, span, stretch) in [
-        (stiff_spring, Method::Dopri5, 20.0, 0.0),
-        (friction, Method::Dopri5, 3000.0, 1e-3),
-        (friction, Method::Dop853, 3000.0, 1e-3),
-        (friction, Method::Auto, 3000.0, 1e-3),
+    for (p, method, rtol, span, stretch, stiff) in [
+        (stiff_spring, Method::Dopri5, 1e-9, 20.0, 0.0, true),
+        (lightly_damped, Method::Dop853, 1e-6, 20.0, 0.0, true),
+        (friction, Method::Dopri5, 1e-9, 3000.0, 1e-3, true),
+        (friction, Method::Dop853, 1e-9, 3000.0, 1e-3, false),
+        (friction, Method::Auto, 1e-9, 3000.0, 1e-3, false),
     ] {
         let eq = radial(&p, 7_000_002.0).unwrap();
         let mut s = eq.relative_state();
@@ -187,7 +194,7 @@ fn a_stiff_link_at_its_stability_limit_is_found_stiff() {
             (0.0, span),
             &SimulationOptions::default()
                 .with_method(method)
-                .with_rtol(1e-9)
+                .with_rtol(rtol)
                 .with_t_eval(vec![span]),
         )
         .unwrap();
@@ -201,11 +208,16 @@ fn a_stiff_link_at_its_stability_limit_is_found_stiff() {
             span / run.stats.accepted_steps as f64 * rate,
             run.stiff_at
         );
+        assert_eq!(run.status, springsat::ode::Status::Finished);
+        assert_eq!(run.t, [span]);
+        if !stiff {
+            assert_eq!(run.stiff_at, None);
+            assert_eq!(run.message(), run.status.to_string());
+            continue;
+        }
         let t = run.stiff_at.expect("stiff");
         assert!(t > 0.0 && t < span, "{t}");
         assert!(run.stiff());
-        assert_eq!(run.status, springsat::ode::Status::Finished);
-        assert_eq!(run.t, [span]);
         let message = run.message();
         assert!(
             message.starts_with(
@@ -214,6 +226,60 @@ fn a_stiff_link_at_its_stability_limit_is_found_stiff() {
             "{message}"
         );
     }
+}
+
+/// DOP853's error estimate does not see the error of an overdamped friction mode resolved
+/// beyond `h mu/m_red = 3`, below its stability limit of 6.4 (`DOP853_FRICTION_STEP`): the
+/// sweep's stiffest friction (k/m_red = 1e-5 1/s^2, mu/m_red = 10 1/s) over 300 s at rtol
+/// 1e-12, against a reference whose steps are held to h mu/m_red = 0.5.
+#[test]
+fn dop853_resolves_a_strong_friction() {
+    let p = Params {
+        k: 5e-5,
+        mu: 50.0,
+        ..Params::default()
+    };
+    // The radial stationary motion (this spring is just stiff enough for one), as the sweep.
+    let eq = radial(&p, 7_000_002.0).unwrap();
+    let mut s = eq.relative_state();
+    let d = s.separation_vector;
+    let along = d / d.norm();
+    s.separation_vector += 0.01 * along + 0.1 * Vector3::z().cross(&along);
+    s.separation_velocity.z += 1e-4;
+    let span = 300.0;
+    let times: Vec<f64> = (0..=40).map(|i| 7.5 * f64::from(i)).collect();
+    let base = SimulationOptions::default().with_t_eval(times);
+    let initial = Initial::Relative(s);
+    let reference = simulate(
+        &p,
+        &initial,
+        (0.0, span),
+        &base
+            .clone()
+            .with_method(Method::Dop853)
+            .with_rtol(1e-14)
+            .with_max_step(0.05),
+    )
+    .unwrap();
+    let rtol = 1e-12;
+    let run = simulate(
+        &p,
+        &initial,
+        (0.0, span),
+        &base.with_method(Method::Dop853).with_rtol(rtol),
+    )
+    .unwrap();
+    let error = worst(&run, &reference, |s| s.separation_velocity);
+    // The separation velocity's tolerance: rtol times its turning speed (2.2e-3 m/s), at
+    // least its floor 4 eps max(|d|, l) mu/m_red = 1.8e-14 m/s.
+    let tolerance = rtol * 2.3e-3 + 4.0 * f64::EPSILON * 2.0 * 10.0;
+    println!(
+        "{} steps, separation velocity off by {error:.2e} m/s ({:.2} of its tolerance)",
+        run.stats.accepted_steps,
+        error / tolerance
+    );
+    // Measured: 3.6e-15 m/s in 1016 steps (3.1e-12 m/s in 640 steps at h mu/m_red = 4.7).
+    assert!(error < tolerance, "{error:e} m/s");
 }
 
 /// The time a state is at: with the step fixed by `max_step` (1 ms), every `t + h` rounded
@@ -286,7 +352,7 @@ fn a_motion_that_is_not_stiff_is_not_found_so() {
                 method.as_str(),
                 run.stats.accepted_steps
             );
-            // Tested every 1000 steps at least.
+            // Tested every 100 steps (ode/stiffness.rs), 20 times at least.
             assert!(run.stats.accepted_steps > 2000);
             assert_eq!(run.stiff_at, None, "k = {k}, {}", method.as_str());
             assert_eq!(run.message(), run.status.to_string());

@@ -55,6 +55,12 @@ fn hairer_fcn(ours: usize, rejected_attempts_without_f_new: usize) -> usize {
     ours + 1 - rejected_attempts_without_f_new
 }
 
+/// The evaluations of the stiffness test over `accepted` steps of a run never found stiff:
+/// one every 100th accepted step (ode/stiffness.rs), which Hairer's test does not make.
+fn stiffness_tests(accepted: usize) -> usize {
+    accepted / 100
+}
+
 #[test]
 fn dopri5_on_the_arenstorf_orbit_takes_the_steps_of_dopri5_f() {
     let solution = Dopri5::new(options(1e-7, Some(1e-4), false))
@@ -63,7 +69,11 @@ fn dopri5_on_the_arenstorf_orbit_takes_the_steps_of_dopri5_f() {
     assert_eq!(solution.status, Status::Finished);
     let stats = solution.stats;
     assert_eq!((stats.accepted_steps, stats.rejected_steps), (217, 21));
-    assert_eq!(hairer_fcn(stats.rhs_evaluations, 0), 1430);
+    assert_eq!(
+        hairer_fcn(stats.rhs_evaluations - stiffness_tests(217), 0),
+        1430
+    );
+    assert_eq!(solution.stiff_at, None);
     // The final state of dopri5.f, to the rounding that 238 steps of a different summation
     // order accumulate (the orbit's sensitivity near the Earth multiplies it).
     let published = [
@@ -120,7 +130,7 @@ fn dopri5_from_hinit_s_first_step_is_dr_dopri5_f() {
     let stats = solution.stats;
     assert_eq!((stats.accepted_steps, stats.rejected_steps), (216, 22 + 2));
     // HINIT's evaluation is made in the test here, not by the integrator.
-    assert_eq!(stats.rhs_evaluations + 1, 1442);
+    assert_eq!(stats.rhs_evaluations - stiffness_tests(216) + 1, 1442);
     // X = XEND, Y = 0.9940021016E+00 0.8911185692E-05: the same steps, to half a unit of the
     // first value's last digit printed (5e-11) plus 1e-12 of the orbit's unit length (the
     // rounding of 240 steps in another compiler's order, amplified by the passage near the
@@ -143,7 +153,7 @@ fn dopri5_with_its_own_first_step_takes_the_steps_of_dr_dopri5_f() {
     assert_eq!(stats.accepted_steps + stats.rejected_steps, 240);
     assert_eq!((stats.accepted_steps, stats.rejected_steps), (216, 22 + 2));
     // Its first-step estimate costs one evaluation, which Hairer counts at the start.
-    assert_eq!(stats.rhs_evaluations, 1442);
+    assert_eq!(stats.rhs_evaluations - stiffness_tests(216), 1442);
     // The first step differs from HINIT's (its norms are RMS ones, half the Euclidean norms
     // of HINIT for four components), so the steps are others, with the same counts: the
     // final state agrees with dopri5.f's to the tolerance, not to rounding.
@@ -162,10 +172,13 @@ fn dop853_on_the_van_der_pol_oscillator_takes_the_steps_of_dop853_f() {
     assert_eq!(stats.accepted_steps + stats.rejected_steps, 1469);
     assert_eq!((stats.accepted_steps, stats.rejected_steps), (1348, 121));
     // Dense output: three more evaluations per accepted step, as dop853.f's; and one per
-    // stiffness test (ode/stiffness.rs), which dop853.f's test does not make: here one, at
-    // the 1000th accepted step (the problem is not found stiff).
+    // stiffness test, every 100th accepted step (ode/stiffness.rs), which dop853.f's test
+    // does not make (none is stiff, so no test follows one).
     assert_eq!(
-        hairer_fcn(stats.rhs_evaluations - 1, stats.rejected_steps),
+        hairer_fcn(
+            stats.rhs_evaluations - stiffness_tests(1348),
+            stats.rejected_steps
+        ),
         21553
     );
     assert_eq!(solution.stiff_at, None);

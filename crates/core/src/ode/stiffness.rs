@@ -8,10 +8,10 @@
 /// stage and the new state, DOP853's twelfth and the new state), differ by `dy = y_new - Y`
 /// and `df = f(y_new) - f(Y)`, which is `J dy` for the Jacobian `J`, so that
 /// `|h| ||df|| / ||dy||` estimates `|h lambda|` for the eigenvalue `lambda` that dominates the
-/// difference. The test runs on every 1000th accepted step (Hairer's default `NSTIFF`), and
-/// on every accepted step once a test has found `|h lambda|` beyond the limit: 15 such steps
-/// (6 steps below the limit in a row reset the count) and the problem is stiff from the start
-/// of the 15th.
+/// difference. The test runs on every 1000th accepted step (Hairer's default `NSTIFF`; every
+/// 100th here, [`TEST_INTERVAL`]), and on every accepted step once a test has found
+/// `|h lambda|` beyond the limit: 15 such steps (6 steps below the limit in a row reset the
+/// count) and the problem is stiff from the start of the 15th.
 ///
 /// Two changes, each for a case Hairer's codes miss:
 /// - The estimate. `||J dy|| / ||dy||` is `|lambda|` when `dy` lies along a real
@@ -31,7 +31,7 @@
 ///
 /// And unlike Hairer's codes, which stop there (`IDID = -4`) unless asked to go on, the
 /// integration goes on to its end and the solution records the time; the test stops there
-/// (only the first time is kept). It costs one evaluation of `f` per test: one per 1000
+/// (only the first time is kept). It costs one evaluation of `f` per test: one per 100
 /// accepted steps, and one per step in a run of stiff ones.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Stiffness {
@@ -59,8 +59,11 @@ pub(crate) const fn limit(hairer: f64, imaginary: f64) -> f64 {
     }
 }
 
-/// Accepted steps between two tests while none is stiff (Hairer's default `NSTIFF`).
-pub(crate) const TEST_INTERVAL: usize = 1000;
+/// Accepted steps between two tests while none is stiff: Hairer's default `NSTIFF` is 1000,
+/// which never tests a run of a few hundred steps (DOP853 at its limit on a strong friction,
+/// 640 steps, rang at a hundred times its tolerance unflagged); a test costs one evaluation,
+/// a thousandth of DOP853's per 100 steps.
+pub(crate) const TEST_INTERVAL: usize = 100;
 /// Stiff steps (with at most 5 others in a row between them) that make a problem stiff.
 const STIFF_STEPS: u32 = 15;
 /// Steps that are not stiff, in a row, that reset the count of stiff ones.
