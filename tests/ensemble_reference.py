@@ -91,6 +91,7 @@ def simulate_chunk(
         "relative_final": padded(runs, 12),
         "status": np.zeros(runs, dtype=np.int64),
         "message": [],
+        "stiff_at": padded(runs),
         "nfev": np.zeros(runs, dtype=np.int64),
         "naccepted": np.zeros(runs, dtype=np.int64),
         "nrejected": np.zeros(runs, dtype=np.int64),
@@ -126,6 +127,8 @@ def simulate_chunk(
         out["relative_final"][i] = as_columns(every_step.relative)[:, -1]
         out["status"][i] = sol.status
         out["message"].append(sol.message)
+        if sol.stiff_at is not None:
+            out["stiff_at"][i] = sol.stiff_at
         out["nfev"][i] = sol.nfev
         out["naccepted"][i] = sol.naccepted
         out["nrejected"][i] = sol.nrejected

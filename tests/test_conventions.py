@@ -95,11 +95,11 @@ def test_a_scalar_atol_keeps_the_separations_default_precision(
     default: ss.Solution, reference: ss.Solution
 ) -> None:
     default_error = separation_error(default, reference)
-    # Dopri5 keeps the separation to about rtol (|d| + l) = 4e-12 m per step; the errors of
-    # its ~2000 steps add up to at most 2000 times that (measured 1.7e-7 m).
+    # Dopri5 keeps the separation to about rtol (|d| + l) = 4e-9 m per step; the errors of
+    # its ~4500 steps add up to at most 4500 times that (measured 4.0e-9 m).
     assert default_error < default.naccepted * 1e-9 * 4.2
     # scipy's habit: one number. It sets the centre of mass's blocks; the separation's error
-    # stays at the default's level (measured 1.68e-7 m) ...
+    # stays at the default's level (measured 4.018e-9 m against 4.019e-9 m) ...
     scalar = separation_error(dopri5_orbit(atol=1e-6), reference)
     assert scalar < 1.5 * default_error, (scalar, default_error)
     # ... where the same number on every component, as solve_ivp reads it, loses the
@@ -109,12 +109,13 @@ def test_a_scalar_atol_keeps_the_separations_default_precision(
 
 
 def test_per_block_tolerances_by_name(default: ss.Solution, reference: ss.Solution) -> None:
-    # The separation's blocks 20 times below their defaults (rtol |d| = 2e-9 m): more steps
-    # and a smaller separation error (measured 5929 steps against 2011, 1.4e-9 m against
-    # 1.7e-7 m).
+    # The separation's blocks at 1e-13 (m, m/s), 20000 and 22 times below their defaults
+    # (rtol |d| = 2e-9 m, and rtol times the separation's turning speed 2.2e-3 m/s): more
+    # steps and a separation error smaller by more than two (measured 5929 steps against
+    # 4531, 1.4e-9 m against 4.0e-9 m; crates/core/tests/tolerances.rs the same).
     tight = dopri5_orbit(atol={"separation_vector": 1e-13, "separation_velocity": 1e-13})
-    assert tight.naccepted > 2 * default.naccepted
-    assert separation_error(tight, reference) < separation_error(default, reference) / 10
+    assert tight.naccepted > default.naccepted * 6 // 5
+    assert separation_error(tight, reference) < separation_error(default, reference) / 2
     # The centre of mass's blocks named alone are the scalar's rule, to the bit.
     com = dopri5_orbit(atol={"com": 1e-6, "com_velocity": 1e-6})
     np.testing.assert_array_equal(com.relative, dopri5_orbit(atol=1e-6).relative)

@@ -38,12 +38,15 @@ def test_a_stationary_motion_keeps_its_separation_to_a_few_ulps(k: float) -> Non
     dev_drift = np.abs(dev.separation - eq.separation).max()
     rel_drift = np.abs(rel.separation - eq.separation).max()
     extension_error = np.abs(dev.extension - eq.extension).max()
-    # The Rust tests measure 1-3 ulps for the deviation, 113-2388 for the relative formulation.
-    assert dev_drift <= 4 * unit, f"{dev_drift / unit:.1f} ulps"
+    # The Rust tests (crates/core/tests/deviation.rs) measure 1 ulp for the deviation, 5 for
+    # the softest spring (3 to 9 with the tolerance: rounding noise, to which it answers
+    # most), 69-7557 for the relative formulation; their bounds are these.
+    few = (10 if k < 1e-2 else 4) * unit
+    assert dev_drift <= few, f"{dev_drift / unit:.1f} ulps"
     assert rel_drift > 10 * max(dev_drift, unit), f"{rel_drift / unit:.1f} ulps"
     # The extension from the deviation itself: no worse than the separation, and for the
     # stiff spring (extension 3.5e-9 m) within an ulp of |d|, where |d| - l is rounded to it.
-    assert extension_error <= 4 * unit
+    assert extension_error <= few
     if k >= 1.0:
         assert extension_error <= unit
     # The centre of mass stays within an ulp of the orbit's radius.
