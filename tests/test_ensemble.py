@@ -11,7 +11,6 @@ is the second method the native runner's whole dict is compared with.
 
 from __future__ import annotations
 
-import math
 import pickle
 import sys
 import threading
@@ -21,32 +20,25 @@ import numpy as np
 import pytest
 
 import ensemble_reference
+import problems
 import springsat as ss
 from interrupts import CtrlC
 from springsat import _ensemble
 from springsat import _springsat as native
+from springsat._ensemble import chunks as ensemble_chunks
+from springsat._ensemble import inputs as ensemble_inputs
 
-#: Variant A of benches/python/compare.py: k = 0.001, mu = 0, the radial equilibrium r1 = 7000002.
-P = ss.Params(k=0.001, m1=10.0, m2=10.0, l=2.0)
-EQ = ss.radial(P, 7_000_002.0)
-PERIOD = 2 * math.pi / EQ.omega
+P = problems.MONTE_CARLO
+EQ = ss.radial(P, problems.R1)
+PERIOD = problems.period(EQ)
 SPAN = (0.0, 0.25 * PERIOD)
 GRID = np.linspace(0.0, SPAN[1], 9)
 OPTIONS: dict[str, Any] = {"method": "dop853", "rtol": 1e-9}
 
 
 def kicked(n: int, seed: int = 1, scale: float = 1e-3) -> list[ss.RelativeState]:
-    """The Monte Carlo's starts: the equilibrium with v2 kicked by N(0, scale) m/s per axis."""
-    rng = np.random.default_rng(seed)
-    total = P.m1 + P.m2
-    out = []
-    for _ in range(n):
-        dv = rng.normal(0.0, scale, 3)
-        delta = np.zeros(12)
-        delta[6:9] = (P.m2 / total) * dv
-        delta[9:12] = -dv
-        out.append(EQ.relative_state().perturbed(delta))
-    return out
+    """The Monte Carlo's starts (problems.kicked), by default from this file's seed."""
+    return problems.kicked(n, seed, scale)
 
 
 def falling(p: ss.Params = P) -> np.ndarray:
@@ -243,6 +235,9 @@ def test_deviation_formulation_takes_one_reference_per_run() -> None:
         ({"params": []}, "params"),
         ({"rtol": -1.0}, "rtol"),
         ({"method": "euler"}, "method"),
+        ({"dense_output": True}, "dense_output"),
+        ({"max_total_output_points": -1}, "max_total_output_points"),
+        ({"t_eval": GRID, "max_total_output_points": 26}, "t_eval"),
     ],
 )
 def test_bad_input_is_a_springsat_error_naming_it(arguments: dict[str, Any], name: str) -> None:
@@ -261,6 +256,11 @@ def test_bad_input_is_a_springsat_error_naming_it(arguments: dict[str, Any], nam
         ({"progress": 3}, "progress"),
         ({"y0": np.array(["a"] * 12)}, "y0"),
         ({"store": 3.0}, "store"),
+        ({"method": None}, "`method`"),
+        ({"formulation": None}, "`formulation`"),
+        ({"frame": 3}, "`frame`"),
+        ({"events": 3.0}, "`events`"),
+        ({"max_total_output_points": 1.5}, "max_total_output_points"),
     ],
 )
 def test_wrong_types_are_type_errors_naming_the_argument(
@@ -359,8 +359,10 @@ def test_to_xarray_labels_runs_times_and_varying_params() -> None:
     np.testing.assert_array_equal(ds["time"].values, GRID)
     assert ds["time"].attrs["units"] == "s"
     np.testing.assert_array_equal(ds["k"].values, [p.k for p in params])
-    assert ds["k"].dims == ("run",) and ds["k"].attrs["units"] == "N/m"
+    assert ds["k"].dims == ("run",) and ds["k"].attrs["units"] == "kg/s^2"
+    assert ds["k"].attrs["long_name"] == "stiffness k of the spring"
     assert "m1" not in ds.coords and ds.attrs["params_m1"] == 10.0
+    assert ds.attrs["params_m1_units"] == "kg" and ds.attrs["params_mu_units"] == "kg/s"
     np.testing.assert_array_equal(ds["separation"].values, ens.separation)  # type: ignore[arg-type]
     assert ds["separation"].attrs["units"] == "m" and ds["pitch"].attrs["units"] == "rad"
     np.testing.assert_array_equal(ds["y"].values, ens.y)  # type: ignore[arg-type]
@@ -382,7 +384,7 @@ def test_store_resumes_from_the_chunks_written(
     assert once.status[4] == 1
 
     path = tmp_path / "ensemble.zarr"
-    real = _ensemble._run_chunk
+    real = ensemble_chunks.run_chunk
     calls: list[int] = []
 
     def crash_on_third(*args: Any, **kwargs: Any) -> Any:
@@ -391,7 +393,7 @@ def test_store_resumes_from_the_chunks_written(
             raise RuntimeError("the machine went down")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(_ensemble, "_run_chunk", crash_on_third)
+    monkeypatch.setattr(ensemble_chunks, "run_chunk", crash_on_third)
     with pytest.raises(RuntimeError, match="went down"):
         ss.simulate_many(P, y0, span, t_eval=grid, chunk_size=2, store=path, **OPTIONS)
     calls.clear()
@@ -411,6 +413,7 @@ def test_store_resumes_from_the_chunks_written(
         "y_final",
         "relative_final",
         "status",
+        "stiff_at",
         "nfev",
         "naccepted",
         "nrejected",
@@ -428,11 +431,9 @@ def test_store_resumes_from_the_chunks_written(
     assert calls == []
     np.testing.assert_array_equal(again.y, once.y)  # type: ignore[arg-type]
 
-    # A chunk whose arrays were written but not its completion mark (a crash in between)
-    # is run again.
-    import zarr
-
-    zarr.open_group(path, path="chunk0000001", mode="r+").attrs["springsat_complete"] = False
+    # A chunk whose arrays were written but not its record (a crash in between) is run
+    # again.
+    (path / "chunks" / "0000001" / "zarr.json").unlink()
     calls.clear()
     again = ss.simulate_many(P, y0, span, t_eval=grid, chunk_size=2, store=path, **OPTIONS)
     assert calls == [2]
@@ -478,7 +479,17 @@ SOLUTION_ARRAYS = (
     "y_final",
     "relative_final",
 )
-SOLUTION_VALUES = ("status", "message", "success", "nfev", "naccepted", "nrejected", "t_final")
+SOLUTION_VALUES = (
+    "status",
+    "message",
+    "success",
+    "stiff",
+    "stiff_at",
+    "nfev",
+    "naccepted",
+    "nrejected",
+    "t_final",
+)
 
 
 def assert_solutions_equal(run: ss.Solution, sol: ss.Solution) -> None:
@@ -578,15 +589,20 @@ def test_extremes_bound_a_dense_sample_of_the_same_runs() -> None:
     span = (0.0, 0.5 * PERIOD)
     ens = ss.simulate_many(P, starts, span, extremes=True, **OPTIONS)
     assert ens.extremes is not None and ens.extremes_t is not None
-    assert set(ens.extremes) == {"separation", "extension", "pitch", "roll"}
+    assert set(ens.extremes) == {"separation", "extension", "tension", "pitch", "roll"}
     dense = np.linspace(*span, 20_001)
     dt = dense[1] - dense[0]
+    # Units of each quantity's local error: lengths rtol * l, the tension k times that.
+    scale = {"separation": P.l, "extension": P.l, "tension": P.k * P.l, "pitch": 1, "roll": 1}
     for i, start in enumerate(starts):
         sol = ss.simulate(P, start, span, t_eval=dense, **OPTIONS)
-        for name in ("separation", "extension", "pitch", "roll"):
-            f = getattr(sol, name)
+        d, u = sol.relative[3:6], sol.relative[9:12]
+        rate = np.einsum("ij,ij->j", d, u) / np.linalg.norm(d, axis=0)
+        for name in ("separation", "extension", "tension", "pitch", "roll"):
+            # The tension k x + mu |d|' (N), from the relative states.
+            f = P.k * sol.extension + P.mu * rate if name == "tension" else getattr(sol, name)
             curvature = np.abs(np.diff(f, 2)).max() / dt**2
-            interpolant = 10 * OPTIONS["rtol"] * (P.l if name in ("separation", "extension") else 1)
+            interpolant = 10 * OPTIONS["rtol"] * scale[name]
             slack = 0.5 * curvature * (dt / 2) ** 2 + interpolant
             low, high = ens.extremes[name][i]
             t_low, t_high = ens.extremes_t[name][i]
@@ -659,3 +675,59 @@ def test_equilibria_as_starts_are_their_relative_states() -> None:
     one = ss.simulate_many(params[:1] * 2, eqs[0], span, t_eval=grid)
     alone = ss.simulate(P, eqs[0], span, t_eval=grid)
     assert np.array_equal(one.y[1], alone.y)
+
+
+def test_settings_of_simulate_are_read_as_simulate_reads_them() -> None:
+    from springsat import events
+
+    start = EQ.relative_state()
+    # One Event, as simulate takes it, is a list of one.
+    start = kicked(1, scale=1.0)[0]  # 1 m/s off the circular orbit: a periapsis in an orbit
+    span = (0.0, PERIOD)
+    ens = ss.simulate_many(P, [start] * 2, span, events=events.periapsis(), **OPTIONS)
+    assert ens.event_names == ["periapsis"]
+    sol = ss.simulate(P, start, span, events=events.periapsis(), **OPTIONS)
+    assert len(sol.t_events[0]) >= 1
+    assert ens.first_event_t["periapsis"].tolist() == [sol.t_events[0][0]] * 2
+    # method=None is a TypeError naming method, in simulate too.
+    for f in (ss.simulate, ss.simulate_many):
+        with pytest.raises(TypeError, match="`method` must be a str"):
+            f(P, start, SPAN, method=None)
+    # dense_output: refused with what to do instead, not an unexpected keyword.
+    with pytest.raises(ss.InvalidSettingError, match=r"`dense_output`.*extremes=True"):
+        ss.simulate_many(P, [start], SPAN, dense_output=True)
+    assert "dense_output" not in ensemble_inputs.passed_options()
+
+
+def test_a_callable_event_is_refused_for_what_it_is() -> None:
+    def g(t: float, y: np.ndarray) -> float:
+        return float(y[0])
+
+    # Twice the same callable: the rule it breaks is being a callable, not its name.
+    for given in ([g, g], [g], g, ["impact", g]):
+        with pytest.raises(TypeError, match=r"`events\[\d\]` is a callable; simulate_many"):
+            ss.simulate_many(P, kicked(2), SPAN, events=given)
+
+
+def test_rkn12_with_friction_is_refused_up_front_naming_the_first_run_with_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    calls: list[int] = []
+    monkeypatch.setattr(ensemble_chunks, "run_chunk", lambda *a, **k: calls.append(1))
+    params = [P, P, P.replace(mu=0.01), P.replace(mu=0.02)]
+    for method in ("rkn12", "RKN12", "stormer"):
+        extra = {"dt": 10.0} if method == "stormer" else {}
+        with pytest.raises(ss.InvalidSettingError, match=r"`method`.*run 2 .*friction") as info:
+            ss.simulate_many(params, kicked(4), SPAN, method=method, chunk_size=1, **extra)
+        assert "auto" in str(info.value)
+    assert calls == []
+
+
+def test_the_total_output_is_checked_before_any_run() -> None:
+    # Each run's grid within max_output_points, all of them above the total: refused,
+    # naming t_eval and the limit; raised, they run.
+    grid = np.linspace(0.0, SPAN[1], 10)
+    with pytest.raises(ss.InvalidSettingError, match=r"`t_eval`.*3 runs of 10 output times"):
+        ss.simulate_many(P, kicked(3), SPAN, t_eval=grid, max_total_output_points=29)
+    ens = ss.simulate_many(P, kicked(3), SPAN, t_eval=grid, max_total_output_points=30)
+    assert ens.y is not None and ens.y.shape == (3, 12, 10)

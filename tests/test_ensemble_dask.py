@@ -8,26 +8,26 @@ named in the error; Ctrl-C cancels the submitted tasks.
 
 from __future__ import annotations
 
-import math
+import asyncio
 import os
 import signal
 import threading
-import time
 from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 import pytest
 
+import problems
 import springsat as ss
 from interrupts import CtrlC
 
 distributed = pytest.importorskip("distributed")
 dask = pytest.importorskip("dask")
 
-P = ss.Params(k=0.001)
-EQ = ss.radial(P, 7_000_002.0)
-PERIOD = 2 * math.pi / EQ.omega
+P = problems.MONTE_CARLO
+EQ = ss.radial(P, problems.R1)
+PERIOD = problems.period(EQ)
 OPTIONS: dict[str, Any] = {"method": "dop853", "rtol": 1e-9}
 #: Long-ish runs, about 20 ms each: 100 orbits at rtol 1e-12, only the finals kept.
 LONG_SPAN = (0.0, 100 * PERIOD)
@@ -46,6 +46,7 @@ KEYS = (
     "y_final",
     "relative_final",
     "status",
+    "stiff_at",
     "nfev",
     "naccepted",
     "nrejected",
@@ -55,16 +56,8 @@ pytestmark = pytest.mark.timeout(180)
 
 
 def starts(n: int, seed: int = 2) -> list[ss.RelativeState]:
-    """The equilibrium with v2 kicked by N(0, 1 mm/s) per axis (the benchmark's Monte Carlo)."""
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(n):
-        dv = rng.normal(0.0, 1e-3, 3)
-        delta = np.zeros(12)
-        delta[6:9] = 0.5 * dv
-        delta[9:12] = -dv
-        out.append(EQ.relative_state().perturbed(delta))
-    return out
+    """The Monte Carlo's starts (problems.kicked), by default from this file's seed."""
+    return problems.kicked(n, seed)
 
 
 @pytest.fixture(scope="module")
@@ -130,7 +123,7 @@ def test_the_cluster_gives_the_in_process_results(client: Any) -> None:
     assert_same(ss.simulate_many(params, y0, span, client=client, **common), local)
     assert_same(ss.simulate_many(params, y0, span, client=client, lanes=4, **common), local)
     # Each run's own reference motion (formulation="deviation") travels with its chunk.
-    refs = [ss.radial(P, 7_000_002.0 + 50_000.0 * i) for i in range(5)]
+    refs = [ss.radial(P, problems.R1 + 50_000.0 * i) for i in range(5)]
     dev = {"formulation": "deviation", "reference": refs, **common}
     ref_starts = [eq.relative_state() for eq in refs]
     assert_same(
@@ -140,51 +133,60 @@ def test_the_cluster_gives_the_in_process_results(client: Any) -> None:
 
 
 def test_the_cluster_writes_a_store_the_process_resumes(client: Any, tmp_path: Any) -> None:
-    pytest.importorskip("zarr")
     y0 = starts(6)
     span = (0.0, 0.25 * PERIOD)
-    common: dict[str, Any] = {"t_eval": np.linspace(0.0, span[1], 4), "chunk_size": 2, **OPTIONS}
+    common: dict[str, Any] = {"t_eval": np.linspace(0.0, span[1], 4), **OPTIONS}
     path = tmp_path / "cluster.zarr"
+    # Without chunk_size: the store's chunking (a hundredth of the runs but at least 32,
+    # here one chunk), not the cluster's (4 chunks per worker, 1 run each), so that a
+    # process or another cluster resumes it.
     remote = ss.simulate_many(P, y0, span, client=client, store=path, **common)
+    assert [p.parent.name for p in (path / "chunks").glob("*/zarr.json")] == ["0000000"]
     # Every chunk came back from the cluster and was written: the process reads them all.
     again = ss.simulate_many(P, y0, span, store=path, workers=1, **common)
     assert_same(again, remote)
     assert_same(remote, ss.simulate_many(P, y0, span, **common))
 
 
+class KillOnFirstChunk(distributed.WorkerPlugin):  # type: ignore[misc]
+    """Kills the process of the worker at `address` (SIGKILL) as it starts executing its
+    first chunk of an ensemble: a worker lost while the runs go on, at a moment chosen by
+    the event, not by a clock."""
+
+    def __init__(self, address: str) -> None:
+        self.address = address
+        self.worker: Any = None
+
+    def setup(self, worker: Any) -> None:
+        self.worker = worker
+
+    def transition(self, key: Any, start: str, finish: str, **kwargs: Any) -> None:
+        if (
+            finish == "executing"
+            and self.worker.address == self.address
+            and str(key).startswith("springsat-chunk-")
+        ):
+            os.kill(os.getpid(), signal.SIGKILL)
+
+
 def test_a_worker_killed_mid_run_loses_no_run(client: Any) -> None:
-    # 6 chunks of about 0.15 s each over the 2 workers; one worker is killed as soon as it
-    # computes a chunk. Its nanny starts a new worker, and Dask runs the chunk it held
-    # again: the results must be complete and those of the in-process run.
+    # 6 chunks of about 0.15 s each over the 2 workers; one worker kills itself as it
+    # starts computing a chunk. Its nanny starts a new worker (another address: it is not
+    # killed), and Dask runs the chunks it held again: the results must be complete and
+    # those of the in-process run.
     n = 48
     y0 = starts(n, seed=4)
     local = ss.simulate_many(P, y0, LONG_SPAN, workers=1, **LONG)
     pids = client.run(os.getpid)
     address, victim = sorted(pids.items())[0]
-    # Each kill is made while simulate_many runs (before `running` is set at its end).
-    killed: list[int] = []
-    running = threading.Event()
-
-    def kill() -> None:
-        deadline = time.monotonic() + 30.0
-        while not running.is_set() and time.monotonic() < deadline:
-            if client.processing().get(address):
-                os.kill(victim, signal.SIGKILL)
-                killed.append(victim)
-                return
-            time.sleep(0.02)
-
-    killer = threading.Thread(target=kill)
-    killer.start()
+    client.register_plugin(KillOnFirstChunk(address), name="springsat-kill")
     try:
         remote = ss.simulate_many(P, y0, LONG_SPAN, client=client, chunk_size=8, **LONG)
     finally:
-        running.set()
-        killer.join()
-    assert killed == [victim], "the worker was not killed while the runs went on"
+        client.unregister_worker_plugin("springsat-kill")
     assert_same(remote, local)
-    client.wait_for_workers(2, timeout=60)
-    assert victim not in client.run(os.getpid).values()
+    client.wait_for_workers(2)
+    assert victim not in client.run(os.getpid).values(), "the worker was not killed"
 
 
 class FailOnMarker(distributed.WorkerPlugin):  # type: ignore[misc]
@@ -232,10 +234,82 @@ def test_a_failing_chunk_is_named(client: Any) -> None:
             ss.simulate_many(params, starts(4), (0.0, 10.0), client=client, chunk_size=2)
     finally:
         client.unregister_worker_plugin("springsat-fail")
-    client.wait_for_workers(2, timeout=60)
-    # A setting every run shares is refused with its own class, naming the chunk.
-    with pytest.raises(ss.InvalidSettingError, match=r"chunk \d+ \(runs .*`rtol`"):
-        ss.simulate_many(P, starts(4), (0.0, 10.0), client=client, chunk_size=2, rtol=-1.0)
+    client.wait_for_workers(2)
+    # A failing chunk is raised even when the cleanup that cancels the others fails too.
+    params = [P] * 6
+    params[1] = P.replace(m1=10.125)
+    client.register_plugin(FailOnMarker(), name="springsat-fail")
+    real_cancel = client.cancel
+    left: list[Any] = []
+
+    def cancel(futures: list[Any], *args: Any, **kwargs: Any) -> None:
+        left.extend(futures)
+        raise RuntimeError("the cleanup failed")
+
+    client.cancel = cancel
+    try:
+        with pytest.raises(RuntimeError, match=r"chunk 0 \(runs 0 to 1\).*injected failure"):
+            ss.simulate_many(params, starts(6), (0.0, 10.0), client=client, chunk_size=2)
+    finally:
+        client.cancel = real_cancel
+        real_cancel(left)  # what the failed cleanup left, for the tests after this one
+        client.unregister_worker_plugin("springsat-fail")
+    assert left, "the cleanup was not called"
+
+
+def test_settings_are_checked_before_any_task_is_sent(
+    client: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    sent: list[Any] = []
+    monkeypatch.setattr(client, "submit", lambda *a, **k: sent.append(a))
+
+    def g(t: float, y: Any) -> float:
+        return float(y[0])
+
+    friction = [P, P.replace(mu=0.01)]
+    for call, error, needle in [
+        ({"rtol": -1.0}, ss.InvalidSettingError, "`rtol`"),
+        ({"method": "euler"}, ss.InvalidSettingError, "`method`"),
+        ({"events": [g]}, TypeError, r"`events\[0\]` is a callable"),
+        ({"params": friction, "method": "rkn12"}, ss.InvalidSettingError, "run 1 "),
+    ]:
+        params = call.pop("params", P)
+        with pytest.raises(error, match=needle) as info:
+            ss.simulate_many(params, starts(2), (0.0, 10.0), client=client, chunk_size=1, **call)
+        assert "chunk" not in str(info.value)
+    assert sent == []
+
+
+def test_a_closed_client_is_refused_naming_it(client: Any) -> None:
+    closed = distributed.Client(client.cluster)
+    closed.close()
+    for chunk_size in (None, 4):
+        with pytest.raises(ss.InvalidSettingError, match="`client` is closed"):
+            ss.simulate_many(P, starts(8), (0.0, 10.0), client=closed, chunk_size=chunk_size)
+
+
+class Emptied(distributed.diagnostics.plugin.SchedulerPlugin):  # type: ignore[misc]
+    """Sets `emptied`, an event of the scheduler's loop, once the scheduler holds no task: at
+    once if it holds none when the plugin starts, else as its last task is forgotten."""
+
+    name = "springsat-emptied"
+
+    async def start(self, scheduler: Any) -> None:
+        self.scheduler = scheduler
+        self.emptied = asyncio.Event()
+        if not scheduler.tasks:
+            self.emptied.set()
+
+    def transition(self, key: Any, start: str, finish: str, *args: Any, **kwargs: Any) -> None:
+        # The scheduler keeps a forgotten task in `tasks` while its plugins are told of it.
+        if finish == "forgotten" and set(self.scheduler.tasks) <= {key}:
+            self.emptied.set()
+
+
+async def wait_until_empty(dask_scheduler: Any) -> int:
+    """On the scheduler: waits for Emptied's event, then the number of tasks it holds."""
+    await dask_scheduler.plugins[Emptied.name].emptied.wait()
+    return len(dask_scheduler.tasks)
 
 
 @pytest.mark.skipif(threading.current_thread() is not threading.main_thread(), reason="signals")
@@ -254,12 +328,12 @@ def test_ctrl_c_cancels_the_submitted_tasks(client: Any) -> None:
         ctrl_c.cancel()
     assert ctrl_c.sent.is_set()
 
-    def tasks(dask_scheduler: Any) -> int:
-        return len(dask_scheduler.tasks)
-
     # The scheduler forgets the cancelled tasks; those already running finish on their
-    # workers (Dask cannot interrupt a running task), the others never start.
-    deadline = time.monotonic() + 10.0
-    while client.run_on_scheduler(tasks) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert client.run_on_scheduler(tasks) == 0
+    # workers (Dask cannot interrupt a running task), the others never start. Waited for by
+    # the scheduler's own event (its last task forgotten), not by a clock: a task it never
+    # forgets is a hang, which the module's timeout reports.
+    client.register_plugin(Emptied(), name=Emptied.name)
+    try:
+        assert client.run_on_scheduler(wait_until_empty) == 0
+    finally:
+        client.unregister_scheduler_plugin(Emptied.name)

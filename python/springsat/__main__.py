@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import pathlib
 import sys
 from collections.abc import Sequence
@@ -30,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import springsat as ss
+from springsat import PARAMETERS
 
 #: A1's distance from the planet's centre in the paper's example, m.
 R1 = 7_000_002.0
@@ -149,7 +151,7 @@ def simulation(p: ss.Params, eq: ss.Equilibrium, plot: str | None) -> None:
             sol,
             title=(
                 "Spring satellite released near the radial stationary motion S3\n"
-                f"k = {p.k:g} kg/s², l = {p.l:g} m, m1 = m2 = {p.m1:g} kg, r1 = {R1:.0f} m;"
+                f"k = {p.k:g} kg/s^2, l = {p.l:g} m, m1 = m2 = {p.m1:g} kg, r1 = {R1:.0f} m;"
                 " start: A1 10 cm along track, spring 1 cm longer"
             ),
             l=p.l,
@@ -169,11 +171,11 @@ MAP_MU = 1e-3
 
 
 def stability_map(p: ss.Params, plot: str | None) -> None:
-    """The radial family over k and r1 (12 x 6 cells) with friction, and its figure."""
+    """The radial family over k and r1 (12 x 6 cells) with friction, and its figure: the
+    pitch libration's damping time where the motion is stable, its growth where not."""
     k = np.logspace(-5.5, -1.0, 12)
     r1 = np.linspace(6.6e6, 4.2e7, 6)
     m = ss.stability_map(p.replace(mu=MAP_MU), "radial", k=k[:, None], at=r1)
-    rates = m.decay_rate[m.exists]
     print(
         f"\nStability map of S3 over k = {k[0]:.1e} .. {k[-1]:.1e} kg/s^2 and"
         f" r1 = {r1[0]:.2e} .. {r1[-1]:.2e} m ({m.exists.size} cells), mu = {MAP_MU:g} kg/s:"
@@ -181,9 +183,21 @@ def stability_map(p: ss.Params, plot: str | None) -> None:
     statuses = ", ".join(
         f"{name} {count}" for name, count in zip(*np.unique(m.status, return_counts=True))
     )
+    print(f"  cells by status: {statuses}; {int(m.stable.sum())} spectrally stable")
+    damped = m.exists & (m.pitch_rate_status == "determined") & (m.pitch_decay_rate > 0)
+    if damped.any():
+        orbits = m.omega[damped] / (2 * math.pi * m.pitch_decay_rate[damped])
+        print(
+            f"  pitch libration damped in {int(damped.sum())} cells, damping time"
+            f" {orbits.min():.3g} .. {orbits.max():.3g} orbits (e-folding of its amplitude)"
+        )
+    undetermined = int(np.sum(m.exists & (m.pitch_rate_status == "undetermined")))
+    if undetermined:
+        print(f"  pitch damping below its rounding-error bound (undetermined) in {undetermined}")
+    rolls = m.roll_rate_status[m.exists]
     print(
-        f"  cells by status: {statuses}; {int(m.stable.sum())} spectrally stable;"
-        f" slowest decay rates {rates.min():.2e} .. {rates.max():.2e} 1/s"
+        f"  roll exactly neutral in {int(np.sum(rolls == 'exactly_neutral'))} of {rolls.size}"
+        " cells (friction along the line exerts no torque on it)"
     )
     if plot is None:
         return
@@ -192,10 +206,9 @@ def stability_map(p: ss.Params, plot: str | None) -> None:
 
         fig = ssplot.stability_map(
             m,
-            "decay_rate",
             title=(
                 f"Radial stationary motion S3 with friction mu = {MAP_MU:g} kg/s\n"
-                f"slowest decay rate of its damped modes (l = {p.l:g} m, m1 = m2 = {p.m1:g} kg)"
+                f"pitch libration's damping time (l = {p.l:g} m, m1 = m2 = {p.m1:g} kg)"
             ),
         )
         path = pathlib.Path(plot).with_name(MAP_PNG)
@@ -216,16 +229,6 @@ def main_job(p: ss.Params, plot: str | None) -> None:
 
 # ---- the study commands ----
 
-#: The options of the physical parameters, with their Params field, unit and meaning.
-PARAM_OPTIONS = {
-    "gm": ("m^3/s^2", "the planet's gravitational parameter"),
-    "m1": ("kg", "mass of A1"),
-    "m2": ("kg", "mass of A2"),
-    "k": ("kg/s^2", "the spring's stiffness"),
-    "l": ("m", "the spring's natural length"),
-    "mu": ("kg/s", "the spring's viscous friction"),
-    "planet_radius": ("m", "the planet's radius"),
-}
 #: Each family's coordinate: its option's meaning and unit.
 FAMILY_AT = {
     "radial": "r1, the distance of A1 from the planet's centre, m (default 7000002)",
@@ -244,9 +247,14 @@ STATE_NAMES = [f"{block}_{axis}" for block in ("r1", "r2", "v1", "v2") for axis 
 OUTPUT_FORMATS = (".csv", ".json", ".npz", ".nc")
 
 
+def params_units() -> dict[str, str]:
+    """The unit of each Params field (the table's), as the output files record them."""
+    return {name: entry.unit for name, entry in PARAMETERS.items()}
+
+
 def params_of(args: argparse.Namespace) -> ss.Params:
     """The Params of the parameter options given (the defaults for the others)."""
-    given = {name: getattr(args, name) for name in PARAM_OPTIONS if getattr(args, name) is not None}
+    given = {name: getattr(args, name) for name in PARAMETERS if getattr(args, name) is not None}
     return ss.Params(**given)
 
 
@@ -262,7 +270,7 @@ def equilibrium_of(p: ss.Params, family: str, at: float | None) -> ss.Equilibriu
 def equilibrium_record(p: ss.Params, eq: ss.Equilibrium) -> dict[str, Any]:
     st = ss.stability(p, eq)
     return {
-        "kind": eq.kind,
+        "family": eq.family,
         "omega": eq.omega,
         "r1": eq.r1,
         "r2": eq.r2,
@@ -285,7 +293,7 @@ def command_equilibria(args: argparse.Namespace) -> int:
         try:
             records[family] = equilibrium_record(p, equilibrium_of(p, family, ats[family]))
         except ss.NoEquilibriumError as error:
-            records[family] = {"kind": family, "error": str(error)}
+            records[family] = {"family": family, "error": str(error)}
     if args.json:
         json.dump({"params": p.as_dict(), "equilibria": records}, sys.stdout, indent=2)
         print()
@@ -363,7 +371,7 @@ def write_solution(
         table = np.column_stack(list(columns.values())) if n else np.empty((0, len(columns)))
         np.savetxt(path, table, delimiter=",", header=header, comments="", fmt="%.17g")
     elif suffix == ".json":
-        record = {"params": p.as_dict(), "run": run}
+        record = {"params": p.as_dict(), "params_units": params_units(), "run": run}
         record["data"] = {name: values.tolist() for name, values in columns.items()}
         with open(path, "w", encoding="utf-8") as file:
             json.dump(record, file, indent=1)
@@ -378,11 +386,14 @@ def write_solution(
             pitch=sol.pitch,
             roll=sol.roll,
             params=json.dumps(p.as_dict()),
+            params_units=json.dumps(params_units()),
             run=json.dumps(run),
         )
     else:
         ds = sol.to_xarray()
-        ds.attrs.update({f"params_{k}": v for k, v in p.as_dict().items()})
+        for name, value in p.as_dict().items():
+            ds.attrs[f"params_{name}"] = value
+            ds.attrs[f"params_{name}_units"] = PARAMETERS[name].unit
         ds.attrs["run"] = json.dumps(run)
         ds.to_netcdf(path)
 
@@ -394,6 +405,10 @@ def command_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) 
     eq = equilibrium_of(p, args.family, args.at)
     period = 2 * math.pi / eq.omega
     span = args.seconds if args.seconds is not None else args.orbits * period
+    if not math.isfinite(span):
+        option = "--seconds" if args.seconds is not None else "--orbits"
+        value = args.seconds if args.seconds is not None else args.orbits
+        raise Refusal(f"invalid setting `{option}`: the span must be finite; got {value}")
     if args.points < 2:
         parser.error(f"argument --points: {args.points} must be at least 2")
     t_eval = np.linspace(0.0, span, args.points)
@@ -444,7 +459,7 @@ def command_simulate(args: argparse.Namespace, parser: argparse.ArgumentParser) 
 
         fig = ssplot.motion(
             sol,
-            title=f"springsat simulate: {args.family}, k = {p.k:g} kg/s², mu = {p.mu:g} kg/s",
+            title=f"springsat simulate: {args.family}, k = {p.k:g} kg/s^2, mu = {p.mu:g} kg/s",
             l=p.l,
             reference_separation=eq.separation,
             period=period,
@@ -481,6 +496,9 @@ def write_map(path: str, suffix: str, m: ss.StabilityMap) -> None:
     columns["decay_rate"] = m.decay_rate.ravel()
     columns["n_neutral"] = m.n_neutral.ravel()
     columns["status"] = m.status.ravel()
+    for mode in ("pitch", "roll", "stretch"):
+        for quantity in ("frequency", "decay_rate", "rate_status"):
+            columns[f"{mode}_{quantity}"] = getattr(m, f"{mode}_{quantity}").ravel()
     if suffix == ".csv":
         names = list(columns)
         with open(path, "w", encoding="utf-8") as file:
@@ -497,6 +515,7 @@ def write_map(path: str, suffix: str, m: ss.StabilityMap) -> None:
         record = {
             "family": m.family,
             "params": m.params.as_dict(),
+            "params_units": params_units(),
             "shape": list(m.shape),
             "cells": {name: np.asarray(v).tolist() for name, v in columns.items()},
         }
@@ -505,6 +524,8 @@ def write_map(path: str, suffix: str, m: ss.StabilityMap) -> None:
     elif suffix == ".npz":
         arrays = {k: np.asarray(v) for k, v in columns.items()}
         arrays["shape"] = np.asarray(m.shape)
+        arrays["params"] = np.asarray(json.dumps(m.params.as_dict()))
+        arrays["params_units"] = np.asarray(json.dumps(params_units()))
         np.savez(path, **arrays)  # type: ignore[arg-type]
     else:
         m.to_xarray().to_netcdf(path)
@@ -516,9 +537,9 @@ def command_map(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
     grid: dict[str, Any] = {}
     if args.vary is not None:
         key = args.vary[0]
-        if key not in PARAM_OPTIONS:
+        if key not in PARAMETERS:
             parser.error(
-                f"argument --vary: {key!r} is not a parameter; one of {', '.join(PARAM_OPTIONS)}"
+                f"argument --vary: {key!r} is not a parameter; one of {', '.join(PARAMETERS)}"
             )
         grid[key] = axis_of(args.vary[1:], "--vary", args.log, parser)[:, None]
     if args.at is not None:
@@ -561,9 +582,15 @@ EXAMPLES = """examples:
 
 def add_param_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("parameters (default: springsat.Params())")
-    for name, (unit, meaning) in PARAM_OPTIONS.items():
+    for name, entry in PARAMETERS.items():
         flag = "--" + name.replace("_", "-")
-        group.add_argument(flag, dest=name, type=float, metavar=unit, help=meaning)
+        group.add_argument(
+            flag,
+            dest=name,
+            type=float,
+            metavar=entry.unit,
+            help=f"{entry.doc}, {entry.rule} (default {entry.default:.10g})",
+        )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -727,11 +754,75 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Refusal(Exception):
+    """A command line refused before anything is computed: its message, after "springsat: "."""
+
+
+#: The quantities the map's figure shows (--quantity), as plot.stability_map takes them.
+MAP_QUANTITIES = ("auto", "decay_rate", "growth_rate")
+
+
+def check_writable(path: str, option: str) -> None:
+    """Refuses a file that cannot be written, by creating it (and removing it again if it
+    did not exist): the file system's own answer, whoever runs the command."""
+    existed = os.path.lexists(path)
+    if os.path.isdir(path):
+        raise Refusal(f"cannot write {path} ({option}): it is a directory")
+    try:
+        with open(path, "ab"):
+            pass
+    except OSError as error:
+        raise Refusal(f"cannot write {path} ({option}): {error.strerror}") from error
+    if not existed:
+        os.unlink(path)
+
+
+def check_plot(path: str, option: str) -> None:
+    """Refuses a figure that cannot be written: no matplotlib, a format it does not write,
+    or a file that cannot be created."""
+    try:
+        from matplotlib.backend_bases import FigureCanvasBase
+    except ImportError as error:
+        raise Refusal(
+            f"cannot write {path} ({option}): the figures need matplotlib: pip install "
+            "'springsat[plot]'"
+        ) from error
+    suffix = pathlib.Path(path).suffix.lower().lstrip(".")
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if suffix and suffix not in formats:
+        raise Refusal(
+            f"cannot write {path} ({option}): matplotlib writes no format {suffix!r}; end the "
+            f"name in one of {', '.join('.' + f for f in sorted(formats))}"
+        )
+    check_writable(path, option)
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Refuses, before anything is computed, the outputs the command could not write."""
+    if args.command is None:
+        if not args.no_plot:
+            check_plot(args.main_plot, "--plot")
+            check_writable(str(pathlib.Path(args.main_plot).with_name(MAP_PNG)), "--plot")
+        return
+    if args.command not in ("simulate", "map"):
+        return
+    if args.command == "map" and args.quantity not in MAP_QUANTITIES:
+        raise Refusal(
+            f"invalid setting `--quantity`: {args.quantity!r} is not a quantity of the map's "
+            f"figure; one of {', '.join(MAP_QUANTITIES)}"
+        )
+    if args.output is not None and pathlib.Path(args.output).suffix.lower() in OUTPUT_FORMATS:
+        check_writable(args.output, "--output")
+    if args.plot is not None:
+        check_plot(args.plot, "--plot")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line ``argv`` (default: the process's); returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        check_outputs(args)
         if args.command is None:
             main_job(ss.Params(), None if args.no_plot else args.main_plot)
         elif args.command == "table":
@@ -749,7 +840,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return command_simulate(args, args.command_parser)
         else:
             return command_map(args, args.command_parser)
-    except ss.SpringsatError as error:
+    except (ss.SpringsatError, Refusal) as error:
         print(f"springsat: {error}", file=sys.stderr)
         return 1
     except ImportError as error:

@@ -5,7 +5,9 @@ from typing import Any, Literal, TypeVar, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from typing_extensions import deprecated
 
+from springsat._chunk import Chunk
 from springsat.events import Event
 
 #: The methods, as scipy spells them and by their native names (matched in any case).
@@ -15,6 +17,8 @@ _Atol = float | ArrayLike | Mapping[str, float]
 
 __all__ = [
     "_CELL_STATUS_NAMES",
+    "_PARAMETERS",
+    "_RATE_STATUS_NAMES",
     "DenseTrajectory",
     "Equilibrium",
     "InvalidParameterError",
@@ -31,6 +35,7 @@ __all__ = [
     "SpringsatError",
     "Stability",
     "__version__",
+    "_check_ensemble",
     "_simd_path",
     "_simd_paths",
     "_simulate_chunk",
@@ -55,6 +60,9 @@ __all__ = [
 __version__: str
 #: The names of a stability map's cell statuses, indexed by their codes.
 _CELL_STATUS_NAMES: list[str]
+_RATE_STATUS_NAMES: list[str]
+#: The physical parameters' table: (name, unit, doc, rule, default) per field of Params.
+_PARAMETERS: list[tuple[str, str, str, str, float]]
 
 _FloatArray = NDArray[np.float64]
 _T = TypeVar("_T")
@@ -70,6 +78,12 @@ class NotConvergedError(SpringsatError): ...
 
 @final
 class Params:
+    """Physical parameters of the planet and the satellite (SI units), immutable.
+
+    One keyword-only field per entry of ``springsat.PARAMETERS`` (the core's table), in its
+    order, with its default: tests/test_params.py checks this stub against the table.
+    """
+
     def __new__(
         cls,
         *,
@@ -82,19 +96,26 @@ class Params:
         planet_radius: float = 6371000.0,
     ) -> Params: ...
     @property
-    def gm(self) -> float: ...
+    def gm(self) -> float:
+        """Gravitational parameter GM of the planet, m^3/s^2 (positive)."""
     @property
-    def m1(self) -> float: ...
+    def m1(self) -> float:
+        """Mass of the point A1, kg (positive)."""
     @property
-    def m2(self) -> float: ...
+    def m2(self) -> float:
+        """Mass of the point A2, kg (positive)."""
     @property
-    def k(self) -> float: ...
+    def k(self) -> float:
+        """Stiffness k of the spring, kg/s^2 (non-negative)."""
     @property
-    def l(self) -> float: ...
+    def l(self) -> float:
+        """Natural length l of the spring, m (non-negative)."""
     @property
-    def mu(self) -> float: ...
+    def mu(self) -> float:
+        """Viscous friction coefficient mu along the line A1A2, kg/s (non-negative)."""
     @property
-    def planet_radius(self) -> float: ...
+    def planet_radius(self) -> float:
+        """Radius of the planet, m (non-negative)."""
     @property
     def total_mass(self) -> float: ...
     @property
@@ -208,7 +229,8 @@ class DenseTrajectory:
     scalar t (s) and (12, m) for m times; ``relative(t)`` the relative state [R, d, V, d']
     (inertial); ``separation``, ``extension`` (m), ``pitch``, ``roll`` (rad) a float or an
     (m,) array. Values at a ``t_eval`` time of the same run are that output's, bit for bit.
-    A time outside ``[t_min, t_max]`` (s) raises InvalidSettingError naming ``t``.
+    A time outside ``[t_min, t_max]`` (s) raises InvalidSettingError naming ``t``; more
+    times than the memory holds the results of, MemoryError.
     """
 
     def __call__(self, t: ArrayLike) -> _FloatArray: ...
@@ -281,6 +303,7 @@ def _simulate_chunk(
     workers: int | None = None,
     lanes: int | None = None,
     progress: Callable[[int, int], object] | None = None,
+    max_total_output_points: int | None = None,
     reference: Equilibrium | Sequence[Equilibrium] | None = None,
     method: _Method | str = "auto",
     rtol: float | None = None,
@@ -295,7 +318,7 @@ def _simulate_chunk(
     max_output_points: int | None = None,
     events: Sequence[str] | None = None,
     order: int | None = None,
-) -> dict[str, Any]:
+) -> Chunk:
     """Run one chunk of an ensemble: the engine of ``springsat.simulate_many``.
 
     Parameters
@@ -311,7 +334,8 @@ def _simulate_chunk(
         last state, statistics, events and extremes.
     extremes : bool
         Whether to return each run's least and greatest separation (m), extension (m),
-        pitch and roll (rad) over every step's interpolant, with their times (s).
+        tension (N), pitch and roll (rad) over every step's interpolant, with their times
+        (s).
     workers : int, optional
         Threads of the pool (at least 1); None uses every core.
     lanes : int, optional
@@ -320,6 +344,8 @@ def _simulate_chunk(
     progress : callable, optional
         Called as ``progress(done, total)`` (runs) from the calling thread, at most every
         0.1 s and once at the end.
+    max_total_output_points : int, optional
+        The most output points of the chunk, N times len(t_eval) (None: ten million).
     reference : Equilibrium or sequence of N Equilibrium, optional
         With ``formulation="deviation"``: the stationary motion of every run, or of each.
     method, rtol, atol, dt, formulation, frame, omega, first_step, max_step, max_steps
@@ -330,31 +356,79 @@ def _simulate_chunk(
 
     Returns
     -------
-    dict
-        ``"t"`` (n,); ``"y"``, ``"relative"`` (N, 12, n), NaN after a run's last point,
-        None without t_eval; ``"separation"``, ``"extension"``, ``"pitch"``, ``"roll"``
-        (N, n), NaN-padded, None without t_eval; ``"length"`` (N,) int64; ``"t_final"``
-        (N,) s, ``"y_final"`` (N, 12) in the output frame, ``"relative_final"`` (N, 12):
-        the last state each run reached (NaN for a refused run); ``"status"`` (N,) int64
-        (0 end reached, 1 terminal event, -1 failed or refused); ``"message"`` (list of
-        str); ``"nfev"``, ``"naccepted"``, ``"nrejected"`` (N,) int64; ``"events"`` (per
-        run, a list of (name, t, y (12,), relative (12,))); ``"first_event_t"`` (event name
-        -> (N,) s, NaN where it did not occur); ``"extremes"`` (quantity -> (N, 4) columns
-        min, t_min, max, t_max) or None.
+    Chunk
+        The chunk contract, ``springsat._chunk.Chunk``, which declares each key with its
+        type, shape and layout: the runs' trajectories on the grid (NaN after a run's last
+        point, None without t_eval), last states, statuses, messages, counts, events, first
+        event times and extremes.
 
     Raises
     ------
     SpringsatError
-        Shared settings that break a rule, N that differs between params, y0 and
-        reference, workers < 1 (a run whose own input breaks a rule gets status -1).
+        Shared settings that break a rule, an output above max_output_points per run or
+        max_total_output_points in all, a method that cannot integrate one of the runs, N
+        that differs between params, y0 and reference, workers < 1 (a run whose own input
+        breaks a rule gets status -1), before anything is allocated.
+    MemoryError
+        Results that do not fit in memory.
     TypeError
         params, y0 or reference of the wrong type.
     KeyboardInterrupt
         On Ctrl-C, after every run has stopped.
     """
+
+def _check_ensemble(
+    params: Sequence[Params],
+    runs: int,
+    t_span: Iterable[float],
+    *,
+    t_eval: ArrayLike | None = None,
+    extremes: bool = False,
+    lanes: int | None = None,
+    max_total_output_points: int | None = None,
+    reference: Equilibrium | Sequence[Equilibrium] | None = None,
+    method: _Method | str = "auto",
+    rtol: float | None = None,
+    atol: _Atol | None = None,
+    dt: float | None = None,
+    formulation: Literal["relative", "inertial", "rotating", "deviation"] = "relative",
+    frame: Literal["inertial", "rotating"] = "inertial",
+    omega: float | None = None,
+    first_step: float | None = None,
+    max_step: float | None = None,
+    max_steps: int | None = None,
+    max_output_points: int | None = None,
+    events: Sequence[str] | None = None,
+    order: int | None = None,
+) -> tuple[str, _FloatArray]:
+    """Check the settings of an ensemble of ``runs`` runs before any of it runs.
+
+    Everything the chunk runner would refuse for the whole ensemble, with its messages:
+    the shared settings, each run's output against ``max_output_points`` and the
+    ensemble's, ``runs`` times ``len(t_eval)``, against ``max_total_output_points`` (None:
+    ten million), and a method that cannot integrate one of the runs (RKN12 or Störmer's
+    method with friction, naming the first). The keywords are the chunk runner's.
+
+    Returns
+    -------
+    (str, numpy.ndarray)
+        A text describing every setting that changes the runs' results, each default
+        filled in (equal for two calls exactly when their runs give the same results), and
+        the output grid (n,) as the chunk runner returns it.
+
+    Raises
+    ------
+    SpringsatError
+        The setting that breaks its rule, named.
+    TypeError
+        An argument of the wrong type.
+    """
 @final
 class Equilibrium:
     @property
+    def family(self) -> Literal["along_track", "orbit_normal", "radial"]: ...
+    @property
+    @deprecated("Equilibrium.kind is deprecated: use Equilibrium.family (the same string)")
     def kind(self) -> Literal["along_track", "orbit_normal", "radial"]: ...
     @property
     def omega(self) -> float: ...
@@ -412,10 +486,38 @@ class RadialThreshold:
     def _from_state(state: dict[str, Any]) -> RadialThreshold: ...
     def __reduce__(self) -> _Reduce[RadialThreshold]: ...
 
+_RateStatus = Literal["determined", "undetermined", "exactly_neutral", "absent"]
+
 @final
 class Stability:
     @property
     def eigenvalues(self) -> NDArray[np.complex128]: ...
+    @property
+    def eigenvalue_tolerances(self) -> NDArray[np.float64]: ...
+    @property
+    def eigenvectors(self) -> NDArray[np.complex128]: ...
+    @property
+    def mode_names(self) -> list[Literal["orbit", "pitch", "roll", "stretch"]]: ...
+    @property
+    def mode_shares(self) -> NDArray[np.float64]: ...
+    @property
+    def pitch_frequency(self) -> float: ...
+    @property
+    def pitch_decay_rate(self) -> float: ...
+    @property
+    def pitch_rate_status(self) -> _RateStatus: ...
+    @property
+    def roll_frequency(self) -> float: ...
+    @property
+    def roll_decay_rate(self) -> float: ...
+    @property
+    def roll_rate_status(self) -> _RateStatus: ...
+    @property
+    def stretch_frequency(self) -> float: ...
+    @property
+    def stretch_decay_rate(self) -> float: ...
+    @property
+    def stretch_rate_status(self) -> _RateStatus: ...
     @property
     def modes(self) -> NDArray[np.complex128]: ...
     @property

@@ -25,7 +25,8 @@ use crate::params::PyParams;
 /// array, from the formulation's own state at its precision. The values at the times of a
 /// ``t_eval`` output of the same run are that output's, bit for bit. A time outside
 /// [t_min, t_max] (the run's start and its last state, forward or backward) is an
-/// InvalidSettingError naming ``t``.
+/// InvalidSettingError naming ``t``; more times than the memory holds the results of, a
+/// MemoryError (never an abort).
 #[pyclass(frozen, module = "springsat._springsat", name = "DenseTrajectory")]
 pub struct PyDenseTrajectory {
     pub(crate) inner: DenseTrajectory,
@@ -61,10 +62,12 @@ impl PyDenseTrajectory {
     fn attitudes(&self, t: &Bound<'_, PyAny>, pick: fn(&Attitude) -> f64) -> PyResult<Py<PyAny>> {
         let py = t.py();
         let (times, single) = self.times(t)?;
-        let values: Vec<f64> = times
-            .iter()
-            .map(|&t| self.inner.attitude(t).map_or(f64::NAN, |a| pick(&a)))
-            .collect();
+        let mut values = arrays::reserved(times.len(), "the values at the times `t`")?;
+        values.extend(
+            times
+                .iter()
+                .map(|&t| self.inner.attitude(t).map_or(f64::NAN, |a| pick(&a))),
+        );
         Ok(arrays::scalars_out(py, values, single).unbind())
     }
 
@@ -75,10 +78,8 @@ impl PyDenseTrajectory {
     ) -> PyResult<Py<PyAny>> {
         let py = t.py();
         let (times, single) = self.times(t)?;
-        let rows: Vec<[f64; 12]> = times
-            .iter()
-            .map(|&t| state(t).unwrap_or([f64::NAN; 12]))
-            .collect();
+        let mut rows = arrays::reserved(times.len(), "the states at the times `t`")?;
+        rows.extend(times.iter().map(|&t| state(t).unwrap_or([f64::NAN; 12])));
         if single {
             return Ok(arrays::vector(py, rows[0].to_vec()).into_any().unbind());
         }
@@ -228,7 +229,7 @@ impl PyDenseTrajectory {
         // A deviation's reference is stored as its numbers (the Reference the run used).
         let formulation = match name.as_str() {
             "deviation" => Formulation::Deviation(reference_from_state(&get("reference")?)?),
-            _ => crate::simulate::formulation_of(&name, None)?,
+            _ => crate::options::formulation_of(&name, None)?,
         };
         let rotating_omega: f64 = get("rotating_omega")?.extract()?;
         let frame = match get("frame_omega")?.extract::<Option<f64>>()? {
