@@ -1,11 +1,13 @@
 //! The accuracy sweep: every formulation and error-controlled method over a grid of
 //! friction rates `mu/m_red` and spring rates `k/m_red`, each run compared with a much
 //! tighter run of the relative formulation, as the ratio of its actual error to the error it
-//! was asked for. Run outside CI (about an hour on one core):
+//! was asked for. Run outside CI (about an hour of one core for the whole grid at three
+//! tolerances; `--threads` shares the cells among threads):
 //!
 //! ```text
-//! cargo run --release -p springsat-benches --example accuracy_sweep -- [--rtol 1e-6,1e-9,1e-12] [--quick] [--cell K,c] [--runs]
+//! cargo run --release -p springsat-benches --example accuracy_sweep -- [--rtol 1e-6,1e-9,1e-12] [--quick] [--cell K,c] [--runs] [--threads N]
 //! cargo run --release -p springsat-benches --example accuracy_sweep -- --benchmark-problem [--rtol ...]
+//! cargo run --release -p springsat-benches --example accuracy_sweep -- --help
 //! ```
 //!
 //! The grid: `mu/m_red` in {0, 1e-4, 1e-3, 1e-2, 0.1, 1, 10} 1/s and `k/m_red` in {1e-5,
@@ -356,21 +358,64 @@ fn benchmark_problem(rtols: &[f64]) {
     }
 }
 
+/// The command line's usage, printed by `--help` and with a refusal.
+const USAGE: &str = "\
+usage: accuracy_sweep [--rtol R1,R2,...] [--quick] [--cell K,c] [--runs] [--threads N]
+       accuracy_sweep --benchmark-problem [--rtol R1,R2,...]
+
+  --rtol R1,R2,...     relative tolerances of the runs (default 1e-6,1e-9,1e-12)
+  --quick              every other spring rate, friction rates 0, 1e-2 and 1 only
+  --cell K,c           one cell: k/m_red = K (1/s^2), mu/m_red = c (1/s)
+  --runs               print every run's ratios, where and what they were
+  --threads N          cells computed by N threads at once (default 1; the results do not
+                       depend on it)
+  --benchmark-problem  the cost and separation error of BENCHMARKS.md's benchmark problem
+  --help               this text
+
+Prints, per rtol, formulation and method, the worst ratio of actual to requested error of
+each block of the relative state over the grid, the worst ratio per accepted step, the runs
+Hairer's test found stiff, and the worst ratio per cell.";
+
+/// Exits with the usage after saying what is wrong with the command line.
+fn refuse(why: &str) -> ! {
+    eprintln!("accuracy_sweep: {why}\n\n{USAGE}");
+    std::process::exit(2)
+}
+
+/// The value after option `name`, if it is given, parsed by `parse`.
+fn value<T>(args: &[String], name: &str, parse: impl Fn(&str) -> Option<T>) -> Option<T> {
+    let i = args.iter().position(|a| a == name)?;
+    let text = args
+        .get(i + 1)
+        .unwrap_or_else(|| refuse(&format!("{name} takes a value")));
+    Some(parse(text).unwrap_or_else(|| refuse(&format!("{name} {text}: not a valid value"))))
+}
+
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "--help" || a == "-h") {
+        println!("{USAGE}");
+        return;
+    }
+    let mut expect_value = false;
+    for a in &args {
+        if expect_value {
+            expect_value = false;
+        } else if matches!(a.as_str(), "--rtol" | "--cell" | "--threads") {
+            expect_value = true;
+        } else if !matches!(a.as_str(), "--quick" | "--runs" | "--benchmark-problem") {
+            refuse(&format!("unknown argument {a}"));
+        }
+    }
     let quick = args.iter().any(|a| a == "--quick");
-    let rtols: Vec<f64> = args
-        .iter()
-        .position(|a| a == "--rtol")
-        .and_then(|i| args.get(i + 1))
-        .map_or_else(
-            || vec![1e-6, 1e-9, 1e-12],
-            |list| {
-                list.split(',')
-                    .map(|v| v.parse().expect("--rtol takes numbers"))
-                    .collect()
-            },
-        );
+    let rtols: Vec<f64> = value(&args, "--rtol", |list| {
+        list.split(',')
+            .map(|v| v.parse().ok().filter(|r: &f64| *r > 0.0 && r.is_finite()))
+            .collect()
+    })
+    .unwrap_or_else(|| vec![1e-6, 1e-9, 1e-12]);
+    let threads: usize =
+        value(&args, "--threads", |n| n.parse().ok().filter(|&n| n > 0)).unwrap_or(1);
     if args.iter().any(|a| a == "--benchmark-problem") {
         benchmark_problem(&rtols);
         return;
@@ -384,14 +429,10 @@ fn main() {
     } else {
         vec![0.0, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0]
     };
-    let only: Option<(f64, f64)> = args
-        .iter()
-        .position(|a| a == "--cell")
-        .and_then(|i| args.get(i + 1))
-        .map(|v| {
-            let (k, c) = v.split_once(',').expect("--cell takes K,c");
-            (k.parse().expect("K"), c.parse().expect("c"))
-        });
+    let only: Option<(f64, f64)> = value(&args, "--cell", |v| {
+        let (k, c) = v.split_once(',')?;
+        Some((k.parse().ok()?, c.parse().ok()?))
+    });
     let mut cells: Vec<Cell> = springs
         .iter()
         .flat_map(|&spring| {
@@ -422,79 +463,35 @@ fn main() {
         }
     }
     let started = std::time::Instant::now();
-    let mut outcomes = Vec::new();
-    for cell in &cells {
-        let p = cell.params();
-        let (eq, s) = start(&p);
-        let omega = rotating_omega(&p, &s);
-        let fast = (cell.spring.sqrt()).max(cell.friction);
-        let span = if fast > 1.0 {
-            300.0
-        } else {
-            2.0 * std::f64::consts::PI / omega
-        };
-        let times: Vec<f64> = (0..=40)
-            .map(|i| (span * f64::from(i) / 40.0).min(span))
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut per_cell: Vec<(usize, Vec<Outcome>)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(cell) = cells.get(i) else {
+                            return done;
+                        };
+                        done.push((i, run_cell(cell, &configs)));
+                        eprintln!(
+                            "{} done after {:.0} s",
+                            cell.name(),
+                            started.elapsed().as_secs_f64()
+                        );
+                    }
+                })
+            })
             .collect();
-        let initial = Initial::Relative(s);
-        // The references' steps are held to half a radian of the fastest internal rate,
-        // a twelfth of DOP853's stability limit: at that limit a stiff link's references
-        // (both of them alike) rang at a hundred times their tolerance.
-        let reference_step = 0.5 / internal_rate(&p, s.com.norm());
-        let reference_run = |rtol: f64| {
-            simulate(
-                &p,
-                &initial,
-                (0.0, span),
-                &options(&times)
-                    .with_method(Method::Dop853)
-                    .with_rtol(rtol)
-                    .with_max_step(reference_step),
-            )
-            .expect("the reference's settings are valid")
-        };
-        let reference = reference_run(1e-14);
-        let check = reference_run(1e-13);
-        assert!(reference.success() && check.success(), "{}", cell.name());
-        for (index, config) in configs.iter().enumerate() {
-            let formulation = match config.formulation {
-                "relative" => Formulation::Relative,
-                "inertial" => Formulation::Inertial,
-                "rotating" => Formulation::Rotating,
-                _ => Formulation::Deviation(eq.reference()),
-            };
-            if config.method == Method::Rkn12
-                && (p.mu != 0.0 || formulation == Formulation::Rotating)
-            {
-                continue;
-            }
-            let mut o = options(&times)
-                .with_method(config.method)
-                .with_rtol(config.rtol)
-                .with_formulation(formulation);
-            o.rotating_omega = Some(omega);
-            let result = match simulate(&p, &initial, (0.0, span), &o) {
-                Ok(run) if run.success() => Ok(run_ratios(
-                    &run,
-                    &reference,
-                    &check,
-                    &requested(&p, &formulation, config.rtol, &s),
-                )),
-                Ok(run) => Err(run.message()),
-                Err(error) => Err(error.to_string()),
-            };
-            outcomes.push(Outcome {
-                config: index,
-                cell: *cell,
-                result,
-            });
-        }
-        eprintln!(
-            "{} done after {:.0} s",
-            cell.name(),
-            started.elapsed().as_secs_f64()
-        );
-    }
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("a cell's thread panicked"))
+            .collect()
+    });
+    // The cells' order, whatever the threads.
+    per_cell.sort_by_key(|(i, _)| *i);
+    let outcomes: Vec<Outcome> = per_cell.into_iter().flat_map(|(_, o)| o).collect();
     if args.iter().any(|a| a == "--runs") {
         for o in &outcomes {
             let c = &configs[o.config];
@@ -525,6 +522,75 @@ fn main() {
         }
     }
     print!("{}", report(&configs, &outcomes, &rtols));
+}
+
+/// The outcomes of every configuration in `cell`.
+fn run_cell(cell: &Cell, configs: &[Config]) -> Vec<Outcome> {
+    let mut outcomes = Vec::new();
+    let p = cell.params();
+    let (eq, s) = start(&p);
+    let omega = rotating_omega(&p, &s);
+    let fast = (cell.spring.sqrt()).max(cell.friction);
+    let span = if fast > 1.0 {
+        300.0
+    } else {
+        2.0 * std::f64::consts::PI / omega
+    };
+    let times: Vec<f64> = (0..=40)
+        .map(|i| (span * f64::from(i) / 40.0).min(span))
+        .collect();
+    let initial = Initial::Relative(s);
+    // The references' steps are held to half a radian of the fastest internal rate,
+    // a twelfth of DOP853's stability limit: at that limit a stiff link's references
+    // (both of them alike) rang at a hundred times their tolerance.
+    let reference_step = 0.5 / internal_rate(&p, s.com.norm());
+    let reference_run = |rtol: f64| {
+        simulate(
+            &p,
+            &initial,
+            (0.0, span),
+            &options(&times)
+                .with_method(Method::Dop853)
+                .with_rtol(rtol)
+                .with_max_step(reference_step),
+        )
+        .expect("the reference's settings are valid")
+    };
+    let reference = reference_run(1e-14);
+    let check = reference_run(1e-13);
+    assert!(reference.success() && check.success(), "{}", cell.name());
+    for (index, config) in configs.iter().enumerate() {
+        let formulation = match config.formulation {
+            "relative" => Formulation::Relative,
+            "inertial" => Formulation::Inertial,
+            "rotating" => Formulation::Rotating,
+            _ => Formulation::Deviation(eq.reference()),
+        };
+        if config.method == Method::Rkn12 && (p.mu != 0.0 || formulation == Formulation::Rotating) {
+            continue;
+        }
+        let mut o = options(&times)
+            .with_method(config.method)
+            .with_rtol(config.rtol)
+            .with_formulation(formulation);
+        o.rotating_omega = Some(omega);
+        let result = match simulate(&p, &initial, (0.0, span), &o) {
+            Ok(run) if run.success() => Ok(run_ratios(
+                &run,
+                &reference,
+                &check,
+                &requested(&p, &formulation, config.rtol, &s),
+            )),
+            Ok(run) => Err(run.message()),
+            Err(error) => Err(error.to_string()),
+        };
+        outcomes.push(Outcome {
+            config: index,
+            cell: *cell,
+            result,
+        });
+    }
+    outcomes
 }
 
 /// A ratio with its cell and steps, as the tables print it.

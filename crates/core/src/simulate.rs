@@ -997,10 +997,11 @@ fn ode_events<M: Model + Copy + Send + Sync + 'static>(
 /// The largest `h mu/m_red` of DOP853's steps in a simulation with friction (whatever
 /// [`SimulationOptions::max_step`]): DOP853's error estimate does not see the error of an
 /// overdamped friction mode resolved at larger ones, below its stability limit on the real
-/// axis (6.4). On the stiffest friction of the accuracy sweep (`mu/m_red = 10` 1/s on a spring of `k/m_red = 1e-5` 1/s^2) at rtol 1e-12 it took
-/// steps at `h mu/m_red = 4.7` and its separation velocity erred by 3.1e-12 m/s, a hundred
-/// times its tolerance; at most 4 gave 4.5e-13 m/s, at most 3 gave 3.6e-15 m/s (1.6 times the
-/// steps). Dopri5 at its own limit (3.3) errs by 3.3e-14 m/s there.
+/// axis (6.4). On the stiffest friction of the accuracy sweep (`mu/m_red = 10` 1/s on a
+/// spring of `k/m_red = 1e-5` 1/s^2) at rtol 1e-12 it took steps at `h mu/m_red = 4.7` and
+/// its separation velocity erred by 3.1e-12 m/s, a hundred times its tolerance; at most 4
+/// gave 4.5e-13 m/s, at most 3 gave 3.6e-15 m/s (1.6 times the steps). Dopri5 at its own
+/// limit (3.3) errs by 3.3e-14 m/s there.
 pub const DOP853_FRICTION_STEP: f64 = 3.0;
 
 /// The adaptive step control of `options` for `model` from `y0` under `method`: the
