@@ -7,6 +7,7 @@ from __future__ import annotations
 import pickle
 
 import numpy as np
+import pytest
 
 import springsat as ss
 
@@ -20,13 +21,49 @@ def _at_rest() -> ss.Equilibrium:
     return ss.radial(STIFF, 7_000_002.0)
 
 
-def test_a_run_at_its_stability_limit_says_it_is_stiff_and_goes_on() -> None:
-    span = (0.0, 20.0)
-    sol = ss.simulate(STIFF, _at_rest(), span, method="dopri5", t_eval=[20.0])
+#: Soft spring, strong friction (k/m_red = 1e-2 1/s^2, mu/m_red = 10 1/s): an overdamped
+#: decay at -10 1/s, whose stability limit is on the negative real axis.
+FRICTION = ss.Params(k=5e-2, mu=50.0)
+
+
+# The cases of crates/core/tests/accuracy.rs (a_stiff_link_at_its_stability_limit_is_found_stiff),
+# each with why it is or is not stiff: the stiff spring at rest, where Dopri5's steps grow to
+# the limit of its 447 rad/s oscillation (h w = 1.0); DOP853's limit (5.96) is reached with
+# less friction and a looser tolerance (mu = 0.25 at rtol 1e-6); Dopri5 on the strong friction
+# reaches its limit on the real axis; DOP853 there takes steps of at most 3 m_red/mu
+# (DOP853_FRICTION_STEP), below its limit, and is not stiff, nor is auto (DOP853 with friction).
+@pytest.mark.parametrize(
+    ("p", "method", "rtol", "span", "stretch", "stiff"),
+    [
+        (STIFF, "dopri5", 1e-9, 20.0, 0.0, True),
+        (STIFF.replace(mu=0.25), "dop853", 1e-6, 20.0, 0.0, True),
+        (FRICTION, "dopri5", 1e-9, 3000.0, 1e-3, True),
+        (FRICTION, "dop853", 1e-9, 3000.0, 1e-3, False),
+        (FRICTION, "auto", 1e-9, 3000.0, 1e-3, False),
+    ],
+    ids=[
+        "stiff-spring-dopri5",
+        "lightly-damped-dop853",
+        "friction-dopri5",
+        "friction-dop853",
+        "friction-auto",
+    ],
+)
+def test_a_run_at_its_stability_limit_says_it_is_stiff_and_goes_on(
+    p: ss.Params, method: str, rtol: float, span: float, stretch: float, stiff: bool
+) -> None:
+    start = ss.radial(p, 7_000_002.0).relative_state()
+    if stretch:
+        start = start.perturbed([0.0, 0.0, 0.0, stretch, 0.0, 0.0] + [0.0] * 6)
+    sol = ss.simulate(p, start, (0.0, span), method=method, rtol=rtol, t_eval=[span])
     assert sol.status == 0 and sol.success
-    assert sol.t_final == 20.0
-    assert sol.stiff is True
-    assert sol.stiff_at is not None and 0.0 < sol.stiff_at < 20.0
+    assert sol.t_final == span
+    assert sol.stiff is stiff
+    if not stiff:
+        assert sol.stiff_at is None
+        assert sol.message == "reached the end of the integration span"
+        return
+    assert sol.stiff_at is not None and 0.0 < sol.stiff_at < span
     assert sol.message.startswith(
         "reached the end of the integration span; the problem became stiff at t = "
     )
@@ -37,13 +74,19 @@ def test_a_run_at_its_stability_limit_says_it_is_stiff_and_goes_on() -> None:
     assert copy.message == sol.message
 
 
-def test_a_run_that_is_not_stiff_says_nothing() -> None:
-    # The paper's example, resolved by accuracy: tested 30 times (every 100 steps), never stiff.
-    p = ss.Params(k=1e-3, mu=0.01)
+# As crates/core/tests/accuracy.rs (a_motion_that_is_not_stiff_is_not_found_so): the links of
+# the benchmark problem, soft (k = 1e-3) and stiffer (k = 0.07, 110 times the orbital rate),
+# moved off their radial motion, over four orbits, resolved by accuracy.
+@pytest.mark.parametrize("k", [1e-3, 0.07])
+@pytest.mark.parametrize(("method", "rtol"), [("dopri5", 1e-10), ("dop853", 1e-13)])
+def test_a_run_that_is_not_stiff_says_nothing(k: float, method: str, rtol: float) -> None:
+    p = ss.Params(k=k, mu=0.01)
     eq = ss.radial(p, 7_000_002.0)
+    start = eq.relative_state().perturbed([0.0] * 3 + [0.01, 0.1, 0.0] + [0.0] * 6)
     span = (0.0, 4 * 2 * np.pi / eq.omega)
-    sol = ss.simulate(p, eq, span, method="dopri5", rtol=1e-10, t_eval=[span[1]])
-    assert sol.naccepted > 3000
+    sol = ss.simulate(p, start, span, method=method, rtol=rtol, t_eval=[span[1]])
+    # Tested every 100 steps (crates/core/src/ode/stiffness.rs), 20 times at least.
+    assert sol.naccepted > 2000
     assert sol.stiff is False and sol.stiff_at is None
     assert sol.message == "reached the end of the integration span"
 
