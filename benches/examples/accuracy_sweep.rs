@@ -1,8 +1,8 @@
 //! The accuracy sweep: every formulation and error-controlled method over a grid of
 //! friction rates `mu/m_red` and spring rates `k/m_red`, each run compared with a much
 //! tighter run of the relative formulation, as the ratio of its actual error to the error it
-//! was asked for. Run outside CI (about an hour of one core for the whole grid at three
-//! tolerances; `--threads` shares the cells among threads):
+//! was asked for. Run outside CI (the whole grid at three tolerances takes some 8 minutes of
+//! one core, BENCHMARKS.md; `--threads` shares the cells among threads):
 //!
 //! ```text
 //! cargo run --release -p springsat-benches --example accuracy_sweep -- [--rtol 1e-6,1e-9,1e-12] [--quick] [--cell K,c] [--runs] [--threads N]
