@@ -4,6 +4,7 @@ status unchanged, and keeps the flag through pickling and ensembles' Solutions."
 
 from __future__ import annotations
 
+import pathlib
 import pickle
 
 import numpy as np
@@ -105,3 +106,21 @@ def test_each_run_of_an_ensemble_says_whether_it_is_stiff() -> None:
     assert first.stiff is True and first.stiff_at == alone.stiff_at
     assert first.message == alone.message
     assert ens[1].stiff is False and ens[1].stiff_at is None
+
+
+def test_a_store_keeps_each_runs_stiffness(tmp_path: pathlib.Path) -> None:
+    # One chunk per run, so that the stiff run and the other are stored apart and read back
+    # together; a second call reads the finished store instead of computing.
+    soft = ss.Params(k=1e-3, mu=0.01)
+    runs = [STIFF, soft]
+    starts = [_at_rest(), ss.radial(soft, 7_000_002.0)]
+    options = dict(method="dopri5", t_eval=[20.0], chunk_size=1)
+    once = ss.simulate_many(runs, starts, (0.0, 20.0), **options)
+    path = tmp_path / "stiff.zarr"
+    written = ss.simulate_many(runs, starts, (0.0, 20.0), store=path, **options)
+    read = ss.simulate_many(runs, starts, (0.0, 20.0), store=path, **options)
+    for ens in (written, read):
+        np.testing.assert_array_equal(ens.stiff_at, once.stiff_at)
+        assert ens.stiff.tolist() == [True, False]
+        assert ens.message == once.message
+        assert ens[0].stiff_at == once.stiff_at[0]
