@@ -7,8 +7,9 @@ the layout that turns them back into the dict, and the two per-run lists (messag
 events). :class:`Assembly` puts chunks together into one such dict; :class:`Store` keeps
 them on disk for ``simulate_many(store=...)``.
 
-The store is a zarr 3 group in a directory of the local file system (format ``STORE_FORMAT``), written
-with numpy alone (zarr and xarray read it; springsat needs neither):
+The store is a zarr 3 group in a directory of the local file system (format
+``STORE_FORMAT``), written with numpy alone (zarr and xarray read it; springsat needs
+neither):
 
 * ``zarr.json``: the root group; its attribute ``springsat_ensemble`` holds the format, the
   springsat version, the fingerprint of every argument that determines the results, the
