@@ -68,6 +68,7 @@ def assert_run_is(chunk: dict, i: int, sol: ss.Solution) -> None:
     assert np.all(np.isnan(chunk["y"][i][:, n:]))
     assert chunk["status"][i] == sol.status
     assert chunk["message"][i] == sol.message
+    assert_bits(chunk["stiff_at"][i], np.nan if sol.stiff_at is None else sol.stiff_at)
     assert chunk["nfev"][i] == sol.nfev
     assert chunk["naccepted"][i] == sol.naccepted
     assert chunk["nrejected"][i] == sol.nrejected

@@ -91,6 +91,9 @@ class Chunk(TypedDict):
     status: Annotated[IntArray, PerRun(())]
     #: Why each run stopped.
     message: Annotated[list[str], PerRunList()]
+    #: Time from which each run was stiff (Hairer's test: its steps limited by the method's
+    #: stability, not its accuracy), s, (N,); NaN, the no-value marker, where it was not.
+    stiff_at: Annotated[FloatArray, PerRun(())]
     #: Right-hand-side evaluations of each run, (N,).
     nfev: Annotated[IntArray, PerRun(())]
     #: Accepted steps of each run, (N,).

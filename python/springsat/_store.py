@@ -7,8 +7,9 @@ the layout that turns them back into the dict, and the two per-run lists (messag
 events). :class:`Assembly` puts chunks together into one such dict; :class:`Store` keeps
 them on disk for ``simulate_many(store=...)``.
 
-The store is a zarr 3 group in a directory of the local file system (format 2), written
-with numpy alone (zarr and xarray read it; springsat needs neither):
+The store is a zarr 3 group in a directory of the local file system (format
+``STORE_FORMAT``), written with numpy alone (zarr and xarray read it; springsat needs
+neither):
 
 * ``zarr.json``: the root group; its attribute ``springsat_ensemble`` holds the format, the
   springsat version, the fingerprint of every argument that determines the results, the
@@ -67,8 +68,8 @@ RUN_LISTS = tuple(key for key, layout in LAYOUTS.items() if isinstance(layout, P
 SHARED = tuple(key for key, layout in LAYOUTS.items() if isinstance(layout, Shared))
 
 #: The layout version of a store written by simulate_many (3: the extremes include the
-#: tension).
-STORE_FORMAT = 3
+#: tension; 4: an array ``stiff_at``, each run's stiffness).
+STORE_FORMAT = 4
 #: The group of the chunks' records.
 RECORDS = "chunks"
 #: The digits of a record's name (its chunk's index), at least.

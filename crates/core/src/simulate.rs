@@ -32,7 +32,7 @@ use std::ops::ControlFlow;
 
 mod tolerances;
 
-pub use tolerances::DefaultTolerances;
+pub use tolerances::{DefaultTolerances, SEPARATION_FLOOR};
 
 use crate::dense::DenseTrajectory;
 use crate::error::{Error, Result};
@@ -47,8 +47,8 @@ use crate::ode::events::{NoObserver, StepObserver, StepView};
 use crate::ode::settings::{check_max_steps, validate_problem};
 use crate::ode::validate_multistep;
 use crate::ode::{
-    AdaptiveOptions, Dop853, Dopri5, Event, Failure, Output, Progress, Rk4, Rkn12, Solution, Stats,
-    Status, Stormer, Tolerance,
+    AdaptiveOptions, DifferenceTolerance, Dop853, Dopri5, Event, Failure, Output, Progress, Rk4,
+    Rkn12, Solution, Stats, Status, Stormer, Tolerance,
 };
 use crate::params::Params;
 use crate::state::{FlatState, State};
@@ -72,7 +72,7 @@ pub enum Formulation {
     /// [`crate::Equilibrium::reference`], for motions near it): started on it, the separation
     /// stays within a few ulps over 10 orbits for any stiffness from 1e-4 to 1e6 and the
     /// centre of mass within an ulp of the orbit, where [`Formulation::Relative`] drifts by
-    /// hundreds of ulps and more. The tolerances apply to the deviations: the default
+    /// tens to thousands of ulps. The tolerances apply to the deviations: the default
     /// absolute tolerances are a 64th of an ulp of the orbit's radius and of the separation
     /// ([`DefaultTolerances::default_atol`] of [`Deviation`]), and `rtol` is relative to the
     /// deviations' size. Away from the reference that is a tighter control than the relative
@@ -256,12 +256,15 @@ pub enum AbsoluteTolerance {
     /// relative and deviation formulations, where the separation's blocks keep their
     /// defaults (a metre-sized separation would lose its digits to an orbit-sized
     /// tolerance), and every block (`r1`, `r2`, `v1`, `v2`) in the inertial and rotating
-    /// ones, whose blocks are all at the orbit's scale.
+    /// ones, whose blocks are all at the orbit's scale (their separation `r1 - r2` keeps its
+    /// own tolerance, [`DefaultTolerances::separation_tolerance`]).
     Scalar(f64),
     /// One value per block, in the order of [`Formulation::state_blocks`]; `None` keeps
     /// that block's default.
     Blocks([Option<f64>; 4]),
-    /// One value per component of the formulation's state, replacing every default.
+    /// One value per component of the formulation's state, replacing every default (but
+    /// the absolute formulations' tolerance of the separation,
+    /// [`DefaultTolerances::separation_tolerance`]).
     Components([f64; 12]),
 }
 
@@ -331,17 +334,23 @@ pub struct SimulationOptions {
     /// Absolute tolerances of the adaptive methods in the units of the formulation's state
     /// (blocks named by [`Formulation::state_blocks`]). The default of each block is `rtol`
     /// times the model's state scale at the start (for the relative model: the orbit for
-    /// `com`, its speed for `com_velocity`, the satellite's size for the separation's
-    /// blocks; the orbit and its speed for `r1, r2, v1, v2`), and for the deviation
-    /// formulation a 64th of an ulp of the reference's orbit and separation
-    /// ([`DefaultTolerances::default_atol`]); [`AbsoluteTolerance`] replaces some or all of them. An
-    /// error with `Rk4` and `Stormer`.
+    /// `com`, its speed for `com_velocity`, the satellite's size `max(|d|, l)` for
+    /// `separation_vector` and that size times the orbital rate, the speed at which it turns
+    /// with the orbit, for `separation_velocity`, both at least their rounding floor
+    /// ([`SEPARATION_FLOOR`]); the orbit and its speed for `r1, r2, v1, v2`), and for the
+    /// deviation formulation a 64th of an ulp of the reference's orbit and separation
+    /// ([`DefaultTolerances::default_atol`]); [`AbsoluteTolerance`] replaces some or all of
+    /// them. The inertial and rotating formulations also hold the separation `r1 - r2` and
+    /// its velocity `v1 - v2` to the relative formulation's default tolerances, never below
+    /// `SEPARATION_FLOOR` eps `|r|` ([`DefaultTolerances::separation_tolerance`]), whatever
+    /// `atol` gives their blocks. An error with `Rk4` and `Stormer`.
     pub atol: Option<AbsoluteTolerance>,
     /// First step of the adaptive method, s; `None` chooses it. An error with `Rk4` and
     /// `Stormer`.
     pub first_step: Option<f64>,
-    /// Longest step of the adaptive method, s; `None` is no limit. An error with `Rk4` and
-    /// `Stormer`.
+    /// Longest step of the adaptive method, s; `None` is no limit (but DOP853 with friction
+    /// takes steps of at most [`DOP853_FRICTION_STEP`] `m_red/mu` whatever this says). An
+    /// error with `Rk4` and `Stormer`.
     pub max_step: Option<f64>,
     /// The most steps before the simulation stops with a failure.
     pub max_steps: usize,
@@ -552,6 +561,11 @@ pub struct Trajectory {
     pub relative_final: RelativeState,
     /// The trajectory at any time of the span covered, with [`SimulationOptions::dense`].
     pub dense: Option<DenseTrajectory>,
+    /// The time (s, the start of a step) from which the method found its steps limited by
+    /// its stability rather than by its accuracy, if it did ([`crate::ode::Solution::stiff_at`]:
+    /// Hairer's test, made by Dopri5 and Dop853). The run went on to its end and its status
+    /// does not change.
+    pub stiff_at: Option<f64>,
 }
 
 impl Trajectory {
@@ -595,6 +609,16 @@ impl Trajectory {
     /// Whether the simulation reached the end of its span or a terminal event.
     pub fn success(&self) -> bool {
         self.status.is_success()
+    }
+
+    /// Whether the method found the run stiff ([`Trajectory::stiff_at`]).
+    pub fn stiff(&self) -> bool {
+        self.stiff_at.is_some()
+    }
+
+    /// What the status says, and, if the run became stiff, a sentence naming the time.
+    pub fn message(&self) -> String {
+        crate::ode::message(&self.status, self.stiff_at)
     }
 }
 
@@ -926,7 +950,7 @@ pub(crate) fn lane_run(
     let model = Relative::new(*params);
     let y0 = start.relative.to_flat();
     let events = ode_events(model, options);
-    let adaptive = adaptive_options(&model, y0, options, &formulation)?;
+    let adaptive = adaptive_options(&model, y0, options, &formulation, method)?;
     Ok(Some(LaneRun {
         method,
         model,
@@ -970,13 +994,25 @@ fn ode_events<M: Model + Copy + Send + Sync + 'static>(
         .collect()
 }
 
-/// The adaptive step control of `options` for `model` from `y0`: the tolerances with each
-/// formulation's defaults, checked.
+/// The largest `h mu/m_red` of DOP853's steps in a simulation with friction (whatever
+/// [`SimulationOptions::max_step`]): DOP853's error estimate does not see the error of an
+/// overdamped friction mode resolved at larger ones, below its stability limit on the real
+/// axis (6.4). On the stiffest friction of the accuracy sweep (`mu/m_red = 10` 1/s on a
+/// spring of `k/m_red = 1e-5` 1/s^2) at rtol 1e-12 it took steps at `h mu/m_red = 4.7` and
+/// its separation velocity erred by 3.1e-12 m/s, a hundred times its tolerance; at most 4
+/// gave 4.5e-13 m/s, at most 3 gave 3.6e-15 m/s (1.6 times the steps). Dopri5 at its own
+/// limit (3.3) errs by 3.3e-14 m/s there.
+pub const DOP853_FRICTION_STEP: f64 = 3.0;
+
+/// The adaptive step control of `options` for `model` from `y0` under `method`: the
+/// tolerances with each formulation's defaults, checked, and for DOP853 with friction steps
+/// of at most [`DOP853_FRICTION_STEP`] `m_red/mu`.
 fn adaptive_options<M: DefaultTolerances>(
     model: &M,
     y0: FlatState,
     options: &SimulationOptions,
     formulation: &Formulation,
+    method: Method,
 ) -> Result<AdaptiveOptions<12>> {
     let rtol = options.rtol.unwrap_or(DEFAULT_RTOL);
     let defaults = model.default_atol(rtol, &y0);
@@ -987,14 +1023,28 @@ fn adaptive_options<M: DefaultTolerances>(
     // The given values are finite (checked up front): a tolerance that is not comes from a
     // default, whose cause is named.
     check_default_atol(model, rtol, formulation, &atol, &y0)?;
+    let params = model.params();
+    let friction_step = DOP853_FRICTION_STEP * params.reduced_mass() / params.mu;
+    let max_step = match (method, options.max_step) {
+        (Method::Dop853, given) if params.mu > 0.0 && friction_step.is_finite() => {
+            Some(given.map_or(friction_step, |h| h.min(friction_step)))
+        }
+        (_, given) => given,
+    };
     Ok(AdaptiveOptions {
         rtol: Tolerance::Scalar(rtol),
         atol,
         first_step: options.first_step,
-        max_step: options.max_step,
+        max_step,
         max_steps: options.max_steps,
         dense: options.dense,
         controller: None,
+        differences: if rtol.is_finite() && rtol >= f64::EPSILON {
+            model.separation_tolerance(rtol, &y0)
+        } else {
+            // A bad rtol is reported as such by the integrator.
+            DifferenceTolerance::NONE
+        },
     })
 }
 
@@ -1333,7 +1383,7 @@ where
     let method = options.method.resolved(model.params(), formulation);
     Ok(match method {
         Method::Dopri5 | Method::Dop853 | Method::Rkn12 | Method::Auto => {
-            let adaptive = adaptive_options(model, y0, options, formulation)?;
+            let adaptive = adaptive_options(model, y0, options, formulation, method)?;
             match method {
                 Method::Dopri5 => Dopri5::new(adaptive)
                     .solve_observed(model, t_span, y0, output, events, hook, observer)?,
@@ -1394,6 +1444,7 @@ pub(crate) fn check_shared_settings(t_span: (f64, f64), options: &SimulationOpti
                 max_steps: options.max_steps,
                 dense: false,
                 controller: None,
+                differences: DifferenceTolerance::NONE,
             }
             .validated(t_span.1 - t_span.0)?;
         }
@@ -1565,6 +1616,7 @@ fn trajectory<M: Model>(
         t_final,
         y_final,
         mut dense,
+        stiff_at,
     } = solution;
     // Output at every step grows by doubling: give back the slack first.
     t.shrink_to_fit();
@@ -1662,6 +1714,7 @@ fn trajectory<M: Model>(
         stats,
         events,
         dense: None,
+        stiff_at,
     };
     Ok((trajectory, dense))
 }

@@ -582,6 +582,7 @@ fn chunk_dict(
         relative_final,
         status,
         stats,
+        stiff_at,
         events,
         extremes,
         ..
@@ -643,12 +644,17 @@ fn chunk_dict(
     )?;
     let messages: Vec<String> = status
         .iter()
-        .map(|s| match s {
-            Ok(status) => status.to_string(),
+        .zip(&stiff_at)
+        .map(|(s, &stiff_at)| match s {
+            Ok(status) => springsat::ode::message(status, stiff_at),
             Err(error) => error.to_string(),
         })
         .collect();
     dict.set_item("message", messages)?;
+    let stiff_at = computed(count, "the ensemble's stiffness times", |i| {
+        stiff_at[i].unwrap_or(f64::NAN)
+    })?;
+    dict.set_item("stiff_at", stiff_at.into_pyarray(py))?;
     dict.set_item("nfev", ints(&|i| stats[i].rhs_evaluations as i64)?)?;
     dict.set_item("naccepted", ints(&|i| stats[i].accepted_steps as i64)?)?;
     dict.set_item("nrejected", ints(&|i| stats[i].rejected_steps as i64)?)?;

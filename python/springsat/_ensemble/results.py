@@ -95,7 +95,12 @@ class Ensemble:
     success : numpy.ndarray
         (N,) bool, status >= 0.
     message : list of str
-        Why each run stopped.
+        Why each run stopped (and, for a run that became stiff, from when).
+    stiff : numpy.ndarray
+        (N,) bool: whether Hairer's test found a run's steps limited by the method's
+        stability rather than its accuracy (see ``Solution.stiff``).
+    stiff_at : numpy.ndarray
+        (N,) time from which each run was stiff, s; NaN where it was not.
     nfev, naccepted, nrejected : numpy.ndarray
         Right-hand-side evaluations and accepted and rejected steps, (N,) int64.
     events : list of list of EnsembleEvent
@@ -140,6 +145,8 @@ class Ensemble:
     status: IntArray
     success: NDArray[np.bool_]
     message: list[str]
+    stiff: NDArray[np.bool_]
+    stiff_at: FloatArray
     nfev: IntArray
     naccepted: IntArray
     nrejected: IntArray
@@ -177,6 +184,8 @@ class Ensemble:
         self.status = np.asarray(chunk["status"], dtype=np.int64)
         self.success = self.status >= 0
         self.message = list(chunk["message"])
+        self.stiff_at = np.asarray(chunk["stiff_at"], dtype=np.float64)
+        self.stiff = ~np.isnan(self.stiff_at)
         self.nfev = np.asarray(chunk["nfev"], dtype=np.int64)
         self.naccepted = np.asarray(chunk["naccepted"], dtype=np.int64)
         self.nrejected = np.asarray(chunk["nrejected"], dtype=np.int64)
@@ -280,6 +289,7 @@ class Ensemble:
             status=int(self.status[i]),
             message=self.message[i],
             success=bool(self.success[i]),
+            stiff_at=None if np.isnan(self.stiff_at[i]) else float(self.stiff_at[i]),
             nfev=int(self.nfev[i]),
             naccepted=int(self.naccepted[i]),
             nrejected=int(self.nrejected[i]),
@@ -355,6 +365,7 @@ class Ensemble:
         data["status"] = ("run", self.status, {"units": "1", "meaning": "0 end, 1 event, -1 fail"})
         data["success"] = ("run", self.success)
         data["message"] = ("run", np.array(self.message, dtype=object))
+        data["stiff_at"] = ("run", self.stiff_at, {"units": "s"})
         for key in ("nfev", "naccepted", "nrejected"):
             data[key] = ("run", getattr(self, key), {"units": "1"})
         for name, times in self.first_event_t.items():
