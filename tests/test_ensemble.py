@@ -413,6 +413,7 @@ def test_store_resumes_from_the_chunks_written(
         "y_final",
         "relative_final",
         "status",
+        "stiff_at",
         "nfev",
         "naccepted",
         "nrejected",
@@ -478,7 +479,17 @@ SOLUTION_ARRAYS = (
     "y_final",
     "relative_final",
 )
-SOLUTION_VALUES = ("status", "message", "success", "nfev", "naccepted", "nrejected", "t_final")
+SOLUTION_VALUES = (
+    "status",
+    "message",
+    "success",
+    "stiff",
+    "stiff_at",
+    "nfev",
+    "naccepted",
+    "nrejected",
+    "t_final",
+)
 
 
 def assert_solutions_equal(run: ss.Solution, sol: ss.Solution) -> None:

@@ -46,6 +46,7 @@ KEYS = (
     "y_final",
     "relative_final",
     "status",
+    "stiff_at",
     "nfev",
     "naccepted",
     "nrejected",

@@ -69,6 +69,7 @@ def assert_same_ensembles(a: ss.Ensemble, b: ss.Ensemble) -> None:
         "y_final",
         "relative_final",
         "status",
+        "stiff_at",
         "nfev",
         "naccepted",
         "nrejected",

@@ -43,6 +43,7 @@ KEYS = (
     "y_final",
     "relative_final",
     "status",
+    "stiff_at",
     "nfev",
     "naccepted",
     "nrejected",
@@ -390,7 +391,7 @@ def test_a_store_of_another_version_or_format_is_refused_naming_both(
         store_child.study(finished)
     header["format"] = 1
     root.write_text(json.dumps(document))
-    with pytest.raises(ss.InvalidSettingError, match=r"format 1 .* format 3"):
+    with pytest.raises(ss.InvalidSettingError, match=r"format 1 .* format 4"):
         store_child.study(finished)
 
 
