@@ -102,7 +102,7 @@ impl State {
         for (name, r) in [("r1", &self.r1), ("r2", &self.r2)] {
             let radius = r.norm();
             // Written so that a radius or a planet that is not a number is refused too.
-            if !(radius > params.planet_radius) {
+            if radius.partial_cmp(&params.planet_radius) != Some(std::cmp::Ordering::Greater) {
                 return Err(Error::InvalidState {
                     name: name.to_string(),
                     rule: format!(

@@ -10,6 +10,7 @@
 //! `Ok` and with `Err`.
 
 use std::cell::RefCell;
+use std::cmp::Ordering;
 use std::collections::BTreeMap;
 
 use nalgebra::Vector3;
@@ -418,8 +419,8 @@ fn exercise(case: &Case, tally: &mut Tally) -> Result<(), TestCaseError> {
         prop_assert!(
             !finite(&inputs)
                 || s.r1 == s.r2
-                || !(s.r1.norm() > p.planet_radius)
-                || !(s.r2.norm() > p.planet_radius),
+                || s.r1.norm().partial_cmp(&p.planet_radius) != Some(Ordering::Greater)
+                || s.r2.norm().partial_cmp(&p.planet_radius) != Some(Ordering::Greater),
             "validate refused a valid state {s:?}"
         );
     }

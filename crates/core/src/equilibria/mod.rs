@@ -153,7 +153,7 @@ pub struct Residuals {
     /// The centre of mass's equation `(m1 a1 + m2 a2)/M = 0`, divided by `GM/|R|^2`.
     pub com: f64,
     /// The separation's equation `a1 - a2 = 0` evaluated from the separation and extension
-    /// themselves (the gravity difference by [`tidal_difference`], the spring from
+    /// themselves (the gravity difference by [`Gravity::difference`], the spring from
     /// [`Equilibrium::extension`]), divided by the largest of its terms (`w^2 |d|`, the tidal
     /// term `GM |T|`, the spring `|F| |d| / m_red`).
     pub separation: f64,

@@ -237,6 +237,69 @@ impl Model for Relative {
     }
 }
 
+/// Adds the added forces' accelerations of the centre of mass and of the separation to
+/// `dydt`, at the relative state `[R, d, V, d']` with the mass fractions `m1/M`, `m2/M`
+/// (inertial frame): out of the right-hand side's line, which stays lean without them.
+#[cold]
+#[inline(never)]
+pub(crate) fn add_relative<S: ForceScalar>(
+    [fraction1, fraction2]: [S; 2],
+    forces: &AddedForces,
+    t: S,
+    [com, d, com_velocity, d_dot]: [Vec3<S>; 4],
+    dydt: &mut [S; 12],
+) {
+    let (f1, f2) = (fraction1, fraction2);
+    let points = Points {
+        positions: [com + d.scale(f2), com - d.scale(f1)],
+        velocities: [
+            com_velocity + d_dot.scale(f2),
+            com_velocity - d_dot.scale(f1),
+        ],
+        separation: d,
+        separation_velocity: d_dot,
+    };
+    let [a1, a2] = forces.accelerations(t, &points);
+    (Vec3::at(dydt, 6) + (a1.scale(f1) + a2.scale(f2))).put(dydt, 6);
+    (Vec3::at(dydt, 9) + (a1 - a2)).put(dydt, 9);
+}
+
+/// The relative equations over any scalar: the derivative `dydt` of the state
+/// `y = [R, d, V, d']` (inertial frame) of `satellite`.
+#[inline(always)]
+pub(crate) fn relative_rhs<S: ForceScalar>(
+    satellite: &Satellite<S>,
+    forces: &AddedForces,
+    t: S,
+    y: &[S; 12],
+    dydt: &mut [S; 12],
+) {
+    let m = &satellite.masses;
+    let gm = satellite.gravity.gm();
+    let com = Vec3::at(y, 0);
+    let d = Vec3::at(y, 3);
+    let com_velocity = Vec3::at(y, 6);
+    let d_dot = Vec3::at(y, 9);
+    let r2 = com - d.scale(m.fraction1);
+    let (pull2, difference) = satellite.gravity.pull_and_difference(&r2, &d);
+    let coupling = separation_coupling(satellite, &d, &d_dot);
+    let com_accel = (pull2 + difference.scale(m.fraction1)).scale(-gm);
+    let d_accel = difference.scale(-gm) - d.scale(coupling * m.inv_reduced);
+    com_velocity.put(dydt, 0);
+    d_dot.put(dydt, 3);
+    com_accel.put(dydt, 6);
+    d_accel.put(dydt, 9);
+    if !forces.is_empty() {
+        let state = [
+            Vec3::at(y, 0),
+            Vec3::at(y, 3),
+            Vec3::at(y, 6),
+            Vec3::at(y, 9),
+        ];
+        add_relative([m.fraction1, m.fraction2], forces, t, state, dydt);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -373,68 +436,5 @@ mod tests {
             Relative::new(p).separation_vector(0.0, &y),
             rel.separation_vector
         );
-    }
-}
-
-/// Adds the added forces' accelerations of the centre of mass and of the separation to
-/// `dydt`, at the relative state `[R, d, V, d']` with the mass fractions `m1/M`, `m2/M`
-/// (inertial frame): out of the right-hand side's line, which stays lean without them.
-#[cold]
-#[inline(never)]
-pub(crate) fn add_relative<S: ForceScalar>(
-    [fraction1, fraction2]: [S; 2],
-    forces: &AddedForces,
-    t: S,
-    [com, d, com_velocity, d_dot]: [Vec3<S>; 4],
-    dydt: &mut [S; 12],
-) {
-    let (f1, f2) = (fraction1, fraction2);
-    let points = Points {
-        positions: [com + d.scale(f2), com - d.scale(f1)],
-        velocities: [
-            com_velocity + d_dot.scale(f2),
-            com_velocity - d_dot.scale(f1),
-        ],
-        separation: d,
-        separation_velocity: d_dot,
-    };
-    let [a1, a2] = forces.accelerations(t, &points);
-    (Vec3::at(dydt, 6) + (a1.scale(f1) + a2.scale(f2))).put(dydt, 6);
-    (Vec3::at(dydt, 9) + (a1 - a2)).put(dydt, 9);
-}
-
-/// The relative equations over any scalar: the derivative `dydt` of the state
-/// `y = [R, d, V, d']` (inertial frame) of `satellite`.
-#[inline(always)]
-pub(crate) fn relative_rhs<S: ForceScalar>(
-    satellite: &Satellite<S>,
-    forces: &AddedForces,
-    t: S,
-    y: &[S; 12],
-    dydt: &mut [S; 12],
-) {
-    let m = &satellite.masses;
-    let gm = satellite.gravity.gm();
-    let com = Vec3::at(y, 0);
-    let d = Vec3::at(y, 3);
-    let com_velocity = Vec3::at(y, 6);
-    let d_dot = Vec3::at(y, 9);
-    let r2 = com - d.scale(m.fraction1);
-    let (pull2, difference) = satellite.gravity.pull_and_difference(&r2, &d);
-    let coupling = separation_coupling(satellite, &d, &d_dot);
-    let com_accel = (pull2 + difference.scale(m.fraction1)).scale(-gm);
-    let d_accel = difference.scale(-gm) - d.scale(coupling * m.inv_reduced);
-    com_velocity.put(dydt, 0);
-    d_dot.put(dydt, 3);
-    com_accel.put(dydt, 6);
-    d_accel.put(dydt, 9);
-    if !forces.is_empty() {
-        let state = [
-            Vec3::at(y, 0),
-            Vec3::at(y, 3),
-            Vec3::at(y, 6),
-            Vec3::at(y, 9),
-        ];
-        add_relative([m.fraction1, m.fraction2], forces, t, state, dydt);
     }
 }

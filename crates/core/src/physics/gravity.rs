@@ -4,9 +4,9 @@
 //! motion that turns rigidly about `Oz`).
 //!
 //! [`Central`] is the point-mass planet of the paper. A gravity model answers in units of its
-//! own `GM`: [`Gravity::pull`] is `-g(r)/GM` (`r/|r|^3` for the point mass), so that a
-//! formulation multiplies by `-GM` once, after it has combined the points' pulls with their
-//! mass fractions.
+//! own `GM`: [`Gravity::pull_and_difference`] gives the pull `-g(r)/GM` (`r/|r|^3` for the
+//! point mass), so that a formulation multiplies by `-GM` once, after it has combined the
+//! points' pulls with their mass fractions.
 
 use super::scalar::Real;
 use super::vector::Vec3;

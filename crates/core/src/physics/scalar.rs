@@ -78,6 +78,8 @@ impl<const L: usize> Lanes<L> {
 
 macro_rules! lanes_binary {
     ($trait:ident, $method:ident, $op:tt) => {
+        // The operator is the macro's argument: its compound form is another token.
+        #[allow(clippy::assign_op_pattern)]
         impl<const L: usize> $trait for Lanes<L> {
             type Output = Self;
             #[inline(always)]
@@ -89,6 +91,7 @@ macro_rules! lanes_binary {
                 Lanes(out)
             }
         }
+        #[allow(clippy::assign_op_pattern)]
         impl<const L: usize> $trait<f64> for Lanes<L> {
             type Output = Self;
             #[inline(always)]
