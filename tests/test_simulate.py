@@ -214,21 +214,23 @@ def test_solution_shape_and_derived_arrays() -> None:
 
 
 def test_rejected_steps_are_counted() -> None:
-    # A first step of a whole orbit fails the error test: the control rejects it and
+    # A first step of the whole span (600 s) fails the error test: the control rejects it and
     # retries shorter, and the counts say so; each attempt costs the method's evaluations.
     y0 = inertial_states()[1]
     for method, per_attempt in (("dopri5", 6), ("dop853", 12)):
         plain = ss.simulate(P, y0, (0.0, 600.0), rtol=1e-10, method=method, events=())
         forced = ss.simulate(
-            P, y0, (0.0, 600.0), rtol=1e-10, method=method, events=(), first_step=6000.0
+            P, y0, (0.0, 600.0), rtol=1e-10, method=method, events=(), first_step=600.0
         )
         assert plain.success and forced.success
         assert forced.nrejected >= 1, method
-        attempts = forced.naccepted + forced.nrejected
-        # FSAL: one evaluation at the start and `per_attempt` for every attempt, plus the
-        # first-step estimate's when the step is not given.
-        assert forced.nfev == 1 + per_attempt * attempts, (method, forced.nfev, attempts)
-        assert plain.nfev == 2 + per_attempt * (plain.naccepted + plain.nrejected), method
+        for sol, start in ((forced, 1), (plain, 2)):
+            # FSAL: one evaluation at the start (two with the first-step estimate's, when
+            # the step is not given), `per_attempt` for every attempt, and one for each
+            # stiffness test (every 100th accepted step while none is stiff).
+            attempts = sol.naccepted + sol.nrejected
+            expected = start + per_attempt * attempts + sol.naccepted // 100
+            assert sol.nfev == expected, (method, sol.nfev, expected)
 
 
 def test_energy_and_momentum() -> None:
