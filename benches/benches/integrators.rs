@@ -48,7 +48,7 @@ fn print_steps(problem: &Problem) {
             .unwrap(),
     );
     let mut theirs5 = ode_solvers::Dopri5::new(
-        ForOdeSolvers(model),
+        ForOdeSolvers(model.clone()),
         span.0,
         span.1,
         1.0,
@@ -59,7 +59,7 @@ fn print_steps(problem: &Problem) {
     theirs5.set_output(OutputType::Sparse);
     let theirs5 = theirs5.integrate().unwrap().accepted_steps;
     let mut theirs8 = ode_solvers::Dop853::new(
-        ForOdeSolvers(model),
+        ForOdeSolvers(model.clone()),
         span.0,
         span.1,
         1.0,
@@ -102,7 +102,7 @@ fn steps(c: &mut Criterion) {
     group.bench_function("rk4/ode_solvers", |b| {
         b.iter(|| {
             let mut s = ode_solvers::Rk4::new(
-                ForOdeSolvers(model),
+                ForOdeSolvers(model.clone()),
                 rk4_span.0,
                 black_box(ode_solvers_start(&problem)),
                 rk4_span.1,
@@ -122,7 +122,7 @@ fn steps(c: &mut Criterion) {
     group.bench_function("dopri5/ode_solvers", |b| {
         b.iter(|| {
             let mut s = ode_solvers::Dopri5::new(
-                ForOdeSolvers(model),
+                ForOdeSolvers(model.clone()),
                 adaptive_span.0,
                 adaptive_span.1,
                 1.0,
@@ -145,7 +145,7 @@ fn steps(c: &mut Criterion) {
     group.bench_function("dop853/ode_solvers", |b| {
         b.iter(|| {
             let mut s = ode_solvers::Dop853::new(
-                ForOdeSolvers(model),
+                ForOdeSolvers(model.clone()),
                 adaptive_span.0,
                 adaptive_span.1,
                 1.0,

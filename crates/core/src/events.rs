@@ -21,7 +21,8 @@
 //! Dop853 three evaluations of the system, for Rkn12 34): the default impact event builds none
 //! on an orbit clear of the planet. The bounds are those of the exact motion through the
 //! step's ends: a dip of the interpolant through zero shallower than the integration's own
-//! error may be passed over.
+//! error may be passed over. The bounds are those of the satellite's own forces: with forces
+//! added ([`crate::SimulationOptions::forces`]) built-in events are searched on every step.
 //!
 //! ```
 //! use springsat::events::SatelliteEvent;
@@ -56,6 +57,7 @@ use crate::error::{Error, Result};
 use crate::frames::inertial_to_rotating;
 use crate::model::{Attitude, Model, RelativeState, attitude, orbital_angles};
 use crate::ode::{Direction, Event};
+use crate::physics::Link;
 use crate::simulate::Frame;
 use crate::state::FlatState;
 
@@ -402,7 +404,7 @@ impl SatelliteEvent {
     }
 
     /// The integrator's event on `model`'s state, with output in `frame`.
-    pub(crate) fn ode_event<M: Model + Copy + Send + Sync + 'static>(
+    pub(crate) fn ode_event<M: Model + Clone + Send + Sync + 'static>(
         &self,
         model: M,
         frame: Frame,
@@ -411,8 +413,22 @@ impl SatelliteEvent {
         let name = self.name.clone();
         let event = match &self.condition {
             Condition::Builtin(builtin) => {
-                let screened =
-                    |event: Event<12>, watched| event.screened(BuiltinScreen::new(model, watched));
+                // The screens bound the motion under the model's own forces: with forces
+                // added, every step is searched.
+                let screenable = model.forces().is_empty();
+                let velocity_independent = model
+                    .satellite()
+                    .capabilities()
+                    .velocity_dependent
+                    .is_none();
+                let screen_model = model.clone();
+                let screened = move |event: Event<12>, watched| {
+                    if screenable {
+                        event.screened(BuiltinScreen::new(screen_model.clone(), watched))
+                    } else {
+                        event
+                    }
+                };
                 match *builtin {
                     BuiltinEvent::Impact => {
                         let surface = params.planet_radius * params.planet_radius;
@@ -422,7 +438,7 @@ impl SatelliteEvent {
                         });
                         screened(event, Watched::Impact)
                     }
-                    BuiltinEvent::Slack if params.mu == 0.0 => {
+                    BuiltinEvent::Slack if velocity_independent => {
                         let event = Event::new(name, move |t, y: &FlatState| model.extension(t, y));
                         screened(event, Watched::Extension { offset: 0.0 })
                     }
@@ -431,7 +447,7 @@ impl SatelliteEvent {
                             let s = model.relative_state(t, y);
                             let rho = s.separation_vector.norm();
                             let rate = s.separation_vector.dot(&s.separation_velocity) / rho;
-                            params.k * model.extension(t, y) + params.mu * rate
+                            model.satellite().link.tension(model.extension(t, y), rate)
                         });
                         screened(event, Watched::Tension)
                     }
@@ -450,13 +466,16 @@ impl SatelliteEvent {
                     BuiltinEvent::Pitch(angle) => {
                         // A zero of sin(pitch - angle) with cos(pitch - angle) > 0 is the
                         // pitch at `angle`; the other zero is `angle + pi`.
-                        let pitch_minus = move |t: f64, y: &FlatState| {
+                        let pitch_minus = move |model: &M, t: f64, y: &FlatState| {
                             orbital_angles(&model.relative_state(t, y)).map(|(p, _)| p - angle)
                         };
+                        let accepting = model.clone();
                         let event = Event::new(name, move |t, y: &FlatState| {
-                            pitch_minus(t, y).map_or(f64::NAN, f64::sin)
+                            pitch_minus(&model, t, y).map_or(f64::NAN, f64::sin)
                         })
-                        .accepting(move |t, y| pitch_minus(t, y).is_some_and(|x| x.cos() > 0.0));
+                        .accepting(move |t, y| {
+                            pitch_minus(&accepting, t, y).is_some_and(|x| x.cos() > 0.0)
+                        });
                         screened(event, Watched::Pitch { angle })
                     }
                     BuiltinEvent::Roll(angle) => {

@@ -81,9 +81,9 @@ pub struct EnsembleOptions {
     /// instructions: 1 (the default) integrates each run alone; 4 or 8 integrate that many
     /// runs in lock-step, each with its own steps, which makes each run cheaper (measured in
     /// BENCHMARKS.md) and changes no result: every run is the same bits as alone, whatever
-    /// the lanes, the threads and the instruction set. Lanes integrate the runs of the
-    /// relative formulation by RKN12 or DOP853 ([`crate::Method::Rkn12`],
-    /// [`crate::Method::Dop853`], or [`crate::Method::Auto`], which resolves to one of them),
+    /// the lanes, the threads and the instruction set. Lanes integrate the runs by RKN12 or
+    /// DOP853 ([`crate::Method::Rkn12`], [`crate::Method::Dop853`], or
+    /// [`crate::Method::Auto`], which resolves to one of them) in the relative formulation,
     /// without dense output; the other runs go alone.
     pub lanes: usize,
     /// The instruction set of the lanes; `None` takes [`SimdPath::detect`]'s (AVX2 where the
@@ -508,16 +508,18 @@ pub fn check_run_method(
     options: &SimulationOptions,
 ) -> Result<()> {
     let formulation = formulation.unwrap_or(options.formulation);
-    check_method(params, options.method, formulation).map_err(|error| match error {
-        Error::InvalidSetting { name, rule } => Error::InvalidSetting {
-            name,
-            rule: format!(
-                "run {index} (the first it cannot integrate): {rule}, or \"auto\", which \
+    check_method(params, options.method, formulation, &options.forces).map_err(
+        |error| match error {
+            Error::InvalidSetting { name, rule } => Error::InvalidSetting {
+                name,
+                rule: format!(
+                    "run {index} (the first it cannot integrate): {rule}, or \"auto\", which \
                  chooses for each run"
-            ),
+                ),
+            },
+            other => other,
         },
-        other => other,
-    })
+    )
 }
 
 /// One run and its share of the results, written in place.

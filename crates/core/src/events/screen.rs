@@ -1369,7 +1369,7 @@ mod tests {
                 }
             }
             for (k, &w) in watched.iter().enumerate() {
-                let screen = BuiltinScreen::new(model, w);
+                let screen = BuiltinScreen::new(model.clone(), w);
                 let (ga, gb) = (watched_value(p, w, &a), watched_value(p, w, &b));
                 if ga == 0.0 || gb == 0.0 || ga.is_nan() || gb.is_nan() {
                     continue;

@@ -227,11 +227,13 @@ struct Reduction {
 /// their entries (up to the tidal coupling), so the spring's stiffness stays in one entry.
 fn reduce(lin: &Linearisation) -> Reduction {
     let com_columns = [0usize, 1, 2, 6, 7, 8];
+    // One row of G per conserved component of the angular momentum (the field's symmetry).
+    let conserved = lin.g.nrows();
     // Complete pivoting over the centre of mass's columns of G.
     let mut g = lin.g.clone();
-    let mut pivots: Vec<usize> = Vec::with_capacity(3);
-    let mut rows: Vec<usize> = vec![0, 1, 2];
-    for _ in 0..3 {
+    let mut pivots: Vec<usize> = Vec::with_capacity(conserved);
+    let mut rows: Vec<usize> = (0..conserved).collect();
+    for _ in 0..conserved {
         let mut best = (0usize, 0usize, 0.0);
         for &r in &rows {
             for &c in com_columns.iter().filter(|c| !pivots.contains(c)) {
@@ -252,14 +254,14 @@ fn reduce(lin: &Linearisation) -> Reduction {
     }
     let free: Vec<usize> = (0..12).filter(|c| !pivots.contains(c)).collect();
     // x_P = -G_P^-1 G_N x_N.
-    let g_p = DMatrix::from_fn(3, 3, |i, j| lin.g[(i, pivots[j])]);
-    let g_n = DMatrix::from_fn(3, free.len(), |i, j| lin.g[(i, free[j])]);
+    let g_p = DMatrix::from_fn(conserved, conserved, |i, j| lin.g[(i, pivots[j])]);
+    let g_n = DMatrix::from_fn(conserved, free.len(), |i, j| lin.g[(i, free[j])]);
     let h = g_p
         .lu()
         .solve(&g_n)
-        .unwrap_or_else(|| DMatrix::zeros(3, free.len()));
+        .unwrap_or_else(|| DMatrix::zeros(conserved, free.len()));
     let j_nn = DMatrix::from_fn(free.len(), free.len(), |i, j| lin.a[(free[i], free[j])]);
-    let j_np = DMatrix::from_fn(free.len(), 3, |i, j| lin.a[(free[i], pivots[j])]);
+    let j_np = DMatrix::from_fn(free.len(), conserved, |i, j| lin.a[(free[i], pivots[j])]);
     let a_n = j_nn - j_np * &h;
     // The representative with coordinate `fixed` of v_z zero.
     let v: Vec<f64> = free.iter().map(|&c| lin.vz[c]).collect();
@@ -649,8 +651,14 @@ pub(super) fn analyse(params: &Params, eq: &Equilibrium, lin: &Linearisation) ->
         .iter()
         .position(|&k| reduction.free[k] == FRICTION_COORDINATE)
         .and_then(|row| split.iter().position(|b| b.contains(&row)));
+    // Every force conservative (the capabilities of the satellite's physics), or a block the
+    // damper does not reach.
+    let all_conservative = crate::physics::Satellite::new(params)
+        .capabilities()
+        .non_conservative
+        .is_none();
     let conservative =
-        |block: usize| params.mu == 0.0 || (in_plane && Some(block) != friction_block);
+        |block: usize| all_conservative || (in_plane && Some(block) != friction_block);
     let exactly_neutral = |i: usize| {
         let m = &raw[i];
         conservative(m.block)
