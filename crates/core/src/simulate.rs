@@ -1033,8 +1033,8 @@ pub(crate) fn lane_run(
             AnyLaneRun::Relative(laned(method, model, y0, output, options, &formulation)?)
         }
         // The other formulations' runs go alone: each laned formulation adds its integrators'
-        // lane code for both lane counts and three instruction sets to the compilation (the
-        // deviation's, some 16 minutes of CPU in the test profile).
+        // lane code for both lane counts and three instruction sets to the compilation
+        // (docs/DESIGN.md, "The physics layer").
         Formulation::Inertial | Formulation::Rotating | Formulation::Deviation(_) => {
             return Ok(None);
         }
@@ -1075,13 +1075,10 @@ fn ode_events<M: Model + Clone + Send + Sync + 'static>(
 }
 
 /// The largest `h mu/m_red` of DOP853's steps in a simulation with friction (whatever
-/// [`SimulationOptions::max_step`]): DOP853's error estimate does not see the error of an
-/// overdamped friction mode resolved at larger ones, below its stability limit on the real
-/// axis (6.4). On the stiffest friction of the accuracy sweep (`mu/m_red = 10` 1/s on a
-/// spring of `k/m_red = 1e-5` 1/s^2) at rtol 1e-12 it took steps at `h mu/m_red = 4.7` and
-/// its separation velocity erred by 3.1e-12 m/s, a hundred times its tolerance; at most 4
-/// gave 4.5e-13 m/s, at most 3 gave 3.6e-15 m/s (1.6 times the steps). Dopri5 at its own
-/// limit (3.3) errs by 3.3e-14 m/s there.
+/// [`SimulationOptions::max_step`]): below it DOP853's error estimate sees the error of an
+/// overdamped friction mode, which at larger steps (still below the method's stability
+/// limit on the real axis, 6.4) it underestimates. The figures that chose the value are in
+/// BENCHMARKS.md ("What the fixes of issue 20 (items 2 and 4) change, measured").
 pub const DOP853_FRICTION_STEP: f64 = 3.0;
 
 /// The adaptive step control of `options` for `model` from `y0` under `method`: the

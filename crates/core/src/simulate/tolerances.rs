@@ -105,15 +105,11 @@ impl DefaultTolerances for Relative {
     /// that each is controlled to its own precision.
     ///
     /// The velocity's scale is not the size times the spring's rate `w = sqrt(k/m_red)`:
-    /// that is the speed of an oscillation as large as the satellite, and a stiff link's
-    /// oscillations are tiny. With it (the k = 1e6, mu = 2.5 trial: 447 rad/s, friction
-    /// 0.5 1/s) the velocity's tolerance was 4e5 times its turning speed's, and once the
-    /// friction had damped the link's oscillation Dopri5 at rtol 1e-9 kept one ringing at
-    /// 447 rad/s, 1.4e-6 m large (350 times the separation's tolerance), with its steps at
-    /// its stability limit where its error estimate sees a thousandth of that mode's error
-    /// (DOP853 1.5 times more than its tolerance). Held to the turning speed, the error
-    /// estimate sees the ringing before it grows: 0.02 of the separation's tolerance for both
-    /// methods, for 3 to 4 times the steps there (BENCHMARKS.md, the accuracy sweep).
+    /// that is the speed of an oscillation as large as the satellite, far above a stiff
+    /// link's own oscillations, and it lets the error estimate miss a ringing at the method's
+    /// stability limit. Held to the turning speed, the estimate sees the ringing before it
+    /// grows (measured in BENCHMARKS.md, "What the fixes of issue 20 (items 2 and 4)
+    /// change, measured").
     fn state_scales(&self, y: &FlatState) -> [f64; 12] {
         let params = self.params();
         let (orbit, speed, _) = centre_of_mass_scales(params, y);
